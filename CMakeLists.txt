@@ -1,0 +1,39 @@
+cmake_minimum_required(VERSION 3.25)
+project(sacrwb VERSION 0.1.0 DESCRIPTION "Risk-aware SAC for unsignalized intersections"
+        LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SACRWB_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(SACRWB_BUILD_BENCH "Build the Google Benchmark programs" ON)
+set(SACRWB_SANITIZE "" CACHE STRING "Sanitizers to enable, e.g. address,undefined")
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+# Warnings and sanitizers travel with every sacrwb target through this interface library.
+add_library(sacrwb_options INTERFACE)
+target_compile_options(sacrwb_options INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                       -Wnon-virtual-dtor -Wno-unused-parameter)
+if(SACRWB_SANITIZE)
+  target_compile_options(sacrwb_options INTERFACE -fsanitize=${SACRWB_SANITIZE}
+                         -fno-omit-frame-pointer)
+  target_link_options(sacrwb_options INTERFACE -fsanitize=${SACRWB_SANITIZE})
+endif()
+
+add_subdirectory(src)
+if(SACRWB_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SACRWB_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,58 @@
+// The controller contract (DESIGN.md section 9): every baseline and, later, every learned
+// policy turns a read-only traffic view into commands for the vehicles in the control zone.
+// Rule controllers decide go/hold every sub-step; learned ones act at decision steps.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sacrwb/core/config.h"
+#include "sacrwb/sim/backend.h"
+
+namespace sacrwb::control {
+
+// Gap-acceptance parameters of the 'human' controller.
+struct HumanConfig {
+  double critical_gap_s = 3.0;    // a moving foe arriving at the shared zone sooner blocks entry
+  double braking_decel_mps2 = 0.5;  // a foe decelerating harder is taken to be stopping
+
+  void visit(config::Visitor& v);
+};
+
+struct ControlConfig {
+  HumanConfig human;
+  void visit(config::Visitor& v);
+};
+
+class Controller : public sim::CommandSource {
+ public:
+  virtual std::string name() const = 0;
+  // True: command() runs every sub-step; false: once per decision step (learned policies).
+  virtual bool every_substep() const { return true; }
+};
+
+// Rule controllers by name: "idm", "human", "fcfs". Throws Error listing the names otherwise.
+std::unique_ptr<Controller> make_rule_controller(const std::string& name,
+                                                 const ControlConfig& cfg);
+std::vector<std::string> rule_controller_names();
+
+// Helpers shared by the rule controllers.
+namespace rules {
+
+// Hold every vehicle in the control zone that is not at the head of its lane; right turns
+// (uncontrolled, conflict-free) drive freely. Calls decide(head_index) for the head vehicle
+// of each approach lane in the zone and applies its answer (true = go).
+template <class Decide>
+void for_each_lane(const sim::TrafficView& view, sim::CommandSink& sink, Decide&& decide);
+
+// True while a foe vehicle of a conflicting movement occupies its side of the zone shared
+// with movement m, or is inside the box and has not yet cleared it.
+bool zone_blocked(const sim::TrafficView& view, const sim::ConflictZone& z);
+
+}  // namespace rules
+
+}  // namespace sacrwb::control
+
+#include "sacrwb/control/controller_inl.h"

@@ -1,0 +1,45 @@
+// Runs a controller on a backend for an episode of decision steps: the loop shared by
+// `simulate`, `eval` and the benchmarks. Vehicles the controller does not drive (penetration
+// rate below 1) are driven by the 'human' model.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "sacrwb/control/controller.h"
+#include "sacrwb/control/human.h"
+#include "sacrwb/sim/backend.h"
+
+namespace sacrwb::control {
+
+// Commands from the controller for the vehicles it drives, from 'human' for the others.
+class MixedTraffic final : public sim::CommandSource {
+ public:
+  MixedTraffic(Controller& primary, const HumanConfig& human) : primary_(primary), human_(human) {}
+  // Rule controllers act every sub-step; learned ones only when a decision is due.
+  void set_decision_due(bool due) { decision_due_ = due; }
+  void command(const sim::TrafficView& view, sim::CommandSink& sink) override;
+
+ private:
+  Controller& primary_;
+  HumanController human_;
+  bool decision_due_ = true;
+};
+
+struct EpisodeOptions {
+  std::int64_t decision_steps = 1000;
+  std::string trace_path;  // empty: no trace
+  // Called after every decision step (progress display); may be empty.
+  std::function<void(std::int64_t step)> on_step;
+};
+
+struct EpisodeResult {
+  sim::Metrics metrics;
+  double wall_s = 0;  // wall time of the simulation loop
+};
+
+EpisodeResult run_episode(sim::Backend& backend, Controller& controller, const HumanConfig& human,
+                          const EpisodeOptions& options);
+
+}  // namespace sacrwb::control

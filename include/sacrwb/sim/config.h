@@ -1,0 +1,78 @@
+// Configuration of the built-in simulator (DESIGN.md section 3): layout, vehicles, IDM (paper
+// Table I) and demand. Plain structs with defaults; visit() lists every key for TOML loading,
+// --set overrides and the resolved-config file; validate() checks cross-key constraints.
+#pragma once
+
+#include <string>
+
+#include "sacrwb/core/config.h"
+
+namespace sacrwb::sim {
+
+struct LayoutConfig {
+  std::string layout = "dedicated";     // "dedicated" (GL, GS, GR lanes) or "shared" (GL+GS, GR)
+  std::string conflict_set = "geometry";  // "geometry" or "paper" (reference code's set)
+  double approach_length_m = 200.0;
+  double exit_length_m = 100.0;
+  double control_distance_m = 30.0;
+  double stop_line_setback_m = 4.0;
+  double lane_width_m = 3.5;
+  double vehicle_length_m = 5.0;
+  double vehicle_width_m = 2.0;
+
+  void visit(config::Visitor& v);
+  void validate() const;
+};
+
+// Intelligent Driver Model, paper Table I. s0 = 10 m is the paper's "desired jam distance".
+struct IdmConfig {
+  double a_max_mps2 = 3.0;
+  double time_headway_s = 1.5;
+  double b_comfort_mps2 = 5.0;
+  double s0_m = 10.0;
+  double emergency_decel_mps2 = 9.0;  // physical braking limit (SUMO's default emergencyDecel)
+
+  void visit(config::Visitor& v);
+  void validate() const;
+};
+
+struct DemandConfig {
+  // "low" (75), "medium" (150), "high" (300 veh/h per controlled movement), "ramp" (low to
+  // high over ramp_duration_s), "none", or the path of a flow CSV.
+  std::string profile = "medium";
+  double ramp_duration_s = 1000.0;
+  double right_turn_vph = 0.0;  // right turns are uncontrolled; the paper leaves them out
+  double scale = 1.0;           // multiplies every flow
+
+  void visit(config::Visitor& v);
+};
+
+struct WorldConfig {
+  double dt_s = 0.1;                 // physics sub-step
+  double decision_interval_s = 1.0;  // learned decisions (the paper's SUMO step)
+  double v_max_mps = 10.0;           // paper
+  double at_line_m = 1.0;            // within this of the line counts as "at the line"
+  bool in_box_yielding = true;       // brake for a foe occupying a conflict zone ahead
+  double deadlock_timeout_s = 10.0;  // in-box standstill that triggers the deadlock breaker
+  double rv_rate = 1.0;              // fraction of vehicles the controller drives
+  std::string mode = "test";         // "training": a stop inside the box counts as a collision
+  double warmup_s = 0.0;             // metrics ignore the first seconds
+
+  void visit(config::Visitor& v);
+  void validate() const;
+  bool training() const { return mode == "training"; }
+  int substeps_per_decision() const;
+};
+
+// Everything the built-in world needs.
+struct ScenarioConfig {
+  LayoutConfig layout;
+  IdmConfig idm;
+  DemandConfig demand;
+  WorldConfig world;
+
+  void visit(config::Visitor& v);
+  void validate() const;
+};
+
+}  // namespace sacrwb::sim

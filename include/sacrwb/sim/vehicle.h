@@ -1,0 +1,118 @@
+// Vehicle state shared by every backend, the command a controller gives a vehicle, and the
+// per-step event arrays a backend emits (DESIGN.md section 3). Ids are stable integers.
+// Units: m, s, m/s, m/s^2.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "sacrwb/sim/layout.h"
+
+namespace sacrwb::sim {
+
+using VehicleId = std::int32_t;
+inline constexpr VehicleId kNoVehicle = -1;
+
+// What a controller asks of a vehicle in the control zone. The backend keeps the last command
+// until it is replaced, so a learned controller's action is held for its decision interval.
+struct Command {
+  enum class Kind : std::uint8_t {
+    kFree,   // drive on: IDM car-following only
+    kHold,   // hold at the line: IDM toward a standing obstacle at the stop line, capped at b
+    kAccel,  // apply acc_mps2, never more than IDM allows behind the same-lane leader
+  };
+  Kind kind = Kind::kFree;
+  double acc_mps2 = 0.0;
+
+  static Command free() { return {Kind::kFree, 0.0}; }
+  static Command hold() { return {Kind::kHold, 0.0}; }
+  static Command accel(double a) { return {Kind::kAccel, a}; }
+};
+
+struct Vehicle {
+  VehicleId id = kNoVehicle;
+  MovementId movement = 0;
+  int link = 0;        // link holding the front bumper
+  double pos_m = 0;    // route position of the front bumper
+  double d_m = 0;      // box coordinate of the front bumper (< 0 before the stop line)
+  double speed_mps = 0;
+  double acc_mps2 = 0;  // applied during the last sub-step
+  double length_m = 5, width_m = 2;
+
+  double scheduled_s = 0;         // scheduled arrival (delay counts from here)
+  double inserted_s = 0;
+  double zone_entered_s = -1;     // entered the control zone
+  double line_reached_s = -1;     // head of its lane and within at_line_m of the line
+  double stopped_at_line_s = -1;  // ... and stopped there
+  double crossed_s = -1;          // front bumper passed the stop line
+  double waiting_s = 0;           // time below 0.1 m/s before crossing
+  double stopped_for_s = 0;       // length of the current standstill
+  double acc_integral = 0;        // integral of applied acceleration since the last decision
+  double tiebreak = 0;            // uniform [0, 1), drawn at insertion: seeded tie-breaks
+
+  bool rl = true;  // driven by the controller (false: behaves as 'human')
+  bool crossed = false;
+  bool in_box = false;
+  bool left_box = false;
+  bool yielding = false;      // braking for a foe in a conflict zone ahead (this sub-step)
+  bool ignore_yield = false;  // released by the deadlock breaker
+  VehicleId yield_to = kNoVehicle;
+  double yield_gap_m = 0;
+
+  Command command;
+
+  // Leader found in the observe stage: bumper-to-bumper gap and speed.
+  VehicleId leader = kNoVehicle;
+  double gap_m = std::numeric_limits<double>::infinity();
+  double leader_speed_mps = 0;
+
+  bool in_control_zone(double control_distance_m) const {
+    return !crossed && d_m >= -control_distance_m;
+  }
+};
+
+struct VehicleEvent {
+  double time_s;
+  VehicleId id;
+  MovementId movement;
+};
+
+struct CollisionEvent {
+  double time_s;
+  VehicleId a, b;
+  MovementId movement_a, movement_b;
+  Vec2 where;
+  bool in_box;
+};
+
+enum class RemovalReason : std::uint8_t { kCollision, kStoppedInBox };
+
+struct RemovalEvent {
+  double time_s;
+  VehicleId id;
+  MovementId movement;
+  RemovalReason reason;
+  bool crossed;
+  bool rl;
+};
+
+// Everything that happened since the last clear (a backend clears on request, typically at
+// every decision step, so one decision's events are read together).
+struct StepEvents {
+  std::vector<VehicleEvent> inserted, entered_zone, crossed, left_box, exited;
+  std::vector<CollisionEvent> collisions;
+  std::vector<RemovalEvent> removed;
+
+  void clear() {
+    inserted.clear();
+    entered_zone.clear();
+    crossed.clear();
+    left_box.clear();
+    exited.clear();
+    collisions.clear();
+    removed.clear();
+  }
+};
+
+}  // namespace sacrwb::sim

@@ -1,0 +1,124 @@
+// The built-in microscopic simulator (DESIGN.md section 3): one intersection, IDM car-following,
+// hold-at-the-line and in-box yielding, Poisson demand with an insertion backlog, collisions
+// between oriented footprints, and the metrics of the definitions table. One sub-step is a
+// fixed list of named stages:
+//   insert -> observe leaders -> controller actions -> integrate -> detect collisions ->
+//   advance/remove -> record metrics.
+// Each world owns its RNG, seeded from (seed, world index): the same seed gives a bit-identical
+// run. The whole mutable state is one copyable struct, so snapshot/restore is a copy.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <vector>
+
+#include "sacrwb/core/rng.h"
+#include "sacrwb/sim/backend.h"
+#include "sacrwb/sim/demand.h"
+#include "sacrwb/sim/idm.h"
+
+namespace sacrwb::sim {
+
+// A vehicle placed by hand (tests, scripted scenarios).
+struct SpawnSpec {
+  MovementId movement = 0;
+  double d_m = -30.0;  // box coordinate of the front bumper
+  double speed_mps = 0.0;
+  bool rl = true;
+  double crossed_s = -1;  // for vehicles placed past the line: when they "crossed"
+};
+
+class World final : public Backend {
+ public:
+  World(const ScenarioConfig& cfg, std::uint64_t seed, std::uint64_t world_index = 0);
+  // Shares an already built layout and demand profile (many worlds of one scenario).
+  World(const ScenarioConfig& cfg, std::shared_ptr<const Layout> layout,
+        std::shared_ptr<const DemandProfile> demand, std::uint64_t seed,
+        std::uint64_t world_index = 0);
+
+  // TrafficView
+  const Layout& layout() const override { return *layout_; }
+  const ScenarioConfig& config() const override { return cfg_; }
+  double time_s() const override { return s_.time_s; }
+  const std::vector<Vehicle>& vehicles() const override { return s_.vehicles; }
+  int index_of(VehicleId id) const override;
+  const std::vector<int>& box_occupants(MovementId m) const override { return occupants_[m]; }
+  int lane_head(int approach_link) const override;
+
+  // Backend
+  void substep(CommandSource& source) override;
+  CommandSink command_sink() override { return CommandSink(s_.vehicles); }
+  const StepEvents& events() const override { return s_.events; }
+  void clear_events() override { s_.events.clear(); }
+  void begin_decision_interval() override;
+  Metrics metrics() const override;
+  std::int64_t steps() const override { return s_.substeps; }
+
+  VehicleId spawn(const SpawnSpec& spec);
+  std::shared_ptr<const Layout> shared_layout() const { return layout_; }
+  const IdmParams& idm() const { return idm_; }
+  const MetricsRecorder& recorder() const { return s_.metrics; }
+
+  // The mutable state, copied whole by snapshot/restore.
+  struct Pending {
+    double scheduled_s;
+    MovementId movement;
+  };
+  struct State {
+    double time_s = 0;
+    std::int64_t substeps = 0;
+    Rng rng;
+    DemandGenerator demand;
+    std::vector<Vehicle> vehicles;
+    std::vector<std::int32_t> index_of_id;  // id -> index in vehicles, -1 when gone
+    VehicleId next_id = 0;
+    std::vector<std::vector<VehicleId>> link_members;  // per link, front-most first
+    std::vector<std::deque<Pending>> backlog;          // per approach link, in arrival order
+    StepEvents events;
+    MetricsRecorder metrics;
+    // PET bookkeeping: last time a vehicle of movement a left its interval of zone(a, b).
+    std::vector<double> last_clear_s;  // kNumMovements^2, -1 = never
+  };
+  using Snapshot = State;
+  Snapshot snapshot() const { return s_; }
+  void restore(const Snapshot& snap);
+
+  // Hash of the trajectory-relevant state (ids, positions, speeds, time), for determinism.
+  std::uint64_t state_hash() const;
+
+ private:
+  // Stages of one sub-step, in order.
+  void stage_insert();
+  void stage_observe();
+  void stage_integrate();
+  void stage_detect_collisions();
+  void stage_advance();
+  void stage_record();
+
+  void rebuild_occupants();
+  void find_leader(Vehicle& v, int rank_in_link);
+  void find_yield_target(Vehicle& v);
+  void add_to_link(int link, VehicleId id);
+  void remove_vehicle(int index);
+  void record_collision(int ia, int ib, bool in_box);
+  void update_pet(Vehicle& v, double prev_d);
+  void break_deadlocks();
+  double link_offset(MovementId m, int link) const;
+  double free_flow_time_s(MovementId m) const;
+
+  ScenarioConfig cfg_;
+  std::shared_ptr<const Layout> layout_;
+  std::shared_ptr<const DemandProfile> demand_;
+  IdmParams idm_;
+  double dt_ = 0.1;
+  State s_;
+  // Derived each sub-step (not part of the snapshot).
+  std::vector<std::vector<int>> occupants_;
+  std::vector<double> prev_pos_;
+  std::vector<char> collided_;
+  std::vector<int> in_box_scratch_;
+  std::vector<Obb> obb_scratch_;
+};
+
+}  // namespace sacrwb::sim

@@ -1,0 +1,10 @@
+#!/usr/bin/env bash
+# Configures and builds sacrwb in build/ (Release, Ninja when present, ccache when present).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+generator=()
+command -v ninja >/dev/null 2>&1 && generator=(-G Ninja)
+if [ ! -f build/CMakeCache.txt ]; then
+  cmake -S . -B build "${generator[@]}" -DCMAKE_BUILD_TYPE=Release "$@"
+fi
+cmake --build build --parallel "${SACRWB_JOBS:-2}"

@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# Installs every Debian package sacrwb needs (DESIGN.md section 13). Idempotent and
+# non-interactive: packages already present are skipped, so a second run is quick.
+set -euo pipefail
+
+packages=(
+  build-essential cmake ninja-build ccache pkg-config clang-format
+  libtorch-dev libopenblas0-pthread   # LibTorch; OpenBLAS, or LibTorch runs on the reference BLAS
+  libgloo-dev                         # c10d's Gloo backend for data-parallel training
+  libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libspdlog-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  sumo                                # second backend (libsumo) and netconvert
+  gnuplot-nox                         # figures
+  chromium                            # browser test of the replay page
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+
+if [ "${#missing[@]}" -eq 0 ]; then
+  echo "setup: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+SUDO=""
+[ "$(id -u)" -ne 0 ] && SUDO="sudo"
+echo "setup: installing ${#missing[@]} packages: ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -q
+$SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+echo "setup: done"

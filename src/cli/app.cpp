@@ -1,0 +1,41 @@
+#include <iostream>
+
+#include "commands.h"
+#include "sacrwb/core/error.h"
+#include "sacrwb/core/version.h"
+
+namespace sacrwb::cli {
+
+int main_entry(int argc, char** argv) {
+  CLI::App app{"sacrwb: risk-aware Soft Actor-Critic for unsignalized intersections"};
+  app.set_version_flag("--version", std::string("sacrwb ") + kVersion);
+  app.require_subcommand(1);
+  std::vector<std::pair<CLI::App*, Runner>> commands;
+  const Runner simulate = add_simulate(app);
+  const Runner config = add_config(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "sacrwb: error: " << e.what() << "\n";
+    return kExitUsage;
+  }
+  try {
+    if (app.got_subcommand("simulate")) return simulate();
+    if (app.got_subcommand("config")) return config();
+  } catch (const ConfigError& e) {
+    std::cerr << "sacrwb: error: " << e.what() << "\n";
+    return kExitUsage;
+  } catch (const std::exception& e) {
+    std::cerr << "sacrwb: error: " << e.what() << "\n";
+    return kExitFailure;
+  }
+  return kExitUsage;
+}
+
+}  // namespace sacrwb::cli

@@ -1,0 +1,21 @@
+// The sacrwb command line: one function per subcommand, registered on a CLI11 app.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace sacrwb::cli {
+
+// Exit codes: 0 success, 1 runtime failure, 2 bad input (flags, values, config files).
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailure = 1;
+inline constexpr int kExitUsage = 2;
+
+// Registers a subcommand; the returned callback runs it after parsing.
+using Runner = std::function<int()>;
+Runner add_simulate(CLI::App& app);
+Runner add_config(CLI::App& app);
+
+int main_entry(int argc, char** argv);
+
+}  // namespace sacrwb::cli

@@ -1,0 +1,124 @@
+// `sacrwb simulate`: one controller on the built-in simulator, metrics as a table or JSON;
+// `sacrwb config`: the documented list of every configuration key.
+#include <iostream>
+#include <memory>
+
+#include "commands.h"
+#include "output.h"
+#include "sacrwb/control/controller.h"
+#include "sacrwb/control/runner.h"
+#include "sacrwb/core/error.h"
+#include "sacrwb/sim/config.h"
+#include "sacrwb/sim/world.h"
+
+namespace sacrwb::cli {
+namespace {
+
+// The config a simulation reads: scenario sections plus the rule controllers' parameters.
+struct SimulateConfig {
+  sim::ScenarioConfig scenario;
+  control::ControlConfig control;
+  void visit(config::Visitor& v) {
+    scenario.visit(v);
+    control.visit(v);
+  }
+};
+
+struct SimulateArgs {
+  std::string controller = "fcfs";
+  std::string demand;
+  std::string layout;
+  std::string config_path;
+  std::string format = "table";
+  std::string trace_path;
+  std::vector<std::string> overrides;
+  std::uint64_t seed = 1;
+  std::int64_t steps = 1000;
+};
+
+[[noreturn]] void bad_value(const std::string& flag, const std::string& value,
+                            const std::string& allowed) {
+  throw ConfigError("", "", flag + ": '" + value + "' is not allowed; allowed: " + allowed);
+}
+
+int run_simulate(const SimulateArgs& a) {
+  const auto names = control::rule_controller_names();
+  if (std::find(names.begin(), names.end(), a.controller) == names.end())
+    bad_value("--controller", a.controller, "idm, human, fcfs");
+  if (a.format != "table" && a.format != "json") bad_value("--format", a.format, "table, json");
+  if (!a.layout.empty() && a.layout != "dedicated" && a.layout != "shared")
+    bad_value("--layout", a.layout, "dedicated, shared");
+  if (a.steps <= 0) bad_value("--steps", std::to_string(a.steps), "a positive integer");
+
+  SimulateConfig cfg;
+  const auto visit = config::visitor_of(cfg);
+  if (!a.config_path.empty()) config::load_toml_file(a.config_path, visit);
+  for (const auto& o : a.overrides) config::apply_override(o, visit);
+  if (!a.demand.empty()) {
+    const bool preset = a.demand == "low" || a.demand == "medium" || a.demand == "high" ||
+                        a.demand == "ramp" || a.demand == "none";
+    if (!preset && a.demand.size() < 4)
+      bad_value("--demand", a.demand, "low, medium, high, ramp, none or FILE.csv");
+    cfg.scenario.demand.profile = a.demand;
+  }
+  if (!a.layout.empty()) cfg.scenario.layout.layout = a.layout;
+  cfg.scenario.validate();
+
+  sim::World world(cfg.scenario, a.seed);
+  auto controller = control::make_rule_controller(a.controller, cfg.control);
+  control::EpisodeOptions opt;
+  opt.decision_steps = a.steps;
+  opt.trace_path = a.trace_path;
+  const control::EpisodeResult r = run_episode(world, *controller, cfg.control.human, opt);
+
+  Row row = r.metrics.items();
+  row.push_back({"steps", static_cast<double>(a.steps)});
+  row.push_back({"seed", static_cast<double>(a.seed)});
+  row.push_back({"wall_s", r.wall_s});
+  if (a.format == "json") {
+    std::cout << to_json(row, {{"controller", a.controller},
+                               {"demand", cfg.scenario.demand.profile},
+                               {"layout", cfg.scenario.layout.layout}})
+              << "\n";
+  } else {
+    std::cout << "controller " << a.controller << ", demand " << cfg.scenario.demand.profile
+              << ", layout " << cfg.scenario.layout.layout << ", seed " << a.seed << ", "
+              << a.steps << " steps\n";
+    print_table(std::cout, {a.controller}, {row});
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+Runner add_simulate(CLI::App& app) {
+  auto args = std::make_shared<SimulateArgs>();
+  CLI::App* sub = app.add_subcommand("simulate", "Run a rule controller on the built-in simulator");
+  sub->add_option("--controller", args->controller, "idm | human | fcfs")->capture_default_str();
+  sub->add_option("--demand", args->demand,
+                  "low | medium | high | ramp | none | FILE.csv (default: config, medium)");
+  sub->add_option("--seed", args->seed, "Random seed")->capture_default_str();
+  sub->add_option("--steps", args->steps, "Decision steps (1 s each by default)")
+      ->capture_default_str();
+  sub->add_option("--layout", args->layout, "dedicated | shared (default: config, dedicated)");
+  sub->add_option("--config", args->config_path, "TOML config file");
+  sub->add_option("--set", args->overrides, "Override a config key: section.key=value");
+  sub->add_option("--format", args->format, "table | json")->capture_default_str();
+  sub->add_option("--trace", args->trace_path, "Write every vehicle's state per decision step");
+  return [args] { return run_simulate(*args); };
+}
+
+Runner add_config(CLI::App& app) {
+  auto path = std::make_shared<std::string>();
+  CLI::App* sub = app.add_subcommand("config", "List every configuration key with its default");
+  sub->add_option("--config", *path, "Show the values resolved from this TOML file");
+  return [path] {
+    SimulateConfig cfg;
+    const auto visit = config::visitor_of(cfg);
+    if (!path->empty()) config::load_toml_file(*path, visit);
+    std::cout << config::to_toml(visit);
+    return kExitOk;
+  };
+}
+
+}  // namespace sacrwb::cli

@@ -1,0 +1,46 @@
+#include "sacrwb/control/runner.h"
+
+#include <chrono>
+#include <memory>
+
+#include "sacrwb/sim/trace.h"
+
+namespace sacrwb::control {
+
+void MixedTraffic::command(const sim::TrafficView& view, sim::CommandSink& sink) {
+  const bool mixed = view.config().world.rv_rate < 1.0;
+  if (mixed) {
+    sim::CommandSink others = sink.with(sim::CommandSink::Accept::kUncontrolled);
+    human_.command(view, others);
+  }
+  if (primary_.every_substep() || decision_due_) {
+    sim::CommandSink mine = sink.with(mixed ? sim::CommandSink::Accept::kControlled
+                                            : sim::CommandSink::Accept::kAll);
+    primary_.command(view, mine);
+  }
+}
+
+EpisodeResult run_episode(sim::Backend& backend, Controller& controller, const HumanConfig& human,
+                          const EpisodeOptions& options) {
+  std::unique_ptr<sim::TraceWriter> trace;
+  if (!options.trace_path.empty()) trace = std::make_unique<sim::TraceWriter>(options.trace_path);
+  MixedTraffic source(controller, human);
+  const int substeps = backend.config().world.substeps_per_decision();
+  const auto start = std::chrono::steady_clock::now();
+  for (std::int64_t step = 0; step < options.decision_steps; ++step) {
+    if (trace) trace->write(backend);
+    backend.begin_decision_interval();
+    for (int k = 0; k < substeps; ++k) {
+      source.set_decision_due(k == 0);
+      backend.substep(source);
+    }
+    backend.clear_events();
+    if (options.on_step) options.on_step(step + 1);
+  }
+  EpisodeResult result;
+  result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.metrics = backend.metrics();
+  return result;
+}
+
+}  // namespace sacrwb::control

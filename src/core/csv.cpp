@@ -1,0 +1,112 @@
+#include "sacrwb/core/csv.h"
+
+#include <cstdio>
+#include <cstdlib>
+
+#include "sacrwb/core/error.h"
+
+namespace sacrwb {
+namespace {
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cell;
+  for (char c : line) {
+    if (c == ',') {
+      out.push_back(cell);
+      cell.clear();
+    } else if (c != '\r') {
+      cell += c;
+    }
+  }
+  out.push_back(cell);
+  for (auto& s : out) {
+    const auto b = s.find_first_not_of(" \t");
+    const auto e = s.find_last_not_of(" \t");
+    s = b == std::string::npos ? std::string() : s.substr(b, e - b + 1);
+  }
+  return out;
+}
+
+}  // namespace
+
+int CsvTable::column(const std::string& name) const {
+  for (std::size_t i = 0; i < header.size(); ++i)
+    if (header[i] == name) return static_cast<int>(i);
+  return -1;
+}
+
+CsvTable read_csv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error(path + ": cannot open file");
+  CsvTable t;
+  t.path = path;
+  std::string line;
+  int lineno = 0;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (line.empty() || line[0] == '#' || line.find_first_not_of(" \t\r,") == std::string::npos)
+      continue;
+    auto cells = split(line);
+    if (t.header.empty()) {
+      t.header = std::move(cells);
+      continue;
+    }
+    if (cells.size() != t.header.size())
+      throw Error(path + ":" + std::to_string(lineno) + ": expected " +
+                  std::to_string(t.header.size()) + " columns, got " +
+                  std::to_string(cells.size()));
+    t.rows.push_back(std::move(cells));
+    t.row_lines.push_back(lineno);
+  }
+  if (t.header.empty()) throw Error(path + ": empty file, expected a header row");
+  return t;
+}
+
+double parse_csv_number(const CsvTable& t, std::size_t row, int col) {
+  const std::string& s = t.rows[row][col];
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (s.empty() || *end != '\0')
+    throw Error(t.path + ":" + std::to_string(t.row_lines[row]) + ": column '" + t.header[col] +
+                "': expected a number, got '" + s + "'");
+  return v;
+}
+
+CsvWriter::CsvWriter(const std::string& path, bool append)
+    : out_(path, append ? std::ios::app : std::ios::trunc) {
+  if (!out_) throw Error(path + ": cannot open for writing");
+  out_.precision(10);
+}
+
+void CsvWriter::header(const std::vector<std::string>& columns) {
+  for (const auto& c : columns) *this << c;
+  end_row();
+}
+
+void CsvWriter::sep() {
+  if (row_started_) out_ << ',';
+  row_started_ = true;
+}
+
+CsvWriter& CsvWriter::operator<<(double v) {
+  sep();
+  out_ << v;
+  return *this;
+}
+CsvWriter& CsvWriter::operator<<(long long v) {
+  sep();
+  out_ << v;
+  return *this;
+}
+CsvWriter& CsvWriter::operator<<(const std::string& v) {
+  sep();
+  out_ << v;
+  return *this;
+}
+void CsvWriter::end_row() {
+  out_ << '\n';
+  row_started_ = false;
+}
+
+}  // namespace sacrwb

@@ -1,0 +1,144 @@
+#include "sacrwb/sim/demand.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "sacrwb/core/csv.h"
+#include "sacrwb/core/error.h"
+#include "sacrwb/core/units.h"
+
+namespace sacrwb::sim {
+namespace {
+
+std::array<double, kNumMovements> uniform_flows(double controlled, double right) {
+  std::array<double, kNumMovements> f{};
+  for (int m = 0; m < kNumMovements; ++m) f[m] = m < kNumControlledMovements ? controlled : right;
+  return f;
+}
+
+}  // namespace
+
+DemandProfile DemandProfile::constant(double controlled_vph, double right_vph) {
+  DemandProfile p;
+  p.name_ = "constant";
+  p.times_ = {0.0};
+  p.flows_ = {uniform_flows(controlled_vph, right_vph)};
+  p.max_vph_ = p.flows_[0];
+  return p;
+}
+
+DemandProfile DemandProfile::from_config(const DemandConfig& cfg) {
+  const std::string& name = cfg.profile;
+  const double k = cfg.scale;
+  const double right = cfg.right_turn_vph * k;
+  DemandProfile p;
+  if (name == "low" || name == "medium" || name == "high" || name == "none") {
+    const double f = name == "low" ? kLowFlow_vph
+                     : name == "medium" ? kMediumFlow_vph
+                     : name == "high" ? kHighFlow_vph : 0.0;
+    p = constant(f * k, name == "none" ? 0.0 : right);
+  } else if (name == "ramp") {
+    p.kind_ = Kind::kRamp;
+    p.flows_ = {uniform_flows(kLowFlow_vph * k, right), uniform_flows(kHighFlow_vph * k, right)};
+    p.ramp_s_ = cfg.ramp_duration_s;
+    p.max_vph_ = p.flows_[1];
+  } else {
+    const CsvTable t = read_csv(name);
+    const int tc = t.column("time_s");
+    if (tc < 0) throw Error(name + ": missing column 'time_s' (header: time_s,S_GS,S_GL,...)");
+    std::vector<int> movement_of_col(t.header.size(), -1);
+    for (std::size_t c = 0; c < t.header.size(); ++c) {
+      if (static_cast<int>(c) == tc) continue;
+      movement_of_col[c] = parse_movement(t.header[c]);
+      if (movement_of_col[c] < 0)
+        throw Error(name + ": unknown column '" + t.header[c] +
+                    "'; movements are N_GS, N_GL, E_GS, E_GL, S_GS, S_GL, W_GS, W_GL, N_GR, "
+                    "E_GR, S_GR, W_GR");
+    }
+    if (t.rows.empty()) throw Error(name + ": no rows");
+    for (std::size_t r = 0; r < t.rows.size(); ++r) {
+      const double time = parse_csv_number(t, r, tc);
+      if (r == 0 && time != 0.0)
+        throw Error(name + ":" + std::to_string(t.row_lines[r]) + ": the first row must start at time_s = 0");
+      if (r > 0 && time <= p.times_.back())
+        throw Error(name + ":" + std::to_string(t.row_lines[r]) + ": time_s must increase");
+      std::array<double, kNumMovements> f{};
+      for (std::size_t c = 0; c < t.header.size(); ++c) {
+        if (movement_of_col[c] < 0) continue;
+        const double v = parse_csv_number(t, r, static_cast<int>(c));
+        if (v < 0 || v > 3600)
+          throw Error(name + ":" + std::to_string(t.row_lines[r]) + ": column '" + t.header[c] +
+                      "': flow " + std::to_string(v) + " is outside [0, 3600] veh/h");
+        f[movement_of_col[c]] = v * k;
+      }
+      p.times_.push_back(time);
+      p.flows_.push_back(f);
+    }
+    p.max_vph_ = {};
+    for (const auto& f : p.flows_)
+      for (int m = 0; m < kNumMovements; ++m) p.max_vph_[m] = std::max(p.max_vph_[m], f[m]);
+  }
+  p.name_ = name;
+  return p;
+}
+
+double DemandProfile::rate_vph(MovementId m, double t) const {
+  if (kind_ == Kind::kRamp) {
+    const double u = std::clamp(t / ramp_s_, 0.0, 1.0);
+    return flows_[0][m] + u * (flows_[1][m] - flows_[0][m]);
+  }
+  const auto it = std::upper_bound(times_.begin(), times_.end(), t);
+  const std::size_t i = it == times_.begin() ? 0 : static_cast<std::size_t>(it - times_.begin()) - 1;
+  return flows_[i][m];
+}
+
+double DemandProfile::mean_total_vph(double horizon_s) const {
+  const int n = 1000;
+  double sum = 0;
+  for (int i = 0; i < n; ++i) {
+    const double t = (i + 0.5) * horizon_s / n;
+    for (int m = 0; m < kNumMovements; ++m) sum += rate_vph(m, t);
+  }
+  return sum / n;
+}
+
+DemandGenerator::DemandGenerator(const DemandProfile* profile, std::uint64_t seed)
+    : profile_(profile) {
+  for (int m = 0; m < kNumMovements; ++m) {
+    rng_[m] = Rng(seed, 100 + m);
+    next_s_[m] = 0.0;
+    draw_next(m);
+  }
+}
+
+void DemandGenerator::draw_next(MovementId m) {
+  const double lmax = profile_->max_rate_vph(m) / units::kSecondsPerHour;
+  if (lmax <= 0) {
+    next_s_[m] = std::numeric_limits<double>::infinity();
+    return;
+  }
+  // Thinning: candidates at the maximum rate, each kept with probability rate(t) / max.
+  double t = next_s_[m];
+  for (;;) {
+    t += rng_[m].exponential() / lmax;
+    const double keep = profile_->rate_vph(m, t) / units::kSecondsPerHour / lmax;
+    if (keep >= 1.0 || rng_[m].uniform() < keep) break;
+  }
+  next_s_[m] = t;
+}
+
+void DemandGenerator::generate(double until_s, std::vector<Arrival>& out) {
+  const std::size_t first = out.size();
+  for (int m = 0; m < kNumMovements; ++m)
+    while (next_s_[m] <= until_s) {
+      out.push_back({next_s_[m], m});
+      draw_next(m);
+    }
+  std::sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end(),
+            [](const Arrival& a, const Arrival& b) {
+              return a.time_s < b.time_s || (a.time_s == b.time_s && a.movement < b.movement);
+            });
+}
+
+}  // namespace sacrwb::sim

@@ -1,0 +1,174 @@
+#include "sacrwb/sim/world.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "sacrwb/core/error.h"
+#include "sacrwb/core/units.h"
+
+namespace sacrwb::sim {
+
+World::World(const ScenarioConfig& cfg, std::uint64_t seed, std::uint64_t world_index)
+    : World(cfg, std::make_shared<const Layout>(cfg.layout),
+            std::make_shared<const DemandProfile>(DemandProfile::from_config(cfg.demand)), seed,
+            world_index) {}
+
+World::World(const ScenarioConfig& cfg, std::shared_ptr<const Layout> layout,
+             std::shared_ptr<const DemandProfile> demand, std::uint64_t seed,
+             std::uint64_t world_index)
+    : cfg_(cfg), layout_(std::move(layout)), demand_(std::move(demand)) {
+  cfg_.validate();
+  idm_ = {cfg.idm.a_max_mps2, cfg.idm.time_headway_s, cfg.idm.b_comfort_mps2, cfg.idm.s0_m,
+          cfg.world.v_max_mps};
+  dt_ = cfg.world.dt_s;
+  const std::uint64_t world_seed = derive_seed(seed, world_index);
+  s_.rng = Rng(world_seed, 1);
+  s_.demand = DemandGenerator(demand_.get(), world_seed);
+  s_.link_members.resize(layout_->num_links());
+  s_.backlog.resize(layout_->num_links());
+  s_.metrics.window_start_s = cfg.world.warmup_s;
+  s_.last_clear_s.assign(kNumMovements * kNumMovements, -1.0);
+  occupants_.resize(kNumMovements);
+}
+
+int World::index_of(VehicleId id) const {
+  if (id < 0 || id >= static_cast<VehicleId>(s_.index_of_id.size())) return -1;
+  return s_.index_of_id[id];
+}
+
+int World::lane_head(int approach_link) const {
+  const auto& members = s_.link_members[approach_link];
+  return members.empty() ? -1 : index_of(members.front());
+}
+
+void World::begin_decision_interval() {
+  for (auto& v : s_.vehicles) v.acc_integral = 0.0;
+}
+
+double World::link_offset(MovementId m, int link) const {
+  const Route& r = layout_->route(m);
+  if (link == r.approach_link) return 0.0;
+  if (link == r.box_link) return r.box_entry_m;
+  return r.exit_start_m;
+}
+
+double World::free_flow_time_s(MovementId m) const {
+  const Route& r = layout_->route(m);
+  return (r.exit_start_m + layout_->vehicle_length_m()) / cfg_.world.v_max_mps;
+}
+
+void World::add_to_link(int link, VehicleId id) {
+  auto& members = s_.link_members[link];
+  const Vehicle& v = s_.vehicles[s_.index_of_id[id]];
+  const double local = v.pos_m - link_offset(v.movement, link);
+  // Keep front-most first; a newcomer is usually the rearmost, so search from the back.
+  auto it = members.end();
+  while (it != members.begin()) {
+    const Vehicle& u = s_.vehicles[s_.index_of_id[*(it - 1)]];
+    if (u.pos_m - link_offset(u.movement, link) >= local) break;
+    --it;
+  }
+  members.insert(it, id);
+}
+
+void World::remove_vehicle(int index) {
+  Vehicle& v = s_.vehicles[index];
+  auto& members = s_.link_members[v.link];
+  members.erase(std::find(members.begin(), members.end(), v.id));
+  s_.index_of_id[v.id] = -1;
+  const int last = static_cast<int>(s_.vehicles.size()) - 1;
+  if (index != last) {
+    s_.vehicles[index] = s_.vehicles[last];
+    s_.index_of_id[s_.vehicles[index].id] = index;
+  }
+  s_.vehicles.pop_back();
+}
+
+VehicleId World::spawn(const SpawnSpec& spec) {
+  if (spec.movement < 0 || spec.movement >= kNumMovements)
+    throw Error("spawn: movement out of range");
+  const Route& r = layout_->route(spec.movement);
+  Vehicle v;
+  v.id = s_.next_id++;
+  v.movement = spec.movement;
+  v.pos_m = r.box_entry_m + spec.d_m;
+  v.d_m = spec.d_m;
+  if (v.pos_m < 0 || v.pos_m >= r.end_m) throw Error("spawn: position outside the route");
+  v.speed_mps = std::clamp(spec.speed_mps, 0.0, cfg_.world.v_max_mps);
+  v.length_m = cfg_.layout.vehicle_length_m;
+  v.width_m = cfg_.layout.vehicle_width_m;
+  v.scheduled_s = v.inserted_s = s_.time_s;
+  v.rl = spec.rl;
+  v.tiebreak = s_.rng.uniform();
+  v.link = spec.d_m < 0 ? r.approach_link
+           : spec.d_m < r.box_length_m ? r.box_link : r.exit_link;
+  if (spec.d_m >= 0) {
+    v.crossed = true;
+    v.crossed_s = spec.crossed_s >= 0 ? spec.crossed_s : s_.time_s;
+    v.zone_entered_s = v.line_reached_s = v.crossed_s;
+  }
+  v.in_box = v.d_m > 0 && v.d_m - v.length_m < r.box_length_m;
+  s_.index_of_id.push_back(static_cast<std::int32_t>(s_.vehicles.size()));
+  s_.vehicles.push_back(v);
+  add_to_link(v.link, v.id);
+  ++s_.metrics.inserted;
+  return v.id;
+}
+
+void World::restore(const Snapshot& snap) {
+  s_ = snap;
+  rebuild_occupants();
+}
+
+std::uint64_t World::state_hash() const {
+  std::uint64_t h = 1469598103934665603ULL;
+  auto mix = [&h](const void* p, std::size_t n) {
+    const auto* b = static_cast<const unsigned char*>(p);
+    for (std::size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ULL;
+  };
+  mix(&s_.time_s, sizeof s_.time_s);
+  for (const auto& v : s_.vehicles) {
+    mix(&v.id, sizeof v.id);
+    mix(&v.movement, sizeof v.movement);
+    mix(&v.pos_m, sizeof v.pos_m);
+    mix(&v.speed_mps, sizeof v.speed_mps);
+  }
+  return h;
+}
+
+Metrics World::metrics() const {
+  const MetricsRecorder& r = s_.metrics;
+  Metrics m;
+  m.crossed = r.crossed;
+  m.awt_s = r.crossed ? r.waiting_sum_s / r.crossed : 0.0;
+  m.delay_s = r.left_box ? r.delay_sum_s / r.left_box : 0.0;
+  const double lanes = static_cast<double>(layout_->controlled_approach_links().size());
+  m.aql_veh = r.window_s > 0 ? r.queued_integral / r.window_s / lanes : 0.0;
+  m.collisions = r.collisions;
+  m.collision_rate_pct = r.crossed ? 100.0 * r.collisions / r.crossed : 0.0;
+  m.inserted = r.inserted;
+  m.exited = r.exited;
+  m.removed = r.removed;
+  m.present = static_cast<std::int64_t>(s_.vehicles.size());
+  double wait_sum = 0;
+  for (const auto& v : s_.vehicles)
+    if (!v.crossed && v.waiting_s > 0) {
+      ++m.still_waiting;
+      wait_sum += v.waiting_s;
+    }
+  m.still_waiting_mean_s = m.still_waiting ? wait_sum / m.still_waiting : 0.0;
+  for (const auto& q : s_.backlog) m.backlog += static_cast<std::int64_t>(q.size());
+  m.throughput_vph = r.window_s > 0 ? r.crossed / r.window_s * units::kSecondsPerHour : 0.0;
+  m.mean_speed_mps =
+      r.window_vehicle_seconds > 0 ? r.speed_integral / r.window_vehicle_seconds : 0.0;
+  m.pet_events = r.pet_events;
+  m.min_pet_s = r.min_pet_s;
+  m.deadlock_breaks = r.deadlock_breaks;
+  m.stopped_in_box = r.stopped_in_box;
+  m.vehicle_seconds = r.vehicle_seconds;
+  m.sim_s = s_.time_s;
+  return m;
+}
+
+}  // namespace sacrwb::sim

@@ -1,0 +1,407 @@
+// The stages of one World sub-step, in the order substep() runs them.
+#include <algorithm>
+#include <cmath>
+
+#include "sacrwb/core/units.h"
+#include "sacrwb/sim/world.h"
+
+namespace sacrwb::sim {
+namespace {
+
+constexpr double kLeaderLookahead_m = 150.0;  // beyond this a leader does not affect IDM
+
+}  // namespace
+
+void World::substep(CommandSource& source) {
+  stage_insert();
+  stage_observe();
+  CommandSink sink(s_.vehicles);
+  source.command(*this, sink);
+  stage_integrate();
+  stage_detect_collisions();
+  stage_advance();
+  stage_record();
+}
+
+// ---- insert: arrivals join their lane's backlog; a lane's first waiting vehicle enters when
+// the lane start has at least the jam distance free.
+void World::stage_insert() {
+  thread_local std::vector<DemandGenerator::Arrival> arrivals;
+  arrivals.clear();
+  s_.demand.generate(s_.time_s, arrivals);
+  for (const auto& a : arrivals)
+    s_.backlog[layout_->route(a.movement).approach_link].push_back({a.time_s, a.movement});
+
+  for (int link = 0; link < layout_->num_links(); ++link) {
+    auto& queue = s_.backlog[link];
+    if (queue.empty()) continue;
+    const auto& members = s_.link_members[link];
+    double gap = kNoLeaderGap_m, v_leader = 0;
+    if (!members.empty()) {
+      const Vehicle& u = s_.vehicles[s_.index_of_id[members.back()]];
+      gap = u.pos_m - u.length_m;  // approach links start at route position 0
+      v_leader = u.speed_mps;
+    }
+    if (gap < idm_.s0_m) continue;
+    // Fastest speed (in 1 m/s steps) at which IDM needs no more than comfortable braking.
+    double speed = cfg_.world.v_max_mps;
+    while (speed > 0 && idm_accel(idm_, speed, gap, v_leader) < -idm_.b_comfort_mps2)
+      speed = std::max(0.0, speed - 1.0);
+
+    const Pending p = queue.front();
+    queue.pop_front();
+    Vehicle v;
+    v.id = s_.next_id++;
+    v.movement = p.movement;
+    v.link = link;
+    v.pos_m = 0.0;
+    v.d_m = -layout_->route(p.movement).box_entry_m;
+    v.speed_mps = speed;
+    v.length_m = cfg_.layout.vehicle_length_m;
+    v.width_m = cfg_.layout.vehicle_width_m;
+    v.scheduled_s = p.scheduled_s;
+    v.inserted_s = s_.time_s;
+    v.rl = cfg_.world.rv_rate >= 1.0 || s_.rng.bernoulli(cfg_.world.rv_rate);
+    v.tiebreak = s_.rng.uniform();
+    s_.index_of_id.push_back(static_cast<std::int32_t>(s_.vehicles.size()));
+    s_.vehicles.push_back(v);
+    add_to_link(link, v.id);
+    s_.events.inserted.push_back({s_.time_s, v.id, v.movement});
+    ++s_.metrics.inserted;
+  }
+}
+
+// ---- observe: leaders along each route, and the conflict zone each in-box vehicle yields at.
+void World::stage_observe() {
+  rebuild_occupants();
+  for (int link = 0; link < layout_->num_links(); ++link) {
+    const auto& members = s_.link_members[link];
+    for (int k = 0; k < static_cast<int>(members.size()); ++k)
+      find_leader(s_.vehicles[s_.index_of_id[members[k]]], k);
+  }
+  for (auto& v : s_.vehicles) find_yield_target(v);
+}
+
+void World::rebuild_occupants() {
+  for (auto& o : occupants_) o.clear();
+  const double len = cfg_.layout.vehicle_length_m;
+  for (int i = 0; i < static_cast<int>(s_.vehicles.size()); ++i) {
+    const Vehicle& v = s_.vehicles[i];
+    if (v.d_m >= 0 && v.d_m < layout_->route(v.movement).box_length_m + len)
+      occupants_[v.movement].push_back(i);
+  }
+}
+
+void World::find_leader(Vehicle& v, int rank_in_link) {
+  v.leader = kNoVehicle;
+  v.gap_m = kNoLeaderGap_m;
+  v.leader_speed_mps = 0;
+  const auto& members = s_.link_members[v.link];
+  const double own_local = v.pos_m - link_offset(v.movement, v.link);
+  if (rank_in_link > 0) {
+    const Vehicle& u = s_.vehicles[s_.index_of_id[members[rank_in_link - 1]]];
+    v.leader = u.id;
+    v.gap_m = (u.pos_m - link_offset(u.movement, v.link)) - u.length_m - own_local;
+    v.leader_speed_mps = u.speed_mps;
+  } else {
+    // Front-most on its link: look along the rest of its own route.
+    const Route& r = layout_->route(v.movement);
+    const int route_links[3] = {r.approach_link, r.box_link, r.exit_link};
+    int k = 0;
+    while (route_links[k] != v.link) ++k;
+    double dist = layout_->link(v.link).length_m - own_local;
+    for (++k; k < 3 && dist < kLeaderLookahead_m; ++k) {
+      const int next = route_links[k];
+      const auto& ahead = s_.link_members[next];
+      if (!ahead.empty()) {
+        const Vehicle& u = s_.vehicles[s_.index_of_id[ahead.back()]];
+        v.leader = u.id;
+        v.gap_m = dist + (u.pos_m - link_offset(u.movement, next)) - u.length_m;
+        v.leader_speed_mps = u.speed_mps;
+        break;
+      }
+      dist += layout_->link(next).length_m;
+    }
+  }
+  // Shared lane: a vehicle that turned off the same lane is followed until it has diverged.
+  if (!layout_->shared_lanes() || v.d_m >= layout_->route(v.movement).box_length_m) return;
+  if (!v.crossed && rank_in_link > 0) return;
+  for (MovementId s = 0; s < kNumMovements; ++s) {
+    if (!layout_->siblings(s, v.movement)) continue;
+    for (int idx : occupants_[s]) {
+      const Vehicle& u = s_.vehicles[idx];
+      if (u.d_m <= v.d_m || u.d_m >= layout_->sibling_end_m(s, v.movement)) continue;
+      const double gap = u.d_m - u.length_m - v.d_m;
+      if (gap < v.gap_m) {
+        v.leader = u.id;
+        v.gap_m = gap;
+        v.leader_speed_mps = u.speed_mps;
+      }
+    }
+  }
+}
+
+void World::find_yield_target(Vehicle& v) {
+  v.yielding = false;
+  v.yield_to = kNoVehicle;
+  if (!cfg_.world.in_box_yielding || !v.crossed || v.ignore_yield) return;
+  double best = kNoLeaderGap_m;
+  for (const ConflictZone& z : layout_->zones(v.movement)) {
+    if (z.begin_m <= v.d_m || z.begin_m - v.d_m >= best) continue;
+    for (int idx : occupants_[z.other]) {
+      const Vehicle& u = s_.vehicles[idx];
+      if (u.d_m >= z.other_begin_m && u.d_m < z.other_end_m) {
+        best = z.begin_m - v.d_m;
+        v.yield_to = u.id;
+        break;
+      }
+    }
+  }
+  if (v.yield_to != kNoVehicle) {
+    v.yielding = true;
+    v.yield_gap_m = best;
+  }
+}
+
+// ---- integrate: IDM, commands, yielding; ballistic update of speed and position.
+void World::stage_integrate() {
+  const double control = cfg_.layout.control_distance_m;
+  const double b = idm_.b_comfort_mps2;
+  const double emergency = cfg_.idm.emergency_decel_mps2;
+  const double v_max = cfg_.world.v_max_mps;
+  prev_pos_.resize(s_.vehicles.size());
+  for (std::size_t i = 0; i < s_.vehicles.size(); ++i) {
+    Vehicle& v = s_.vehicles[i];
+    prev_pos_[i] = v.pos_m;
+    double a = idm_accel(idm_, v.speed_mps, v.gap_m, v.leader_speed_mps);
+    if (v.in_control_zone(control)) {
+      switch (v.command.kind) {
+        case Command::Kind::kHold:
+          a = std::min(a, std::max(-b, idm_accel(idm_, v.speed_mps, -v.d_m, 0.0,
+                                                 units::kHoldJamGap_m)));
+          break;
+        case Command::Kind::kAccel:
+          a = std::min(a, v.command.acc_mps2);
+          break;
+        case Command::Kind::kFree:
+          break;
+      }
+    }
+    if (v.yielding)
+      a = std::min(a, idm_accel(idm_, v.speed_mps, v.yield_gap_m, 0.0, units::kYieldJamGap_m));
+    a = std::clamp(a, -emergency, idm_.a_max_mps2);
+
+    const double v0 = v.speed_mps;
+    double v1 = v0 + a * dt_;
+    double dist;
+    if (v1 <= 0.0) {
+      dist = a < 0 ? v0 * v0 / (-2.0 * a) : 0.0;
+      v1 = 0.0;
+    } else {
+      v1 = std::min(v1, v_max);
+      dist = 0.5 * (v0 + v1) * dt_;
+    }
+    v.acc_mps2 = (v1 - v0) / dt_;
+    v.acc_integral += v.acc_mps2 * dt_;
+    v.speed_mps = v1;
+    v.pos_m += dist;
+    v.d_m += dist;
+    if (v1 < units::kStoppedSpeed_mps) {
+      v.stopped_for_s += dt_;
+      if (!v.crossed) v.waiting_s += dt_;
+    } else {
+      v.stopped_for_s = 0.0;
+    }
+  }
+  s_.time_s += dt_;
+  ++s_.substeps;
+}
+
+// ---- detect collisions: footprint overlap inside the box, bumper overlap along lanes.
+void World::stage_detect_collisions() {
+  const std::size_t n = s_.vehicles.size();
+  collided_.assign(n, 0);
+  in_box_scratch_.clear();
+  obb_scratch_.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vehicle& v = s_.vehicles[i];
+    if (v.d_m > 0 && v.d_m - v.length_m < layout_->route(v.movement).box_length_m) {
+      in_box_scratch_.push_back(static_cast<int>(i));
+      obb_scratch_.push_back(layout_->footprint(v.movement, v.pos_m, v.length_m, v.width_m));
+    }
+  }
+  const std::size_t m = in_box_scratch_.size();
+  for (std::size_t i = 0; i < m; ++i)
+    for (std::size_t j = i + 1; j < m; ++j)
+      if (overlaps(obb_scratch_[i], obb_scratch_[j]))
+        record_collision(in_box_scratch_[i], in_box_scratch_[j], true);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vehicle& v = s_.vehicles[i];
+    if (v.leader == kNoVehicle) continue;
+    const int j = index_of(v.leader);
+    if (j < 0) continue;
+    const Vehicle& u = s_.vehicles[j];
+    const bool both_in_box = v.d_m > 0 && u.d_m > 0 &&
+                             v.d_m - v.length_m < layout_->route(v.movement).box_length_m &&
+                             u.d_m - u.length_m < layout_->route(u.movement).box_length_m;
+    if (both_in_box) continue;
+    const double gap = v.gap_m + (u.pos_m - prev_pos_[j]) - (v.pos_m - prev_pos_[i]);
+    if (gap < 0) record_collision(static_cast<int>(i), j, false);
+  }
+}
+
+void World::record_collision(int ia, int ib, bool in_box) {
+  const Vehicle& a = s_.vehicles[ia];
+  const Vehicle& b = s_.vehicles[ib];
+  for (const auto& c : s_.events.collisions)
+    if (c.time_s == s_.time_s && ((c.a == a.id && c.b == b.id) || (c.a == b.id && c.b == a.id)))
+      return;
+  const Vec2 pa = layout_->pose(a.movement, a.pos_m).p, pb = layout_->pose(b.movement, b.pos_m).p;
+  s_.events.collisions.push_back(
+      {s_.time_s, a.id, b.id, a.movement, b.movement, (pa + pb) * 0.5, in_box});
+  collided_[ia] = collided_[ib] = 1;
+  if (s_.time_s > s_.metrics.window_start_s) ++s_.metrics.collisions;
+}
+
+// ---- advance: crossings, box entry/exit, link transitions, exits and removals.
+void World::stage_advance() {
+  const double t = s_.time_s;
+  const bool in_window = t > s_.metrics.window_start_s;
+  const double control = cfg_.layout.control_distance_m;
+  thread_local std::vector<int> removals;
+  thread_local std::vector<RemovalReason> reasons;
+  removals.clear();
+  reasons.clear();
+  for (std::size_t i = 0; i < s_.vehicles.size(); ++i) {
+    Vehicle& v = s_.vehicles[i];
+    const Route& r = layout_->route(v.movement);
+    const double prev_d = prev_pos_[i] - r.box_entry_m;
+    if (v.zone_entered_s < 0 && v.d_m >= -control) {
+      v.zone_entered_s = t;
+      s_.events.entered_zone.push_back({t, v.id, v.movement});
+    }
+    if (!v.crossed) {
+      if (v.d_m >= 0) {
+        v.crossed = true;
+        v.crossed_s = t;
+        s_.events.crossed.push_back({t, v.id, v.movement});
+        if (in_window) {
+          ++s_.metrics.crossed;
+          s_.metrics.waiting_sum_s += v.waiting_s;
+        }
+      } else if (v.d_m >= -cfg_.world.at_line_m && s_.link_members[v.link].front() == v.id) {
+        if (v.line_reached_s < 0) v.line_reached_s = t;
+        if (v.stopped_at_line_s < 0 && v.speed_mps < units::kStoppedSpeed_mps)
+          v.stopped_at_line_s = t;
+      }
+    }
+    v.in_box = v.d_m > 0 && v.d_m - v.length_m < r.box_length_m;
+    if (v.crossed && !v.left_box && v.d_m - v.length_m >= r.box_length_m) {
+      v.left_box = true;
+      s_.events.left_box.push_back({t, v.id, v.movement});
+      if (in_window) {
+        ++s_.metrics.left_box;
+        s_.metrics.delay_sum_s += (t - v.scheduled_s) - free_flow_time_s(v.movement);
+      }
+    }
+    if (v.crossed && prev_d < r.box_length_m + v.length_m) update_pet(v, prev_d);
+
+    // Link transitions: approach -> box -> exit.
+    for (;;) {
+      const int next = v.link == r.approach_link ? r.box_link
+                       : v.link == r.box_link    ? r.exit_link : -1;
+      if (next < 0 || v.pos_m < link_offset(v.movement, next)) break;
+      auto& members = s_.link_members[v.link];
+      members.erase(std::find(members.begin(), members.end(), v.id));
+      v.link = next;
+      add_to_link(next, v.id);
+    }
+
+    if (v.pos_m - v.length_m >= r.end_m) {
+      s_.events.exited.push_back({t, v.id, v.movement});
+      ++s_.metrics.exited;
+      removals.push_back(static_cast<int>(i));
+      reasons.push_back(RemovalReason::kCollision);  // unused for exits
+    } else if (collided_[i]) {
+      removals.push_back(static_cast<int>(i));
+      reasons.push_back(RemovalReason::kCollision);
+    } else if (cfg_.world.training() && v.in_box && v.speed_mps < units::kStoppedSpeed_mps) {
+      removals.push_back(static_cast<int>(i));
+      reasons.push_back(RemovalReason::kStoppedInBox);
+    }
+  }
+  break_deadlocks();
+
+  // Remove from the highest index down so swap-removal never moves a pending index.
+  for (int k = static_cast<int>(removals.size()) - 1; k >= 0; --k) {
+    const int i = removals[k];
+    const Vehicle& v = s_.vehicles[i];
+    const bool exited = v.pos_m - v.length_m >= layout_->route(v.movement).end_m;
+    if (!exited) {
+      s_.events.removed.push_back({t, v.id, v.movement, reasons[k], v.crossed, v.rl});
+      ++s_.metrics.removed;
+      if (reasons[k] == RemovalReason::kStoppedInBox && in_window) ++s_.metrics.stopped_in_box;
+    }
+    remove_vehicle(i);
+  }
+}
+
+void World::update_pet(Vehicle& v, double prev_d) {
+  const double t = s_.time_s;
+  for (const ConflictZone& z : layout_->zones(v.movement)) {
+    if (prev_d < z.end_m && v.d_m >= z.end_m)
+      s_.last_clear_s[v.movement * kNumMovements + z.other] = t;
+    if (!(prev_d < z.begin_m && v.d_m >= z.begin_m)) continue;
+    double pet = -1;
+    for (int idx : occupants_[z.other]) {
+      const Vehicle& u = s_.vehicles[idx];
+      if (u.id != v.id && u.d_m >= z.other_begin_m && u.d_m < z.other_end_m) pet = 0.0;
+    }
+    const double cleared = s_.last_clear_s[z.other * kNumMovements + v.movement];
+    if (pet < 0 && cleared >= 0) pet = t - cleared;
+    if (pet < 0 || t <= s_.metrics.window_start_s) continue;
+    if (pet < kPetThreshold_s) ++s_.metrics.pet_events;
+    if (s_.metrics.min_pet_s < 0 || pet < s_.metrics.min_pet_s) s_.metrics.min_pet_s = pet;
+  }
+}
+
+// Vehicles stopped in the box, each yielding to a foe that is itself stuck: the one that
+// entered first stops yielding (SUMO's teleport plays this role there).
+void World::break_deadlocks() {
+  const double timeout = cfg_.world.deadlock_timeout_s;
+  int chosen = -1;
+  for (std::size_t i = 0; i < s_.vehicles.size(); ++i) {
+    const Vehicle& v = s_.vehicles[i];
+    if (!v.in_box || !v.yielding || v.stopped_for_s < timeout) continue;
+    const int j = index_of(v.yield_to);
+    if (j < 0 || s_.vehicles[j].stopped_for_s < timeout) continue;
+    if (chosen < 0 || v.crossed_s < s_.vehicles[chosen].crossed_s ||
+        (v.crossed_s == s_.vehicles[chosen].crossed_s && v.id < s_.vehicles[chosen].id))
+      chosen = static_cast<int>(i);
+  }
+  if (chosen < 0) return;
+  s_.vehicles[chosen].ignore_yield = true;
+  s_.vehicles[chosen].yielding = false;
+  if (s_.time_s > s_.metrics.window_start_s) ++s_.metrics.deadlock_breaks;
+}
+
+// ---- record: time-averaged quantities.
+void World::stage_record() {
+  MetricsRecorder& m = s_.metrics;
+  m.vehicle_seconds += static_cast<double>(s_.vehicles.size()) * dt_;
+  if (s_.time_s <= m.window_start_s) return;
+  m.window_s += dt_;
+  int queued = 0;
+  double speed_sum = 0;
+  for (const auto& v : s_.vehicles) {
+    speed_sum += v.speed_mps;
+    if (!v.crossed && v.movement < kNumControlledMovements &&
+        v.speed_mps < units::kStoppedSpeed_mps)
+      ++queued;
+  }
+  m.queued_integral += queued * dt_;
+  m.speed_integral += speed_sum * dt_;
+  m.window_vehicle_seconds += static_cast<double>(s_.vehicles.size()) * dt_;
+}
+
+}  // namespace sacrwb::sim
