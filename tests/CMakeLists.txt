@@ -1,1 +1,20 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+# One test program per layer; every test carries the ctest label `unit` unless it is `slow`.
+function(sacrwb_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+  gtest_discover_tests(${name} PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+endfunction()
+
+sacrwb_test(test_core SOURCES core/config_test.cpp core/rng_test.cpp LIBS sacrwb::core)
+sacrwb_test(test_sim
+  SOURCES sim/idm_test.cpp sim/geometry_test.cpp sim/world_test.cpp sim/demand_test.cpp
+  LIBS sacrwb::sim)
+sacrwb_test(test_control SOURCES control/controllers_test.cpp LIBS sacrwb::control)
+sacrwb_test(test_cli SOURCES cli/cli_test.cpp LIBS sacrwb::core)
+target_compile_definitions(test_cli PRIVATE SACRWB_BINARY="$<TARGET_FILE:sacrwb>")
+add_dependencies(test_cli sacrwb)

@@ -45,9 +45,12 @@ std::string to_json(const Row& numbers,
   nlohmann::ordered_json j;
   for (const auto& [k, v] : strings) j[k] = v;
   for (const auto& [k, v] : numbers) {
-    if (!std::isfinite(v)) j[k] = nullptr;
-    else if (std::fabs(v - std::round(v)) < 1e-9 && std::fabs(v) < 1e15) j[k] = std::llround(v);
-    else j[k] = v;
+    if (!std::isfinite(v))
+      j[k] = nullptr;
+    else if (std::fabs(v - std::round(v)) < 1e-9 && std::fabs(v) < 1e15)
+      j[k] = std::llround(v);
+    else
+      j[k] = v;
   }
   return j.dump();
 }

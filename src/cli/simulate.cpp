@@ -82,8 +82,8 @@ int run_simulate(const SimulateArgs& a) {
               << "\n";
   } else {
     std::cout << "controller " << a.controller << ", demand " << cfg.scenario.demand.profile
-              << ", layout " << cfg.scenario.layout.layout << ", seed " << a.seed << ", "
-              << a.steps << " steps\n";
+              << ", layout " << cfg.scenario.layout.layout << ", seed " << a.seed << ", " << a.steps
+              << " steps\n";
     print_table(std::cout, {a.controller}, {row});
   }
   return kExitOk;

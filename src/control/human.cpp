@@ -8,8 +8,8 @@
 namespace sacrwb::control {
 namespace {
 
-constexpr double kTie_s = 1e-6;            // stop times closer than this are simultaneous
-constexpr double kMovingSpeed_mps = 1.0;   // slower foes are stopping or creeping to the line
+constexpr double kTie_s = 1e-6;           // stop times closer than this are simultaneous
+constexpr double kMovingSpeed_mps = 1.0;  // slower foes are stopping or creeping to the line
 
 // True when approach `other` is on the right of a driver coming from `ego` (right-hand
 // traffic: the next approach counterclockwise, i.e. the previous one in compass order).

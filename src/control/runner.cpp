@@ -14,8 +14,8 @@ void MixedTraffic::command(const sim::TrafficView& view, sim::CommandSink& sink)
     human_.command(view, others);
   }
   if (primary_.every_substep() || decision_due_) {
-    sim::CommandSink mine = sink.with(mixed ? sim::CommandSink::Accept::kControlled
-                                            : sim::CommandSink::Accept::kAll);
+    sim::CommandSink mine =
+        sink.with(mixed ? sim::CommandSink::Accept::kControlled : sim::CommandSink::Accept::kAll);
     primary_.command(view, mine);
   }
 }

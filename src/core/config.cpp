@@ -1,10 +1,11 @@
 #include "sacrwb/core/config.h"
 
+#include <toml++/toml.h>
+
 #include <charconv>
 #include <cmath>
 #include <set>
 #include <sstream>
-#include <toml++/toml.h>
 
 #include "sacrwb/core/error.h"
 
@@ -26,7 +27,9 @@ std::string join(const std::vector<std::string>& items, const char* sep) {
   return out;
 }
 
-std::string range_text(double lo, double hi) { return "[" + fmt_real(lo) + ", " + fmt_real(hi) + "]"; }
+std::string range_text(double lo, double hi) {
+  return "[" + fmt_real(lo) + ", " + fmt_real(hi) + "]";
+}
 std::string range_text(std::int64_t lo, std::int64_t hi) {
   return "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
 }
@@ -47,8 +50,7 @@ class PathTracker {
   std::vector<std::string> stack_;
 };
 
-void check_real(const std::string& where, const std::string& key, double v, double lo,
-                double hi) {
+void check_real(const std::string& where, const std::string& key, double v, double lo, double hi) {
   if (!std::isfinite(v) || v < lo || v > hi)
     throw ConfigError(where, key, "value " + fmt_real(v) + " is outside " + range_text(lo, hi));
 }
@@ -62,8 +64,7 @@ void check_choice(const std::string& where, const std::string& key, const std::s
                   const std::vector<std::string>& allowed) {
   for (const auto& a : allowed)
     if (a == v) return;
-  throw ConfigError(where, key,
-                    "value '" + v + "' is not one of: " + join(allowed, ", "));
+  throw ConfigError(where, key, "value '" + v + "' is not one of: " + join(allowed, ", "));
 }
 
 // ---- TOML reader ---------------------------------------------------------------------------
@@ -206,9 +207,12 @@ class OverrideApplier final : public Visitor {
   }
   void flag(const char* key, bool& v, const char*) override {
     if (!match(key)) return;
-    if (value_ == "true" || value_ == "1") v = true;
-    else if (value_ == "false" || value_ == "0") v = false;
-    else fail("expected true or false, got '" + value_ + "'");
+    if (value_ == "true" || value_ == "1")
+      v = true;
+    else if (value_ == "false" || value_ == "0")
+      v = false;
+    else
+      fail("expected true or false, got '" + value_ + "'");
   }
   void choice(const char* key, std::string& v, const std::vector<std::string>& allowed,
               const char*) override {
@@ -326,8 +330,7 @@ void load_toml_file(const std::string& path, const Visit& visit) {
   load_table(table, path, visit);
 }
 
-void load_toml_string(const std::string& text, const std::string& source_name,
-                      const Visit& visit) {
+void load_toml_string(const std::string& text, const std::string& source_name, const Visit& visit) {
   toml::table table;
   try {
     table = toml::parse(text, source_name);
@@ -377,8 +380,7 @@ std::string to_toml(const Visit& visit) {
         if (s.name == section && !s.doc.empty()) out << "# " << s.doc << "\n";
       out << "[" << section << "]\n";
     }
-    out << "# " << k.doc << " Allowed: " << k.allowed << ".\n" << leaf << " = " << k.value
-        << "\n";
+    out << "# " << k.doc << " Allowed: " << k.allowed << ".\n" << leaf << " = " << k.value << "\n";
   }
   return root.str() + sections.str();
 }

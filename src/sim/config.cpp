@@ -40,8 +40,7 @@ void IdmConfig::visit(config::Visitor& v) {
          "IDM comfortable deceleration b, m/s^2 (paper: 5); also caps hold-at-the-line braking.");
   v.real("s0_m", s0_m, 0.5, 30.0,
          "IDM jam distance s0, m (paper: 10, so a queued car takes 15 m; 2 is realistic).");
-  v.real("emergency_decel_mps2", emergency_decel_mps2, 1.0, 15.0,
-         "Physical braking limit, m/s^2.");
+  v.real("emergency_decel_mps2", emergency_decel_mps2, 1.0, 15.0, "Physical braking limit, m/s^2.");
 }
 
 void IdmConfig::validate() const {

@@ -34,9 +34,10 @@ DemandProfile DemandProfile::from_config(const DemandConfig& cfg) {
   const double right = cfg.right_turn_vph * k;
   DemandProfile p;
   if (name == "low" || name == "medium" || name == "high" || name == "none") {
-    const double f = name == "low" ? kLowFlow_vph
+    const double f = name == "low"      ? kLowFlow_vph
                      : name == "medium" ? kMediumFlow_vph
-                     : name == "high" ? kHighFlow_vph : 0.0;
+                     : name == "high"   ? kHighFlow_vph
+                                        : 0.0;
     p = constant(f * k, name == "none" ? 0.0 : right);
   } else if (name == "ramp") {
     p.kind_ = Kind::kRamp;
@@ -44,6 +45,24 @@ DemandProfile DemandProfile::from_config(const DemandConfig& cfg) {
     p.ramp_s_ = cfg.ramp_duration_s;
     p.max_vph_ = p.flows_[1];
   } else {
+    try {
+      p = from_csv(name);
+    } catch (const ConfigError&) {
+      throw;
+    } catch (const Error& e) {
+      throw ConfigError("", "demand.profile", e.what());
+    }
+    for (auto& f : p.flows_)
+      for (double& x : f) x *= k;
+    for (double& x : p.max_vph_) x *= k;
+  }
+  p.name_ = name;
+  return p;
+}
+
+DemandProfile DemandProfile::from_csv(const std::string& name) {
+  DemandProfile p;
+  {
     const CsvTable t = read_csv(name);
     const int tc = t.column("time_s");
     if (tc < 0) throw Error(name + ": missing column 'time_s' (header: time_s,S_GS,S_GL,...)");
@@ -60,7 +79,8 @@ DemandProfile DemandProfile::from_config(const DemandConfig& cfg) {
     for (std::size_t r = 0; r < t.rows.size(); ++r) {
       const double time = parse_csv_number(t, r, tc);
       if (r == 0 && time != 0.0)
-        throw Error(name + ":" + std::to_string(t.row_lines[r]) + ": the first row must start at time_s = 0");
+        throw Error(name + ":" + std::to_string(t.row_lines[r]) +
+                    ": the first row must start at time_s = 0");
       if (r > 0 && time <= p.times_.back())
         throw Error(name + ":" + std::to_string(t.row_lines[r]) + ": time_s must increase");
       std::array<double, kNumMovements> f{};
@@ -70,7 +90,7 @@ DemandProfile DemandProfile::from_config(const DemandConfig& cfg) {
         if (v < 0 || v > 3600)
           throw Error(name + ":" + std::to_string(t.row_lines[r]) + ": column '" + t.header[c] +
                       "': flow " + std::to_string(v) + " is outside [0, 3600] veh/h");
-        f[movement_of_col[c]] = v * k;
+        f[movement_of_col[c]] = v;
       }
       p.times_.push_back(time);
       p.flows_.push_back(f);
@@ -79,7 +99,6 @@ DemandProfile DemandProfile::from_config(const DemandConfig& cfg) {
     for (const auto& f : p.flows_)
       for (int m = 0; m < kNumMovements; ++m) p.max_vph_[m] = std::max(p.max_vph_[m], f[m]);
   }
-  p.name_ = name;
   return p;
 }
 
@@ -89,7 +108,8 @@ double DemandProfile::rate_vph(MovementId m, double t) const {
     return flows_[0][m] + u * (flows_[1][m] - flows_[0][m]);
   }
   const auto it = std::upper_bound(times_.begin(), times_.end(), t);
-  const std::size_t i = it == times_.begin() ? 0 : static_cast<std::size_t>(it - times_.begin()) - 1;
+  const std::size_t i =
+      it == times_.begin() ? 0 : static_cast<std::size_t>(it - times_.begin()) - 1;
   return flows_[i][m];
 }
 

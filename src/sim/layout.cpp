@@ -73,9 +73,21 @@ void Layout::build_routes() {
     const Movement mv = movement_of(m);
     int in_lane, out_lane, exit_road_k;
     switch (mv.turn) {
-      case Turn::kLeft: in_lane = 0; out_lane = 0; exit_road_k = 1; break;
-      case Turn::kStraight: in_lane = shared_ ? 0 : 1; out_lane = in_lane; exit_road_k = 2; break;
-      default: in_lane = nl - 1; out_lane = nl - 1; exit_road_k = 3; break;
+      case Turn::kLeft:
+        in_lane = 0;
+        out_lane = 0;
+        exit_road_k = 1;
+        break;
+      case Turn::kStraight:
+        in_lane = shared_ ? 0 : 1;
+        out_lane = in_lane;
+        exit_road_k = 2;
+        break;
+      default:
+        in_lane = nl - 1;
+        out_lane = nl - 1;
+        exit_road_k = 3;
+        break;
     }
     // Canonical frame: the vehicle comes from the west heading east (+x), right lanes at y < 0.
     const double oi = offset(in_lane), oo = offset(out_lane), h = half_;
@@ -118,9 +130,8 @@ void Layout::build_routes() {
     r.stop_line_point = r.path.start();
     r.exit_dir = rotate(exit_dir, rot);
     links_[r.box_link].length_m = r.box_length_m;
-    if (mv.turn != Turn::kRight &&
-        std::find(controlled_links_.begin(), controlled_links_.end(), r.approach_link) ==
-            controlled_links_.end())
+    if (mv.turn != Turn::kRight && std::find(controlled_links_.begin(), controlled_links_.end(),
+                                             r.approach_link) == controlled_links_.end())
       controlled_links_.push_back(r.approach_link);
   }
   std::sort(controlled_links_.begin(), controlled_links_.end());
@@ -128,10 +139,10 @@ void Layout::build_routes() {
 
 Pose Layout::pose(MovementId m, double pos) const {
   const Route& r = routes_[m];
-  if (pos <= r.box_entry_m) return {r.stop_line_point + r.approach_dir * (pos - r.box_entry_m),
-                                    r.approach_dir};
-  if (pos >= r.exit_start_m) return {r.path.end() + r.exit_dir * (pos - r.exit_start_m),
-                                     r.exit_dir};
+  if (pos <= r.box_entry_m)
+    return {r.stop_line_point + r.approach_dir * (pos - r.box_entry_m), r.approach_dir};
+  if (pos >= r.exit_start_m)
+    return {r.path.end() + r.exit_dir * (pos - r.exit_start_m), r.exit_dir};
   return r.path.pose(pos - r.box_entry_m);
 }
 

@@ -3,8 +3,8 @@
 namespace sacrwb::sim {
 
 TraceWriter::TraceWriter(const std::string& path) : out_(path) {
-  out_.header({"time_s", "id", "movement", "pos_m", "d_m", "x_m", "y_m", "heading_rad",
-               "speed_mps", "acc_mps2", "controlled"});
+  out_.header({"time_s", "id", "movement", "pos_m", "d_m", "x_m", "y_m", "heading_rad", "speed_mps",
+               "acc_mps2", "controlled"});
 }
 
 void TraceWriter::write(const TrafficView& view) {

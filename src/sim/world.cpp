@@ -101,8 +101,7 @@ VehicleId World::spawn(const SpawnSpec& spec) {
   v.scheduled_s = v.inserted_s = s_.time_s;
   v.rl = spec.rl;
   v.tiebreak = s_.rng.uniform();
-  v.link = spec.d_m < 0 ? r.approach_link
-           : spec.d_m < r.box_length_m ? r.box_link : r.exit_link;
+  v.link = spec.d_m < 0 ? r.approach_link : spec.d_m < r.box_length_m ? r.box_link : r.exit_link;
   if (spec.d_m >= 0) {
     v.crossed = true;
     v.crossed_s = spec.crossed_s >= 0 ? spec.crossed_s : s_.time_s;

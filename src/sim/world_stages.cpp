@@ -177,8 +177,8 @@ void World::stage_integrate() {
     if (v.in_control_zone(control)) {
       switch (v.command.kind) {
         case Command::Kind::kHold:
-          a = std::min(a, std::max(-b, idm_accel(idm_, v.speed_mps, -v.d_m, 0.0,
-                                                 units::kHoldJamGap_m)));
+          a = std::min(
+              a, std::max(-b, idm_accel(idm_, v.speed_mps, -v.d_m, 0.0, units::kHoldJamGap_m)));
           break;
         case Command::Kind::kAccel:
           a = std::min(a, v.command.acc_mps2);
@@ -309,7 +309,8 @@ void World::stage_advance() {
     // Link transitions: approach -> box -> exit.
     for (;;) {
       const int next = v.link == r.approach_link ? r.box_link
-                       : v.link == r.box_link    ? r.exit_link : -1;
+                       : v.link == r.box_link    ? r.exit_link
+                                                 : -1;
       if (next < 0 || v.pos_m < link_offset(v.movement, next)) break;
       auto& members = s_.link_members[v.link];
       members.erase(std::find(members.begin(), members.end(), v.id));

@@ -15,7 +15,7 @@ namespace sacrwb::control {
 
 // Gap-acceptance parameters of the 'human' controller.
 struct HumanConfig {
-  double critical_gap_s = 3.0;    // a moving foe arriving at the shared zone sooner blocks entry
+  double critical_gap_s = 3.0;      // a moving foe arriving at the shared zone sooner blocks entry
   double braking_decel_mps2 = 0.5;  // a foe decelerating harder is taken to be stopping
 
   void visit(config::Visitor& v);
@@ -34,8 +34,7 @@ class Controller : public sim::CommandSource {
 };
 
 // Rule controllers by name: "idm", "human", "fcfs". Throws Error listing the names otherwise.
-std::unique_ptr<Controller> make_rule_controller(const std::string& name,
-                                                 const ControlConfig& cfg);
+std::unique_ptr<Controller> make_rule_controller(const std::string& name, const ControlConfig& cfg);
 std::vector<std::string> rule_controller_names();
 
 // Helpers shared by the rule controllers.

@@ -19,8 +19,8 @@ class Visitor {
   virtual void integer(const char* key, std::int64_t& value, std::int64_t lo, std::int64_t hi,
                        const char* doc) = 0;
   virtual void flag(const char* key, bool& value, const char* doc) = 0;
-  virtual void choice(const char* key, std::string& value,
-                      const std::vector<std::string>& allowed, const char* doc) = 0;
+  virtual void choice(const char* key, std::string& value, const std::vector<std::string>& allowed,
+                      const char* doc) = 0;
   // Free text, e.g. a file path.
   virtual void text(const char* key, std::string& value, const char* doc) = 0;
   virtual void begin_section(const char* name, const char* doc) = 0;

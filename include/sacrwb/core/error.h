@@ -17,9 +17,7 @@ class Error : public std::runtime_error {
 class ConfigError : public Error {
  public:
   ConfigError(std::string where, std::string key, std::string message)
-      : Error(compose(where, key, message)),
-        where_(std::move(where)),
-        key_(std::move(key)) {}
+      : Error(compose(where, key, message)), where_(std::move(where)), key_(std::move(key)) {}
   const std::string& where() const { return where_; }
   const std::string& key() const { return key_; }
 

@@ -10,7 +10,7 @@
 namespace sacrwb::sim {
 
 struct LayoutConfig {
-  std::string layout = "dedicated";     // "dedicated" (GL, GS, GR lanes) or "shared" (GL+GS, GR)
+  std::string layout = "dedicated";       // "dedicated" (GL, GS, GR lanes) or "shared" (GL+GS, GR)
   std::string conflict_set = "geometry";  // "geometry" or "paper" (reference code's set)
   double approach_length_m = 200.0;
   double exit_length_m = 100.0;

@@ -32,6 +32,7 @@ class DemandProfile {
   const std::string& name() const { return name_; }
 
  private:
+  static DemandProfile from_csv(const std::string& path);
   enum class Kind { kPiecewise, kRamp };
   Kind kind_ = Kind::kPiecewise;
   std::string name_;

@@ -24,27 +24,27 @@ struct MetricsRecorder {
   std::int64_t collisions = 0;
   std::int64_t stopped_in_box = 0;  // training-mode removals
   std::int64_t deadlock_breaks = 0;
-  std::int64_t pet_events = 0;      // conflicting pairs with PET < kPetThreshold_s
-  double min_pet_s = -1;            // -1: no pair passed through a shared zone
-  double queued_integral = 0;       // sum over sub-steps of queued vehicles x dt
-  double vehicle_seconds = 0;       // simulated vehicle-seconds
-  double speed_integral = 0;        // sum of speed x dt (window)
+  std::int64_t pet_events = 0;  // conflicting pairs with PET < kPetThreshold_s
+  double min_pet_s = -1;        // -1: no pair passed through a shared zone
+  double queued_integral = 0;   // sum over sub-steps of queued vehicles x dt
+  double vehicle_seconds = 0;   // simulated vehicle-seconds
+  double speed_integral = 0;    // sum of speed x dt (window)
   double window_vehicle_seconds = 0;
-  double window_s = 0;              // simulated seconds inside the window
+  double window_s = 0;  // simulated seconds inside the window
 };
 
 struct Metrics {
-  double awt_s = 0;             // mean waiting time of crossed vehicles
-  double delay_s = 0;           // mean time loss up to leaving the box
-  double aql_veh = 0;           // mean queued vehicles per controlled approach lane
+  double awt_s = 0;    // mean waiting time of crossed vehicles
+  double delay_s = 0;  // mean time loss up to leaving the box
+  double aql_veh = 0;  // mean queued vehicles per controlled approach lane
   double collision_rate_pct = 0;
   std::int64_t collisions = 0;
   std::int64_t crossed = 0;
   std::int64_t inserted = 0, exited = 0, removed = 0, present = 0;
   std::int64_t still_waiting = 0;  // present, not crossed, waited > 0
   double still_waiting_mean_s = 0;
-  std::int64_t backlog = 0;        // scheduled but not yet inserted
-  double throughput_vph = 0;       // crossings per hour of the window
+  std::int64_t backlog = 0;   // scheduled but not yet inserted
+  double throughput_vph = 0;  // crossings per hour of the window
   double mean_speed_mps = 0;
   std::int64_t pet_events = 0;
   double min_pet_s = -1;

@@ -33,14 +33,14 @@ struct Command {
 struct Vehicle {
   VehicleId id = kNoVehicle;
   MovementId movement = 0;
-  int link = 0;        // link holding the front bumper
-  double pos_m = 0;    // route position of the front bumper
-  double d_m = 0;      // box coordinate of the front bumper (< 0 before the stop line)
+  int link = 0;      // link holding the front bumper
+  double pos_m = 0;  // route position of the front bumper
+  double d_m = 0;    // box coordinate of the front bumper (< 0 before the stop line)
   double speed_mps = 0;
   double acc_mps2 = 0;  // applied during the last sub-step
   double length_m = 5, width_m = 2;
 
-  double scheduled_s = 0;         // scheduled arrival (delay counts from here)
+  double scheduled_s = 0;  // scheduled arrival (delay counts from here)
   double inserted_s = 0;
   double zone_entered_s = -1;     // entered the control zone
   double line_reached_s = -1;     // head of its lane and within at_line_m of the line

@@ -1,0 +1,94 @@
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+namespace {
+
+struct Result {
+  int code;
+  std::string out;  // stdout and stderr
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = std::string(SACRWB_BINARY) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf{};
+  while (fgets(buf.data(), buf.size(), p)) out += buf.data();
+  const int status = pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+int lines(const std::string& s) {
+  int n = 0;
+  for (char c : s) n += c == '\n';
+  return n;
+}
+
+TEST(Cli, VersionAndHelp) {
+  const Result v = run("--version");
+  EXPECT_EQ(v.code, 0);
+  EXPECT_NE(v.out.find("sacrwb "), std::string::npos);
+  const Result h = run("simulate --help");
+  EXPECT_EQ(h.code, 0);
+  EXPECT_NE(h.out.find("--controller"), std::string::npos);
+  EXPECT_NE(h.out.find("--trace"), std::string::npos);
+}
+
+TEST(Cli, BadControllerIsOneLineNamingFlagAndValues) {
+  const Result r = run("simulate --controller warp --steps 10");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(lines(r.out), 1) << r.out;
+  EXPECT_NE(r.out.find("--controller"), std::string::npos);
+  EXPECT_NE(r.out.find("idm, human, fcfs"), std::string::npos);
+}
+
+TEST(Cli, BadValuesExitTwo) {
+  for (const char* args :
+       {"simulate --format xml", "simulate --layout round", "simulate --steps 0",
+        "simulate --seed abc", "simulate --bogus", "simulate --demand no_such_file.csv",
+        "simulate --set world.dt_s=7", "simulate --set nothere.x=1", "frobnicate"}) {
+    const Result r = run(args);
+    EXPECT_EQ(r.code, 2) << args << "\n" << r.out;
+    EXPECT_EQ(lines(r.out), 1) << args << "\n" << r.out;
+  }
+}
+
+TEST(Cli, ConfigFileErrorNamesFileAndLine) {
+  const std::string path = ::testing::TempDir() + "bad.toml";
+  std::ofstream(path) << "[world]\ndt_s = 0.1\nspeed = 3\n";
+  const Result r = run("simulate --config " + path);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("bad.toml:3"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("world.speed"), std::string::npos) << r.out;
+}
+
+TEST(Cli, JsonHasTheMetricKeys) {
+  const Result r = run("simulate --controller fcfs --demand low --steps 200 --format json");
+  ASSERT_EQ(r.code, 0) << r.out;
+  for (const char* key :
+       {"awt_s", "delay_s", "aql_veh", "collision_rate_pct", "collisions", "crossed", "inserted",
+        "exited", "removed", "present", "still_waiting", "backlog", "throughput_vph", "min_pet_s",
+        "steps", "seed", "deadlock_breaks", "vehicle_seconds", "wall_s"})
+    EXPECT_NE(r.out.find(std::string("\"") + key + "\":"), std::string::npos) << key;
+}
+
+TEST(Cli, TraceHasOneRowPerVehiclePerDecision) {
+  const std::string path = ::testing::TempDir() + "trace.csv";
+  const Result r = run("simulate --controller fcfs --demand low --steps 50 --trace " + path);
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ifstream in(path);
+  std::string header;
+  std::getline(in, header);
+  EXPECT_EQ(header,
+            "time_s,id,movement,pos_m,d_m,x_m,y_m,heading_rad,speed_mps,acc_mps2,controlled");
+  int rows = 0;
+  for (std::string line; std::getline(in, line);) ++rows;
+  EXPECT_GT(rows, 20);
+}
+
+}  // namespace

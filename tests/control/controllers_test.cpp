@@ -1,0 +1,194 @@
+#include <gtest/gtest.h>
+
+#include "sacrwb/control/controller.h"
+#include "sacrwb/control/fcfs.h"
+#include "sacrwb/control/human.h"
+#include "sacrwb/control/runner.h"
+#include "sacrwb/sim/world.h"
+
+namespace sacrwb::control {
+namespace {
+
+using sim::Approach;
+using sim::Turn;
+
+sim::ScenarioConfig scenario(const char* demand, const char* layout = "dedicated") {
+  sim::ScenarioConfig cfg;
+  cfg.demand.profile = demand;
+  cfg.layout.layout = layout;
+  return cfg;
+}
+
+// Two vehicles of conflicting movements both inside their intervals of the shared zone.
+int simultaneous_zone_occupancy(const sim::World& w) {
+  int n = 0;
+  const auto& vs = w.vehicles();
+  for (const auto& a : vs)
+    for (const sim::ConflictZone& z : w.layout().zones(a.movement)) {
+      if (!(a.d_m >= z.begin_m && a.d_m < z.end_m)) continue;
+      for (int j : w.box_occupants(z.other)) {
+        const auto& b = vs[j];
+        if (b.d_m >= z.other_begin_m && b.d_m < z.other_end_m) ++n;
+      }
+    }
+  return n;
+}
+
+TEST(Fcfs, NeverTwoConflictingVehiclesInASharedZone) {
+  for (const char* layout : {"dedicated", "shared"})
+    for (const char* demand : {"medium", "high"}) {
+      sim::World w(scenario(demand, layout), 1);
+      FcfsController fcfs;
+      MixedTraffic src(fcfs, HumanConfig{});
+      for (int i = 0; i < 10000; ++i) {
+        w.substep(src);
+        ASSERT_EQ(simultaneous_zone_occupancy(w), 0)
+            << layout << " " << demand << " t=" << w.time_s();
+      }
+      EXPECT_EQ(w.metrics().collisions, 0);
+      EXPECT_GT(w.metrics().crossed, 200);
+    }
+}
+
+TEST(Fcfs, FirstToTheLineGoesFirst) {
+  sim::ScenarioConfig cfg = scenario("none");
+  sim::World w(cfg, 1);
+  const auto s = w.spawn({sim::movement_id(Approach::kSouth, Turn::kStraight), -20.0, 8.0});
+  w.spawn({sim::movement_id(Approach::kEast, Turn::kStraight), -28.0, 8.0});
+  FcfsController fcfs;
+  MixedTraffic src(fcfs, HumanConfig{});
+  double s_cross = -1, e_cross = -1;
+  for (int i = 0; i < 400; ++i) {
+    w.substep(src);
+    for (const auto& ev : w.events().crossed) (ev.id == s ? s_cross : e_cross) = ev.time_s;
+    w.clear_events();
+  }
+  ASSERT_GT(s_cross, 0);
+  ASSERT_GT(e_cross, 0);
+  EXPECT_LT(s_cross, e_cross);
+}
+
+// Independent statement of the gap rule: when a human vehicle crosses, no conflicting vehicle
+// is in the box short of clearing the shared zone, and no moving, non-braking foe is due at
+// the zone within the critical gap.
+TEST(Human, NeverEntersWithAFoeInsideItsCriticalGap) {
+  const HumanConfig hc;
+  for (const char* demand : {"medium", "high"}) {
+    sim::World w(scenario(demand), 2);
+    HumanController human(hc);
+    MixedTraffic src(human, hc);
+    int crossings = 0;
+    for (int i = 0; i < 10000; ++i) {
+      const std::vector<sim::Vehicle> before = w.vehicles();
+      w.substep(src);
+      for (const auto& ev : w.events().crossed) {
+        if (ev.movement >= sim::kNumControlledMovements) continue;
+        ++crossings;
+        for (const sim::ConflictZone& z : w.layout().zones(ev.movement))
+          for (const auto& u : before) {
+            if (u.movement != z.other) continue;
+            if (u.crossed) {
+              EXPECT_GE(u.d_m, z.other_end_m) << "foe inside the box at t=" << ev.time_s;
+            } else if (u.speed_mps >= 1.0 && u.acc_mps2 >= -hc.braking_decel_mps2) {
+              const double eta = (z.other_begin_m - u.d_m) / u.speed_mps;
+              EXPECT_GE(eta, hc.critical_gap_s) << "foe within the gap at t=" << ev.time_s;
+            }
+          }
+      }
+      w.clear_events();
+    }
+    EXPECT_GT(crossings, 250);
+    EXPECT_EQ(w.metrics().collisions, 0);
+  }
+}
+
+TEST(Human, StopsBeforeGoing) {
+  sim::World w(scenario("none"), 1);
+  const auto id = w.spawn({sim::movement_id(Approach::kNorth, Turn::kLeft), -30.0, 10.0});
+  HumanController human;
+  MixedTraffic src(human, HumanConfig{});
+  double stopped = -1, crossed = -1;
+  for (int i = 0; i < 300 && crossed < 0; ++i) {
+    const int k = w.index_of(id);
+    if (k >= 0 && w.vehicles()[k].stopped_at_line_s >= 0 && stopped < 0)
+      stopped = w.vehicles()[k].stopped_at_line_s;
+    w.substep(src);
+    for (const auto& ev : w.events().crossed) crossed = ev.time_s;
+    w.clear_events();
+  }
+  ASSERT_GT(stopped, 0);
+  EXPECT_GT(crossed, stopped);
+}
+
+TEST(Human, RightBeforeLeftOnSimultaneousStops) {
+  sim::World w(scenario("none"), 1);
+  // South and east arrive identically; east is on the right of south, so east goes first.
+  const auto s = w.spawn({sim::movement_id(Approach::kSouth, Turn::kStraight), -20.0, 6.0});
+  w.spawn({sim::movement_id(Approach::kEast, Turn::kStraight), -20.0, 6.0});
+  HumanController human;
+  MixedTraffic src(human, HumanConfig{});
+  double s_cross = -1, e_cross = -1;
+  for (int i = 0; i < 400; ++i) {
+    w.substep(src);
+    for (const auto& ev : w.events().crossed) (ev.id == s ? s_cross : e_cross) = ev.time_s;
+    w.clear_events();
+  }
+  ASSERT_GT(e_cross, 0);
+  ASSERT_GT(s_cross, 0);
+  EXPECT_LT(e_cross, s_cross);
+}
+
+TEST(Idm, UncontrolledTrafficCollides) {
+  sim::World w(scenario("medium"), 1);
+  auto idm = make_rule_controller("idm", ControlConfig{});
+  EpisodeOptions opt;
+  opt.decision_steps = 1000;
+  const EpisodeResult r = run_episode(w, *idm, HumanConfig{}, opt);
+  EXPECT_GT(r.metrics.collisions, 0);
+}
+
+TEST(RuleControllers, SafeAndFlowingOnLowAndMedium) {
+  for (const char* name : {"fcfs", "human"})
+    for (const char* demand : {"low", "medium"})
+      for (std::uint64_t seed : {1, 2, 3}) {
+        sim::World w(scenario(demand), seed);
+        auto c = make_rule_controller(name, ControlConfig{});
+        EpisodeOptions opt;
+        opt.decision_steps = 1000;
+        const EpisodeResult r = run_episode(w, *c, HumanConfig{}, opt);
+        const double demand_vph = std::string(demand) == "low" ? 600.0 : 1200.0;
+        const double min_share = std::string(demand) == "low" ? 0.9 : 0.75;
+        EXPECT_EQ(r.metrics.collisions, 0) << name << demand << seed;
+        EXPECT_GE(r.metrics.throughput_vph, min_share * demand_vph) << name << demand << seed;
+        EXPECT_EQ(r.metrics.inserted, r.metrics.exited + r.metrics.removed + r.metrics.present);
+      }
+}
+
+TEST(MixedTraffic, UncontrolledVehiclesBehaveAsHuman) {
+  sim::ScenarioConfig cfg = scenario("medium");
+  cfg.world.rv_rate = 0.5;
+  sim::World w(cfg, 1);
+  auto idm = make_rule_controller("idm", ControlConfig{});
+  MixedTraffic src(*idm, HumanConfig{});
+  int held_human = 0, held_rl = 0;
+  for (int i = 0; i < 3000; ++i) {
+    w.substep(src);
+    for (const auto& v : w.vehicles())
+      if (v.in_control_zone(30.0) && v.command.kind == sim::Command::Kind::kHold)
+        (v.rl ? held_rl : held_human)++;
+  }
+  EXPECT_GT(held_human, 0);
+  EXPECT_EQ(held_rl, 0);
+}
+
+TEST(RuleControllers, UnknownNameListsAllowed) {
+  try {
+    make_rule_controller("nope", ControlConfig{});
+    FAIL() << "expected an error";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("idm, human, fcfs"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace sacrwb::control

@@ -1,0 +1,99 @@
+#include "sacrwb/sim/demand.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+
+#include "sacrwb/core/error.h"
+
+namespace sacrwb::sim {
+namespace {
+
+std::string write_temp(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+std::array<int, kNumMovements> count_arrivals(const DemandProfile& p, double horizon) {
+  DemandGenerator g(&p, 9);
+  std::vector<DemandGenerator::Arrival> out;
+  g.generate(horizon, out);
+  std::array<int, kNumMovements> n{};
+  double last = 0;
+  for (const auto& a : out) {
+    EXPECT_GE(a.time_s, last);
+    last = a.time_s;
+    ++n[a.movement];
+  }
+  return n;
+}
+
+TEST(Demand, PresetRatesArePoisson) {
+  DemandConfig cfg;
+  cfg.profile = "medium";
+  const DemandProfile p = DemandProfile::from_config(cfg);
+  const double horizon = 100000.0;
+  const auto n = count_arrivals(p, horizon);
+  for (int m = 0; m < kNumControlledMovements; ++m) {
+    const double expected = 150.0 * horizon / 3600.0;  // 4167
+    EXPECT_NEAR(n[m], expected, 4 * std::sqrt(expected)) << m;
+  }
+  for (int m = kNumControlledMovements; m < kNumMovements; ++m) EXPECT_EQ(n[m], 0);
+  EXPECT_NEAR(p.mean_total_vph(1000), 1200.0, 1e-9);
+}
+
+TEST(Demand, RampRisesFromLowToHigh) {
+  DemandConfig cfg;
+  cfg.profile = "ramp";
+  cfg.ramp_duration_s = 1000;
+  const DemandProfile p = DemandProfile::from_config(cfg);
+  EXPECT_DOUBLE_EQ(p.rate_vph(0, 0.0), 75.0);
+  EXPECT_DOUBLE_EQ(p.rate_vph(0, 500.0), 187.5);
+  EXPECT_DOUBLE_EQ(p.rate_vph(0, 2000.0), 300.0);
+  // Thinning keeps the expected count: integral of the ramp over 1000 s = 52.1 per movement.
+  int total = 0;
+  for (std::uint64_t seed = 0; seed < 40; ++seed) {
+    DemandGenerator g(&p, seed);
+    std::vector<DemandGenerator::Arrival> out;
+    g.generate(1000.0, out);
+    total += static_cast<int>(out.size());
+  }
+  const double expected = 40 * 8 * 187.5 * 1000 / 3600.0;
+  EXPECT_NEAR(total, expected, 4 * std::sqrt(expected));
+}
+
+TEST(Demand, CsvProfile) {
+  DemandConfig cfg;
+  cfg.profile = write_temp("flows.csv", "time_s,S_GS,W-GL\n0,100,0\n500,0,200\n");
+  const DemandProfile p = DemandProfile::from_config(cfg);
+  const MovementId sgs = parse_movement("S-GS"), wgl = parse_movement("W-GL");
+  EXPECT_DOUBLE_EQ(p.rate_vph(sgs, 10), 100);
+  EXPECT_DOUBLE_EQ(p.rate_vph(sgs, 600), 0);
+  EXPECT_DOUBLE_EQ(p.rate_vph(wgl, 600), 200);
+  EXPECT_DOUBLE_EQ(p.rate_vph(parse_movement("N-GS"), 10), 0);
+}
+
+TEST(Demand, CsvErrorsNameFileAndLine) {
+  DemandConfig cfg;
+  auto err = [&](const std::string& text) {
+    cfg.profile = write_temp("bad.csv", text);
+    try {
+      DemandProfile::from_config(cfg);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(err("time_s,S_GS\n0,abc\n").find("bad.csv:2"), std::string::npos);
+  EXPECT_NE(err("time_s,Q_GS\n0,1\n").find("Q_GS"), std::string::npos);
+  EXPECT_NE(err("time_s,S_GS\n0,1\n0,2\n").find("increase"), std::string::npos);
+  EXPECT_NE(err("S_GS\n1\n").find("time_s"), std::string::npos);
+  EXPECT_NE(err("time_s,S_GS\n0,1,2\n").find("columns"), std::string::npos);
+  cfg.profile = "no/such/file.csv";
+  EXPECT_THROW(DemandProfile::from_config(cfg), Error);
+}
+
+}  // namespace
+}  // namespace sacrwb::sim
