@@ -6,7 +6,8 @@ namespace sacrwb::sim {
 
 bool overlaps(const Obb& a, const Obb& b) {
   const Vec2 d = b.c - a.c;
-  const double r = a.radius() + b.radius();
+  // Cheap rejection: half length + half width bounds each rectangle's circumradius.
+  const double r = a.half_length + a.half_width + b.half_length + b.half_width;
   if (d.dot(d) >= r * r) return false;
   const Vec2 av{-a.u.y, a.u.x}, bv{-b.u.y, b.u.x};
   const Vec2 axes[4] = {a.u, av, b.u, bv};

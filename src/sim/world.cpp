@@ -19,8 +19,9 @@ World::World(const ScenarioConfig& cfg, std::shared_ptr<const Layout> layout,
              std::uint64_t world_index)
     : cfg_(cfg), layout_(std::move(layout)), demand_(std::move(demand)) {
   cfg_.validate();
-  idm_ = {cfg.idm.a_max_mps2, cfg.idm.time_headway_s, cfg.idm.b_comfort_mps2, cfg.idm.s0_m,
-          cfg.world.v_max_mps};
+  idm_ = IdmModel({cfg.idm.a_max_mps2, cfg.idm.time_headway_s, cfg.idm.b_comfort_mps2, cfg.idm.s0_m,
+                   cfg.world.v_max_mps});
+  training_ = cfg.world.training();
   dt_ = cfg.world.dt_s;
   const std::uint64_t world_seed = derive_seed(seed, world_index);
   s_.rng = Rng(world_seed, 1);
@@ -61,12 +62,12 @@ double World::free_flow_time_s(MovementId m) const {
 void World::add_to_link(int link, VehicleId id) {
   auto& members = s_.link_members[link];
   const Vehicle& v = s_.vehicles[s_.index_of_id[id]];
-  const double local = v.pos_m - link_offset(v.movement, link);
+  const double local = v.pos_m - v.link_start_m;
   // Keep front-most first; a newcomer is usually the rearmost, so search from the back.
   auto it = members.end();
   while (it != members.begin()) {
     const Vehicle& u = s_.vehicles[s_.index_of_id[*(it - 1)]];
-    if (u.pos_m - link_offset(u.movement, link) >= local) break;
+    if (u.pos_m - u.link_start_m >= local) break;
     --it;
   }
   members.insert(it, id);
@@ -107,6 +108,7 @@ VehicleId World::spawn(const SpawnSpec& spec) {
     v.crossed_s = spec.crossed_s >= 0 ? spec.crossed_s : s_.time_s;
     v.zone_entered_s = v.line_reached_s = v.crossed_s;
   }
+  v.link_start_m = link_offset(v.movement, v.link);
   v.in_box = v.d_m > 0 && v.d_m - v.length_m < r.box_length_m;
   s_.index_of_id.push_back(static_cast<std::int32_t>(s_.vehicles.size()));
   s_.vehicles.push_back(v);

@@ -26,13 +26,14 @@ void World::substep(CommandSource& source) {
 // ---- insert: arrivals join their lane's backlog; a lane's first waiting vehicle enters when
 // the lane start has at least the jam distance free.
 void World::stage_insert() {
-  thread_local std::vector<DemandGenerator::Arrival> arrivals;
+  auto& arrivals = arrivals_scratch_;
   arrivals.clear();
   s_.demand.generate(s_.time_s, arrivals);
   for (const auto& a : arrivals)
     s_.backlog[layout_->route(a.movement).approach_link].push_back({a.time_s, a.movement});
 
-  for (int link = 0; link < layout_->num_links(); ++link) {
+  const int approach_links = kNumApproaches * layout_->lanes_per_road();
+  for (int link = 0; link < approach_links; ++link) {
     auto& queue = s_.backlog[link];
     if (queue.empty()) continue;
     const auto& members = s_.link_members[link];
@@ -42,10 +43,10 @@ void World::stage_insert() {
       gap = u.pos_m - u.length_m;  // approach links start at route position 0
       v_leader = u.speed_mps;
     }
-    if (gap < idm_.s0_m) continue;
+    if (gap < idm_.p.s0_m) continue;
     // Fastest speed (in 1 m/s steps) at which IDM needs no more than comfortable braking.
     double speed = cfg_.world.v_max_mps;
-    while (speed > 0 && idm_accel(idm_, speed, gap, v_leader) < -idm_.b_comfort_mps2)
+    while (speed > 0 && idm_.accel(speed, gap, v_leader) < -idm_.p.b_comfort_mps2)
       speed = std::max(0.0, speed - 1.0);
 
     const Pending p = queue.front();
@@ -97,11 +98,11 @@ void World::find_leader(Vehicle& v, int rank_in_link) {
   v.gap_m = kNoLeaderGap_m;
   v.leader_speed_mps = 0;
   const auto& members = s_.link_members[v.link];
-  const double own_local = v.pos_m - link_offset(v.movement, v.link);
+  const double own_local = v.pos_m - v.link_start_m;
   if (rank_in_link > 0) {
     const Vehicle& u = s_.vehicles[s_.index_of_id[members[rank_in_link - 1]]];
     v.leader = u.id;
-    v.gap_m = (u.pos_m - link_offset(u.movement, v.link)) - u.length_m - own_local;
+    v.gap_m = (u.pos_m - u.link_start_m) - u.length_m - own_local;
     v.leader_speed_mps = u.speed_mps;
   } else {
     // Front-most on its link: look along the rest of its own route.
@@ -116,7 +117,7 @@ void World::find_leader(Vehicle& v, int rank_in_link) {
       if (!ahead.empty()) {
         const Vehicle& u = s_.vehicles[s_.index_of_id[ahead.back()]];
         v.leader = u.id;
-        v.gap_m = dist + (u.pos_m - link_offset(u.movement, next)) - u.length_m;
+        v.gap_m = dist + (u.pos_m - u.link_start_m) - u.length_m;
         v.leader_speed_mps = u.speed_mps;
         break;
       }
@@ -166,19 +167,19 @@ void World::find_yield_target(Vehicle& v) {
 // ---- integrate: IDM, commands, yielding; ballistic update of speed and position.
 void World::stage_integrate() {
   const double control = cfg_.layout.control_distance_m;
-  const double b = idm_.b_comfort_mps2;
+  const double b = idm_.p.b_comfort_mps2;
   const double emergency = cfg_.idm.emergency_decel_mps2;
   const double v_max = cfg_.world.v_max_mps;
   prev_pos_.resize(s_.vehicles.size());
+  longest_yield_stop_s_ = 0.0;
   for (std::size_t i = 0; i < s_.vehicles.size(); ++i) {
     Vehicle& v = s_.vehicles[i];
     prev_pos_[i] = v.pos_m;
-    double a = idm_accel(idm_, v.speed_mps, v.gap_m, v.leader_speed_mps);
+    double a = idm_.accel(v.speed_mps, v.gap_m, v.leader_speed_mps);
     if (v.in_control_zone(control)) {
       switch (v.command.kind) {
         case Command::Kind::kHold:
-          a = std::min(
-              a, std::max(-b, idm_accel(idm_, v.speed_mps, -v.d_m, 0.0, units::kHoldJamGap_m)));
+          a = std::min(a, std::max(-b, idm_.accel(v.speed_mps, -v.d_m, 0.0, units::kHoldJamGap_m)));
           break;
         case Command::Kind::kAccel:
           a = std::min(a, v.command.acc_mps2);
@@ -188,8 +189,8 @@ void World::stage_integrate() {
       }
     }
     if (v.yielding)
-      a = std::min(a, idm_accel(idm_, v.speed_mps, v.yield_gap_m, 0.0, units::kYieldJamGap_m));
-    a = std::clamp(a, -emergency, idm_.a_max_mps2);
+      a = std::min(a, idm_.accel(v.speed_mps, v.yield_gap_m, 0.0, units::kYieldJamGap_m));
+    a = std::clamp(a, -emergency, idm_.p.a_max_mps2);
 
     const double v0 = v.speed_mps;
     double v1 = v0 + a * dt_;
@@ -208,6 +209,7 @@ void World::stage_integrate() {
     v.d_m += dist;
     if (v1 < units::kStoppedSpeed_mps) {
       v.stopped_for_s += dt_;
+      if (v.yielding) longest_yield_stop_s_ = std::max(longest_yield_stop_s_, v.stopped_for_s);
       if (!v.crossed) v.waiting_s += dt_;
     } else {
       v.stopped_for_s = 0.0;
@@ -237,7 +239,8 @@ void World::stage_detect_collisions() {
         record_collision(in_box_scratch_[i], in_box_scratch_[j], true);
   for (std::size_t i = 0; i < n; ++i) {
     const Vehicle& v = s_.vehicles[i];
-    if (v.leader == kNoVehicle) continue;
+    // The gap can only have closed by the distance the follower moved.
+    if (v.leader == kNoVehicle || v.gap_m >= v.pos_m - prev_pos_[i]) continue;
     const int j = index_of(v.leader);
     if (j < 0) continue;
     const Vehicle& u = s_.vehicles[j];
@@ -268,8 +271,8 @@ void World::stage_advance() {
   const double t = s_.time_s;
   const bool in_window = t > s_.metrics.window_start_s;
   const double control = cfg_.layout.control_distance_m;
-  thread_local std::vector<int> removals;
-  thread_local std::vector<RemovalReason> reasons;
+  auto& removals = removal_scratch_;
+  auto& reasons = reason_scratch_;
   removals.clear();
   reasons.clear();
   for (std::size_t i = 0; i < s_.vehicles.size(); ++i) {
@@ -307,14 +310,17 @@ void World::stage_advance() {
     if (v.crossed && prev_d < r.box_length_m + v.length_m) update_pet(v, prev_d);
 
     // Link transitions: approach -> box -> exit.
-    for (;;) {
+    while (v.pos_m >= v.link_start_m + layout_->link(v.link).length_m) {
       const int next = v.link == r.approach_link ? r.box_link
                        : v.link == r.box_link    ? r.exit_link
                                                  : -1;
-      if (next < 0 || v.pos_m < link_offset(v.movement, next)) break;
+      if (next < 0) break;
+      const double next_start = link_offset(v.movement, next);
+      if (v.pos_m < next_start) break;
       auto& members = s_.link_members[v.link];
       members.erase(std::find(members.begin(), members.end(), v.id));
       v.link = next;
+      v.link_start_m = next_start;
       add_to_link(next, v.id);
     }
 
@@ -326,7 +332,7 @@ void World::stage_advance() {
     } else if (collided_[i]) {
       removals.push_back(static_cast<int>(i));
       reasons.push_back(RemovalReason::kCollision);
-    } else if (cfg_.world.training() && v.in_box && v.speed_mps < units::kStoppedSpeed_mps) {
+    } else if (training_ && v.in_box && v.speed_mps < units::kStoppedSpeed_mps) {
       removals.push_back(static_cast<int>(i));
       reasons.push_back(RemovalReason::kStoppedInBox);
     }
@@ -370,6 +376,7 @@ void World::update_pet(Vehicle& v, double prev_d) {
 // entered first stops yielding (SUMO's teleport plays this role there).
 void World::break_deadlocks() {
   const double timeout = cfg_.world.deadlock_timeout_s;
+  if (longest_yield_stop_s_ < timeout) return;
   int chosen = -1;
   for (std::size_t i = 0; i < s_.vehicles.size(); ++i) {
     const Vehicle& v = s_.vehicles[i];

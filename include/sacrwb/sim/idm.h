@@ -16,6 +16,33 @@ struct IdmParams {
   double b_comfort_mps2 = 5.0;
   double s0_m = 10.0;
   double v0_mps = 10.0;
+
+  // 1 / (2 sqrt(a_max b)), the coefficient of the approach term, computed once.
+  double approach_coeff() const { return 0.5 / std::sqrt(a_max_mps2 * b_comfort_mps2); }
+};
+
+// IdmParams with the derived constants cached for the simulator's hot loop.
+struct IdmModel {
+  IdmParams p;
+  double inv_v0 = 0.1, approach = 0.0;
+  IdmModel() : IdmModel(IdmParams{}) {}
+  explicit IdmModel(const IdmParams& params)
+      : p(params), inv_v0(1.0 / params.v0_mps), approach(params.approach_coeff()) {}
+
+  double accel(double v, double gap_m, double v_leader, double s0) const {
+    const double r = v * inv_v0;
+    const double r2 = r * r;
+    double a = p.a_max_mps2 * (1.0 - r2 * r2);
+    if (gap_m < std::numeric_limits<double>::infinity()) {
+      const double dyn = v * p.time_headway_s + v * (v - v_leader) * approach;
+      const double q = (s0 + std::max(0.0, dyn)) / std::max(gap_m, 1e-3);
+      a -= p.a_max_mps2 * q * q;
+    }
+    return a;
+  }
+  double accel(double v, double gap_m, double v_leader) const {
+    return accel(v, gap_m, v_leader, p.s0_m);
+  }
 };
 
 inline constexpr double kNoLeaderGap_m = std::numeric_limits<double>::infinity();

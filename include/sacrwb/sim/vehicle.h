@@ -33,9 +33,10 @@ struct Command {
 struct Vehicle {
   VehicleId id = kNoVehicle;
   MovementId movement = 0;
-  int link = 0;      // link holding the front bumper
-  double pos_m = 0;  // route position of the front bumper
-  double d_m = 0;    // box coordinate of the front bumper (< 0 before the stop line)
+  int link = 0;             // link holding the front bumper
+  double link_start_m = 0;  // route position where that link begins
+  double pos_m = 0;         // route position of the front bumper
+  double d_m = 0;           // box coordinate of the front bumper (< 0 before the stop line)
   double speed_mps = 0;
   double acc_mps2 = 0;  // applied during the last sub-step
   double length_m = 5, width_m = 2;

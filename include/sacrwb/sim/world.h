@@ -57,7 +57,7 @@ class World final : public Backend {
 
   VehicleId spawn(const SpawnSpec& spec);
   std::shared_ptr<const Layout> shared_layout() const { return layout_; }
-  const IdmParams& idm() const { return idm_; }
+  const IdmParams& idm() const { return idm_.p; }
   const MetricsRecorder& recorder() const { return s_.metrics; }
 
   // The mutable state, copied whole by snapshot/restore.
@@ -110,14 +110,19 @@ class World final : public Backend {
   ScenarioConfig cfg_;
   std::shared_ptr<const Layout> layout_;
   std::shared_ptr<const DemandProfile> demand_;
-  IdmParams idm_;
+  IdmModel idm_;
   double dt_ = 0.1;
+  bool training_ = false;
   State s_;
   // Derived each sub-step (not part of the snapshot).
   std::vector<std::vector<int>> occupants_;
   std::vector<double> prev_pos_;
+  double longest_yield_stop_s_ = 0;  // longest standstill of a yielding vehicle this sub-step
   std::vector<char> collided_;
   std::vector<int> in_box_scratch_;
+  std::vector<DemandGenerator::Arrival> arrivals_scratch_;
+  std::vector<int> removal_scratch_;
+  std::vector<RemovalReason> reason_scratch_;
   std::vector<Obb> obb_scratch_;
 };
 
