@@ -17,8 +17,8 @@ void BM_Episode(benchmark::State& state, const char* controller, const char* dem
   sim::ScenarioConfig cfg;
   cfg.demand.profile = demand;
   auto layout = std::make_shared<const sim::Layout>(cfg.layout);
-  auto profile = std::make_shared<const sim::DemandProfile>(
-      sim::DemandProfile::from_config(cfg.demand));
+  auto profile =
+      std::make_shared<const sim::DemandProfile>(sim::DemandProfile::from_config(cfg.demand));
   auto c = control::make_rule_controller(controller, control::ControlConfig{});
   control::EpisodeOptions opt;
   opt.decision_steps = 1000;

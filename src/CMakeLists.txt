@@ -9,6 +9,7 @@ configure_file(${CMAKE_CURRENT_SOURCE_DIR}/core/version.h.in
 add_library(sacrwb_core
   core/config.cpp
   core/csv.cpp
+  core/progress.cpp
   core/rng.cpp
 )
 add_library(sacrwb::core ALIAS sacrwb_core)
@@ -29,6 +30,26 @@ add_library(sacrwb_sim
 add_library(sacrwb::sim ALIAS sacrwb_sim)
 target_link_libraries(sacrwb_sim PUBLIC sacrwb::core)
 
+add_library(sacrwb_env
+  env/environment.cpp
+  env/observation.cpp
+  env/reward.cpp
+)
+add_library(sacrwb::env ALIAS sacrwb_env)
+target_link_libraries(sacrwb_env PUBLIC sacrwb::sim)
+
+# Torch layers: one precompiled header, built once and reused.
+find_package(Torch REQUIRED)
+add_library(sacrwb_nn nn/sac_nets.cpp)
+add_library(sacrwb::nn ALIAS sacrwb_nn)
+target_link_libraries(sacrwb_nn PUBLIC sacrwb::core ${TORCH_LIBRARIES})
+target_precompile_headers(sacrwb_nn PRIVATE <torch/torch.h>)
+
+add_library(sacrwb_agents agents/replay.cpp agents/sac.cpp)
+add_library(sacrwb::agents ALIAS sacrwb_agents)
+target_link_libraries(sacrwb_agents PUBLIC sacrwb::nn)
+target_precompile_headers(sacrwb_agents REUSE_FROM sacrwb_nn)
+
 add_library(sacrwb_control
   control/controller.cpp
   control/fcfs.cpp
@@ -39,14 +60,30 @@ add_library(sacrwb_control
 add_library(sacrwb::control ALIAS sacrwb_control)
 target_link_libraries(sacrwb_control PUBLIC sacrwb::sim)
 
+add_library(sacrwb_experiment
+  experiment/blas_check.cpp
+  experiment/evaluate.cpp
+  experiment/sac_policy.cpp
+  experiment/train_config.cpp
+  experiment/trainer.cpp
+)
+add_library(sacrwb::experiment ALIAS sacrwb_experiment)
+target_link_libraries(sacrwb_experiment PUBLIC sacrwb::agents sacrwb::env sacrwb::control)
+target_precompile_headers(sacrwb_experiment REUSE_FROM sacrwb_nn)
+
 add_library(sacrwb_cli_lib
   cli/app.cpp
   cli/simulate.cpp
+  cli/learn.cpp
   cli/output.cpp
 )
 add_library(sacrwb::cli_lib ALIAS sacrwb_cli_lib)
-target_link_libraries(sacrwb_cli_lib PUBLIC sacrwb::control CLI11::CLI11
+target_link_libraries(sacrwb_cli_lib PUBLIC sacrwb::experiment CLI11::CLI11
                       nlohmann_json::nlohmann_json)
 
 add_executable(sacrwb cli/main.cpp)
 target_link_libraries(sacrwb PRIVATE sacrwb::cli_lib)
+
+# Torch-free sources of torch layers skip the precompiled header (cheaper to compile).
+set_source_files_properties(experiment/blas_check.cpp experiment/evaluate.cpp
+                            experiment/train_config.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)

@@ -10,9 +10,10 @@ int main_entry(int argc, char** argv) {
   CLI::App app{"sacrwb: risk-aware Soft Actor-Critic for unsignalized intersections"};
   app.set_version_flag("--version", std::string("sacrwb ") + kVersion);
   app.require_subcommand(1);
-  std::vector<std::pair<CLI::App*, Runner>> commands;
   const Runner simulate = add_simulate(app);
   const Runner config = add_config(app);
+  const Runner train = add_train(app);
+  const Runner eval = add_eval(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -28,6 +29,8 @@ int main_entry(int argc, char** argv) {
   try {
     if (app.got_subcommand("simulate")) return simulate();
     if (app.got_subcommand("config")) return config();
+    if (app.got_subcommand("train")) return train();
+    if (app.got_subcommand("eval")) return eval();
   } catch (const ConfigError& e) {
     std::cerr << "sacrwb: error: " << e.what() << "\n";
     return kExitUsage;

@@ -15,6 +15,8 @@ inline constexpr int kExitUsage = 2;
 using Runner = std::function<int()>;
 Runner add_simulate(CLI::App& app);
 Runner add_config(CLI::App& app);
+Runner add_train(CLI::App& app);
+Runner add_eval(CLI::App& app);
 
 int main_entry(int argc, char** argv);
 

@@ -8,21 +8,15 @@
 #include "sacrwb/control/controller.h"
 #include "sacrwb/control/runner.h"
 #include "sacrwb/core/error.h"
+#include "sacrwb/experiment/train_config.h"
 #include "sacrwb/sim/config.h"
 #include "sacrwb/sim/world.h"
 
 namespace sacrwb::cli {
 namespace {
 
-// The config a simulation reads: scenario sections plus the rule controllers' parameters.
-struct SimulateConfig {
-  sim::ScenarioConfig scenario;
-  control::ControlConfig control;
-  void visit(config::Visitor& v) {
-    scenario.visit(v);
-    control.visit(v);
-  }
-};
+// Every command reads the same config file; simulate uses its scenario and controller parts.
+using SimulateConfig = experiment::TrainConfig;
 
 struct SimulateArgs {
   std::string controller = "fcfs";

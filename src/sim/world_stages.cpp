@@ -345,7 +345,8 @@ void World::stage_advance() {
     const Vehicle& v = s_.vehicles[i];
     const bool exited = v.pos_m - v.length_m >= layout_->route(v.movement).end_m;
     if (!exited) {
-      s_.events.removed.push_back({t, v.id, v.movement, reasons[k], v.crossed, v.rl});
+      s_.events.removed.push_back(
+          {t, v.id, v.movement, reasons[k], v.crossed, v.rl, v.acc_integral});
       ++s_.metrics.removed;
       if (reasons[k] == RemovalReason::kStoppedInBox && in_window) ++s_.metrics.stopped_in_box;
     }

@@ -96,6 +96,7 @@ struct RemovalEvent {
   RemovalReason reason;
   bool crossed;
   bool rl;
+  double acc_integral;  // applied acceleration integrated since the last decision step
 };
 
 // Everything that happened since the last clear (a backend clears on request, typically at

@@ -1,0 +1,37 @@
+// Configuration of the multi-agent environment (DESIGN.md section 4): observation options,
+// reward weights (paper section IV: lambda = 1, 3, 10) and the episode length.
+#pragma once
+
+#include <cstdint>
+
+#include "sacrwb/core/config.h"
+
+namespace sacrwb::env {
+
+struct ObsConfig {
+  double waiting_norm_s = 300.0;  // T_max of U_S (paper)
+  double occupancy_floor = 0.05;  // an occupied block shows at least this (DESIGN deviation 1)
+  bool movement_onehot = false;   // append (GS, GL) of the ego movement
+
+  void visit(config::Visitor& v);
+};
+
+struct RewardConfig {
+  double lambda_eff = 1.0;
+  double lambda_risk = 3.0;
+  double lambda_safe = 10.0;
+  double acc_max_mps2 = 3.0;       // action a in [-1, 1] means 3 a m/s^2 (paper)
+  double conflict_progress = 0.8;  // a foe counts as a conflict until it passed 80% of its path
+
+  void visit(config::Visitor& v);
+};
+
+struct EnvConfig {
+  ObsConfig obs;
+  RewardConfig reward;
+  std::int64_t episode_steps = 1000;  // decision steps; the end is a truncation
+
+  void visit(config::Visitor& v);
+};
+
+}  // namespace sacrwb::env

@@ -1,0 +1,88 @@
+// The multi-agent intersection environment (DESIGN.md section 4) over any sim::Backend. Every
+// vehicle the controller drives becomes an agent at the first decision step after it enters
+// the control zone; all agents share one policy. step() takes one action per agent, advances
+// one decision interval and returns one transition per agent with its reward components.
+// An agent terminates when it crosses the stop line or is removed; the end of the episode is a
+// truncation (bootstrap there). Outcome labels arrive later: 0 when a vehicle that was an
+// agent leaves the box, 1 when it collides (or, in training mode, stops inside the box).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <unordered_set>
+#include <vector>
+
+#include "sacrwb/env/config.h"
+#include "sacrwb/env/observation.h"
+#include "sacrwb/env/reward.h"
+#include "sacrwb/sim/backend.h"
+
+namespace sacrwb::env {
+
+struct Transition {
+  sim::VehicleId id;
+  int obs_row;      // row of s_t in StepResult::prev_obs
+  int next_row;     // row of s_t+1 in Environment::observations(), -1 when terminated
+  float action;     // in [-1, 1]
+  double acc_mps2;  // applied, averaged over the interval
+  RewardParts parts;
+  bool terminated;
+};
+
+struct Outcome {
+  sim::VehicleId id;
+  bool collision;  // 1 = collided (or stopped in the box in training mode), 0 = left safely
+};
+
+struct StepResult {
+  std::vector<float> prev_obs;  // the observations the actions were chosen on (n x dim)
+  std::vector<Transition> transitions;
+  std::vector<Outcome> outcomes;
+  bool truncated = false;
+};
+
+class Environment {
+ public:
+  using BackendFactory = std::function<std::unique_ptr<sim::Backend>(std::uint64_t seed)>;
+
+  Environment(const EnvConfig& cfg, BackendFactory factory);
+
+  // Starts an episode on a fresh backend and observes the first agents.
+  void reset(std::uint64_t seed);
+  // One action per current agent, in agent order.
+  const StepResult& step(const std::vector<float>& actions);
+
+  int obs_dim() const { return builder_->dim(); }
+  int num_agents() const { return static_cast<int>(agents_.size()); }
+  const std::vector<sim::VehicleId>& agent_ids() const { return agents_; }
+  const std::vector<float>& observations() const { return obs_; }  // num_agents x obs_dim
+  std::int64_t steps() const { return steps_; }
+  bool done() const { return steps_ >= cfg_.episode_steps; }
+
+  // Drives the vehicles the controller does not drive (rv_rate < 1), every sub-step.
+  void set_background(sim::CommandSource* others) { background_ = others; }
+
+  sim::Backend& backend() { return *backend_; }
+  const EnvConfig& config() const { return cfg_; }
+  const ObservationBuilder& builder() const { return *builder_; }
+
+ private:
+  void observe();
+
+  EnvConfig cfg_;
+  BackendFactory factory_;
+  std::unique_ptr<sim::Backend> backend_;
+  std::unique_ptr<ObservationBuilder> builder_;
+  sim::CommandSource* background_ = nullptr;
+  std::int64_t steps_ = 0;
+
+  std::vector<sim::VehicleId> agents_;
+  std::vector<float> obs_;
+  std::vector<double> ranks_;                      // per agent, read at s_t
+  std::vector<char> conflicts_;                    // per agent, read at s_t
+  std::unordered_set<sim::VehicleId> controlled_;  // were agents, outcome pending
+  StepResult result_;
+};
+
+}  // namespace sacrwb::env

@@ -1,0 +1,36 @@
+// The reward of paper section II-C with the corrections of DESIGN.md section 4:
+//   r = lambda_eff r_eff + lambda_risk r_risk + lambda_safe r_safe
+//   r_eff  = (rank_i - 4.5) acc_i / acc_max, rank by direction waiting time (8 = longest,
+//            ties share the mean rank)
+//   r_safe = -acc_i / acc_max if a conflicting vehicle is in the box short of 80% of its path,
+//            else +acc_i / acc_max
+//   r_risk = -P(collision) from the risk predictor (0 without one)
+// acc_i is the acceleration actually applied, averaged over the decision interval; the rank
+// and the conflict flag are read at s_t, the observation the action was chosen on.
+#pragma once
+
+#include <array>
+
+#include "sacrwb/env/config.h"
+#include "sacrwb/env/observation.h"
+#include "sacrwb/sim/layout.h"
+
+namespace sacrwb::env {
+
+struct RewardParts {
+  double eff = 0, risk = 0, safe = 0;
+  double total(const RewardConfig& c) const {
+    return c.lambda_eff * eff + c.lambda_risk * risk + c.lambda_safe * safe;
+  }
+};
+
+// Rank (1..8, ties share the mean rank) of direction `dir` by waiting time.
+double waiting_rank(const std::array<double, kDirections>& waits, int dir);
+
+// True when a movement conflicting with `ego` has a vehicle active in the box.
+bool conflict_flag(const sim::Layout& layout, const TrafficSummary& s, sim::MovementId ego);
+
+// r_eff and r_safe for an applied acceleration; r_risk is left at 0.
+RewardParts reward_parts(const RewardConfig& c, double rank, bool conflict, double acc_mps2);
+
+}  // namespace sacrwb::env

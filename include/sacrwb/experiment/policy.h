@@ -1,0 +1,27 @@
+// A trained SAC policy as a controller (torch-free interface): deterministic actions tanh(mean)
+// for every controlled vehicle in the control zone, in one batched forward pass per decision.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "sacrwb/control/controller.h"
+#include "sacrwb/experiment/train_config.h"
+
+namespace sacrwb::experiment {
+
+// Loads RUN_DIR/checkpoint.pt for the run's config. Throws Error when the checkpoint is
+// missing, corrupt or does not match the config.
+std::unique_ptr<control::Controller> load_policy_controller(const std::string& run_dir,
+                                                            const TrainConfig& cfg);
+
+// Warns on stderr when LibTorch computes on the reference BLAS (about 4x slower than
+// OpenBLAS, DESIGN.md section 13). Returns the BLAS library found, or "".
+std::string check_blas(bool warn = true);
+
+}  // namespace sacrwb::experiment
+
+namespace sacrwb::experiment {
+// Sets LibTorch's intra-op threads (DESIGN.md section 13: default 1 per process).
+void set_torch_threads(int threads);
+}  // namespace sacrwb::experiment

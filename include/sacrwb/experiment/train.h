@@ -1,0 +1,32 @@
+// `sacrwb train`: the training loop of paper Algorithm 1 as corrected by DESIGN.md section 8
+// (synchronous learner, bootstrapping at truncation), without the risk predictor for now.
+// Torch-free interface; the loop lives in trainer.cpp.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace sacrwb::experiment {
+
+struct TrainOptions {
+  std::string config_path;
+  std::string out_dir;
+  std::vector<std::string> overrides;
+  std::optional<std::int64_t> seed;
+  std::optional<std::int64_t> threads;
+  bool resume = false;
+  bool quiet = false;  // no progress output (tests)
+};
+
+struct TrainSummary {
+  std::int64_t episodes = 0, env_steps = 0, updates = 0;
+  double wall_s = 0;
+};
+
+// Trains, writing config.toml, metrics.csv and checkpoint.pt into out_dir. Throws Error /
+// ConfigError with a clear message on bad input, a corrupt checkpoint or divergence.
+TrainSummary train(const TrainOptions& options);
+
+}  // namespace sacrwb::experiment

@@ -1,0 +1,40 @@
+// The configuration of `sacrwb train`: scenario, controllers for uncontrolled vehicles,
+// observation, reward, SAC and the training loop. Torch-free: the CLI reads it without LibTorch.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "sacrwb/agents/sac_config.h"
+#include "sacrwb/control/controller.h"
+#include "sacrwb/env/config.h"
+#include "sacrwb/sim/config.h"
+
+namespace sacrwb::experiment {
+
+struct TrainLoopConfig {
+  std::int64_t episodes = 500;         // paper
+  std::int64_t seed = 1;               // training seeds; evaluation uses 1001+ by default
+  std::int64_t checkpoint_every = 10;  // episodes
+  bool save_replay = true;             // checkpoints hold the filled replay: exact resume
+  std::int64_t threads = 1;            // LibTorch intra-op threads
+
+  void visit(config::Visitor& v);
+};
+
+struct TrainConfig {
+  sim::ScenarioConfig scenario;
+  control::ControlConfig control;
+  env::EnvConfig env;
+  agents::SacConfig sac;
+  TrainLoopConfig train;
+
+  void visit(config::Visitor& v);
+  void validate() const;
+};
+
+// Defaults <- file <- --set overrides, validated. Empty path: defaults only.
+TrainConfig load_train_config(const std::string& path, const std::vector<std::string>& overrides);
+
+}  // namespace sacrwb::experiment

@@ -1,0 +1,106 @@
+// `sacrwb train` and `sacrwb eval`.
+#include <iostream>
+#include <memory>
+
+#include "commands.h"
+#include "output.h"
+#include "sacrwb/core/error.h"
+#include "sacrwb/experiment/evaluate.h"
+#include "sacrwb/experiment/train.h"
+
+namespace sacrwb::cli {
+namespace {
+
+struct TrainArgs {
+  experiment::TrainOptions opt;
+  std::int64_t seed = -1, threads = -1;
+};
+
+struct EvalArgs {
+  experiment::EvalOptions opt;
+  std::string format = "table";
+};
+
+int run_eval(EvalArgs& a) {
+  if (a.format != "table" && a.format != "json")
+    throw ConfigError("", "", "--format: '" + a.format + "' is not allowed; allowed: table, json");
+  const experiment::EvalReport r = experiment::evaluate(a.opt);
+  if (a.format == "json") {
+    Row row;
+    for (const auto& m : r.metrics) {
+      row.push_back({m.key, m.mean});
+      row.push_back({m.key + "_ci95", m.ci95});
+    }
+    row.push_back({"cr_wilson_lo_pct", r.cr_wilson_lo_pct});
+    row.push_back({"cr_wilson_hi_pct", r.cr_wilson_hi_pct});
+    row.push_back({"pooled_collisions", static_cast<double>(r.collisions)});
+    row.push_back({"pooled_crossed", static_cast<double>(r.crossed)});
+    row.push_back({"seeds", static_cast<double>(r.seeds)});
+    row.push_back({"episodes", static_cast<double>(r.episodes)});
+    row.push_back({"steps", static_cast<double>(r.steps)});
+    row.push_back({"wall_s", r.wall_s});
+    std::cout << to_json(row,
+                         {{"controller", r.controller}, {"demand", r.demand}, {"layout", r.layout}})
+              << "\n";
+    return kExitOk;
+  }
+  std::cout << "controller " << r.controller << ", demand " << r.demand << ", layout " << r.layout
+            << ": " << r.seeds << " seeds x " << r.episodes << " episodes x " << r.steps
+            << " steps (mean and 95% interval across seeds)\n";
+  std::size_t w = 8;
+  for (const auto& m : r.metrics) w = std::max(w, m.key.size());
+  for (const auto& m : r.metrics) {
+    std::cout << m.key << std::string(w + 2 - m.key.size(), ' ') << format_number(m.mean);
+    if (m.ci95 > 0) std::cout << " +- " << format_number(m.ci95);
+    std::cout << "\n";
+  }
+  std::cout << "collision rate, pooled: " << r.collisions << " / " << r.crossed << " = "
+            << format_number(r.crossed ? 100.0 * r.collisions / r.crossed : 0.0)
+            << "% (Wilson 95%: " << format_number(r.cr_wilson_lo_pct) << " to "
+            << format_number(r.cr_wilson_hi_pct) << "%)\n";
+  return kExitOk;
+}
+
+}  // namespace
+
+Runner add_train(CLI::App& app) {
+  auto a = std::make_shared<TrainArgs>();
+  CLI::App* sub = app.add_subcommand("train", "Train a SAC policy on the built-in simulator");
+  sub->add_option("--config", a->opt.config_path, "TOML config (e.g. configs/quick.toml)");
+  sub->add_option("--out", a->opt.out_dir, "Run directory")->required();
+  sub->add_option("--set", a->opt.overrides, "Override a config key: section.key=value");
+  sub->add_flag("--resume", a->opt.resume, "Continue the run in --out from its checkpoint");
+  sub->add_option("--seed", a->seed, "Seed (overrides train.seed)");
+  sub->add_option("--threads", a->threads, "LibTorch intra-op threads (default 1)");
+  sub->add_flag("--quiet", a->opt.quiet, "No progress output");
+  return [a] {
+    if (a->seed >= 0) a->opt.seed = a->seed;
+    if (a->threads > 0) a->opt.threads = a->threads;
+    const auto s = experiment::train(a->opt);
+    std::cout << "trained " << s.episodes << " episodes (" << s.env_steps << " env steps, "
+              << s.updates << " updates) in " << format_number(s.wall_s) << " s; run in "
+              << a->opt.out_dir << "\n";
+    return kExitOk;
+  };
+}
+
+Runner add_eval(CLI::App& app) {
+  auto a = std::make_shared<EvalArgs>();
+  CLI::App* sub = app.add_subcommand("eval", "Evaluate a trained run or a rule controller");
+  sub->add_option("--run", a->opt.run_dir, "Run directory of a trained policy");
+  sub->add_option("--controller", a->opt.controller, "Rule controller: idm | human | fcfs");
+  sub->add_option("--config", a->opt.config_path, "TOML config (with --controller)");
+  sub->add_option("--set", a->opt.overrides, "Override a config key: section.key=value");
+  sub->add_option("--demand", a->opt.demand, "low | medium | high | ramp | FILE.csv");
+  sub->add_option("--seeds", a->opt.seeds, "Number of evaluation seeds")->capture_default_str();
+  sub->add_option("--first-seed", a->opt.first_seed, "First seed")->capture_default_str();
+  sub->add_option("--episodes", a->opt.episodes, "Episodes per seed")->capture_default_str();
+  sub->add_option("--steps", a->opt.steps, "Decision steps per episode")->capture_default_str();
+  sub->add_option("--warmup-s", a->opt.warmup_s, "Exclude the first seconds of each episode")
+      ->capture_default_str();
+  sub->add_option("--threads", a->opt.threads, "LibTorch intra-op threads")->capture_default_str();
+  sub->add_option("--format", a->format, "table | json")->capture_default_str();
+  return [a] { return run_eval(*a); };
+}
+
+}  // namespace sacrwb::cli

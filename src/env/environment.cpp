@@ -1,0 +1,117 @@
+#include "sacrwb/env/environment.h"
+
+#include <algorithm>
+
+#include "sacrwb/core/error.h"
+
+namespace sacrwb::env {
+namespace {
+
+// Commands for the vehicles outside the agent set, every sub-step; agents keep theirs.
+class Background final : public sim::CommandSource {
+ public:
+  explicit Background(sim::CommandSource* others) : others_(others) {}
+  void command(const sim::TrafficView& view, sim::CommandSink& sink) override {
+    if (!others_) return;
+    sim::CommandSink uncontrolled = sink.with(sim::CommandSink::Accept::kUncontrolled);
+    others_->command(view, uncontrolled);
+  }
+
+ private:
+  sim::CommandSource* others_;
+};
+
+}  // namespace
+
+Environment::Environment(const EnvConfig& cfg, BackendFactory factory)
+    : cfg_(cfg), factory_(std::move(factory)) {}
+
+void Environment::reset(std::uint64_t seed) {
+  backend_ = factory_(seed);
+  builder_ = std::make_unique<ObservationBuilder>(cfg_.obs, cfg_.reward, backend_->config(),
+                                                  backend_->layout());
+  steps_ = 0;
+  controlled_.clear();
+  backend_->clear_events();
+  observe();
+}
+
+void Environment::observe() {
+  const sim::TrafficView& view = *backend_;
+  const TrafficSummary s = builder_->summarize(view);
+  const double control = view.config().layout.control_distance_m;
+  agents_.clear();
+  ranks_.clear();
+  conflicts_.clear();
+  for (const sim::Vehicle& v : view.vehicles())
+    if (v.rl && v.movement < kDirections && v.in_control_zone(control)) agents_.push_back(v.id);
+  std::sort(agents_.begin(), agents_.end());
+  const int dim = builder_->dim();
+  obs_.assign(agents_.size() * dim, 0.0f);
+  for (std::size_t k = 0; k < agents_.size(); ++k) {
+    const sim::Vehicle& v = view.vehicles()[view.index_of(agents_[k])];
+    builder_->write(s, v, obs_.data() + k * dim);
+    ranks_.push_back(waiting_rank(s.mean_wait_s, v.movement));
+    conflicts_.push_back(conflict_flag(view.layout(), s, v.movement));
+    controlled_.insert(v.id);
+  }
+}
+
+const StepResult& Environment::step(const std::vector<float>& actions) {
+  if (!backend_) throw Error("Environment::step before reset");
+  if (actions.size() != agents_.size())
+    throw Error("Environment::step: " + std::to_string(actions.size()) + " actions for " +
+                std::to_string(agents_.size()) + " agents");
+  const double acc_max = cfg_.reward.acc_max_mps2;
+  {
+    sim::CommandSink sink = backend_->command_sink();
+    for (std::size_t k = 0; k < agents_.size(); ++k)
+      sink.set(backend_->index_of(agents_[k]),
+               sim::Command::accel(acc_max * std::clamp(actions[k], -1.0f, 1.0f)));
+  }
+  backend_->clear_events();
+  backend_->begin_decision_interval();
+  Background background(background_);
+  backend_->advance_decision(background);
+  ++steps_;
+
+  result_.prev_obs.swap(obs_);
+  const std::vector<sim::VehicleId> prev_agents = agents_;
+  const std::vector<double> prev_ranks = ranks_;
+  const std::vector<char> prev_conflicts = conflicts_;
+  const sim::StepEvents& ev = backend_->events();
+  const double interval = backend_->config().world.decision_interval_s;
+
+  result_.transitions.clear();
+  result_.outcomes.clear();
+  result_.truncated = done();
+  for (const auto& r : ev.removed)
+    if (controlled_.erase(r.id)) result_.outcomes.push_back({r.id, true});
+  for (const auto& e : ev.left_box)
+    if (controlled_.erase(e.id)) result_.outcomes.push_back({e.id, false});
+
+  observe();  // the next agents and their observations s_t+1
+  for (std::size_t k = 0; k < prev_agents.size(); ++k) {
+    const sim::VehicleId id = prev_agents[k];
+    Transition t{id, static_cast<int>(k), -1, std::clamp(actions[k], -1.0f, 1.0f), 0.0, {}, true};
+    const int idx = backend_->index_of(id);
+    double acc_integral = 0;
+    if (idx >= 0) {
+      acc_integral = backend_->vehicles()[idx].acc_integral;
+      const auto it = std::lower_bound(agents_.begin(), agents_.end(), id);
+      if (it != agents_.end() && *it == id) {
+        t.next_row = static_cast<int>(it - agents_.begin());
+        t.terminated = false;
+      }
+    } else {
+      for (const auto& r : ev.removed)
+        if (r.id == id) acc_integral = r.acc_integral;
+    }
+    t.acc_mps2 = acc_integral / interval;
+    t.parts = reward_parts(cfg_.reward, prev_ranks[k], prev_conflicts[k] != 0, t.acc_mps2);
+    result_.transitions.push_back(t);
+  }
+  return result_;
+}
+
+}  // namespace sacrwb::env

@@ -1,0 +1,104 @@
+#include "sacrwb/env/observation.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace sacrwb::env {
+
+void ObsConfig::visit(config::Visitor& v) {
+  v.real("waiting_norm_s", waiting_norm_s, 1.0, 1e5,
+         "T_max: U_S is the mean waiting time divided by this, clipped to 1, s (paper: 300).");
+  v.real("occupancy_floor", occupancy_floor, 0.0, 1.0,
+         "An occupied U_G block shows max(v / v_max, this), so a stopped car stays visible.");
+  v.flag("movement_onehot", movement_onehot,
+         "Append 2 floats (GS, GL) for the ego movement (observation grows to 100).");
+}
+
+void RewardConfig::visit(config::Visitor& v) {
+  v.real("lambda_eff", lambda_eff, 0.0, 1e3, "Weight of the efficiency reward (paper: 1).");
+  v.real("lambda_risk", lambda_risk, 0.0, 1e3, "Weight of the risk reward (paper: 3).");
+  v.real("lambda_safe", lambda_safe, 0.0, 1e3, "Weight of the conflict reward (paper: 10).");
+  v.real("acc_max_mps2", acc_max_mps2, 0.1, 10.0,
+         "Action a in [-1, 1] commands acc_max a, m/s^2 (paper: 3).");
+  v.real("conflict_progress", conflict_progress, 0.0, 1.0,
+         "A conflicting vehicle in the box counts until it has passed this fraction of its path.");
+}
+
+void EnvConfig::visit(config::Visitor& v) {
+  v.section("obs", obs, "Observation (paper section II-C).");
+  v.section("reward", reward, "Reward components and weights.");
+  v.integer("episode_steps", episode_steps, 1, 100000000,
+            "Decision steps per episode; the end is a truncation (paper: 1000).");
+}
+
+ObservationBuilder::ObservationBuilder(const ObsConfig& obs, const RewardConfig& reward,
+                                       const sim::ScenarioConfig& scenario,
+                                       const sim::Layout& layout)
+    : cfg_(obs),
+      conflict_progress_(reward.conflict_progress),
+      control_distance_m_(scenario.layout.control_distance_m),
+      v_max_mps_(scenario.world.v_max_mps),
+      layout_(&layout) {
+  // Cars that fit in the zone at jam spacing: 2 with the paper's s0 = 10 m.
+  const double spacing = scenario.layout.vehicle_length_m + scenario.idm.s0_m;
+  q_max_ = std::max(1.0, std::floor(control_distance_m_ / spacing));
+}
+
+std::array<sim::MovementId, kDirections> ObservationBuilder::direction_order(sim::MovementId ego) {
+  const sim::Movement e = sim::movement_of(ego);
+  std::array<sim::MovementId, kDirections> order{};
+  order[0] = ego;
+  order[1] = sim::movement_id(
+      e.approach, e.turn == sim::Turn::kStraight ? sim::Turn::kLeft : sim::Turn::kStraight);
+  int k = 2;
+  for (int step = 1; step < sim::kNumApproaches; ++step) {
+    const auto a = static_cast<sim::Approach>((static_cast<int>(e.approach) + step) % 4);
+    order[k++] = sim::movement_id(a, sim::Turn::kStraight);
+    order[k++] = sim::movement_id(a, sim::Turn::kLeft);
+  }
+  return order;
+}
+
+TrafficSummary ObservationBuilder::summarize(const sim::TrafficView& view) const {
+  TrafficSummary s;
+  std::array<double, kDirections> wait_sum{};
+  for (const sim::Vehicle& v : view.vehicles()) {
+    if (v.movement >= kDirections) continue;
+    const int m = v.movement;
+    if (v.in_control_zone(control_distance_m_)) {
+      ++s.in_zone[m];
+      wait_sum[m] += v.waiting_s;
+    }
+    const double len = layout_->route(m).box_length_m;
+    if (v.d_m >= 0 && v.d_m < len) {
+      const int b = std::min(kBlocks - 1, static_cast<int>(v.d_m / len * kBlocks));
+      const float occ = static_cast<float>(
+          std::max(cfg_.occupancy_floor, std::min(1.0, v.speed_mps / v_max_mps_)));
+      s.blocks[m][b] = std::max(s.blocks[m][b], occ);
+      if (v.d_m < conflict_progress_ * len) s.active_in_box[m] = true;
+    }
+  }
+  for (int m = 0; m < kDirections; ++m)
+    s.mean_wait_s[m] = s.in_zone[m] ? wait_sum[m] / s.in_zone[m] : 0.0;
+  return s;
+}
+
+void ObservationBuilder::write(const TrafficSummary& s, const sim::Vehicle& ego, float* out) const {
+  const auto order = direction_order(ego.movement);
+  float* p = out;
+  *p++ = static_cast<float>(std::clamp(-ego.d_m / control_distance_m_, 0.0, 1.0));
+  *p++ = static_cast<float>(std::clamp(ego.speed_mps / v_max_mps_, 0.0, 1.0));
+  for (int i = 0; i < kDirections; ++i)
+    *p++ = static_cast<float>(std::min(1.0, s.mean_wait_s[order[i]] / cfg_.waiting_norm_s));
+  for (int i = 0; i < kDirections; ++i)
+    *p++ = static_cast<float>(std::min(1.0, s.in_zone[order[i]] / q_max_));
+  for (int i = 0; i < kDirections; ++i)
+    for (int b = 0; b < kBlocks; ++b) *p++ = s.blocks[order[i]][b];
+  if (cfg_.movement_onehot) {
+    const bool straight = sim::movement_of(ego.movement).turn == sim::Turn::kStraight;
+    *p++ = straight ? 1.0f : 0.0f;
+    *p++ = straight ? 0.0f : 1.0f;
+  }
+}
+
+}  // namespace sacrwb::env

@@ -1,0 +1,111 @@
+// The trained SAC policy as a controller, and checkpoint file handling.
+#include <dlfcn.h>
+
+#include <filesystem>
+
+#include "checkpoint.h"
+#include "sacrwb/agents/sac.h"
+#include "sacrwb/core/error.h"
+#include "sacrwb/env/observation.h"
+#include "sacrwb/experiment/policy.h"
+
+namespace sacrwb::experiment {
+
+void save_archive_atomically(torch::serialize::OutputArchive& archive, const std::string& path) {
+  const std::string tmp = path + ".tmp";
+  archive.save_to(tmp);
+  std::filesystem::rename(tmp, path);
+}
+
+void load_archive(torch::serialize::InputArchive& archive, const std::string& path) {
+  if (!std::filesystem::exists(path)) throw Error(path + ": no checkpoint (train first)");
+  try {
+    archive.load_from(path);
+    torch::Tensor version;
+    archive.read("format", version);
+    if (version.item<std::int64_t>() != kCheckpointVersion)
+      throw Error(path + ": checkpoint format " + std::to_string(version.item<std::int64_t>()) +
+                  ", this build reads " + std::to_string(kCheckpointVersion));
+  } catch (const c10::Error& e) {
+    throw Error(path + ": not a readable sacrwb checkpoint (" +
+                std::string(e.what_without_backtrace()) + ")");
+  }
+}
+
+namespace {
+
+class SacPolicyController final : public control::Controller {
+ public:
+  SacPolicyController(std::unique_ptr<agents::Sac> sac, const TrainConfig& cfg)
+      : sac_(std::move(sac)), cfg_(cfg) {}
+
+  std::string name() const override { return "sac"; }
+  bool every_substep() const override { return false; }
+
+  void command(const sim::TrafficView& view, sim::CommandSink& sink) override {
+    if (!builder_)
+      builder_ = std::make_unique<env::ObservationBuilder>(cfg_.env.obs, cfg_.env.reward,
+                                                           view.config(), view.layout());
+    const double control = view.config().layout.control_distance_m;
+    const env::TrafficSummary s = builder_->summarize(view);
+    const int dim = builder_->dim();
+    agents_.clear();
+    obs_.clear();
+    const auto& vs = view.vehicles();
+    for (int i = 0; i < static_cast<int>(vs.size()); ++i) {
+      if (!vs[i].in_control_zone(control)) continue;
+      if (vs[i].movement >= env::kDirections) {
+        sink.set(i, sim::Command::free());
+        continue;
+      }
+      agents_.push_back(i);
+      obs_.resize(agents_.size() * dim);
+      builder_->write(s, vs[i], obs_.data() + (agents_.size() - 1) * dim);
+    }
+    const std::vector<float> a =
+        sac_->act(obs_.data(), static_cast<std::int64_t>(agents_.size()), true);
+    for (std::size_t k = 0; k < agents_.size(); ++k)
+      sink.set(agents_[k], sim::Command::accel(cfg_.env.reward.acc_max_mps2 * a[k]));
+  }
+
+ private:
+  std::unique_ptr<agents::Sac> sac_;
+  TrainConfig cfg_;
+  std::unique_ptr<env::ObservationBuilder> builder_;
+  std::vector<int> agents_;
+  std::vector<float> obs_;
+};
+
+}  // namespace
+
+std::unique_ptr<control::Controller> load_policy_controller(const std::string& run_dir,
+                                                            const TrainConfig& cfg) {
+  torch::serialize::InputArchive in;
+  load_archive(in, (std::filesystem::path(run_dir) / kCheckpointFile).string());
+  agents::SacConfig sc = cfg.sac;
+  sc.replay_capacity = 1000;  // evaluation needs no replay
+  const int dim = env::kBaseObsDim + (cfg.env.obs.movement_onehot ? 2 : 0);
+  auto sac = std::make_unique<agents::Sac>(dim, sc, 0);
+  torch::serialize::InputArchive sac_in;
+  in.read("sac", sac_in);
+  try {
+    sac->load_actor(sac_in);
+  } catch (const c10::Error& e) {
+    throw Error(run_dir + ": checkpoint does not match the run's config (" +
+                std::string(e.what_without_backtrace()) + ")");
+  }
+  return std::make_unique<SacPolicyController>(std::move(sac), cfg);
+}
+
+}  // namespace sacrwb::experiment
+
+namespace sacrwb::experiment {
+void set_torch_threads(int threads) {
+  torch::set_num_threads(threads);
+  // LibTorch's setting does not reach OpenBLAS's own pool, whose idle threads spin and steal
+  // the core from side-by-side processes; give it the same count.
+  using SetThreads = void (*)(int);
+  if (auto* f = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads")))
+    f(threads);
+}
+}  // namespace sacrwb::experiment

@@ -1,0 +1,42 @@
+#include "sacrwb/experiment/train_config.h"
+
+namespace sacrwb::experiment {
+
+void TrainLoopConfig::visit(config::Visitor& v) {
+  v.integer("episodes", episodes, 1, 1000000, "Training episodes (paper: 500).");
+  v.integer("seed", seed, 0, 1000000000, "Seed of the run (the CLI's --seed overrides it).");
+  v.integer("checkpoint_every", checkpoint_every, 1, 1000000,
+            "Write a checkpoint every this many episodes (and at the end).");
+  v.flag("save_replay", save_replay,
+         "Checkpoints hold the filled part of the replay, so --resume continues exactly.");
+  v.integer("threads", threads, 1, 256, "LibTorch intra-op threads (the CLI's --threads).");
+}
+
+void TrainConfig::visit(config::Visitor& v) {
+  scenario.visit(v);
+  control.visit(v);
+  v.section("obs", env.obs, "Observation (paper section II-C).");
+  v.section("reward", env.reward, "Reward components and weights (paper section II-C).");
+  v.section("sac", sac, "Soft Actor-Critic (paper section IV-A).");
+  v.section("train", train, "The training loop.");
+  v.begin_section("episode", "Episode length.");
+  v.integer("steps", env.episode_steps, 1, 100000000,
+            "Decision steps per episode; the end is a truncation (paper: 1000).");
+  v.end_section();
+}
+
+void TrainConfig::validate() const {
+  scenario.validate();
+  config::check_ranges([this](config::Visitor& v) { const_cast<TrainConfig*>(this)->visit(v); });
+}
+
+TrainConfig load_train_config(const std::string& path, const std::vector<std::string>& overrides) {
+  TrainConfig cfg;
+  const auto visit = config::visitor_of(cfg);
+  if (!path.empty()) config::load_toml_file(path, visit);
+  for (const auto& o : overrides) config::apply_override(o, visit);
+  cfg.validate();
+  return cfg;
+}
+
+}  // namespace sacrwb::experiment
