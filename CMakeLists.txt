@@ -29,6 +29,8 @@ if(SACRWB_SANITIZE)
   target_link_options(sacrwb_options INTERFACE -fsanitize=${SACRWB_SANITIZE})
 endif()
 
+# LibTorch (Debian libtorch-dev); imported here so tests and benchmarks see its targets.
+find_package(Torch REQUIRED)
 add_subdirectory(src)
 if(SACRWB_BUILD_TESTS)
   enable_testing()

@@ -39,7 +39,7 @@ add_library(sacrwb::env ALIAS sacrwb_env)
 target_link_libraries(sacrwb_env PUBLIC sacrwb::sim)
 
 # Torch layers: one precompiled header, built once and reused.
-find_package(Torch REQUIRED)
+
 add_library(sacrwb_nn nn/sac_nets.cpp)
 add_library(sacrwb::nn ALIAS sacrwb_nn)
 target_link_libraries(sacrwb_nn PUBLIC sacrwb::core ${TORCH_LIBRARIES})

@@ -61,7 +61,7 @@ void write_text_atomically(const fs::path& path, const std::string& text) {
   fs::rename(tmp, path);
 }
 
-// Keeps the header and the rows of episodes before `episodes` (a resumed run rewrites later
+// Keeps the header and the rows of the first `episodes` episodes (a resumed run rewrites later
 // rows, which the crash or stop may have left behind).
 void truncate_metrics(const fs::path& path, std::int64_t episodes) {
   std::ifstream in(path);
@@ -74,7 +74,7 @@ void truncate_metrics(const fs::path& path, std::int64_t episodes) {
       continue;
     }
     const long long ep = std::atoll(line.c_str());
-    if (ep < episodes) kept += line + "\n";
+    if (ep <= episodes) kept += line + "\n";  // rows are numbered from 1
   }
   in.close();
   write_text_atomically(path, kept);

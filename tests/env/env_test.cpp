@@ -1,0 +1,225 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "sacrwb/env/environment.h"
+#include "sacrwb/sim/world.h"
+
+namespace sacrwb::env {
+namespace {
+
+using sim::Approach;
+using sim::movement_id;
+using sim::Turn;
+
+class HoldAll final : public sim::CommandSource {
+ public:
+  void command(const sim::TrafficView& view, sim::CommandSink& sink) override {
+    for (int i = 0; i < static_cast<int>(view.vehicles().size()); ++i)
+      sink.set(i, sim::Command::hold());
+  }
+};
+
+sim::ScenarioConfig empty_scenario() {
+  sim::ScenarioConfig cfg;
+  cfg.demand.profile = "none";
+  return cfg;
+}
+
+TEST(Observation, DirectionOrder) {
+  const auto s_gs =
+      ObservationBuilder::direction_order(movement_id(Approach::kSouth, Turn::kStraight));
+  const std::array<std::string, 8> expect_gs = {"S-GS", "S-GL", "W-GS", "W-GL",
+                                                "N-GS", "N-GL", "E-GS", "E-GL"};
+  for (int i = 0; i < 8; ++i) EXPECT_EQ(sim::movement_name(s_gs[i]), expect_gs[i]);
+  const auto e_gl = ObservationBuilder::direction_order(movement_id(Approach::kEast, Turn::kLeft));
+  const std::array<std::string, 8> expect_gl = {"E-GL", "E-GS", "S-GS", "S-GL",
+                                                "W-GS", "W-GL", "N-GS", "N-GL"};
+  for (int i = 0; i < 8; ++i) EXPECT_EQ(sim::movement_name(e_gl[i]), expect_gl[i]);
+}
+
+TEST(Observation, HandBuiltSituation) {
+  sim::World w(empty_scenario(), 1);
+  // W-GL waits 15 s at its line.
+  w.spawn({movement_id(Approach::kWest, Turn::kLeft), -0.6, 0.0});
+  HoldAll hold;
+  for (int i = 0; i < 150; ++i) w.substep(hold);
+  // Ego S-GS halfway through the zone at half speed; N-GS in the middle of the box at 4 m/s;
+  // E-GL stopped just past its line (the occupancy floor keeps it visible).
+  const auto ego = w.spawn({movement_id(Approach::kSouth, Turn::kStraight), -15.0, 5.0});
+  const double ngs_len =
+      w.layout().route(movement_id(Approach::kNorth, Turn::kStraight)).box_length_m;
+  w.spawn({movement_id(Approach::kNorth, Turn::kStraight), 0.5 * ngs_len + 0.01, 4.0});
+  w.spawn({movement_id(Approach::kEast, Turn::kLeft), 1.0, 0.0});
+
+  EnvConfig cfg;
+  ObservationBuilder b(cfg.obs, cfg.reward, w.config(), w.layout());
+  ASSERT_EQ(b.dim(), 98);
+  EXPECT_DOUBLE_EQ(b.queue_capacity(), 2.0);  // 30 m / (5 m + 10 m)
+  std::vector<float> obs(98, -1.0f);
+  b.write(b.summarize(w), w.vehicles()[w.index_of(ego)], obs.data());
+
+  std::vector<float> expected(98, 0.0f);
+  expected[0] = 0.5f;                 // 15 m / 30 m
+  expected[1] = 0.5f;                 // 5 / 10 m/s
+  expected[2 + 3] = 15.0f / 300;      // U_S of W-GL (4th direction for S-GS)
+  expected[10 + 0] = 0.5f;            // U_Q: ego in S-GS zone, 1 / Q_max
+  expected[10 + 3] = 0.5f;            // U_Q: the W-GL car
+  expected[18 + 4 * 10 + 5] = 0.4f;   // U_G: N-GS (5th direction), block 5, 4 / 10 m/s
+  expected[18 + 7 * 10 + 0] = 0.05f;  // U_G: E-GL (8th), block 0, occupancy floor
+  for (int i = 0; i < 98; ++i) EXPECT_NEAR(obs[i], expected[i], 1e-6) << "index " << i;
+
+  cfg.obs.movement_onehot = true;
+  ObservationBuilder b2(cfg.obs, cfg.reward, w.config(), w.layout());
+  ASSERT_EQ(b2.dim(), 100);
+  std::vector<float> obs2(100);
+  b2.write(b2.summarize(w), w.vehicles()[w.index_of(ego)], obs2.data());
+  EXPECT_EQ(obs2[98], 1.0f);
+  EXPECT_EQ(obs2[99], 0.0f);
+}
+
+TEST(Reward, RankWithTies) {
+  const std::array<double, 8> w = {0, 5, 5, 1, 9, 0, 2, 0};
+  EXPECT_DOUBLE_EQ(waiting_rank(w, 4), 8.0);  // longest
+  EXPECT_DOUBLE_EQ(waiting_rank(w, 1), 6.5);  // tie for ranks 6 and 7
+  EXPECT_DOUBLE_EQ(waiting_rank(w, 0), 2.0);  // three-way tie for ranks 1..3
+  EXPECT_DOUBLE_EQ(waiting_rank(w, 3), 4.0);
+  const std::array<double, 8> all_equal{};
+  EXPECT_DOUBLE_EQ(waiting_rank(all_equal, 5), 4.5);  // r_eff = 0 for everyone
+}
+
+TEST(Reward, Components) {
+  const RewardConfig c;
+  const RewardParts free = reward_parts(c, 8.0, false, 3.0);
+  EXPECT_DOUBLE_EQ(free.eff, 3.5);
+  EXPECT_DOUBLE_EQ(free.safe, 1.0);
+  EXPECT_DOUBLE_EQ(free.total(c), 3.5 + 10.0);
+  const RewardParts braking_in_conflict = reward_parts(c, 1.0, true, -1.5);
+  EXPECT_DOUBLE_EQ(braking_in_conflict.eff, 1.75);
+  EXPECT_DOUBLE_EQ(braking_in_conflict.safe, 0.5);
+  EXPECT_DOUBLE_EQ(reward_parts(c, 4.5, true, 3.0).safe, -1.0);
+}
+
+TEST(Reward, ConflictFlagNeedsAConflictingMovementActiveInTheBox) {
+  sim::World w(empty_scenario(), 1);
+  EnvConfig cfg;
+  ObservationBuilder b(cfg.obs, cfg.reward, w.config(), w.layout());
+  const auto sgs = movement_id(Approach::kSouth, Turn::kStraight);
+  const auto wgs = movement_id(Approach::kWest, Turn::kStraight);
+  const auto ngs = movement_id(Approach::kNorth, Turn::kStraight);
+  const double len = w.layout().route(wgs).box_length_m;
+  w.spawn({ngs, 5.0, 5.0});  // opposite straight: no conflict
+  EXPECT_FALSE(conflict_flag(w.layout(), b.summarize(w), sgs));
+  const auto far = w.spawn({wgs, 0.85 * len, 5.0});  // past 80% of its path
+  (void)far;
+  EXPECT_FALSE(conflict_flag(w.layout(), b.summarize(w), sgs));
+  w.spawn({wgs, 0.3 * len, 5.0});
+  EXPECT_TRUE(conflict_flag(w.layout(), b.summarize(w), sgs));
+}
+
+// An environment over a scripted world.
+Environment scripted(std::function<void(sim::World&)> place, std::int64_t steps,
+                     bool yielding = true) {
+  EnvConfig cfg;
+  cfg.episode_steps = steps;
+  sim::ScenarioConfig sc = empty_scenario();
+  sc.world.mode = "training";
+  sc.world.in_box_yielding = yielding;
+  return Environment(cfg, [sc, place](std::uint64_t seed) {
+    auto w = std::make_unique<sim::World>(sc, seed);
+    place(*w);
+    return w;
+  });
+}
+
+TEST(Environment, TerminationAtTheLineTruncationAtTheEnd) {
+  auto env = scripted(
+      [](sim::World& w) {
+        w.spawn({movement_id(Approach::kSouth, Turn::kStraight), -25.0, 10.0});
+      },
+      6);
+  env.reset(1);
+  ASSERT_EQ(env.num_agents(), 1);
+  const auto id = env.agent_ids()[0];
+  bool terminated = false, outcome_safe = false;
+  int steps_as_agent = 0;
+  while (!env.done()) {
+    std::vector<float> a(env.num_agents(), 1.0f);
+    const StepResult& r = env.step(a);
+    for (const auto& t : r.transitions) {
+      EXPECT_EQ(t.id, id);
+      ++steps_as_agent;
+      if (t.terminated) {
+        EXPECT_EQ(t.next_row, -1);
+        terminated = true;
+      } else {
+        EXPECT_GE(t.next_row, 0);
+      }
+    }
+    for (const auto& o : r.outcomes) {
+      EXPECT_EQ(o.id, id);
+      outcome_safe = !o.collision;
+    }
+    EXPECT_EQ(r.truncated, env.done());
+  }
+  EXPECT_TRUE(terminated);
+  EXPECT_TRUE(outcome_safe);
+  EXPECT_GE(steps_as_agent, 2);
+  EXPECT_LE(steps_as_agent, 4);
+}
+
+TEST(Environment, TruncatedAgentsBootstrap) {
+  auto env = scripted(
+      [](sim::World& w) {
+        w.spawn({movement_id(Approach::kSouth, Turn::kStraight), -29.0, 0.0});
+      },
+      3);
+  env.reset(1);
+  const StepResult* last = nullptr;
+  while (!env.done()) last = &env.step(std::vector<float>(env.num_agents(), -1.0f));
+  ASSERT_NE(last, nullptr);
+  EXPECT_TRUE(last->truncated);
+  ASSERT_EQ(last->transitions.size(), 1u);
+  EXPECT_FALSE(last->transitions[0].terminated);  // still approaching: bootstrap from s_T
+  EXPECT_GE(last->transitions[0].next_row, 0);
+}
+
+TEST(Environment, CollisionGivesOutcomeOne) {
+  auto env = scripted(
+      [](sim::World& w) {
+        const double h = w.layout().box_half_size_m();
+        w.spawn({movement_id(Approach::kWest, Turn::kStraight), -10.0, 10.0});
+        w.spawn({movement_id(Approach::kSouth, Turn::kStraight), -10.0 - 2 * 5.25, 10.0});
+        (void)h;
+      },
+      8, /*yielding=*/false);
+  env.reset(1);
+  int collisions = 0;
+  while (!env.done()) {
+    const StepResult& r = env.step(std::vector<float>(env.num_agents(), 1.0f));
+    for (const auto& o : r.outcomes) collisions += o.collision ? 1 : 0;
+  }
+  EXPECT_EQ(collisions, 2);
+}
+
+TEST(Environment, RewardUsesTheAppliedAcceleration) {
+  // The follower commands +3 m/s^2 behind a stopped leader: IDM allows almost nothing.
+  auto env = scripted(
+      [](sim::World& w) {
+        const auto m = movement_id(Approach::kSouth, Turn::kStraight);
+        w.spawn({m, -1.0, 0.0});
+        w.spawn({m, -16.5, 0.0});
+      },
+      2);
+  env.reset(1);
+  ASSERT_EQ(env.num_agents(), 2);
+  const StepResult& r = env.step({-1.0f, 1.0f});
+  ASSERT_EQ(r.transitions.size(), 2u);
+  const Transition& follower = r.transitions[1];
+  EXPECT_FLOAT_EQ(follower.action, 1.0f);
+  EXPECT_LT(follower.acc_mps2, 0.3);
+  EXPECT_LT(follower.parts.safe, 0.1);
+}
+
+}  // namespace
+}  // namespace sacrwb::env

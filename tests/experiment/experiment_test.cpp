@@ -1,0 +1,174 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "sacrwb/core/csv.h"
+#include "sacrwb/core/error.h"
+#include "sacrwb/experiment/evaluate.h"
+#include "sacrwb/experiment/train.h"
+#include "sacrwb/experiment/train_config.h"
+
+namespace sacrwb::experiment {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string tiny_config() {
+  const std::string path = ::testing::TempDir() + "tiny.toml";
+  std::ofstream(path) << "[episode]\nsteps = 60\n"
+                         "[train]\nepisodes = 4\ncheckpoint_every = 2\n"
+                         "[sac]\nhidden = 32\nbatch = 32\nreplay_capacity = 20000\n"
+                         "warmup_steps = 40\nupdates_per_step = 1.0\n";
+  return path;
+}
+
+std::string fresh_dir(const std::string& name) {
+  const std::string dir = ::testing::TempDir() + name;
+  fs::remove_all(dir);
+  return dir;
+}
+
+// Rows of metrics.csv without the wall-clock columns.
+std::vector<std::string> deterministic_rows(const std::string& dir) {
+  const CsvTable t = read_csv(dir + "/metrics.csv");
+  std::vector<std::string> rows;
+  for (const auto& r : t.rows) {
+    std::string s;
+    for (std::size_t c = 0; c < r.size(); ++c)
+      if (t.header[c] != "wall_s" && t.header[c] != "steps_per_s") s += r[c] + ",";
+    rows.push_back(s);
+  }
+  return rows;
+}
+
+TEST(Train, WritesConfigMetricsAndCheckpoint) {
+  TrainOptions o;
+  o.config_path = tiny_config();
+  o.out_dir = fresh_dir("run_a");
+  o.quiet = true;
+  const TrainSummary s = train(o);
+  EXPECT_EQ(s.episodes, 4);
+  EXPECT_EQ(s.env_steps, 240);
+  EXPECT_GT(s.updates, 100);
+  EXPECT_TRUE(fs::exists(o.out_dir + "/config.toml"));
+  EXPECT_TRUE(fs::exists(o.out_dir + "/checkpoint.pt"));
+  const CsvTable t = read_csv(o.out_dir + "/metrics.csv");
+  EXPECT_EQ(t.rows.size(), 4u);
+  for (const char* col :
+       {"episode", "env_steps", "wall_s", "reward_total", "reward_eff", "reward_risk",
+        "reward_safe", "conflict_rate", "collision_rate_pct", "awt_s", "delay_s", "aql_veh",
+        "critic_loss", "actor_loss", "alpha", "risk_loss", "risk_acc", "steps_per_s"})
+    EXPECT_GE(t.column(col), 0) << col;
+  // The same --out again is refused rather than overwritten.
+  EXPECT_THROW(train(o), Error);
+}
+
+TEST(Train, ResumeContinuesTheSameRun) {
+  TrainOptions full;
+  full.config_path = tiny_config();
+  full.out_dir = fresh_dir("run_full");
+  full.quiet = true;
+  train(full);
+
+  TrainOptions part = full;
+  part.out_dir = fresh_dir("run_part");
+  part.overrides = {"train.episodes=2"};
+  train(part);
+  TrainOptions resume;
+  resume.out_dir = part.out_dir;
+  resume.resume = true;
+  resume.quiet = true;
+  resume.overrides = {"train.episodes=4"};
+  train(resume);
+  EXPECT_EQ(deterministic_rows(full.out_dir), deterministic_rows(part.out_dir));
+}
+
+TEST(Train, CorruptCheckpointIsAClearError) {
+  TrainOptions o;
+  o.config_path = tiny_config();
+  o.out_dir = fresh_dir("run_corrupt");
+  o.quiet = true;
+  o.overrides = {"train.episodes=1"};
+  train(o);
+  std::ofstream(o.out_dir + "/checkpoint.pt") << "not a checkpoint";
+  TrainOptions r;
+  r.out_dir = o.out_dir;
+  r.resume = true;
+  r.quiet = true;
+  try {
+    train(r);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("checkpoint.pt"), std::string::npos) << e.what();
+  }
+}
+
+TEST(TrainConfig, ErrorsNameTheLine) {
+  auto err = [](const std::string& text) {
+    const std::string path = ::testing::TempDir() + "bad_train.toml";
+    std::ofstream(path) << text;
+    try {
+      load_train_config(path, {});
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(err("[sac]\nbatchsize = 3\n").find("bad_train.toml:2"), std::string::npos);
+  EXPECT_NE(err("[sac]\n\nbatch = \"big\"\n").find("bad_train.toml:3"), std::string::npos);
+  const std::string range = err("[sac]\ngamma = 1.5\n");
+  EXPECT_NE(range.find("bad_train.toml:2"), std::string::npos) << range;
+  EXPECT_NE(range.find("sac.gamma"), std::string::npos) << range;
+  EXPECT_NE(range.find("[0.0, 1.0]"), std::string::npos) << range;
+}
+
+TEST(Eval, IntervalsAndProtocol) {
+  EXPECT_NEAR(student_t95(2), 4.303, 1e-3);
+  EXPECT_NEAR(student_t95(1000), 1.96, 1e-3);
+  const auto [lo, hi] = wilson95(0, 10);
+  EXPECT_DOUBLE_EQ(lo, 0.0);
+  EXPECT_NEAR(hi, 0.2775, 1e-3);
+  const auto [lo2, hi2] = wilson95(50, 100);
+  EXPECT_NEAR(lo2, 0.4038, 1e-3);
+  EXPECT_NEAR(hi2, 0.5962, 1e-3);
+
+  EvalOptions o;
+  o.controller = "fcfs";
+  o.seeds = 3;
+  o.episodes = 1;
+  o.steps = 200;
+  const EvalReport r = evaluate(o);
+  EXPECT_EQ(r.collisions, 0);
+  EXPECT_GT(r.crossed, 100);
+  bool has_awt = false;
+  for (const auto& m : r.metrics)
+    if (m.key == "awt_s") {
+      has_awt = true;
+      EXPECT_GT(m.ci95, 0.0);
+    }
+  EXPECT_TRUE(has_awt);
+}
+
+TEST(Eval, TrainedRunEvaluates) {
+  TrainOptions t;
+  t.config_path = tiny_config();
+  t.out_dir = fresh_dir("run_eval");
+  t.quiet = true;
+  t.overrides = {"train.episodes=1"};
+  train(t);
+  EvalOptions o;
+  o.run_dir = t.out_dir;
+  o.seeds = 2;
+  o.episodes = 1;
+  o.steps = 100;
+  const EvalReport r = evaluate(o);
+  EXPECT_GT(r.crossed, 30);
+  EvalOptions both = o;
+  both.controller = "fcfs";
+  EXPECT_THROW(evaluate(both), ConfigError);
+}
+
+}  // namespace
+}  // namespace sacrwb::experiment
