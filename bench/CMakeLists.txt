@@ -2,3 +2,10 @@ find_package(benchmark REQUIRED)
 
 add_executable(sim_throughput sim_throughput.cpp)
 target_link_libraries(sim_throughput PRIVATE sacrwb::control benchmark::benchmark)
+
+add_executable(sac_update sac_update.cpp)
+target_link_libraries(sac_update PRIVATE sacrwb::experiment benchmark::benchmark)
+target_precompile_headers(sac_update REUSE_FROM sacrwb_nn)
+
+add_executable(train_episode train_episode.cpp)
+target_link_libraries(train_episode PRIVATE sacrwb::experiment)
