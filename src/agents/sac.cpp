@@ -4,23 +4,11 @@
 
 #include <cmath>
 
+#include "sacrwb/agents/rng_state.h"
 #include "sacrwb/core/error.h"
 
 namespace sacrwb::agents {
 namespace {
-
-torch::Tensor rng_state_tensor(const Rng& r) {
-  torch::Tensor t = torch::empty({4}, torch::kInt64);
-  for (int i = 0; i < 4; ++i)
-    t.data_ptr<std::int64_t>()[i] = static_cast<std::int64_t>(r.state()[i]);
-  return t;
-}
-
-void set_rng_state(Rng& r, const torch::Tensor& t) {
-  Rng::State s{};
-  for (int i = 0; i < 4; ++i) s[i] = static_cast<std::uint64_t>(t.data_ptr<std::int64_t>()[i]);
-  r.set_state(s);
-}
 
 void polyak(torch::nn::Module& target, const torch::nn::Module& source, double tau) {
   torch::NoGradGuard no_grad;
@@ -171,7 +159,7 @@ void Sac::save(torch::serialize::OutputArchive& out, bool with_replay) const {
   out.write("critic_opt", copt);
   out.write("alpha_opt", lopt);
   out.write("log_alpha", log_alpha_.detach().clone());
-  out.write("rng", rng_state_tensor(rng_));
+  out.write("rng", rng_to_tensor(rng_));
   out.write("generator", gen_.get_state());
   out.write("counters", torch::tensor({updates_, obs_dim_, cfg_.hidden}, torch::kInt64));
   if (with_replay) {
@@ -210,7 +198,7 @@ void Sac::load(torch::serialize::InputArchive& in) {
     log_alpha_.copy_(la);
   }
   in.read("rng", rs);
-  set_rng_state(rng_, rs);
+  rng_ = rng_from_tensor(rs);
   in.read("generator", gs);
   gen_.set_state(gs);
   torch::serialize::InputArchive replay;

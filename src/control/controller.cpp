@@ -26,7 +26,8 @@ std::unique_ptr<Controller> make_rule_controller(const std::string& name,
   if (name == "idm") return std::make_unique<IdmController>();
   if (name == "human") return std::make_unique<HumanController>(cfg.human);
   if (name == "fcfs") return std::make_unique<FcfsController>();
-  throw Error("unknown controller '" + name + "'; allowed: idm, human, fcfs");
+  throw ConfigError("", "",
+                    "--controller: unknown controller '" + name + "'; allowed: idm, human, fcfs");
 }
 
 namespace rules {

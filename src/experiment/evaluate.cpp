@@ -43,7 +43,8 @@ EvalReport evaluate(const EvalOptions& o) {
   EvalReport rep;
   if (!o.run_dir.empty()) {
     const auto path = std::filesystem::path(o.run_dir) / "config.toml";
-    if (!std::filesystem::exists(path)) throw Error(path.string() + ": not a run directory");
+    if (!std::filesystem::exists(path))
+      throw ConfigError("", "", "--run: " + o.run_dir + " is not a run directory (no config.toml)");
     cfg = load_train_config(path.string(), o.overrides);
     controller = load_policy_controller(o.run_dir, cfg);
     rep.controller = "sac:" + o.run_dir;

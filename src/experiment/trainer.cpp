@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "checkpoint.h"
+#include "sacrwb/agents/rng_state.h"
 #include "sacrwb/agents/sac.h"
 #include "sacrwb/control/human.h"
 #include "sacrwb/core/csv.h"
@@ -35,21 +36,6 @@ struct EpisodeStats {
   double critic = 0, actor = 0, alpha = 0, entropy = 0;
   std::int64_t updates = 0;
 };
-
-torch::Tensor rng_tensor(const Rng& r) {
-  torch::Tensor t = torch::empty({4}, torch::kInt64);
-  for (int i = 0; i < 4; ++i)
-    t.data_ptr<std::int64_t>()[i] = static_cast<std::int64_t>(r.state()[i]);
-  return t;
-}
-
-Rng rng_from(const torch::Tensor& t) {
-  Rng r;
-  Rng::State s{};
-  for (int i = 0; i < 4; ++i) s[i] = static_cast<std::uint64_t>(t.data_ptr<std::int64_t>()[i]);
-  r.set_state(s);
-  return r;
-}
 
 void write_text_atomically(const fs::path& path, const std::string& text) {
   const fs::path tmp = path.string() + ".tmp";
@@ -143,7 +129,7 @@ TrainSummary train(const TrainOptions& o) {
     env_steps = counters.data_ptr<std::int64_t>()[1];
     credit = state.data_ptr<double>()[0];
     wall_before = state.data_ptr<double>()[1];
-    explore = rng_from(rng);
+    explore = agents::rng_from_tensor(rng);
     truncate_metrics(metrics_path, first_episode);
   }
 
@@ -158,7 +144,7 @@ TrainSummary train(const TrainOptions& o) {
     out.write("sac", sac_out);
     out.write("counters", torch::tensor({episodes_done, env_steps}, torch::kInt64));
     out.write("state", torch::tensor({credit, wall}, torch::kFloat64));
-    out.write("explore_rng", rng_tensor(explore));
+    out.write("explore_rng", agents::rng_to_tensor(explore));
     save_archive_atomically(out, ckpt_path.string());
   };
 

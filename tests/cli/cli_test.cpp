@@ -51,7 +51,9 @@ TEST(Cli, BadValuesExitTwo) {
   for (const char* args :
        {"simulate --format xml", "simulate --layout round", "simulate --steps 0",
         "simulate --seed abc", "simulate --bogus", "simulate --demand no_such_file.csv",
-        "simulate --set world.dt_s=7", "simulate --set nothere.x=1", "frobnicate"}) {
+        "simulate --set world.dt_s=7", "simulate --set nothere.x=1", "frobnicate", "eval --seeds 2",
+        "eval --controller fcfs --format xml", "eval --controller warp", "train --config x.toml",
+        "eval --run no/such/run"}) {
     const Result r = run(args);
     EXPECT_EQ(r.code, 2) << args << "\n" << r.out;
     EXPECT_EQ(lines(r.out), 1) << args << "\n" << r.out;

@@ -7,6 +7,7 @@
 #include "sacrwb/core/csv.h"
 #include "sacrwb/core/error.h"
 #include "sacrwb/experiment/evaluate.h"
+#include "sacrwb/experiment/policy.h"
 #include "sacrwb/experiment/train.h"
 #include "sacrwb/experiment/train_config.h"
 
@@ -122,6 +123,11 @@ TEST(TrainConfig, ErrorsNameTheLine) {
   EXPECT_NE(range.find("bad_train.toml:2"), std::string::npos) << range;
   EXPECT_NE(range.find("sac.gamma"), std::string::npos) << range;
   EXPECT_NE(range.find("[0.0, 1.0]"), std::string::npos) << range;
+}
+
+TEST(Blas, LibTorchRunsOnOpenBlas) {
+  // scripts/setup.sh installs libopenblas0-pthread; without it LibTorch is about 4x slower.
+  EXPECT_NE(check_blas(false).find("openblas"), std::string::npos) << check_blas(false);
 }
 
 TEST(Eval, IntervalsAndProtocol) {
