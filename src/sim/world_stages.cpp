@@ -75,12 +75,20 @@ void World::stage_insert() {
 // ---- observe: leaders along each route, and the conflict zone each in-box vehicle yields at.
 void World::stage_observe() {
   rebuild_occupants();
-  for (int link = 0; link < layout_->num_links(); ++link) {
+  const int links = layout_->num_links();
+  for (int link = 0; link < links; ++link) {
     const auto& members = s_.link_members[link];
-    for (int k = 0; k < static_cast<int>(members.size()); ++k)
-      find_leader(s_.vehicles[s_.index_of_id[members[k]]], k);
+    const int n = static_cast<int>(members.size());
+    for (int k = 0; k < n; ++k) find_leader(s_.vehicles[s_.index_of_id[members[k]]], k);
   }
-  for (auto& v : s_.vehicles) find_yield_target(v);
+  for (auto& v : s_.vehicles) {
+    if (v.crossed) {
+      find_yield_target(v);
+    } else {
+      v.yielding = false;
+      v.yield_to = kNoVehicle;
+    }
+  }
 }
 
 void World::rebuild_occupants() {
@@ -271,6 +279,8 @@ void World::stage_advance() {
   const double t = s_.time_s;
   const bool in_window = t > s_.metrics.window_start_s;
   const double control = cfg_.layout.control_distance_m;
+  speed_sum_ = 0.0;
+  queued_ = 0;
   auto& removals = removal_scratch_;
   auto& reasons = reason_scratch_;
   removals.clear();
@@ -335,6 +345,12 @@ void World::stage_advance() {
     } else if (training_ && v.in_box && v.speed_mps < units::kStoppedSpeed_mps) {
       removals.push_back(static_cast<int>(i));
       reasons.push_back(RemovalReason::kStoppedInBox);
+    } else {
+      // Sums for stage_record over the vehicles that stay, gathered in this pass.
+      speed_sum_ += v.speed_mps;
+      if (!v.crossed && v.movement < kNumControlledMovements &&
+          v.speed_mps < units::kStoppedSpeed_mps)
+        ++queued_;
     }
   }
   break_deadlocks();
@@ -400,16 +416,8 @@ void World::stage_record() {
   m.vehicle_seconds += static_cast<double>(s_.vehicles.size()) * dt_;
   if (s_.time_s <= m.window_start_s) return;
   m.window_s += dt_;
-  int queued = 0;
-  double speed_sum = 0;
-  for (const auto& v : s_.vehicles) {
-    speed_sum += v.speed_mps;
-    if (!v.crossed && v.movement < kNumControlledMovements &&
-        v.speed_mps < units::kStoppedSpeed_mps)
-      ++queued;
-  }
-  m.queued_integral += queued * dt_;
-  m.speed_integral += speed_sum * dt_;
+  m.queued_integral += queued_ * dt_;
+  m.speed_integral += speed_sum_ * dt_;
   m.window_vehicle_seconds += static_cast<double>(s_.vehicles.size()) * dt_;
 }
 

@@ -117,7 +117,9 @@ class World final : public Backend {
   // Derived each sub-step (not part of the snapshot).
   std::vector<std::vector<int>> occupants_;
   std::vector<double> prev_pos_;
-  double longest_yield_stop_s_ = 0;  // longest standstill of a yielding vehicle this sub-step
+  double longest_yield_stop_s_ = 0;
+  double speed_sum_ = 0;  // over the vehicles that stay this sub-step (advance -> record)
+  int queued_ = 0;        // longest standstill of a yielding vehicle this sub-step
   std::vector<char> collided_;
   std::vector<int> in_box_scratch_;
   std::vector<DemandGenerator::Arrival> arrivals_scratch_;
