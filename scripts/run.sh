@@ -1,11 +1,8 @@
 #!/usr/bin/env bash
 # Sets up the machine, builds, and runs the main job (the README's first command): the paper's
-# FCFS baseline and uncontrolled IDM traffic on medium demand, side by side.
+# FCFS baseline, human drivers and uncontrolled IDM traffic on medium demand, side by side.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 bash scripts/build.sh
-for controller in fcfs idm; do
-  ./build/src/sacrwb simulate --controller "$controller" --demand medium --seed 1 --steps 1000
-  echo
-done
+./build/src/sacrwb simulate --controller fcfs,human,idm --demand medium --seed 1 --steps 1000

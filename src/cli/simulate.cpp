@@ -36,9 +36,19 @@ struct SimulateArgs {
 }
 
 int run_simulate(const SimulateArgs& a) {
+  // A comma-separated list runs each controller on the same seed and demand.
+  std::vector<std::string> controllers;
+  for (std::size_t b = 0; b <= a.controller.size();) {
+    const std::size_t e = std::min(a.controller.find(',', b), a.controller.size());
+    controllers.push_back(a.controller.substr(b, e - b));
+    b = e + 1;
+  }
   const auto names = control::rule_controller_names();
-  if (std::find(names.begin(), names.end(), a.controller) == names.end())
-    bad_value("--controller", a.controller, "idm, human, fcfs");
+  for (const auto& c : controllers)
+    if (std::find(names.begin(), names.end(), c) == names.end())
+      bad_value("--controller", c, "idm, human, fcfs (or a comma-separated list)");
+  if (controllers.size() > 1 && !a.trace_path.empty())
+    bad_value("--trace", a.trace_path, "one file per run: give a single --controller");
   if (a.format != "table" && a.format != "json") bad_value("--format", a.format, "table, json");
   if (!a.layout.empty() && a.layout != "dedicated" && a.layout != "shared")
     bad_value("--layout", a.layout, "dedicated, shared");
@@ -58,27 +68,29 @@ int run_simulate(const SimulateArgs& a) {
   if (!a.layout.empty()) cfg.scenario.layout.layout = a.layout;
   cfg.scenario.validate();
 
-  sim::World world(cfg.scenario, a.seed);
-  auto controller = control::make_rule_controller(a.controller, cfg.control);
-  control::EpisodeOptions opt;
-  opt.decision_steps = a.steps;
-  opt.trace_path = a.trace_path;
-  const control::EpisodeResult r = run_episode(world, *controller, cfg.control.human, opt);
-
-  Row row = r.metrics.items();
-  row.push_back({"steps", static_cast<double>(a.steps)});
-  row.push_back({"seed", static_cast<double>(a.seed)});
-  row.push_back({"wall_s", r.wall_s});
-  if (a.format == "json") {
-    std::cout << to_json(row, {{"controller", a.controller},
-                               {"demand", cfg.scenario.demand.profile},
-                               {"layout", cfg.scenario.layout.layout}})
-              << "\n";
-  } else {
-    std::cout << "controller " << a.controller << ", demand " << cfg.scenario.demand.profile
-              << ", layout " << cfg.scenario.layout.layout << ", seed " << a.seed << ", " << a.steps
-              << " steps\n";
-    print_table(std::cout, {a.controller}, {row});
+  std::vector<Row> rows;
+  for (const auto& name : controllers) {
+    sim::World world(cfg.scenario, a.seed);
+    auto controller = control::make_rule_controller(name, cfg.control);
+    control::EpisodeOptions opt;
+    opt.decision_steps = a.steps;
+    opt.trace_path = a.trace_path;
+    const control::EpisodeResult r = run_episode(world, *controller, cfg.control.human, opt);
+    Row row = r.metrics.items();
+    row.push_back({"steps", static_cast<double>(a.steps)});
+    row.push_back({"seed", static_cast<double>(a.seed)});
+    row.push_back({"wall_s", r.wall_s});
+    if (a.format == "json")  // one object per line, one line per controller
+      std::cout << to_json(row, {{"controller", name},
+                                 {"demand", cfg.scenario.demand.profile},
+                                 {"layout", cfg.scenario.layout.layout}})
+                << "\n";
+    rows.push_back(std::move(row));
+  }
+  if (a.format == "table") {
+    std::cout << "demand " << cfg.scenario.demand.profile << ", layout "
+              << cfg.scenario.layout.layout << ", seed " << a.seed << ", " << a.steps << " steps\n";
+    print_table(std::cout, controllers, rows);
   }
   return kExitOk;
 }
@@ -88,7 +100,9 @@ int run_simulate(const SimulateArgs& a) {
 Runner add_simulate(CLI::App& app) {
   auto args = std::make_shared<SimulateArgs>();
   CLI::App* sub = app.add_subcommand("simulate", "Run a rule controller on the built-in simulator");
-  sub->add_option("--controller", args->controller, "idm | human | fcfs")->capture_default_str();
+  sub->add_option("--controller", args->controller,
+                  "idm | human | fcfs, or a comma-separated list to compare")
+      ->capture_default_str();
   sub->add_option("--demand", args->demand,
                   "low | medium | high | ramp | none | FILE.csv (default: config, medium)");
   sub->add_option("--seed", args->seed, "Random seed")->capture_default_str();

@@ -94,3 +94,19 @@ TEST(Cli, TraceHasOneRowPerVehiclePerDecision) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Cli, ControllerListComparesSideBySide) {
+  const Result t = run("simulate --controller fcfs,idm --demand low --steps 200");
+  ASSERT_EQ(t.code, 0) << t.out;
+  EXPECT_NE(t.out.find("fcfs"), std::string::npos);
+  EXPECT_NE(t.out.find("idm"), std::string::npos);
+  const Result j =
+      run("simulate --controller fcfs,human,idm --demand low --steps 200 --format json");
+  ASSERT_EQ(j.code, 0) << j.out;
+  EXPECT_EQ(lines(j.out), 3);
+  EXPECT_EQ(run("simulate --controller fcfs,warp").code, 2);
+}
+
+}  // namespace
