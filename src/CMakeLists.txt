@@ -40,12 +40,12 @@ target_link_libraries(sacrwb_env PUBLIC sacrwb::sim)
 
 # Torch layers: one precompiled header, built once and reused.
 
-add_library(sacrwb_nn nn/sac_nets.cpp)
+add_library(sacrwb_nn nn/risk_transformer.cpp nn/sac_nets.cpp)
 add_library(sacrwb::nn ALIAS sacrwb_nn)
 target_link_libraries(sacrwb_nn PUBLIC sacrwb::core ${TORCH_LIBRARIES})
 target_precompile_headers(sacrwb_nn PRIVATE <torch/torch.h>)
 
-add_library(sacrwb_agents agents/replay.cpp agents/sac.cpp)
+add_library(sacrwb_agents agents/replay.cpp agents/risk.cpp agents/sac.cpp)
 add_library(sacrwb::agents ALIAS sacrwb_agents)
 target_link_libraries(sacrwb_agents PUBLIC sacrwb::nn)
 target_precompile_headers(sacrwb_agents REUSE_FROM sacrwb_nn)

@@ -13,11 +13,15 @@ void TrainLoopConfig::visit(config::Visitor& v) {
 }
 
 void TrainConfig::visit(config::Visitor& v) {
+  v.choice("variant", variant, {"full", "no-bias", "no-risk"},
+           "SAC-RWB variant (paper Table III): full = biased risk predictor, no-bias = "
+           "standard attention (beta = 0), no-risk = no predictor (lambda_risk = 0).");
   scenario.visit(v);
   control.visit(v);
   v.section("obs", env.obs, "Observation (paper section II-C).");
   v.section("reward", env.reward, "Reward components and weights (paper section II-C).");
   v.section("sac", sac, "Soft Actor-Critic (paper section IV-A).");
+  v.section("risk", risk, "Risk predictor with biased attention and hierarchical replay.");
   v.section("train", train, "The training loop.");
   v.begin_section("episode", "Episode length.");
   v.integer("steps", env.episode_steps, 1, 100000000,
@@ -28,6 +32,12 @@ void TrainConfig::visit(config::Visitor& v) {
 void TrainConfig::validate() const {
   scenario.validate();
   config::check_ranges([this](config::Visitor& v) { const_cast<TrainConfig*>(this)->visit(v); });
+}
+
+agents::RiskConfig TrainConfig::risk_for_variant() const {
+  agents::RiskConfig r = risk;
+  if (variant == "no-bias") r.beta = 0.0;
+  return r;
 }
 
 TrainConfig load_train_config(const std::string& path, const std::vector<std::string>& overrides) {

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "checkpoint.h"
+#include "sacrwb/agents/risk.h"
 #include "sacrwb/agents/rng_state.h"
 #include "sacrwb/agents/sac.h"
 #include "sacrwb/control/human.h"
@@ -35,6 +36,8 @@ struct EpisodeStats {
   std::int64_t transitions = 0, outcomes = 0, conflicts = 0;
   double critic = 0, actor = 0, alpha = 0, entropy = 0;
   std::int64_t updates = 0;
+  double reward_risk = 0, risk_loss = 0;
+  std::int64_t risk_batches = 0;
 };
 
 void write_text_atomically(const fs::path& path, const std::string& text) {
@@ -112,6 +115,14 @@ TrainSummary train(const TrainOptions& o) {
   const int dim = env::kBaseObsDim + (cfg.env.obs.movement_onehot ? 2 : 0);
   agents::Sac sac(dim, cfg.sac, seed);
   Rng explore(seed, 3);  // warm-up actions
+  const agents::RiskConfig risk_cfg = cfg.risk_for_variant();
+  std::unique_ptr<agents::RiskPredictor> risk;
+  if (cfg.uses_risk()) risk = std::make_unique<agents::RiskPredictor>(risk_cfg, dim, seed);
+  env::RewardConfig reward_cfg = cfg.env.reward;
+  if (!risk) reward_cfg.lambda_risk = 0.0;
+  const std::int64_t hist = risk_cfg.history;
+  std::vector<float> windows, risk_p;
+  std::vector<char> valid;
   std::int64_t first_episode = 0, env_steps = 0;
   double credit = 0.0, wall_before = 0.0;
 
@@ -121,6 +132,13 @@ TrainSummary train(const TrainOptions& o) {
     torch::serialize::InputArchive sac_in;
     in.read("sac", sac_in);
     sac.load(sac_in);
+    if (risk) {
+      torch::serialize::InputArchive risk_in;
+      if (!in.try_read("risk", risk_in))
+        throw Error(ckpt_path.string() + ": checkpoint has no risk predictor, but variant is " +
+                    cfg.variant);
+      risk->load(risk_in);
+    }
     torch::Tensor counters, state, rng;
     in.read("counters", counters);
     in.read("state", state);
@@ -142,6 +160,11 @@ TrainSummary train(const TrainOptions& o) {
     sac.save(sac_out, cfg.train.save_replay);
     out.write("format", torch::tensor({kCheckpointVersion}, torch::kInt64));
     out.write("sac", sac_out);
+    if (risk) {
+      torch::serialize::OutputArchive risk_out;
+      risk->save(risk_out, cfg.train.save_replay);
+      out.write("risk", risk_out);
+    }
     out.write("counters", torch::tensor({episodes_done, env_steps}, torch::kInt64));
     out.write("state", torch::tensor({credit, wall}, torch::kFloat64));
     out.write("explore_rng", agents::rng_to_tensor(explore));
@@ -172,18 +195,46 @@ TrainSummary train(const TrainOptions& o) {
       const env::StepResult& r = env.step(actions);
       ++env_steps;
       const float* next_obs = env.observations().data();
-      for (const env::Transition& t : r.transitions) {
-        const double reward = t.parts.total(cfg.env.reward);
+      if (risk) {
+        // Each agent's history now ends with (s_t, a_t); one batched pass gives r_risk = -P.
+        const std::size_t nt = r.transitions.size();
+        windows.resize(nt * hist * risk->dim());
+        valid.resize(nt * hist);
+        for (std::size_t k = 0; k < nt; ++k) {
+          const env::Transition& t = r.transitions[k];
+          risk->log().append(t.id, r.prev_obs.data() + t.obs_row * dim, t.action);
+          risk->log().window(t.id, windows.data() + k * hist * risk->dim(),
+                             reinterpret_cast<bool*>(valid.data()) + k * hist);
+        }
+        risk_p = risk->predict(windows.data(), reinterpret_cast<const bool*>(valid.data()),
+                               static_cast<std::int64_t>(nt));
+      }
+      for (std::size_t k = 0; k < r.transitions.size(); ++k) {
+        env::Transition t = r.transitions[k];
+        if (risk) t.parts.risk = -risk_p[k];
+        const double reward = t.parts.total(reward_cfg);
         sac.replay().add(r.prev_obs.data() + t.obs_row * dim, t.action, static_cast<float>(reward),
                          t.next_row >= 0 ? next_obs + t.next_row * dim : nullptr, t.terminated);
         st.reward_total += reward;
         st.reward_eff += t.parts.eff;
         st.reward_safe += t.parts.safe;
+        st.reward_risk += t.parts.risk;
         ++st.transitions;
       }
       for (const env::Outcome& out : r.outcomes) {
         ++st.outcomes;
         st.conflicts += out.collision ? 1 : 0;
+        if (risk)
+          risk->log().finish(out.id, out.collision, risk_cfg.windows == "all",
+                             risk_cfg.braking_augmentation, risk->replay(), risk->rng());
+      }
+      if (risk && env_steps % risk_cfg.train_every == 0 && risk->replay().ready()) {
+        const agents::RiskTrainStats rs = risk->train_round();
+        if (!std::isfinite(rs.loss))
+          throw Error("risk predictor diverged in episode " + std::to_string(ep + 1) +
+                      "; the last good checkpoint is " + ckpt_path.string());
+        st.risk_loss += rs.loss * rs.batches;
+        st.risk_batches += rs.batches;
       }
       if (env_steps <= cfg.sac.warmup_steps) continue;
       credit += cfg.sac.updates_per_step;
@@ -202,6 +253,14 @@ TrainSummary train(const TrainOptions& o) {
         ++st.updates;
       }
     }
+    double risk_acc = -1.0;
+    if (risk) {
+      risk->log().clear();  // outcomes after the episode's end are never known
+      if (!risk->parameters_finite())
+        throw Error("risk predictor diverged in episode " + std::to_string(ep + 1) +
+                    " (non-finite parameters); the last good checkpoint is " + ckpt_path.string());
+      risk_acc = risk->holdout_accuracy();
+    }
     if (!sac.parameters_finite())
       throw Error("training diverged in episode " + std::to_string(ep + 1) +
                   " (non-finite parameters); the last good checkpoint is " + ckpt_path.string());
@@ -214,17 +273,24 @@ TrainSummary train(const TrainOptions& o) {
         st.outcomes ? static_cast<double>(st.conflicts) / st.outcomes : 0.0;
     const double sps = (env_steps - ep_steps0) / std::max(1e-9, wall - ep_start);
     metrics << static_cast<long long>(ep + 1) << static_cast<long long>(env_steps) << wall
-            << st.reward_total / tn << st.reward_eff / tn << 0.0 << st.reward_safe / tn
-            << conflict_rate << m.collision_rate_pct << m.awt_s << m.delay_s << m.aql_veh;
+            << st.reward_total / tn << st.reward_eff / tn << st.reward_risk / tn
+            << st.reward_safe / tn << conflict_rate << m.collision_rate_pct << m.awt_s << m.delay_s
+            << m.aql_veh;
     if (st.updates)
       metrics << st.critic / un << st.actor / un << st.alpha / un;
     else
       metrics << ""
               << "" << sac.alpha();
-    metrics << ""
-            << "" << sps << static_cast<long long>(st.transitions)
-            << static_cast<long long>(st.updates) << static_cast<long long>(m.crossed)
-            << static_cast<long long>(m.collisions);
+    if (st.risk_batches)
+      metrics << st.risk_loss / static_cast<double>(st.risk_batches);
+    else
+      metrics << "";
+    if (risk_acc >= 0)
+      metrics << risk_acc;
+    else
+      metrics << "";
+    metrics << sps << static_cast<long long>(st.transitions) << static_cast<long long>(st.updates)
+            << static_cast<long long>(m.crossed) << static_cast<long long>(m.collisions);
     if (st.updates)
       metrics << st.entropy / un;
     else
@@ -234,10 +300,12 @@ TrainSummary train(const TrainOptions& o) {
 
     if ((ep + 1) % cfg.train.checkpoint_every == 0 || ep + 1 == episodes)
       save_checkpoint(ep + 1, wall);
-    progress.update(ep + 1, "conflict " + fmt(conflict_rate, 3) + "  CR " +
-                                fmt(m.collision_rate_pct, 2) + "%  AWT " + fmt(m.awt_s, 1) +
-                                "s  R " + fmt(st.reward_total / tn, 2) + "  " + fmt(sps, 0) +
-                                " steps/s");
+    progress.update(
+        ep + 1,
+        "conflict " + fmt(conflict_rate, 3) + "  CR " + fmt(m.collision_rate_pct, 2) + "%  AWT " +
+            fmt(m.awt_s, 1) + "s  R " + fmt(st.reward_total / tn, 2) +
+            (st.risk_batches ? "  risk loss " + fmt(st.risk_loss / st.risk_batches, 3) : "") +
+            (risk_acc >= 0 ? " acc " + fmt(risk_acc, 2) : "") + "  " + fmt(sps, 0) + " steps/s");
   }
   TrainSummary summary{episodes, env_steps, sac.updates(), wall_now()};
   progress.finish(std::to_string(env_steps) + " env steps, " + std::to_string(sac.updates()) +

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "sacrwb/agents/risk_config.h"
 #include "sacrwb/agents/sac_config.h"
 #include "sacrwb/control/controller.h"
 #include "sacrwb/env/config.h"
@@ -24,11 +25,19 @@ struct TrainLoopConfig {
 };
 
 struct TrainConfig {
+  // Paper Table III: "full" (biased risk predictor), "no-bias" (beta = 0), "no-risk"
+  // (lambda_risk = 0, no predictor).
+  std::string variant = "full";
   sim::ScenarioConfig scenario;
   control::ControlConfig control;
   env::EnvConfig env;
   agents::SacConfig sac;
+  agents::RiskConfig risk;
   TrainLoopConfig train;
+
+  bool uses_risk() const { return variant != "no-risk"; }
+  // The predictor's settings with the variant applied (no-bias: beta = 0).
+  agents::RiskConfig risk_for_variant() const;
 
   void visit(config::Visitor& v);
   void validate() const;
