@@ -15,7 +15,7 @@ sacrwb_test(test_sim
   SOURCES sim/idm_test.cpp sim/geometry_test.cpp sim/world_test.cpp sim/demand_test.cpp
   LIBS sacrwb::sim)
 sacrwb_test(test_env SOURCES env/env_test.cpp LIBS sacrwb::env)
-sacrwb_test(test_agents SOURCES agents/sac_test.cpp LIBS sacrwb::agents)
+sacrwb_test(test_agents SOURCES agents/sac_test.cpp agents/risk_test.cpp LIBS sacrwb::agents)
 target_precompile_headers(test_agents REUSE_FROM sacrwb_nn)
 sacrwb_test(test_experiment SOURCES experiment/experiment_test.cpp LIBS sacrwb::experiment)
 sacrwb_test(test_control SOURCES control/controllers_test.cpp LIBS sacrwb::control)
