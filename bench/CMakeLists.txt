@@ -9,3 +9,7 @@ target_precompile_headers(sac_update REUSE_FROM sacrwb_nn)
 
 add_executable(train_episode train_episode.cpp)
 target_link_libraries(train_episode PRIVATE sacrwb::experiment)
+
+add_executable(risk_predictor risk_predictor.cpp)
+target_link_libraries(risk_predictor PRIVATE sacrwb::experiment benchmark::benchmark)
+target_precompile_headers(risk_predictor REUSE_FROM sacrwb_nn)

@@ -61,6 +61,7 @@ add_library(sacrwb::control ALIAS sacrwb_control)
 target_link_libraries(sacrwb_control PUBLIC sacrwb::sim)
 
 add_library(sacrwb_experiment
+  experiment/analyze.cpp
   experiment/blas_check.cpp
   experiment/evaluate.cpp
   experiment/sac_policy.cpp
@@ -74,6 +75,7 @@ target_precompile_headers(sacrwb_experiment REUSE_FROM sacrwb_nn)
 add_library(sacrwb_cli_lib
   cli/app.cpp
   cli/simulate.cpp
+  cli/analyze.cpp
   cli/learn.cpp
   cli/output.cpp
 )

@@ -14,6 +14,7 @@ int main_entry(int argc, char** argv) {
   const Runner config = add_config(app);
   const Runner train = add_train(app);
   const Runner eval = add_eval(app);
+  const Runner analyze = add_analyze(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -31,6 +32,7 @@ int main_entry(int argc, char** argv) {
     if (app.got_subcommand("config")) return config();
     if (app.got_subcommand("train")) return train();
     if (app.got_subcommand("eval")) return eval();
+    if (app.got_subcommand("analyze")) return analyze();
   } catch (const ConfigError& e) {
     std::cerr << "sacrwb: error: " << e.what() << "\n";
     return kExitUsage;

@@ -17,6 +17,7 @@ Runner add_simulate(CLI::App& app);
 Runner add_config(CLI::App& app);
 Runner add_train(CLI::App& app);
 Runner add_eval(CLI::App& app);
+Runner add_analyze(CLI::App& app);
 
 int main_entry(int argc, char** argv);
 
