@@ -1,5 +1,6 @@
 // The trained SAC policy as a controller, and checkpoint file handling.
 #include <dlfcn.h>
+#include <malloc.h>
 
 #include <filesystem>
 
@@ -102,6 +103,10 @@ std::unique_ptr<control::Controller> load_policy_controller(const std::string& r
 namespace sacrwb::experiment {
 void set_torch_threads(int threads) {
   torch::set_num_threads(threads);
+  // glibc hands freed blocks above 128 KB straight back to the kernel, so every forward pass
+  // page-faults its activations in again (a fifth of the predictor's time); keep them.
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
   // LibTorch's setting does not reach OpenBLAS's own pool, whose idle threads spin and steal
   // the core from side-by-side processes; give it the same count.
   using SetThreads = void (*)(int);

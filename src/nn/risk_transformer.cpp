@@ -51,6 +51,21 @@ torch::Tensor BiasedSelfAttentionImpl::forward(const torch::Tensor& x, const tor
   return drop_->forward(out_->forward(h));
 }
 
+torch::Tensor BiasedSelfAttentionImpl::forward_last(const torch::Tensor& x,
+                                                    const torch::Tensor& bias,
+                                                    const torch::Tensor& valid) {
+  const auto b = x.size(0), n = x.size(1);
+  auto split = [&](const torch::Tensor& t, std::int64_t len) {
+    return t.view({b, len, heads_, d_k_}).transpose(1, 2);
+  };
+  const torch::Tensor last = x.slice(1, n - 1, n);
+  torch::Tensor h = biased_attention(split(q_->forward(last), 1), split(k_->forward(x), n),
+                                     split(v_->forward(x), n), bias.slice(0, n - 1, n), valid,
+                                     nullptr);
+  h = h.transpose(1, 2).contiguous().view({b, 1, heads_ * d_k_});
+  return drop_->forward(out_->forward(h));
+}
+
 EncoderBlockImpl::EncoderBlockImpl(const RiskTransformerOptions& o) {
   ln1_ = register_module("ln1", torch::nn::LayerNorm(torch::nn::LayerNormOptions({o.d_model})));
   ln2_ = register_module("ln2", torch::nn::LayerNorm(torch::nn::LayerNormOptions({o.d_model})));
@@ -63,6 +78,14 @@ EncoderBlockImpl::EncoderBlockImpl(const RiskTransformerOptions& o) {
 torch::Tensor EncoderBlockImpl::forward(const torch::Tensor& z, const torch::Tensor& bias,
                                         const torch::Tensor& valid, AttentionMap* map) {
   const torch::Tensor z1 = msa_->forward(ln1_->forward(z), bias, valid, map) + z;
+  return drop_->forward(ff2_->forward(torch::relu(ff1_->forward(ln2_->forward(z1))))) + z1;
+}
+
+torch::Tensor EncoderBlockImpl::forward_last(const torch::Tensor& z, const torch::Tensor& bias,
+                                             const torch::Tensor& valid) {
+  const auto n = z.size(1);
+  const torch::Tensor z1 =
+      msa_->forward_last(ln1_->forward(z), bias, valid) + z.slice(1, n - 1, n);
   return drop_->forward(ff2_->forward(torch::relu(ff1_->forward(ln2_->forward(z1))))) + z1;
 }
 
@@ -84,9 +107,15 @@ torch::Tensor RiskTransformerImpl::forward(const torch::Tensor& x, const torch::
                                            std::vector<AttentionMap>* maps) {
   torch::Tensor z = embed_->forward(x) + pos_;
   if (maps) maps->assign(blocks_->size(), AttentionMap{});
-  for (std::size_t l = 0; l < blocks_->size(); ++l)
-    z = blocks_->ptr<EncoderBlockImpl>(l)->forward(z, bias_, valid, maps ? &(*maps)[l] : nullptr);
-  const torch::Tensor last = final_ln_->forward(z.select(1, opt_.seq_len - 1));
+  const std::size_t layers = blocks_->size();
+  for (std::size_t l = 0; l < layers; ++l) {
+    const auto block = blocks_->ptr<EncoderBlockImpl>(l);
+    // Only the last position reaches the head: the final block computes just that one,
+    // unless the attention maps of every position are asked for.
+    if (l + 1 == layers && !maps) z = block->forward_last(z, bias_, valid);
+    else z = block->forward(z, bias_, valid, maps ? &(*maps)[l] : nullptr);
+  }
+  const torch::Tensor last = final_ln_->forward(z.select(1, z.size(1) - 1));
   return head_->forward(last);
 }
 

@@ -65,6 +65,9 @@ TEST(RiskTransformer, PaddingContentDoesNotMatterAndWeightsAreDistributions) {
   x2.slice(1, 0, 6).normal_();  // other garbage in the padding
   const torch::Tensor b = model->forward(x2, valid);
   EXPECT_TRUE(torch::allclose(a, b, 1e-5, 1e-6));
+  // The fast path (last position only in the final block) equals the full computation.
+  const torch::Tensor fast = model->forward(x, valid);
+  EXPECT_TRUE(torch::allclose(a, fast, 1e-5, 1e-6));
   ASSERT_EQ(maps.size(), 2u);
   for (const auto& m : maps) {
     EXPECT_TRUE(torch::allclose(m.weights.sum(-1), torch::ones({4, 4, 10}), 1e-5, 1e-6));

@@ -41,6 +41,9 @@ class BiasedSelfAttentionImpl : public torch::nn::Module {
   BiasedSelfAttentionImpl(std::int64_t d_model, std::int64_t heads, double dropout);
   torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& bias,
                         const torch::Tensor& valid, AttentionMap* map);
+  // Attention of the last position's query only: [B, 1, d].
+  torch::Tensor forward_last(const torch::Tensor& x, const torch::Tensor& bias,
+                             const torch::Tensor& valid);
 
  private:
   std::int64_t heads_, d_k_;
@@ -54,6 +57,10 @@ class EncoderBlockImpl : public torch::nn::Module {
   explicit EncoderBlockImpl(const RiskTransformerOptions& o);
   torch::Tensor forward(const torch::Tensor& z, const torch::Tensor& bias,
                         const torch::Tensor& valid, AttentionMap* map);
+  // The same block evaluated for the last position only ([B, 1, d]): all the predictor's head
+  // reads, at a fraction of the cost.
+  torch::Tensor forward_last(const torch::Tensor& z, const torch::Tensor& bias,
+                             const torch::Tensor& valid);
 
  private:
   torch::nn::LayerNorm ln1_{nullptr}, ln2_{nullptr};
