@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <string>
 
@@ -107,6 +108,36 @@ TEST(Cli, ControllerListComparesSideBySide) {
   ASSERT_EQ(j.code, 0) << j.out;
   EXPECT_EQ(lines(j.out), 3);
   EXPECT_EQ(run("simulate --controller fcfs,warp").code, 2);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(Cli, TrainEvalAnalyzeOnATinyRun) {
+  const std::string cfg = ::testing::TempDir() + "tiny_cli.toml";
+  std::ofstream(cfg) << "[episode]\nsteps = 80\n[train]\nepisodes = 3\n"
+                        "[sac]\nhidden = 32\nbatch = 32\nreplay_capacity = 20000\n"
+                        "warmup_steps = 40\n"
+                        "[risk]\nd_model = 16\nheads = 2\nffn = 32\nbatch = 16\n"
+                        "min_per_buffer = 4\ntrain_every = 10\nbuffer_size = 1000\n";
+  const std::string run_dir = ::testing::TempDir() + "tiny_cli_run";
+  std::system(("rm -rf " + run_dir).c_str());
+  const Result t = run("train --config " + cfg + " --out " + run_dir + " --quiet");
+  ASSERT_EQ(t.code, 0) << t.out;
+  const Result e = run("eval --run " + run_dir + " --seeds 2 --episodes 1 --steps 100");
+  EXPECT_EQ(e.code, 0) << e.out;
+  EXPECT_NE(e.out.find("Wilson"), std::string::npos) << e.out;
+  const Result a = run("analyze attention --run " + run_dir);
+  ASSERT_EQ(a.code, 0) << a.out;
+  EXPECT_TRUE(std::ifstream(run_dir + "/analysis/attention_l1_h1_weights.csv").good());
+  const Result s = run("analyze sensitivity --run " + run_dir);
+  ASSERT_EQ(s.code, 0) << s.out;
+  std::ifstream sens(run_dir + "/analysis/sensitivity.csv");
+  int rows = 0;
+  for (std::string line; std::getline(sens, line);) ++rows;
+  EXPECT_EQ(rows, 14);  // header + 13 points
+  EXPECT_EQ(run("analyze attention --run " + run_dir + " --sample 100000").code, 2);
 }
 
 }  // namespace
