@@ -19,9 +19,9 @@ int main(int argc, char** argv) {
   experiment::TrainOptions o;
   o.out_dir = dir;
   o.quiet = true;
-  o.overrides = {"train.episodes=3", "episode.steps=1000", "sac.warmup_steps=1000",
-                 "sac.updates_per_step=" + ratio, "train.save_replay=false",
-                 "variant=" + variant};
+  o.overrides = {"train.episodes=3",        "episode.steps=1000",
+                 "sac.warmup_steps=1000",   "sac.updates_per_step=" + ratio,
+                 "train.save_replay=false", "variant=" + variant};
   experiment::train(o);
   const CsvTable t = read_csv(dir + "/metrics.csv");
   const int wall = t.column("wall_s");

@@ -1,11 +1,12 @@
 // `sacrwb analyze attention|sensitivity --run RUN_DIR`.
+#include "sacrwb/experiment/analyze.h"
+
 #include <cstdio>
 #include <iostream>
 #include <memory>
 
 #include "commands.h"
 #include "output.h"
-#include "sacrwb/experiment/analyze.h"
 
 namespace sacrwb::cli {
 
@@ -40,7 +41,7 @@ Runner add_analyze(CLI::App& app) {
       return kExitOk;
     }
     const auto r = experiment::analyze_sensitivity(a->run, a->points);
-    std::cout << "riskiest stored situation, last action swept:\n";
+    std::cout << "riskiest stored situation at least 15 m before the line, last action swept:\n";
     for (const auto& [acc, p] : r.curve)
       std::cout << "  " << format_number(acc) << " m/s^2 -> " << format_number(p) << "\n";
     std::cout << "risk at -3 m/s^2: " << format_number(r.curve.front().second)

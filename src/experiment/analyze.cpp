@@ -29,7 +29,8 @@ std::unique_ptr<agents::RiskPredictor> load_predictor(const std::string& run_dir
   auto p = std::make_unique<agents::RiskPredictor>(cfg.risk_for_variant(), dim, 0);
   p->load(risk_in);
   if (p->replay().risk().size() == 0)
-    throw Error(run_dir + ": the checkpoint holds no risk sequences (train with "
+    throw Error(run_dir +
+                ": the checkpoint holds no risk sequences (train with "
                 "train.save_replay = true)");
   if (cfg_out) *cfg_out = cfg;
   return p;
@@ -42,8 +43,10 @@ void write_matrix(const fs::path& path, const torch::Tensor& m) {
   for (std::int64_t i = 0; i < m.size(0); ++i) {
     for (std::int64_t j = 0; j < m.size(1); ++j) {
       if (j) out << ',';
-      if (std::isinf(a[i][j])) out << (a[i][j] < 0 ? "-inf" : "inf");
-      else out << a[i][j];
+      if (std::isinf(a[i][j]))
+        out << (a[i][j] < 0 ? "-inf" : "inf");
+      else
+        out << a[i][j];
     }
     out << '\n';
   }
@@ -69,8 +72,9 @@ AttentionReport analyze_attention(const std::string& run_dir, std::int64_t sampl
     }
   }
   if (sample >= buf.size())
-    throw ConfigError("", "", "--sample: " + std::to_string(sample) + " is outside [0, " +
-                                  std::to_string(buf.size() - 1) + "]");
+    throw ConfigError("", "",
+                      "--sample: " + std::to_string(sample) + " is outside [0, " +
+                          std::to_string(buf.size() - 1) + "]");
   buf.get(sample, x.data_ptr<float>(), valid.data_ptr<bool>());
   std::vector<nn::AttentionMap> maps;
   torch::NoGradGuard no_grad;
@@ -112,7 +116,16 @@ SensitivityReport analyze_sensitivity(const std::string& run_dir, std::int64_t p
   for (std::int64_t i = 0; i < buf.size(); ++i)
     buf.get(i, all.data() + i * n * d, reinterpret_cast<bool*>(valid.data()) + i * n);
   const auto risk = p->predict(all.data(), reinterpret_cast<bool*>(valid.data()), buf.size());
-  const auto best = std::max_element(risk.begin(), risk.end()) - risk.begin();
+  // Prefer situations where braking can still matter: the ego at least 15 m before the line
+  // (stopping from 10 m/s at 3 m/s^2 takes 16.7 m). The observation's first float is d/30.
+  constexpr float kMinDistanceShare = 0.5f;
+  std::int64_t best = -1;
+  for (int pass = 0; pass < 2 && best < 0; ++pass)
+    for (std::int64_t i = 0; i < buf.size(); ++i) {
+      const float d_share = all[i * n * d + (n - 1) * d];
+      if (pass == 0 && d_share < kMinDistanceShare) continue;
+      if (best < 0 || risk[i] > risk[best]) best = i;
+    }
 
   std::vector<float> sweep(static_cast<std::size_t>(points * n * d));
   std::vector<char> sweep_valid(static_cast<std::size_t>(points * n));
@@ -123,7 +136,8 @@ SensitivityReport analyze_sensitivity(const std::string& run_dir, std::int64_t p
     const double a = -1.0 + 2.0 * k / static_cast<double>(points - 1);
     sweep[k * n * d + (n - 1) * d + (d - 1)] = static_cast<float>(a);  // the last action
   }
-  const auto p_sweep = p->predict(sweep.data(), reinterpret_cast<bool*>(sweep_valid.data()), points);
+  const auto p_sweep =
+      p->predict(sweep.data(), reinterpret_cast<bool*>(sweep_valid.data()), points);
   SensitivityReport r;
   const fs::path dir = fs::path(run_dir) / "analysis";
   fs::create_directories(dir);

@@ -59,9 +59,9 @@ torch::Tensor BiasedSelfAttentionImpl::forward_last(const torch::Tensor& x,
     return t.view({b, len, heads_, d_k_}).transpose(1, 2);
   };
   const torch::Tensor last = x.slice(1, n - 1, n);
-  torch::Tensor h = biased_attention(split(q_->forward(last), 1), split(k_->forward(x), n),
-                                     split(v_->forward(x), n), bias.slice(0, n - 1, n), valid,
-                                     nullptr);
+  torch::Tensor h =
+      biased_attention(split(q_->forward(last), 1), split(k_->forward(x), n),
+                       split(v_->forward(x), n), bias.slice(0, n - 1, n), valid, nullptr);
   h = h.transpose(1, 2).contiguous().view({b, 1, heads_ * d_k_});
   return drop_->forward(out_->forward(h));
 }
@@ -84,8 +84,7 @@ torch::Tensor EncoderBlockImpl::forward(const torch::Tensor& z, const torch::Ten
 torch::Tensor EncoderBlockImpl::forward_last(const torch::Tensor& z, const torch::Tensor& bias,
                                              const torch::Tensor& valid) {
   const auto n = z.size(1);
-  const torch::Tensor z1 =
-      msa_->forward_last(ln1_->forward(z), bias, valid) + z.slice(1, n - 1, n);
+  const torch::Tensor z1 = msa_->forward_last(ln1_->forward(z), bias, valid) + z.slice(1, n - 1, n);
   return drop_->forward(ff2_->forward(torch::relu(ff1_->forward(ln2_->forward(z1))))) + z1;
 }
 
@@ -112,8 +111,10 @@ torch::Tensor RiskTransformerImpl::forward(const torch::Tensor& x, const torch::
     const auto block = blocks_->ptr<EncoderBlockImpl>(l);
     // Only the last position reaches the head: the final block computes just that one,
     // unless the attention maps of every position are asked for.
-    if (l + 1 == layers && !maps) z = block->forward_last(z, bias_, valid);
-    else z = block->forward(z, bias_, valid, maps ? &(*maps)[l] : nullptr);
+    if (l + 1 == layers && !maps)
+      z = block->forward_last(z, bias_, valid);
+    else
+      z = block->forward(z, bias_, valid, maps ? &(*maps)[l] : nullptr);
   }
   const torch::Tensor last = final_ln_->forward(z.select(1, z.size(1) - 1));
   return head_->forward(last);

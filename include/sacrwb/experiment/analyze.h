@@ -26,8 +26,9 @@ struct SensitivityReport {
   std::vector<std::pair<double, double>> curve;  // (last acceleration m/s^2, P(collision))
 };
 
-// Takes the stored risk sequence the predictor rates riskiest, sweeps its last action from
-// -3 to +3 m/s^2 and writes RUN/analysis/sensitivity.csv.
+// Takes the stored risk sequence the predictor rates riskiest among those where the ego is
+// still at least 15 m before the line (any, if none is), sweeps its last action from -3 to
+// +3 m/s^2 and writes RUN/analysis/sensitivity.csv.
 SensitivityReport analyze_sensitivity(const std::string& run_dir, std::int64_t points = 13);
 
 }  // namespace sacrwb::experiment
