@@ -56,6 +56,7 @@ add_library(sacrwb_control
   control/human.cpp
   control/idm_controller.cpp
   control/runner.cpp
+  control/signal.cpp
 )
 add_library(sacrwb::control ALIAS sacrwb_control)
 target_link_libraries(sacrwb_control PUBLIC sacrwb::sim)

@@ -88,7 +88,8 @@ Runner add_eval(CLI::App& app) {
   auto a = std::make_shared<EvalArgs>();
   CLI::App* sub = app.add_subcommand("eval", "Evaluate a trained run or a rule controller");
   sub->add_option("--run", a->opt.run_dir, "Run directory of a trained policy");
-  sub->add_option("--controller", a->opt.controller, "Rule controller: idm | human | fcfs");
+  sub->add_option("--controller", a->opt.controller,
+                  "Rule controller: idm | human | fcfs | signal");
   sub->add_option("--config", a->opt.config_path, "TOML config (with --controller)");
   sub->add_option("--set", a->opt.overrides, "Override a config key: section.key=value");
   sub->add_option("--demand", a->opt.demand, "low | medium | high | ramp | FILE.csv");

@@ -3,6 +3,7 @@
 #include "sacrwb/control/fcfs.h"
 #include "sacrwb/control/human.h"
 #include "sacrwb/control/idm_controller.h"
+#include "sacrwb/control/signal.h"
 #include "sacrwb/core/error.h"
 
 namespace sacrwb::control {
@@ -17,17 +18,19 @@ void HumanConfig::visit(config::Visitor& v) {
 
 void ControlConfig::visit(config::Visitor& v) {
   v.section("human", human, "The 'human' controller (gap acceptance at an all-way yield).");
+  v.section("signal", signal, "The 'signal' controller (fixed-time, protected lefts).");
 }
 
-std::vector<std::string> rule_controller_names() { return {"idm", "human", "fcfs"}; }
+std::vector<std::string> rule_controller_names() { return {"idm", "human", "fcfs", "signal"}; }
 
 std::unique_ptr<Controller> make_rule_controller(const std::string& name,
                                                  const ControlConfig& cfg) {
   if (name == "idm") return std::make_unique<IdmController>();
   if (name == "human") return std::make_unique<HumanController>(cfg.human);
   if (name == "fcfs") return std::make_unique<FcfsController>();
-  throw ConfigError("", "",
-                    "--controller: unknown controller '" + name + "'; allowed: idm, human, fcfs");
+  if (name == "signal") return std::make_unique<SignalController>(cfg.signal);
+  throw ConfigError(
+      "", "", "--controller: unknown controller '" + name + "'; allowed: idm, human, fcfs, signal");
 }
 
 namespace rules {

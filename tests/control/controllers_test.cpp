@@ -4,6 +4,7 @@
 #include "sacrwb/control/fcfs.h"
 #include "sacrwb/control/human.h"
 #include "sacrwb/control/runner.h"
+#include "sacrwb/control/signal.h"
 #include "sacrwb/sim/world.h"
 
 namespace sacrwb::control {
@@ -148,7 +149,7 @@ TEST(Idm, UncontrolledTrafficCollides) {
 }
 
 TEST(RuleControllers, SafeAndFlowingOnLowAndMedium) {
-  for (const char* name : {"fcfs", "human"})
+  for (const char* name : {"fcfs", "human", "signal"})
     for (const char* demand : {"low", "medium"})
       for (std::uint64_t seed : {1, 2, 3}) {
         sim::World w(scenario(demand), seed);
@@ -179,6 +180,49 @@ TEST(MixedTraffic, UncontrolledVehiclesBehaveAsHuman) {
   }
   EXPECT_GT(held_human, 0);
   EXPECT_EQ(held_rl, 0);
+}
+
+TEST(Signal, NeverShowsConflictingGreens) {
+  for (const char* layout : {"dedicated", "shared"}) {
+    sim::LayoutConfig lc;
+    lc.layout = layout;
+    const sim::Layout l(lc);
+    SignalController signal(SignalConfig{});
+    int greens = 0;
+    for (double t = 0; t < 2 * signal.cycle_s(); t += 0.1) {
+      for (sim::MovementId a = 0; a < sim::kNumControlledMovements; ++a) {
+        if (signal.light(a, t) == SignalController::Light::kRed) continue;
+        ++greens;
+        for (sim::MovementId b = a + 1; b < sim::kNumControlledMovements; ++b)
+          if (signal.light(b, t) != SignalController::Light::kRed)
+            EXPECT_FALSE(l.conflicts(a, b)) << layout << " t=" << t << " " << sim::movement_name(a)
+                                            << " with " << sim::movement_name(b);
+      }
+    }
+    EXPECT_GT(greens, 0);
+  }
+}
+
+TEST(Signal, HoldsOnRedAndRunsSafely) {
+  sim::World w(scenario("medium"), 4);
+  SignalController signal(SignalConfig{});
+  MixedTraffic src(signal, HumanConfig{});
+  for (int i = 0; i < 10000; ++i) {
+    const std::vector<sim::Vehicle> before = w.vehicles();
+    const double t = w.time_s();
+    w.substep(src);
+    // Nobody crosses on red unless it was already committed at the change (cannot stop).
+    for (const auto& ev : w.events().crossed) {
+      if (ev.movement >= sim::kNumControlledMovements) continue;
+      for (const auto& v : before)
+        if (v.id == ev.id && signal.light(ev.movement, t) == SignalController::Light::kRed)
+          EXPECT_GT(v.speed_mps * v.speed_mps / (2.0 * std::max(-v.d_m, 0.01)), 5.0)
+              << "crossed on red at t=" << t;
+    }
+    w.clear_events();
+  }
+  EXPECT_EQ(w.metrics().collisions, 0);
+  EXPECT_GE(w.metrics().throughput_vph, 0.75 * 1200);
 }
 
 TEST(RuleControllers, UnknownNameListsAllowed) {
