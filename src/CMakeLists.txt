@@ -51,6 +51,7 @@ target_link_libraries(sacrwb_agents PUBLIC sacrwb::nn)
 target_precompile_headers(sacrwb_agents REUSE_FROM sacrwb_nn)
 
 add_library(sacrwb_control
+  control/aim.cpp
   control/controller.cpp
   control/fcfs.cpp
   control/human.cpp

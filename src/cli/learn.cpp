@@ -89,7 +89,7 @@ Runner add_eval(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("eval", "Evaluate a trained run or a rule controller");
   sub->add_option("--run", a->opt.run_dir, "Run directory of a trained policy");
   sub->add_option("--controller", a->opt.controller,
-                  "Rule controller: idm | human | fcfs | signal");
+                  "Rule controller: idm | human | fcfs | signal | aim");
   sub->add_option("--config", a->opt.config_path, "TOML config (with --controller)");
   sub->add_option("--set", a->opt.overrides, "Override a config key: section.key=value");
   sub->add_option("--demand", a->opt.demand, "low | medium | high | ramp | FILE.csv");

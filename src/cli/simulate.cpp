@@ -46,7 +46,7 @@ int run_simulate(const SimulateArgs& a) {
   const auto names = control::rule_controller_names();
   for (const auto& c : controllers)
     if (std::find(names.begin(), names.end(), c) == names.end())
-      bad_value("--controller", c, "idm, human, fcfs, signal (or a comma-separated list)");
+      bad_value("--controller", c, "idm, human, fcfs, signal, aim (or a comma-separated list)");
   if (controllers.size() > 1 && !a.trace_path.empty())
     bad_value("--trace", a.trace_path, "one file per run: give a single --controller");
   if (a.format != "table" && a.format != "json") bad_value("--format", a.format, "table, json");
@@ -101,7 +101,7 @@ Runner add_simulate(CLI::App& app) {
   auto args = std::make_shared<SimulateArgs>();
   CLI::App* sub = app.add_subcommand("simulate", "Run a rule controller on the built-in simulator");
   sub->add_option("--controller", args->controller,
-                  "idm | human | fcfs | signal, or a comma-separated list to compare")
+                  "idm | human | fcfs | signal | aim, or a comma-separated list to compare")
       ->capture_default_str();
   sub->add_option("--demand", args->demand,
                   "low | medium | high | ramp | none | FILE.csv (default: config, medium)");

@@ -153,7 +153,7 @@ void World::find_leader(Vehicle& v, int rank_in_link) {
 void World::find_yield_target(Vehicle& v) {
   v.yielding = false;
   v.yield_to = kNoVehicle;
-  if (!cfg_.world.in_box_yielding || !v.crossed || v.ignore_yield) return;
+  if (!cfg_.world.in_box_yielding || !v.crossed || v.ignore_yield || v.command.reserved) return;
   double best = kNoLeaderGap_m;
   for (const ConflictZone& z : layout_->zones(v.movement)) {
     if (z.begin_m <= v.d_m || z.begin_m - v.d_m >= best) continue;

@@ -1,10 +1,14 @@
 #include <gtest/gtest.h>
 
+#include <map>
+
+#include "sacrwb/control/aim.h"
 #include "sacrwb/control/controller.h"
 #include "sacrwb/control/fcfs.h"
 #include "sacrwb/control/human.h"
 #include "sacrwb/control/runner.h"
 #include "sacrwb/control/signal.h"
+#include "sacrwb/core/rng.h"
 #include "sacrwb/sim/world.h"
 
 namespace sacrwb::control {
@@ -149,7 +153,7 @@ TEST(Idm, UncontrolledTrafficCollides) {
 }
 
 TEST(RuleControllers, SafeAndFlowingOnLowAndMedium) {
-  for (const char* name : {"fcfs", "human", "signal"})
+  for (const char* name : {"fcfs", "human", "signal", "aim"})
     for (const char* demand : {"low", "medium"})
       for (std::uint64_t seed : {1, 2, 3}) {
         sim::World w(scenario(demand), seed);
@@ -231,6 +235,91 @@ TEST(RuleControllers, UnknownNameListsAllowed) {
     FAIL() << "expected an error";
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find("idm, human, fcfs"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace sacrwb::control
+
+namespace sacrwb::control {
+namespace {
+
+// Records when each vehicle's front is inside each of its zone intervals.
+struct Occupancy {
+  std::map<std::pair<sim::VehicleId, sim::MovementId>, std::pair<double, double>> span;
+  void record(const sim::World& w) {
+    for (const auto& v : w.vehicles())
+      for (const auto& z : w.layout().zones(v.movement))
+        if (v.d_m >= z.begin_m && v.d_m < z.end_m) {
+          auto [it, fresh] = span.try_emplace({v.id, z.other}, w.time_s(), w.time_s());
+          if (!fresh) it->second.second = w.time_s();
+        }
+  }
+};
+
+TEST(Aim, TableNeverHoldsOverlappingReservations) {
+  const sim::Layout layout{sim::LayoutConfig{}};
+  AimConfig cfg;
+  AimController aim(cfg);
+  Rng rng(5, 0);
+  int granted = 0;
+  for (int id = 0; id < 3000; ++id) {
+    const sim::MovementId m = static_cast<sim::MovementId>(rng.next_u64() % 8);
+    const double start = rng.uniform(0, 300);
+    std::vector<AimController::Window> w;
+    for (const auto& z : layout.zones(m)) {
+      const double t_in = start + rng.uniform(0, 3);
+      w.push_back({z.other, t_in, t_in + rng.uniform(0.2, 3)});
+    }
+    granted += aim.try_grant(id, m, w) ? 1 : 0;
+  }
+  EXPECT_GT(granted, 100);
+  for (const auto& [ia, a] : aim.granted())
+    for (const auto& [ib, b] : aim.granted()) {
+      if (ia >= ib || !layout.conflicts(a.movement, b.movement)) continue;
+      for (const auto& wa : a.windows)
+        for (const auto& wb : b.windows)
+          if (wa.other == b.movement && wb.other == a.movement)
+            EXPECT_TRUE(wa.t_out_s + cfg.buffer_s <= wb.t_in_s ||
+                        wb.t_out_s + cfg.buffer_s <= wa.t_in_s)
+                << ia << " and " << ib;
+    }
+}
+
+TEST(Aim, ReservationsNeverOverlapAndVehiclesKeepToThem) {
+  for (const char* demand : {"medium", "high"}) {
+    sim::World w(scenario(demand), 3);
+    AimController aim;
+    MixedTraffic src(aim, HumanConfig{});
+    Occupancy occ;
+    std::map<sim::VehicleId, AimController::Reservation> all_grants;
+    int entered_without = 0;
+    for (int i = 0; i < 10000; ++i) {
+      w.substep(src);
+      for (const auto& [id, r] : aim.granted()) all_grants.try_emplace(id, r);
+      for (const auto& ev : w.events().crossed)
+        if (ev.movement < sim::kNumControlledMovements && !all_grants.count(ev.id))
+          ++entered_without;
+      occ.record(w);
+      w.clear_events();
+    }
+    EXPECT_EQ(entered_without, 0) << demand;
+    int outside = 0;
+    for (const auto& [key, span] : occ.span) {
+      const auto it = all_grants.find(key.first);
+      if (it == all_grants.end()) continue;
+      for (const auto& win : it->second.windows)
+        if (win.other == key.second &&
+            (span.first < win.t_in_s - 0.15 || span.second > win.t_out_s + 0.15)) {
+          ++outside;
+          ADD_FAILURE() << demand << " vehicle " << key.first << " zone with "
+                        << sim::movement_name(key.second) << " occupied [" << span.first << ", "
+                        << span.second << "] reserved [" << win.t_in_s << ", " << win.t_out_s
+                        << "]";
+          if (outside > 5) return;
+        }
+    }
+    EXPECT_EQ(w.metrics().collisions, 0) << demand;
   }
 }
 

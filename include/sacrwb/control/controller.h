@@ -32,9 +32,18 @@ struct SignalConfig {
   void visit(config::Visitor& v);
 };
 
+// Reservation-based FCFS (Dresner & Stone).
+struct AimConfig {
+  double buffer_s = 0.5;     // added on both sides of every reserved window
+  double max_plan_s = 60.0;  // longest plan that may be requested
+
+  void visit(config::Visitor& v);
+};
+
 struct ControlConfig {
   HumanConfig human;
   SignalConfig signal;
+  AimConfig aim;
   void visit(config::Visitor& v);
 };
 
@@ -45,7 +54,7 @@ class Controller : public sim::CommandSource {
   virtual bool every_substep() const { return true; }
 };
 
-// Rule controllers by name: "idm", "human", "fcfs", "signal". Throws ConfigError otherwise.
+// Rule controllers by name: "idm", "human", "fcfs", "signal", "aim". Throws ConfigError otherwise.
 std::unique_ptr<Controller> make_rule_controller(const std::string& name, const ControlConfig& cfg);
 std::vector<std::string> rule_controller_names();
 

@@ -24,10 +24,14 @@ struct Command {
   };
   Kind kind = Kind::kFree;
   double acc_mps2 = 0.0;
+  // The vehicle holds a reservation of its conflict zones (an intersection manager's grant):
+  // it drives through without in-box yielding, since the manager keeps foes out.
+  bool reserved = false;
 
-  static Command free() { return {Kind::kFree, 0.0}; }
-  static Command hold() { return {Kind::kHold, 0.0}; }
-  static Command accel(double a) { return {Kind::kAccel, a}; }
+  static Command free() { return {Kind::kFree, 0.0, false}; }
+  static Command hold() { return {Kind::kHold, 0.0, false}; }
+  static Command accel(double a) { return {Kind::kAccel, a, false}; }
+  static Command reserved_pass() { return {Kind::kFree, 0.0, true}; }
 };
 
 struct Vehicle {

@@ -1,0 +1,113 @@
+#include "sacrwb/control/aim.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "sacrwb/sim/idm.h"
+
+namespace sacrwb::control {
+
+void AimConfig::visit(config::Visitor& v) {
+  v.real("buffer_s", buffer_s, 0.0, 10.0,
+         "Safety buffer added on both sides of every reserved window, s.");
+  v.real("max_plan_s", max_plan_s, 5.0, 300.0,
+         "A plan that does not clear its zones within this time is not requested, s.");
+}
+
+std::vector<AimController::Window> AimController::plan(const sim::TrafficView& view,
+                                                       const sim::Vehicle& v) const {
+  // Earliest entry: free road. Latest exit: behind the leader as if it kept its current speed
+  // (a granted leader never slows down: it drives free on its own reservation).
+  std::vector<Window> fast = simulate(view, v, false), slow = simulate(view, v, true);
+  if (fast.empty() || slow.empty()) return {};
+  for (std::size_t k = 0; k < fast.size(); ++k) fast[k].t_out_s = slow[k].t_out_s;
+  return fast;
+}
+
+std::vector<AimController::Window> AimController::simulate(const sim::TrafficView& view,
+                                                           const sim::Vehicle& v,
+                                                           bool behind_leader) const {
+  const sim::ScenarioConfig& c = view.config();
+  const sim::IdmModel idm({c.idm.a_max_mps2, c.idm.time_headway_s, c.idm.b_comfort_mps2, c.idm.s0_m,
+                           c.world.v_max_mps});
+  const double dt = c.world.dt_s;
+  const auto& zones = view.layout().zones(v.movement);
+  std::vector<Window> w;
+  for (const auto& z : zones) w.push_back({z.other, -1.0, -1.0});
+  double last_end = 0;
+  for (const auto& z : zones) last_end = std::max(last_end, z.end_m);
+  // Replays the simulator's own integration (IDM), optionally behind the current leader
+  // extrapolated at its current speed.
+  double d = v.d_m, speed = v.speed_mps, t = view.time_s();
+  double gap = behind_leader ? v.gap_m : sim::kNoLeaderGap_m;
+  const double lead_speed = v.leader_speed_mps;
+  while (d < last_end) {
+    if (t - view.time_s() > cfg_.max_plan_s) return {};
+    const double a = std::clamp(idm.accel(speed, gap, lead_speed), -c.idm.emergency_decel_mps2,
+                                c.idm.a_max_mps2);
+    double v1 = std::min(std::max(speed + a * dt, 0.0), c.world.v_max_mps);
+    const double dist = 0.5 * (speed + v1) * dt;
+    if (gap < sim::kNoLeaderGap_m) gap += lead_speed * dt - dist;
+    const double prev = d;
+    d += dist;
+    speed = v1;
+    t += dt;
+    for (std::size_t k = 0; k < zones.size(); ++k) {
+      if (prev < zones[k].begin_m && d >= zones[k].begin_m) w[k].t_in_s = t;
+      if (prev < zones[k].end_m && d >= zones[k].end_m) w[k].t_out_s = t;
+    }
+  }
+  for (std::size_t k = 0; k < zones.size(); ++k) {
+    if (w[k].t_in_s < 0) w[k].t_in_s = view.time_s();  // already inside at the start
+    if (w[k].t_out_s < 0) w[k].t_out_s = t;
+  }
+  return w;
+}
+
+bool AimController::fits(sim::MovementId m, const std::vector<Window>& windows) const {
+  for (const auto& [id, r] : granted_) {
+    for (const Window& w : windows) {
+      if (w.other != r.movement) continue;
+      for (const Window& g : r.windows)
+        if (g.other == m && w.t_in_s - cfg_.buffer_s < g.t_out_s &&
+            g.t_in_s - cfg_.buffer_s < w.t_out_s)
+          return false;
+    }
+  }
+  return true;
+}
+
+bool AimController::try_grant(sim::VehicleId id, sim::MovementId m, std::vector<Window> windows) {
+  if (windows.empty() || !fits(m, windows)) return false;
+  granted_[id] = {id, m, std::move(windows)};
+  return true;
+}
+
+void AimController::command(const sim::TrafficView& view, sim::CommandSink& sink) {
+  const double t = view.time_s();
+  const double dt = view.config().world.dt_s;
+  const double interval = view.config().world.decision_interval_s;
+  // Forget the reservations of vehicles that are gone or past all their windows.
+  for (auto it = granted_.begin(); it != granted_.end();) {
+    double last = -1;
+    for (const Window& w : it->second.windows) last = std::max(last, w.t_out_s);
+    if (view.index_of(it->first) < 0 || last + cfg_.buffer_s < t)
+      it = granted_.erase(it);
+    else
+      ++it;
+  }
+  const bool decision_due = std::fmod(t + 0.5 * dt, interval) < dt;
+  rules::for_each_lane(view, sink, [&](int head) {
+    const sim::Vehicle& v = view.vehicles()[head];
+    if (granted_.count(v.id)) return true;
+    const bool just_entered = v.zone_entered_s >= 0 && t - v.zone_entered_s < dt;
+    if (!decision_due && !just_entered) return false;
+    return try_grant(v.id, v.movement, plan(view, v));
+  });
+  // Granted vehicles drive on their reservation (for_each_lane gave them plain Free).
+  const auto& vs = view.vehicles();
+  for (int i = 0; i < static_cast<int>(vs.size()); ++i)
+    if (!vs[i].crossed && granted_.count(vs[i].id)) sink.set(i, sim::Command::reserved_pass());
+}
+
+}  // namespace sacrwb::control
