@@ -34,6 +34,7 @@ add_library(sacrwb_env
   env/environment.cpp
   env/observation.cpp
   env/reward.cpp
+  env/wang.cpp
 )
 add_library(sacrwb::env ALIAS sacrwb_env)
 target_link_libraries(sacrwb_env PUBLIC sacrwb::sim)

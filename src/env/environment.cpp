@@ -38,7 +38,8 @@ void Environment::reset(std::uint64_t seed) {
 
 void Environment::observe() {
   const sim::TrafficView& view = *backend_;
-  const TrafficSummary s = builder_->summarize(view);
+  summary_ = builder_->summarize(view);
+  const TrafficSummary& s = summary_;
   const double control = view.config().layout.control_distance_m;
   agents_.clear();
   ranks_.clear();
@@ -58,16 +59,29 @@ void Environment::observe() {
 }
 
 const StepResult& Environment::step(const std::vector<float>& actions) {
-  if (!backend_) throw Error("Environment::step before reset");
   if (actions.size() != agents_.size())
     throw Error("Environment::step: " + std::to_string(actions.size()) + " actions for " +
                 std::to_string(agents_.size()) + " agents");
   const double acc_max = cfg_.reward.acc_max_mps2;
+  std::vector<sim::Command> commands;
+  std::vector<float> recorded;
+  for (float a : actions) {
+    recorded.push_back(std::clamp(a, -1.0f, 1.0f));
+    commands.push_back(sim::Command::accel(acc_max * recorded.back()));
+  }
+  return step_commands(commands, recorded);
+}
+
+const StepResult& Environment::step_commands(const std::vector<sim::Command>& commands,
+                                             const std::vector<float>& recorded) {
+  if (!backend_) throw Error("Environment::step before reset");
+  if (commands.size() != agents_.size() || recorded.size() != agents_.size())
+    throw Error("Environment::step: " + std::to_string(commands.size()) + " commands for " +
+                std::to_string(agents_.size()) + " agents");
   {
     sim::CommandSink sink = backend_->command_sink();
     for (std::size_t k = 0; k < agents_.size(); ++k)
-      sink.set(backend_->index_of(agents_[k]),
-               sim::Command::accel(acc_max * std::clamp(actions[k], -1.0f, 1.0f)));
+      sink.set(backend_->index_of(agents_[k]), commands[k]);
   }
   backend_->clear_events();
   backend_->begin_decision_interval();
@@ -93,7 +107,7 @@ const StepResult& Environment::step(const std::vector<float>& actions) {
   observe();  // the next agents and their observations s_t+1
   for (std::size_t k = 0; k < prev_agents.size(); ++k) {
     const sim::VehicleId id = prev_agents[k];
-    Transition t{id, static_cast<int>(k), -1, std::clamp(actions[k], -1.0f, 1.0f), 0.0, {}, true};
+    Transition t{id, static_cast<int>(k), -1, recorded[k], 0.0, {}, true};
     const int idx = backend_->index_of(id);
     double acc_integral = 0;
     if (idx >= 0) {

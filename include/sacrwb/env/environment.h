@@ -52,6 +52,12 @@ class Environment {
   void reset(std::uint64_t seed);
   // One action per current agent, in agent order.
   const StepResult& step(const std::vector<float>& actions);
+  // The same with one command per agent (discrete controllers); `recorded` is what each
+  // transition stores as its action.
+  const StepResult& step_commands(const std::vector<sim::Command>& commands,
+                                  const std::vector<float>& recorded);
+  // The summary the current agents' observations were built from.
+  const TrafficSummary& summary() const { return summary_; }
 
   int obs_dim() const { return builder_->dim(); }
   int num_agents() const { return static_cast<int>(agents_.size()); }
@@ -79,8 +85,9 @@ class Environment {
 
   std::vector<sim::VehicleId> agents_;
   std::vector<float> obs_;
-  std::vector<double> ranks_;                      // per agent, read at s_t
-  std::vector<char> conflicts_;                    // per agent, read at s_t
+  std::vector<double> ranks_;    // per agent, read at s_t
+  std::vector<char> conflicts_;  // per agent, read at s_t
+  TrafficSummary summary_;
   std::unordered_set<sim::VehicleId> controlled_;  // were agents, outcome pending
   StepResult result_;
 };
