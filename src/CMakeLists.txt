@@ -46,7 +46,7 @@ add_library(sacrwb::nn ALIAS sacrwb_nn)
 target_link_libraries(sacrwb_nn PUBLIC sacrwb::core ${TORCH_LIBRARIES})
 target_precompile_headers(sacrwb_nn PRIVATE <torch/torch.h>)
 
-add_library(sacrwb_agents agents/replay.cpp agents/risk.cpp agents/sac.cpp)
+add_library(sacrwb_agents agents/dqn.cpp agents/replay.cpp agents/risk.cpp agents/sac.cpp)
 add_library(sacrwb::agents ALIAS sacrwb_agents)
 target_link_libraries(sacrwb_agents PUBLIC sacrwb::nn)
 target_precompile_headers(sacrwb_agents REUSE_FROM sacrwb_nn)
@@ -70,6 +70,7 @@ add_library(sacrwb_experiment
   experiment/sac_policy.cpp
   experiment/train_config.cpp
   experiment/trainer.cpp
+  experiment/wang_trainer.cpp
 )
 add_library(sacrwb::experiment ALIAS sacrwb_experiment)
 target_link_libraries(sacrwb_experiment PUBLIC sacrwb::agents sacrwb::env sacrwb::control)

@@ -47,7 +47,7 @@ EvalReport evaluate(const EvalOptions& o) {
       throw ConfigError("", "", "--run: " + o.run_dir + " is not a run directory (no config.toml)");
     cfg = load_train_config(path.string(), o.overrides);
     controller = load_policy_controller(o.run_dir, cfg);
-    rep.controller = "sac:" + o.run_dir;
+    rep.controller = cfg.algorithm + ":" + o.run_dir;
   } else {
     cfg = load_train_config(o.config_path, o.overrides);
     controller = control::make_rule_controller(o.controller, cfg.control);

@@ -5,9 +5,11 @@
 #include <filesystem>
 
 #include "checkpoint.h"
+#include "sacrwb/agents/dqn.h"
 #include "sacrwb/agents/sac.h"
 #include "sacrwb/core/error.h"
 #include "sacrwb/env/observation.h"
+#include "sacrwb/env/wang.h"
 #include "sacrwb/experiment/policy.h"
 
 namespace sacrwb::experiment {
@@ -77,12 +79,68 @@ class SacPolicyController final : public control::Controller {
   std::vector<float> obs_;
 };
 
+// The trained Wang et al. baseline: greedy go/stop from the DQN, then the conflict rule and the
+// arbitration, once per decision step.
+class WangPolicyController final : public control::Controller {
+ public:
+  WangPolicyController(std::unique_ptr<agents::Dqn> dqn, const TrainConfig& cfg)
+      : dqn_(std::move(dqn)), cfg_(cfg) {}
+  std::string name() const override { return "wang"; }
+  bool every_substep() const override { return false; }
+
+  void command(const sim::TrafficView& view, sim::CommandSink& sink) override {
+    if (!builder_)
+      builder_ = std::make_unique<env::ObservationBuilder>(cfg_.env.obs, cfg_.env.reward,
+                                                           view.config(), view.layout());
+    const double control = view.config().layout.control_distance_m;
+    const env::TrafficSummary s = builder_->summarize(view);
+    const int dim = builder_->dim();
+    std::vector<int> agents;
+    std::vector<sim::MovementId> movements;
+    std::vector<float> obs;
+    const auto& vs = view.vehicles();
+    for (int i = 0; i < static_cast<int>(vs.size()); ++i) {
+      if (!vs[i].in_control_zone(control)) continue;
+      if (vs[i].movement >= env::kDirections) {
+        sink.set(i, sim::Command::free());
+        continue;
+      }
+      agents.push_back(i);
+      movements.push_back(vs[i].movement);
+      obs.resize(agents.size() * dim);
+      builder_->write(s, vs[i], obs.data() + (agents.size() - 1) * dim);
+    }
+    const std::vector<int> choice =
+        dqn_->act(obs.data(), static_cast<std::int64_t>(agents.size()), 0.0);
+    const env::WangDecision d =
+        env::wang_decide(view.layout(), s, movements, choice, cfg_.env.reward.acc_max_mps2);
+    for (std::size_t k = 0; k < agents.size(); ++k) sink.set(agents[k], d.commands[k]);
+  }
+
+ private:
+  std::unique_ptr<agents::Dqn> dqn_;
+  TrainConfig cfg_;
+  std::unique_ptr<env::ObservationBuilder> builder_;
+};
+
 }  // namespace
 
 std::unique_ptr<control::Controller> load_policy_controller(const std::string& run_dir,
                                                             const TrainConfig& cfg) {
   torch::serialize::InputArchive in;
   load_archive(in, (std::filesystem::path(run_dir) / kCheckpointFile).string());
+  if (cfg.algorithm == "wang") {
+    agents::DqnConfig dc = cfg.dqn;
+    dc.replay_capacity = 1000;
+    const int wdim = env::kBaseObsDim + (cfg.env.obs.movement_onehot ? 2 : 0);
+    auto dqn = std::make_unique<agents::Dqn>(wdim, 2, dc, 0);
+    torch::serialize::InputArchive dqn_in;
+    if (!in.try_read("dqn", dqn_in)) throw Error(run_dir + ": checkpoint has no Q-network");
+    torch::serialize::InputArchive q_only;
+    dqn_in.read("q", q_only);
+    dqn->load_q(q_only);
+    return std::make_unique<WangPolicyController>(std::move(dqn), cfg);
+  }
   agents::SacConfig sc = cfg.sac;
   sc.replay_capacity = 1000;  // evaluation needs no replay
   const int dim = env::kBaseObsDim + (cfg.env.obs.movement_onehot ? 2 : 0);

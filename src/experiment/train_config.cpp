@@ -16,12 +16,16 @@ void TrainConfig::visit(config::Visitor& v) {
   v.choice("variant", variant, {"full", "no-bias", "no-risk"},
            "SAC-RWB variant (paper Table III): full = biased risk predictor, no-bias = "
            "standard attention (beta = 0), no-risk = no predictor (lambda_risk = 0).");
+  v.choice("algorithm", algorithm, {"sac", "wang"},
+           "Learner: sac (SAC-RWB, see variant) or wang (Wang et al. 2025 go/stop DQN with a "
+           "rule-based conflict check and arbitration).");
   scenario.visit(v);
   control.visit(v);
   v.section("obs", env.obs, "Observation (paper section II-C).");
   v.section("reward", env.reward, "Reward components and weights (paper section II-C).");
   v.section("sac", sac, "Soft Actor-Critic (paper section IV-A).");
   v.section("risk", risk, "Risk predictor with biased attention and hierarchical replay.");
+  v.section("dqn", dqn, "Double DQN of the wang baseline.");
   v.section("train", train, "The training loop.");
   v.begin_section("episode", "Episode length.");
   v.integer("steps", env.episode_steps, 1, 100000000,

@@ -19,12 +19,13 @@
 #include "sacrwb/experiment/policy.h"
 #include "sacrwb/experiment/train.h"
 #include "sacrwb/sim/world.h"
+#include "trainer_common.h"
 
 namespace sacrwb::experiment {
 namespace fs = std::filesystem;
 namespace {
 
-const std::vector<std::string> kMetricColumns = {
+const std::vector<std::string> kMetricColumnList = {
     "episode",     "env_steps",   "wall_s",        "reward_total",       "reward_eff",
     "reward_risk", "reward_safe", "conflict_rate", "collision_rate_pct", "awt_s",
     "delay_s",     "aql_veh",     "critic_loss",   "actor_loss",         "alpha",
@@ -39,6 +40,10 @@ struct EpisodeStats {
   double reward_risk = 0, risk_loss = 0;
   std::int64_t risk_batches = 0;
 };
+
+}  // namespace
+
+const std::vector<std::string>& metric_columns() { return kMetricColumnList; }
 
 void write_text_atomically(const fs::path& path, const std::string& text) {
   const fs::path tmp = path.string() + ".tmp";
@@ -68,6 +73,8 @@ void truncate_metrics(const fs::path& path, std::int64_t episodes) {
   in.close();
   write_text_atomically(path, kept);
 }
+
+namespace {
 
 std::string fmt(double v, int prec = 3) {
   std::ostringstream os;
@@ -101,6 +108,7 @@ TrainSummary train(const TrainOptions& o) {
   cfg.scenario.world.mode = "training";  // paper section IV: a stop in the box is a conflict
   set_torch_threads(static_cast<int>(cfg.train.threads));
   check_blas();
+  if (cfg.algorithm == "wang") return train_wang(cfg, o);
 
   const std::uint64_t seed = static_cast<std::uint64_t>(cfg.train.seed);
   auto layout = std::make_shared<const sim::Layout>(cfg.scenario.layout);
@@ -153,7 +161,7 @@ TrainSummary train(const TrainOptions& o) {
 
   const bool new_file = !fs::exists(metrics_path);
   CsvWriter metrics(metrics_path.string(), /*append=*/!new_file);
-  if (new_file) metrics.header(kMetricColumns);
+  if (new_file) metrics.header(metric_columns());
 
   auto save_checkpoint = [&](std::int64_t episodes_done, double wall) {
     torch::serialize::OutputArchive out, sac_out;

@@ -150,3 +150,41 @@ TEST(Sac, CheckpointRoundTrip) {
 
 }  // namespace
 }  // namespace sacrwb::agents
+
+#include "sacrwb/agents/dqn.h"
+
+namespace sacrwb::agents {
+namespace {
+
+// A discrete contextual bandit: observe x in [-1, 1]; action 1 pays 1 when x > 0, action 0
+// pays 1 when x <= 0.
+TEST(Dqn, LearnsASmallDiscreteTask) {
+  DqnConfig c;
+  c.hidden = 32;
+  c.batch = 64;
+  c.replay_capacity = 10000;
+  c.lr = 1e-3;
+  c.warmup_steps = 200;
+  c.epsilon_decay_steps = 1000;
+  c.target_every = 50;
+  Dqn dqn(1, 2, c, 4);
+  Rng rng(6, 0);
+  for (int step = 0; step < 2000; ++step) {
+    const float x = static_cast<float>(rng.uniform(-1, 1));
+    const int a = dqn.act(&x, 1, dqn.epsilon_at(step))[0];
+    const float r = (a == 1) == (x > 0) ? 1.0f : 0.0f;
+    dqn.replay().add(&x, static_cast<float>(a), r, nullptr, true);
+    if (step >= c.warmup_steps) dqn.update_from_replay();
+  }
+  int correct = 0;
+  for (int i = 0; i < 200; ++i) {
+    const float x = -1.0f + 2.0f * (i + 0.5f) / 200;
+    correct += (dqn.act(&x, 1, 0.0)[0] == 1) == (x > 0) ? 1 : 0;
+  }
+  EXPECT_GE(correct, 190);
+  EXPECT_NEAR(dqn.epsilon_at(0), 1.0, 1e-12);
+  EXPECT_NEAR(dqn.epsilon_at(100000), c.epsilon_end, 1e-12);
+}
+
+}  // namespace
+}  // namespace sacrwb::agents

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "sacrwb/env/environment.h"
+#include "sacrwb/env/wang.h"
 #include "sacrwb/sim/world.h"
 
 namespace sacrwb::env {
@@ -219,6 +220,52 @@ TEST(Environment, RewardUsesTheAppliedAcceleration) {
   EXPECT_FLOAT_EQ(follower.action, 1.0f);
   EXPECT_LT(follower.acc_mps2, 0.3);
   EXPECT_LT(follower.parts.safe, 0.1);
+}
+
+}  // namespace
+}  // namespace sacrwb::env
+
+namespace sacrwb::env {
+namespace {
+
+TEST(Wang, ConflictRuleOnHandBuiltOccupancy) {
+  const sim::Layout layout{sim::LayoutConfig{}};
+  const auto sgs = movement_id(Approach::kSouth, Turn::kStraight);
+  const auto wgs = movement_id(Approach::kWest, Turn::kStraight);   // conflicts with S-GS
+  const auto ngs = movement_id(Approach::kNorth, Turn::kStraight);  // does not
+  TrafficSummary s;
+  EXPECT_FALSE(wang_conflict(layout, s, sgs, false));
+  s.blocks[ngs][1] = 0.5f;
+  EXPECT_FALSE(wang_conflict(layout, s, sgs, false));
+  s.blocks[wgs][5] = 0.05f;  // a stopped foe in block 6 of 10
+  EXPECT_TRUE(wang_conflict(layout, s, sgs, false));
+  EXPECT_FALSE(wang_conflict(layout, s, sgs, true));  // longest-waiting: only blocks 1-3 count
+  s.blocks[wgs][8] = 0.3f;
+  s.blocks[wgs][5] = 0.0f;
+  EXPECT_FALSE(wang_conflict(layout, s, sgs, false));  // past 8 of 10 blocks
+  s.blocks[wgs][2] = 0.3f;
+  EXPECT_TRUE(wang_conflict(layout, s, sgs, true));
+}
+
+TEST(Wang, ArbitrationLetsTheLongestWaitingGo) {
+  const sim::Layout layout{sim::LayoutConfig{}};
+  const auto sgs = movement_id(Approach::kSouth, Turn::kStraight);
+  const auto wgs = movement_id(Approach::kWest, Turn::kStraight);
+  const auto ngs = movement_id(Approach::kNorth, Turn::kStraight);
+  // S-GS and W-GS conflict: W-GS waited longer; N-GS conflicts with W-GS only.
+  const auto granted = arbitrate(layout, {{0, sgs, 5.0, 1}, {1, wgs, 9.0, 1}, {2, ngs, 1.0, 3}});
+  EXPECT_EQ(granted, std::vector<int>({1}));
+  // Equal waits: the longer queue wins; opposite straights go together.
+  const auto g2 = arbitrate(layout, {{0, sgs, 2.0, 1}, {1, ngs, 2.0, 2}, {2, wgs, 2.0, 1}});
+  EXPECT_EQ(g2, std::vector<int>({0, 1}));
+  // The decision: "go" with a foe in the box becomes a soft stop (hold), the rule fired.
+  TrafficSummary s;
+  s.blocks[wgs][0] = 0.2f;
+  const WangDecision d = wang_decide(layout, s, {sgs, ngs}, {1, 0}, 3.0);
+  EXPECT_EQ(d.rule_fired[0], 1);
+  EXPECT_EQ(d.went[0], 0);
+  EXPECT_EQ(d.commands[0].kind, sim::Command::Kind::kHold);
+  EXPECT_EQ(d.commands[1].kind, sim::Command::Kind::kHold);  // chose stop
 }
 
 }  // namespace

@@ -157,6 +157,39 @@ TEST(Eval, IntervalsAndProtocol) {
   EXPECT_TRUE(has_awt);
 }
 
+TEST(Train, WangBaselineTrainsResumesAndEvaluates) {
+  TrainOptions full;
+  full.config_path = tiny_config();
+  full.out_dir = fresh_dir("run_wang_full");
+  full.quiet = true;
+  full.overrides = {"algorithm=wang", "dqn.warmup_steps=40", "dqn.hidden=32", "dqn.batch=32"};
+  train(full);
+  TrainOptions part = full;
+  part.out_dir = fresh_dir("run_wang_part");
+  part.overrides.push_back("train.episodes=2");
+  train(part);
+  TrainOptions resume;
+  resume.out_dir = part.out_dir;
+  resume.resume = true;
+  resume.quiet = true;
+  resume.overrides = {"train.episodes=4"};
+  train(resume);
+  EXPECT_EQ(deterministic_rows(full.out_dir), deterministic_rows(part.out_dir));
+  EvalOptions o;
+  o.run_dir = full.out_dir;
+  o.seeds = 2;
+  o.episodes = 1;
+  o.steps = 100;
+  // Four 60-step episodes teach little (a greedy untrained Q-net may stop everyone); the
+  // protocol must still run on the loaded network and see traffic.
+  const EvalReport r = evaluate(o);
+  EXPECT_EQ(r.controller, "wang:" + o.run_dir);
+  double inserted = 0;
+  for (const auto& m : r.metrics)
+    if (m.key == "inserted") inserted = m.mean;
+  EXPECT_GT(inserted, 30);
+}
+
 TEST(Eval, TrainedRunEvaluates) {
   TrainOptions t;
   t.config_path = tiny_config();

@@ -31,4 +31,16 @@ struct GoRequest {
 // Returns the granted agents' indices.
 std::vector<int> arbitrate(const sim::Layout& layout, std::vector<GoRequest> requests);
 
+struct WangDecision {
+  std::vector<sim::Command> commands;  // per agent: full acceleration or hold at the line
+  std::vector<char> went;              // the vehicle was let go
+  std::vector<char> rule_fired;        // "go" became a soft stop by the conflict rule
+};
+
+// Turns the learned go (1) / stop (0) choices of all agents into commands: the conflict rule
+// first, then arbitration among the remaining "go"s.
+WangDecision wang_decide(const sim::Layout& layout, const TrafficSummary& s,
+                         const std::vector<sim::MovementId>& movements,
+                         const std::vector<int>& choices, double acc_max_mps2);
+
 }  // namespace sacrwb::env

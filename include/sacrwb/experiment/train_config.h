@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "sacrwb/agents/dqn_config.h"
 #include "sacrwb/agents/risk_config.h"
 #include "sacrwb/agents/sac_config.h"
 #include "sacrwb/control/controller.h"
@@ -28,11 +29,14 @@ struct TrainConfig {
   // Paper Table III: "full" (biased risk predictor), "no-bias" (beta = 0), "no-risk"
   // (lambda_risk = 0, no predictor).
   std::string variant = "full";
+  // "sac": SAC-RWB (with the variant above); "wang": the Wang et al. go/stop DQN baseline.
+  std::string algorithm = "sac";
   sim::ScenarioConfig scenario;
   control::ControlConfig control;
   env::EnvConfig env;
   agents::SacConfig sac;
   agents::RiskConfig risk;
+  agents::DqnConfig dqn;
   TrainLoopConfig train;
 
   bool uses_risk() const { return variant != "no-risk"; }

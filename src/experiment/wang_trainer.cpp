@@ -1,0 +1,170 @@
+// Training of the Wang et al. (2025) baseline: every controlled vehicle chooses go / stop with
+// a shared double DQN; "go" becomes a soft stop when the rule-based conflict check fires, and
+// simultaneous conflicting "go"s are arbitrated by priority (DESIGN.md section 9). Reward per
+// agent and step: the ego waiting-time term (+ for go, - for stop), the improvement of the
+// mean waiting time over all directions, and -1 when the conflict rule fired.
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <numeric>
+
+#include "checkpoint.h"
+#include "sacrwb/agents/dqn.h"
+#include "sacrwb/agents/rng_state.h"
+#include "sacrwb/control/human.h"
+#include "sacrwb/core/csv.h"
+#include "sacrwb/core/error.h"
+#include "sacrwb/core/progress.h"
+#include "sacrwb/env/environment.h"
+#include "sacrwb/env/wang.h"
+#include "sacrwb/sim/world.h"
+#include "trainer_common.h"
+
+namespace sacrwb::experiment {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr double kEgoWaitScale_s = 30.0;  // ego term saturates after 30 s of waiting
+constexpr double kEgoTermFloor = 0.1;     // a vehicle that has not waited still counts a little
+
+double mean_wait(const env::TrafficSummary& s) {
+  return std::accumulate(s.mean_wait_s.begin(), s.mean_wait_s.end(), 0.0) /
+         static_cast<double>(s.mean_wait_s.size());
+}
+
+}  // namespace
+
+TrainSummary train_wang(const TrainConfig& cfg, const TrainOptions& o) {
+  const fs::path dir(o.out_dir);
+  const fs::path ckpt_path = dir / kCheckpointFile, metrics_path = dir / kMetricsFile;
+  const std::uint64_t seed = static_cast<std::uint64_t>(cfg.train.seed);
+  auto layout = std::make_shared<const sim::Layout>(cfg.scenario.layout);
+  auto profile = std::make_shared<const sim::DemandProfile>(
+      sim::DemandProfile::from_config(cfg.scenario.demand));
+  env::Environment env(cfg.env, [&](std::uint64_t s) {
+    return std::make_unique<sim::World>(cfg.scenario, layout, profile, s);
+  });
+  control::HumanController human(cfg.control.human);
+  if (cfg.scenario.world.rv_rate < 1.0) env.set_background(&human);
+  const int dim = env::kBaseObsDim + (cfg.env.obs.movement_onehot ? 2 : 0);
+  agents::Dqn dqn(dim, 2, cfg.dqn, seed);
+  std::int64_t first_episode = 0, env_steps = 0;
+  double credit = 0.0, wall_before = 0.0;
+  if (o.resume) {
+    torch::serialize::InputArchive in, dqn_in;
+    load_archive(in, ckpt_path.string());
+    if (!in.try_read("dqn", dqn_in)) throw Error(ckpt_path.string() + ": not a wang checkpoint");
+    dqn.load(dqn_in);
+    torch::Tensor counters, state;
+    in.read("counters", counters);
+    in.read("state", state);
+    first_episode = counters.data_ptr<std::int64_t>()[0];
+    env_steps = counters.data_ptr<std::int64_t>()[1];
+    credit = state.data_ptr<double>()[0];
+    wall_before = state.data_ptr<double>()[1];
+    truncate_metrics(metrics_path, first_episode);
+  }
+  const bool new_file = !fs::exists(metrics_path);
+  CsvWriter metrics(metrics_path.string(), !new_file);
+  if (new_file) metrics.header(metric_columns());
+
+  Progress progress("train wang", cfg.train.episodes, !o.quiet);
+  const auto start = std::chrono::steady_clock::now();
+  auto wall_now = [&] {
+    return wall_before +
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+  const double acc_max = cfg.env.reward.acc_max_mps2;
+  for (std::int64_t ep = first_episode; ep < cfg.train.episodes; ++ep) {
+    const double ep_start = wall_now();
+    const std::int64_t ep_steps0 = env_steps;
+    env.reset(derive_seed(seed, 10000 + static_cast<std::uint64_t>(ep)));
+    double reward_sum = 0, loss_sum = 0;
+    std::int64_t transitions = 0, outcomes = 0, conflicts = 0, updates = 0;
+    while (!env.done()) {
+      const int n = env.num_agents();
+      const double eps = dqn.epsilon_at(env_steps);
+      const std::vector<int> choice = dqn.act(env.observations().data(), n, eps);
+      std::vector<sim::MovementId> movements(n);
+      std::vector<double> ego_wait(n);
+      const auto& vs = env.backend().vehicles();
+      for (int k = 0; k < n; ++k) {
+        const sim::Vehicle& v = vs[env.backend().index_of(env.agent_ids()[k])];
+        movements[k] = v.movement;
+        ego_wait[k] = v.waiting_s;
+      }
+      const double w_before = mean_wait(env.summary());
+      const env::WangDecision dec =
+          env::wang_decide(env.backend().layout(), env.summary(), movements, choice, acc_max);
+      const std::vector<float> recorded(choice.begin(), choice.end());
+      const env::StepResult& r = env.step_commands(dec.commands, recorded);
+      ++env_steps;
+      const double improvement = std::clamp(w_before - mean_wait(env.summary()), -1.0, 1.0);
+      const float* next_obs = env.observations().data();
+      for (const env::Transition& t : r.transitions) {
+        const int k = t.obs_row;
+        const double ego =
+            std::clamp(ego_wait[k] / kEgoWaitScale_s, kEgoTermFloor, 1.0) * (dec.went[k] ? 1 : -1);
+        const double reward = ego + improvement - (dec.rule_fired[k] ? 1.0 : 0.0);
+        dqn.replay().add(r.prev_obs.data() + k * dim, t.action, static_cast<float>(reward),
+                         t.next_row >= 0 ? next_obs + t.next_row * dim : nullptr, t.terminated);
+        reward_sum += reward;
+        ++transitions;
+      }
+      for (const env::Outcome& out : r.outcomes) {
+        ++outcomes;
+        conflicts += out.collision ? 1 : 0;
+      }
+      if (env_steps <= cfg.dqn.warmup_steps) continue;
+      credit += cfg.dqn.updates_per_step;
+      while (credit >= 1.0) {
+        credit -= 1.0;
+        if (dqn.replay().size() < cfg.dqn.batch) continue;
+        const double l = dqn.update_from_replay();
+        if (!std::isfinite(l))
+          throw Error("training diverged in episode " + std::to_string(ep + 1) +
+                      "; the last good checkpoint is " + ckpt_path.string());
+        loss_sum += l;
+        ++updates;
+      }
+    }
+    if (!dqn.parameters_finite())
+      throw Error("training diverged in episode " + std::to_string(ep + 1) +
+                  " (non-finite parameters); the last good checkpoint is " + ckpt_path.string());
+    const sim::Metrics m = env.backend().metrics();
+    const double wall = wall_now();
+    const double conflict_rate = outcomes ? static_cast<double>(conflicts) / outcomes : 0.0;
+    const double sps = (env_steps - ep_steps0) / std::max(1e-9, wall - ep_start);
+    // Same columns as SAC: critic_loss is the TD loss, alpha the exploration rate.
+    metrics << static_cast<long long>(ep + 1) << static_cast<long long>(env_steps) << wall
+            << reward_sum / std::max<std::int64_t>(1, transitions) << ""
+            << ""
+            << "" << conflict_rate << m.collision_rate_pct << m.awt_s << m.delay_s << m.aql_veh;
+    if (updates)
+      metrics << loss_sum / static_cast<double>(updates);
+    else
+      metrics << "";
+    metrics << "" << dqn.epsilon_at(env_steps) << ""
+            << "" << sps << static_cast<long long>(transitions) << static_cast<long long>(updates)
+            << static_cast<long long>(m.crossed) << static_cast<long long>(m.collisions) << "";
+    metrics.end_row();
+    metrics.flush();
+    if ((ep + 1) % cfg.train.checkpoint_every == 0 || ep + 1 == cfg.train.episodes) {
+      torch::serialize::OutputArchive out, dqn_out;
+      dqn.save(dqn_out, cfg.train.save_replay);
+      out.write("format", torch::tensor({kCheckpointVersion}, torch::kInt64));
+      out.write("dqn", dqn_out);
+      out.write("counters", torch::tensor({ep + 1, env_steps}, torch::kInt64));
+      out.write("state", torch::tensor({credit, wall}, torch::kFloat64));
+      save_archive_atomically(out, ckpt_path.string());
+    }
+    progress.update(ep + 1, "conflict " + std::to_string(conflict_rate).substr(0, 5) + "  AWT " +
+                                std::to_string(m.awt_s).substr(0, 5) + "s  eps " +
+                                std::to_string(dqn.epsilon_at(env_steps)).substr(0, 4));
+  }
+  progress.finish(std::to_string(env_steps) + " env steps, " + std::to_string(dqn.updates()) +
+                  " updates");
+  return {cfg.train.episodes, env_steps, dqn.updates(), wall_now()};
+}
+
+}  // namespace sacrwb::experiment
