@@ -37,6 +37,37 @@ void load_archive(torch::serialize::InputArchive& archive, const std::string& pa
 
 namespace {
 
+// The controlled vehicles in the zone and their observations, for one batched forward pass;
+// right turns (uncontrolled) are told to drive on.
+struct AgentBatch {
+  env::TrafficSummary summary;
+  std::vector<int> index;
+  std::vector<sim::MovementId> movement;
+  std::vector<float> obs;
+};
+
+void collect_agents(const sim::TrafficView& view, const env::ObservationBuilder& builder,
+                    sim::CommandSink& sink, AgentBatch& out) {
+  const double control = view.config().layout.control_distance_m;
+  const int dim = builder.dim();
+  out.summary = builder.summarize(view);
+  out.index.clear();
+  out.movement.clear();
+  out.obs.clear();
+  const auto& vs = view.vehicles();
+  for (int i = 0; i < static_cast<int>(vs.size()); ++i) {
+    if (!vs[i].in_control_zone(control)) continue;
+    if (vs[i].movement >= env::kDirections) {
+      sink.set(i, sim::Command::free());
+      continue;
+    }
+    out.index.push_back(i);
+    out.movement.push_back(vs[i].movement);
+    out.obs.resize(out.index.size() * dim);
+    builder.write(out.summary, vs[i], out.obs.data() + (out.index.size() - 1) * dim);
+  }
+}
+
 class SacPolicyController final : public control::Controller {
  public:
   SacPolicyController(std::unique_ptr<agents::Sac> sac, const TrainConfig& cfg)
@@ -49,34 +80,18 @@ class SacPolicyController final : public control::Controller {
     if (!builder_)
       builder_ = std::make_unique<env::ObservationBuilder>(cfg_.env.obs, cfg_.env.reward,
                                                            view.config(), view.layout());
-    const double control = view.config().layout.control_distance_m;
-    const env::TrafficSummary s = builder_->summarize(view);
-    const int dim = builder_->dim();
-    agents_.clear();
-    obs_.clear();
-    const auto& vs = view.vehicles();
-    for (int i = 0; i < static_cast<int>(vs.size()); ++i) {
-      if (!vs[i].in_control_zone(control)) continue;
-      if (vs[i].movement >= env::kDirections) {
-        sink.set(i, sim::Command::free());
-        continue;
-      }
-      agents_.push_back(i);
-      obs_.resize(agents_.size() * dim);
-      builder_->write(s, vs[i], obs_.data() + (agents_.size() - 1) * dim);
-    }
+    collect_agents(view, *builder_, sink, batch_);
     const std::vector<float> a =
-        sac_->act(obs_.data(), static_cast<std::int64_t>(agents_.size()), true);
-    for (std::size_t k = 0; k < agents_.size(); ++k)
-      sink.set(agents_[k], sim::Command::accel(cfg_.env.reward.acc_max_mps2 * a[k]));
+        sac_->act(batch_.obs.data(), static_cast<std::int64_t>(batch_.index.size()), true);
+    for (std::size_t k = 0; k < batch_.index.size(); ++k)
+      sink.set(batch_.index[k], sim::Command::accel(cfg_.env.reward.acc_max_mps2 * a[k]));
   }
 
  private:
   std::unique_ptr<agents::Sac> sac_;
   TrainConfig cfg_;
   std::unique_ptr<env::ObservationBuilder> builder_;
-  std::vector<int> agents_;
-  std::vector<float> obs_;
+  AgentBatch batch_;
 };
 
 // The trained Wang et al. baseline: greedy go/stop from the DQN, then the conflict rule and the
@@ -92,35 +107,19 @@ class WangPolicyController final : public control::Controller {
     if (!builder_)
       builder_ = std::make_unique<env::ObservationBuilder>(cfg_.env.obs, cfg_.env.reward,
                                                            view.config(), view.layout());
-    const double control = view.config().layout.control_distance_m;
-    const env::TrafficSummary s = builder_->summarize(view);
-    const int dim = builder_->dim();
-    std::vector<int> agents;
-    std::vector<sim::MovementId> movements;
-    std::vector<float> obs;
-    const auto& vs = view.vehicles();
-    for (int i = 0; i < static_cast<int>(vs.size()); ++i) {
-      if (!vs[i].in_control_zone(control)) continue;
-      if (vs[i].movement >= env::kDirections) {
-        sink.set(i, sim::Command::free());
-        continue;
-      }
-      agents.push_back(i);
-      movements.push_back(vs[i].movement);
-      obs.resize(agents.size() * dim);
-      builder_->write(s, vs[i], obs.data() + (agents.size() - 1) * dim);
-    }
+    collect_agents(view, *builder_, sink, batch_);
     const std::vector<int> choice =
-        dqn_->act(obs.data(), static_cast<std::int64_t>(agents.size()), 0.0);
-    const env::WangDecision d =
-        env::wang_decide(view.layout(), s, movements, choice, cfg_.env.reward.acc_max_mps2);
-    for (std::size_t k = 0; k < agents.size(); ++k) sink.set(agents[k], d.commands[k]);
+        dqn_->act(batch_.obs.data(), static_cast<std::int64_t>(batch_.index.size()), 0.0);
+    const env::WangDecision d = env::wang_decide(view.layout(), batch_.summary, batch_.movement,
+                                                 choice, cfg_.env.reward.acc_max_mps2);
+    for (std::size_t k = 0; k < batch_.index.size(); ++k) sink.set(batch_.index[k], d.commands[k]);
   }
 
  private:
   std::unique_ptr<agents::Dqn> dqn_;
   TrainConfig cfg_;
   std::unique_ptr<env::ObservationBuilder> builder_;
+  AgentBatch batch_;
 };
 
 }  // namespace

@@ -45,6 +45,19 @@ struct EpisodeStats {
 
 const std::vector<std::string>& metric_columns() { return kMetricColumnList; }
 
+TrainingEnv::TrainingEnv(const TrainConfig& cfg)
+    : layout(std::make_shared<const sim::Layout>(cfg.scenario.layout)),
+      profile(std::make_shared<const sim::DemandProfile>(
+          sim::DemandProfile::from_config(cfg.scenario.demand))),
+      human(cfg.control.human),
+      env(cfg.env,
+          [scenario = cfg.scenario, l = layout, p = profile](std::uint64_t s) {
+            return std::make_unique<sim::World>(scenario, l, p, s);
+          }),
+      obs_dim(env::kBaseObsDim + (cfg.env.obs.movement_onehot ? 2 : 0)) {
+  if (cfg.scenario.world.rv_rate < 1.0) env.set_background(&human);
+}
+
 void write_text_atomically(const fs::path& path, const std::string& text) {
   const fs::path tmp = path.string() + ".tmp";
   {
@@ -111,16 +124,9 @@ TrainSummary train(const TrainOptions& o) {
   if (cfg.algorithm == "wang") return train_wang(cfg, o);
 
   const std::uint64_t seed = static_cast<std::uint64_t>(cfg.train.seed);
-  auto layout = std::make_shared<const sim::Layout>(cfg.scenario.layout);
-  auto profile = std::make_shared<const sim::DemandProfile>(
-      sim::DemandProfile::from_config(cfg.scenario.demand));
-  env::Environment env(cfg.env, [&](std::uint64_t s) {
-    return std::make_unique<sim::World>(cfg.scenario, layout, profile, s);
-  });
-  control::HumanController human(cfg.control.human);
-  if (cfg.scenario.world.rv_rate < 1.0) env.set_background(&human);
-
-  const int dim = env::kBaseObsDim + (cfg.env.obs.movement_onehot ? 2 : 0);
+  TrainingEnv training(cfg);
+  env::Environment& env = training.env;
+  const int dim = training.obs_dim;
   agents::Sac sac(dim, cfg.sac, seed);
   Rng explore(seed, 3);  // warm-up actions
   const agents::RiskConfig risk_cfg = cfg.risk_for_variant();

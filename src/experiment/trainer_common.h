@@ -5,10 +5,24 @@
 #include <string>
 #include <vector>
 
+#include "sacrwb/control/human.h"
+#include "sacrwb/env/environment.h"
 #include "sacrwb/experiment/train.h"
 #include "sacrwb/experiment/train_config.h"
+#include "sacrwb/sim/demand.h"
 
 namespace sacrwb::experiment {
+
+// The training environment of a config: built-in worlds sharing one layout and demand
+// profile, seeded per episode, with 'human' driving the vehicles the learner does not.
+struct TrainingEnv {
+  explicit TrainingEnv(const TrainConfig& cfg);
+  std::shared_ptr<const sim::Layout> layout;
+  std::shared_ptr<const sim::DemandProfile> profile;
+  control::HumanController human;
+  env::Environment env;
+  int obs_dim;
+};
 
 const std::vector<std::string>& metric_columns();
 void write_text_atomically(const std::filesystem::path& path, const std::string& text);

@@ -38,15 +38,9 @@ TrainSummary train_wang(const TrainConfig& cfg, const TrainOptions& o) {
   const fs::path dir(o.out_dir);
   const fs::path ckpt_path = dir / kCheckpointFile, metrics_path = dir / kMetricsFile;
   const std::uint64_t seed = static_cast<std::uint64_t>(cfg.train.seed);
-  auto layout = std::make_shared<const sim::Layout>(cfg.scenario.layout);
-  auto profile = std::make_shared<const sim::DemandProfile>(
-      sim::DemandProfile::from_config(cfg.scenario.demand));
-  env::Environment env(cfg.env, [&](std::uint64_t s) {
-    return std::make_unique<sim::World>(cfg.scenario, layout, profile, s);
-  });
-  control::HumanController human(cfg.control.human);
-  if (cfg.scenario.world.rv_rate < 1.0) env.set_background(&human);
-  const int dim = env::kBaseObsDim + (cfg.env.obs.movement_onehot ? 2 : 0);
+  TrainingEnv training(cfg);
+  env::Environment& env = training.env;
+  const int dim = training.obs_dim;
   agents::Dqn dqn(dim, 2, cfg.dqn, seed);
   std::int64_t first_episode = 0, env_steps = 0;
   double credit = 0.0, wall_before = 0.0;
