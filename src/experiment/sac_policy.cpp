@@ -68,58 +68,65 @@ void collect_agents(const sim::TrafficView& view, const env::ObservationBuilder&
   }
 }
 
-class SacPolicyController final : public control::Controller {
+// A learned policy acting once per decision step on the observations of its agents.
+class LearnedController : public control::Controller {
  public:
-  SacPolicyController(std::unique_ptr<agents::Sac> sac, const TrainConfig& cfg)
-      : sac_(std::move(sac)), cfg_(cfg) {}
-
-  std::string name() const override { return "sac"; }
+  explicit LearnedController(const TrainConfig& cfg) : cfg_(cfg) {}
   bool every_substep() const override { return false; }
 
-  void command(const sim::TrafficView& view, sim::CommandSink& sink) override {
+ protected:
+  // Builds this step's agent batch (the builder is made on first use, from the view's layout).
+  const AgentBatch& observe(const sim::TrafficView& view, sim::CommandSink& sink) {
     if (!builder_)
       builder_ = std::make_unique<env::ObservationBuilder>(cfg_.env.obs, cfg_.env.reward,
                                                            view.config(), view.layout());
     collect_agents(view, *builder_, sink, batch_);
-    const std::vector<float> a =
-        sac_->act(batch_.obs.data(), static_cast<std::int64_t>(batch_.index.size()), true);
-    for (std::size_t k = 0; k < batch_.index.size(); ++k)
-      sink.set(batch_.index[k], sim::Command::accel(cfg_.env.reward.acc_max_mps2 * a[k]));
+    return batch_;
   }
+  TrainConfig cfg_;
 
  private:
-  std::unique_ptr<agents::Sac> sac_;
-  TrainConfig cfg_;
   std::unique_ptr<env::ObservationBuilder> builder_;
   AgentBatch batch_;
 };
 
-// The trained Wang et al. baseline: greedy go/stop from the DQN, then the conflict rule and the
-// arbitration, once per decision step.
-class WangPolicyController final : public control::Controller {
+class SacPolicyController final : public LearnedController {
  public:
-  WangPolicyController(std::unique_ptr<agents::Dqn> dqn, const TrainConfig& cfg)
-      : dqn_(std::move(dqn)), cfg_(cfg) {}
-  std::string name() const override { return "wang"; }
-  bool every_substep() const override { return false; }
+  SacPolicyController(std::unique_ptr<agents::Sac> sac, const TrainConfig& cfg)
+      : LearnedController(cfg), sac_(std::move(sac)) {}
+  std::string name() const override { return "sac"; }
 
   void command(const sim::TrafficView& view, sim::CommandSink& sink) override {
-    if (!builder_)
-      builder_ = std::make_unique<env::ObservationBuilder>(cfg_.env.obs, cfg_.env.reward,
-                                                           view.config(), view.layout());
-    collect_agents(view, *builder_, sink, batch_);
+    const AgentBatch& batch = observe(view, sink);
+    const std::vector<float> a =
+        sac_->act(batch.obs.data(), static_cast<std::int64_t>(batch.index.size()), true);
+    for (std::size_t k = 0; k < batch.index.size(); ++k)
+      sink.set(batch.index[k], sim::Command::accel(cfg_.env.reward.acc_max_mps2 * a[k]));
+  }
+
+ private:
+  std::unique_ptr<agents::Sac> sac_;
+};
+
+// The trained Wang et al. baseline: greedy go/stop from the DQN, then the conflict rule and the
+// arbitration, once per decision step.
+class WangPolicyController final : public LearnedController {
+ public:
+  WangPolicyController(std::unique_ptr<agents::Dqn> dqn, const TrainConfig& cfg)
+      : LearnedController(cfg), dqn_(std::move(dqn)) {}
+  std::string name() const override { return "wang"; }
+
+  void command(const sim::TrafficView& view, sim::CommandSink& sink) override {
+    const AgentBatch& batch = observe(view, sink);
     const std::vector<int> choice =
-        dqn_->act(batch_.obs.data(), static_cast<std::int64_t>(batch_.index.size()), 0.0);
-    const env::WangDecision d = env::wang_decide(view.layout(), batch_.summary, batch_.movement,
+        dqn_->act(batch.obs.data(), static_cast<std::int64_t>(batch.index.size()), 0.0);
+    const env::WangDecision d = env::wang_decide(view.layout(), batch.summary, batch.movement,
                                                  choice, cfg_.env.reward.acc_max_mps2);
-    for (std::size_t k = 0; k < batch_.index.size(); ++k) sink.set(batch_.index[k], d.commands[k]);
+    for (std::size_t k = 0; k < batch.index.size(); ++k) sink.set(batch.index[k], d.commands[k]);
   }
 
  private:
   std::unique_ptr<agents::Dqn> dqn_;
-  TrainConfig cfg_;
-  std::unique_ptr<env::ObservationBuilder> builder_;
-  AgentBatch batch_;
 };
 
 }  // namespace
