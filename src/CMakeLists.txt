@@ -64,9 +64,14 @@ add_library(sacrwb::control ALIAS sacrwb_control)
 target_link_libraries(sacrwb_control PUBLIC sacrwb::sim)
 
 add_library(sacrwb_experiment
+  experiment/ablate.cpp
   experiment/analyze.cpp
   experiment/blas_check.cpp
+  experiment/compare.cpp
   experiment/evaluate.cpp
+  experiment/figures.cpp
+  experiment/replay.cpp
+  experiment/report.cpp
   experiment/sac_policy.cpp
   experiment/train_config.cpp
   experiment/trainer.cpp
@@ -80,6 +85,9 @@ add_library(sacrwb_cli_lib
   cli/app.cpp
   cli/simulate.cpp
   cli/analyze.cpp
+  cli/experiments.cpp
+  cli/replay.cpp
+  cli/report.cpp
   cli/learn.cpp
   cli/output.cpp
 )
@@ -91,5 +99,7 @@ add_executable(sacrwb cli/main.cpp)
 target_link_libraries(sacrwb PRIVATE sacrwb::cli_lib)
 
 # Torch-free sources of torch layers skip the precompiled header (cheaper to compile).
-set_source_files_properties(experiment/blas_check.cpp experiment/evaluate.cpp
-                            experiment/train_config.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+set_source_files_properties(
+  experiment/ablate.cpp experiment/blas_check.cpp experiment/compare.cpp experiment/evaluate.cpp
+  experiment/figures.cpp experiment/replay.cpp experiment/report.cpp experiment/train_config.cpp
+  PROPERTIES SKIP_PRECOMPILE_HEADERS ON)

@@ -15,6 +15,10 @@ int main_entry(int argc, char** argv) {
   const Runner train = add_train(app);
   const Runner eval = add_eval(app);
   const Runner analyze = add_analyze(app);
+  const Runner compare = add_compare(app);
+  const Runner ablate = add_ablate(app);
+  const Runner report = add_report(app);
+  const Runner replay = add_replay(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -33,6 +37,10 @@ int main_entry(int argc, char** argv) {
     if (app.got_subcommand("train")) return train();
     if (app.got_subcommand("eval")) return eval();
     if (app.got_subcommand("analyze")) return analyze();
+    if (app.got_subcommand("compare")) return compare();
+    if (app.got_subcommand("ablate")) return ablate();
+    if (app.got_subcommand("report")) return report();
+    if (app.got_subcommand("replay")) return replay();
   } catch (const ConfigError& e) {
     std::cerr << "sacrwb: error: " << e.what() << "\n";
     return kExitUsage;

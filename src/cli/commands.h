@@ -18,6 +18,10 @@ Runner add_config(CLI::App& app);
 Runner add_train(CLI::App& app);
 Runner add_eval(CLI::App& app);
 Runner add_analyze(CLI::App& app);
+Runner add_compare(CLI::App& app);
+Runner add_ablate(CLI::App& app);
+Runner add_report(CLI::App& app);
+Runner add_replay(CLI::App& app);
 
 int main_entry(int argc, char** argv);
 

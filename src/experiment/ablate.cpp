@@ -1,0 +1,1 @@
+// ablate (being written).

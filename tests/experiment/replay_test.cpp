@@ -1,0 +1,2 @@
+// replay tests (being written).
+#include <gtest/gtest.h>

@@ -1,0 +1,2 @@
+// report tests (being written).
+#include <gtest/gtest.h>
