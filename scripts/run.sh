@@ -1,9 +1,27 @@
 #!/usr/bin/env bash
-# Sets up the machine, builds, and runs the main job (the README's first command): the paper's
-# baselines (FCFS, human drivers, uncontrolled IDM, a fixed-time signal, reservation-based AIM)
-# on medium demand, side by side.
+# The README's first command: sets up the machine, builds, and runs the main job into out/:
+#   1. the shipped SAC-RWB and Wang models against the rule baselines at medium demand
+#      (configs/main.toml) -> out/compare/table.md
+#   2. a quick SAC-RWB training run (configs/quick.toml) and its risk-predictor analyses
+#      -> out/quick/
+#   3. out/report.html (tables, figures, configs) and out/replay.html (an animated episode of
+#      the shipped model)
+# and prints the comparison table. About 10 minutes on 2 cores once the packages are installed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 bash scripts/build.sh
-./build/src/sacrwb simulate --controller fcfs,human,idm,signal,aim --demand medium --seed 1 --steps 1000
+sacrwb=./build/src/sacrwb
+out=out
+rm -rf "$out/compare" "$out/quick"
+mkdir -p "$out"
+"$sacrwb" compare --config configs/main.toml --out "$out/compare" --jobs 2
+"$sacrwb" train --config configs/quick.toml --out "$out/quick" --seed 1
+"$sacrwb" analyze attention --run "$out/quick"
+"$sacrwb" analyze sensitivity --run "$out/quick"
+"$sacrwb" report "$out/compare" "$out/quick" models/sac-rwb-medium --out "$out/report.html"
+"$sacrwb" replay --run models/sac-rwb-medium --seed 1 --steps 600 --out "$out/replay.html"
+echo
+cat "$out/compare/table.md"
+echo
+echo "Open $out/report.html and $out/replay.html in a browser."

@@ -73,6 +73,7 @@ add_library(sacrwb_experiment
   experiment/replay.cpp
   experiment/report.cpp
   experiment/sac_policy.cpp
+  experiment/tables.cpp
   experiment/train_config.cpp
   experiment/trainer.cpp
   experiment/wang_trainer.cpp
@@ -101,5 +102,5 @@ target_link_libraries(sacrwb PRIVATE sacrwb::cli_lib)
 # Torch-free sources of torch layers skip the precompiled header (cheaper to compile).
 set_source_files_properties(
   experiment/ablate.cpp experiment/blas_check.cpp experiment/compare.cpp experiment/evaluate.cpp
-  experiment/figures.cpp experiment/replay.cpp experiment/report.cpp experiment/train_config.cpp
+  experiment/figures.cpp experiment/replay.cpp experiment/report.cpp experiment/tables.cpp experiment/train_config.cpp
   PROPERTIES SKIP_PRECOMPILE_HEADERS ON)

@@ -205,6 +205,12 @@ void Sac::load(torch::serialize::InputArchive& in) {
   if (in.try_read("replay", replay)) replay_.load(replay);
 }
 
+void Sac::save_actor(torch::serialize::OutputArchive& out) const {
+  torch::serialize::OutputArchive actor;
+  actor_->save(actor);
+  out.write("actor", actor);
+}
+
 void Sac::load_actor(torch::serialize::InputArchive& in) {
   torch::serialize::InputArchive actor;
   in.read("actor", actor);

@@ -14,6 +14,7 @@ int main_entry(int argc, char** argv) {
   const Runner config = add_config(app);
   const Runner train = add_train(app);
   const Runner eval = add_eval(app);
+  const Runner export_model = add_export(app);
   const Runner analyze = add_analyze(app);
   const Runner compare = add_compare(app);
   const Runner ablate = add_ablate(app);
@@ -36,6 +37,7 @@ int main_entry(int argc, char** argv) {
     if (app.got_subcommand("config")) return config();
     if (app.got_subcommand("train")) return train();
     if (app.got_subcommand("eval")) return eval();
+    if (app.got_subcommand("export")) return export_model();
     if (app.got_subcommand("analyze")) return analyze();
     if (app.got_subcommand("compare")) return compare();
     if (app.got_subcommand("ablate")) return ablate();

@@ -17,6 +17,7 @@ Runner add_simulate(CLI::App& app);
 Runner add_config(CLI::App& app);
 Runner add_train(CLI::App& app);
 Runner add_eval(CLI::App& app);
+Runner add_export(CLI::App& app);
 Runner add_analyze(CLI::App& app);
 Runner add_compare(CLI::App& app);
 Runner add_ablate(CLI::App& app);

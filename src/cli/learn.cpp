@@ -6,6 +6,7 @@
 #include "output.h"
 #include "sacrwb/core/error.h"
 #include "sacrwb/experiment/evaluate.h"
+#include "sacrwb/experiment/policy.h"
 #include "sacrwb/experiment/train.h"
 
 namespace sacrwb::cli {
@@ -97,11 +98,31 @@ Runner add_eval(CLI::App& app) {
   sub->add_option("--first-seed", a->opt.first_seed, "First seed")->capture_default_str();
   sub->add_option("--episodes", a->opt.episodes, "Episodes per seed")->capture_default_str();
   sub->add_option("--steps", a->opt.steps, "Decision steps per episode")->capture_default_str();
+  sub->add_option("--min-crossed", a->opt.min_crossed,
+                  "Add episodes per seed until this many vehicles crossed (0: off)")
+      ->capture_default_str();
   sub->add_option("--warmup-s", a->opt.warmup_s, "Exclude the first seconds of each episode")
       ->capture_default_str();
   sub->add_option("--threads", a->opt.threads, "LibTorch intra-op threads")->capture_default_str();
   sub->add_option("--format", a->format, "table | json")->capture_default_str();
   return [a] { return run_eval(*a); };
+}
+
+Runner add_export(CLI::App& app) {
+  struct Args {
+    std::string run, out;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* sub = app.add_subcommand(
+      "export", "Copy a trained run's policy alone (no critics, optimisers or replay) to ship it");
+  sub->add_option("--run", a->run, "Run directory")->required();
+  sub->add_option("--out", a->out, "Directory of the exported model")->required();
+  return [a] {
+    const auto bytes = experiment::export_policy(a->run, a->out);
+    std::cout << "exported the policy of " << a->run << " to " << a->out << " (checkpoint "
+              << format_number(static_cast<double>(bytes) / 1024.0) << " KiB)\n";
+    return kExitOk;
+  };
 }
 
 }  // namespace sacrwb::cli

@@ -1,11 +1,29 @@
-// `sacrwb report` (stub, being written).
+// `sacrwb report`: one self-contained HTML page of results directories (runs, compare and
+// ablation outputs), with their tables, figures and configs.
+#include "sacrwb/experiment/report.h"
+
+#include <iostream>
+#include <memory>
+
 #include "commands.h"
 
 namespace sacrwb::cli {
 
 Runner add_report(CLI::App& app) {
-  app.add_subcommand("report", "(not yet available)");
-  return [] { return kExitFailure; };
+  auto opt = std::make_shared<experiment::ReportOptions>();
+  auto no_save = std::make_shared<bool>(false);
+  CLI::App* sub =
+      app.add_subcommand("report", "Write one HTML report of run, compare or ablation directories");
+  sub->add_option("dirs", opt->dirs, "Results directories (see docs/results-files.md)")->required();
+  sub->add_option("--out", opt->out_path, "HTML file to write")->capture_default_str();
+  sub->add_option("--title", opt->title, "Report title")->capture_default_str();
+  sub->add_flag("--no-save-figures", *no_save,
+                "Make missing figures in a temporary folder instead of DIR/figures");
+  return [opt, no_save] {
+    opt->save_figures = !*no_save;
+    std::cout << experiment::write_report(*opt) << "\n";
+    return kExitOk;
+  };
 }
 
 }  // namespace sacrwb::cli

@@ -1,1 +1,354 @@
-// ablate (being written).
+#include "sacrwb/experiment/ablate.h"
+
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <mutex>
+
+#include "sacrwb/core/csv.h"
+#include "sacrwb/core/error.h"
+#include "sacrwb/core/progress.h"
+#include "sacrwb/experiment/analyze.h"
+#include "sacrwb/experiment/compare.h"
+#include "sacrwb/experiment/evaluate.h"
+#include "sacrwb/experiment/train_config.h"
+#include "tables.h"
+
+namespace sacrwb::experiment {
+namespace fs = std::filesystem;
+
+namespace {
+
+struct AblationFile {
+  AblationConfig ablation;
+  void visit(config::Visitor& v) {
+    v.section("ablation", ablation, "Variants, seeds and protocol of `sacrwb ablate`.");
+  }
+};
+
+struct Run {
+  std::string variant;
+  std::int64_t seed;
+  fs::path dir;
+};
+
+// Episodes the run's metrics.csv holds (0 when absent).
+std::int64_t episodes_logged(const fs::path& dir) {
+  if (!fs::exists(dir / "metrics.csv")) return 0;
+  return static_cast<std::int64_t>(read_csv((dir / "metrics.csv").string()).rows.size());
+}
+
+// Starts `exe args...` with stdout and stderr into `log`; returns the child's pid.
+pid_t spawn(const std::string& exe, const std::vector<std::string>& args, const fs::path& log) {
+  const pid_t pid = fork();
+  if (pid < 0) throw Error("ablate: cannot start a training process (fork failed)");
+  if (pid == 0) {
+    const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    if (fd >= 0) {
+      dup2(fd, 1);
+      dup2(fd, 2);
+      close(fd);
+    }
+    std::vector<char*> argv;
+    argv.push_back(const_cast<char*>(exe.c_str()));
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(exe.c_str(), argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+// Mean and Student-t half-width of the non-empty values.
+std::pair<double, double> mean_ci(const std::vector<double>& xs) {
+  if (xs.empty()) return {NAN, NAN};
+  double mean = 0, var = 0;
+  for (double x : xs) mean += x;
+  mean /= static_cast<double>(xs.size());
+  for (double x : xs) var += (x - mean) * (x - mean);
+  const double n = static_cast<double>(xs.size());
+  const double sd = xs.size() > 1 ? std::sqrt(var / (n - 1)) : 0.0;
+  return {mean, student_t95(static_cast<std::int64_t>(xs.size()) - 1) * sd / std::sqrt(n)};
+}
+
+// One report per (variant, demand) from the runs' reports: means across training seeds with
+// Student-t intervals, pooled counts with the Wilson interval.
+EvalReport combine(const std::vector<const EvalReport*>& reports) {
+  EvalReport out = *reports.front();
+  out.seeds = static_cast<std::int64_t>(reports.size());
+  out.collisions = out.crossed = 0;
+  for (const auto* r : reports) {
+    out.collisions += r->collisions;
+    out.crossed += r->crossed;
+  }
+  out.episodes = reports.front()->seeds * reports.front()->episodes;
+  for (auto& m : out.metrics) {
+    std::vector<double> xs;
+    for (const auto* r : reports) xs.push_back(r->metric(m.key).mean);
+    std::tie(m.mean, m.ci95) = mean_ci(xs);
+  }
+  const auto [lo, hi] = wilson95(out.collisions, out.crossed);
+  out.cr_wilson_lo_pct = 100.0 * lo;
+  out.cr_wilson_hi_pct = 100.0 * hi;
+  return out;
+}
+
+void write_curves(const fs::path& path, const std::vector<Run>& runs) {
+  static const char* kColumns[] = {"reward_eff",         "reward_total", "conflict_rate",
+                                   "collision_rate_pct", "risk_loss",    "risk_acc"};
+  std::vector<CsvTable> tables;
+  std::size_t episodes = SIZE_MAX;
+  for (const auto& r : runs) {
+    tables.push_back(read_csv((r.dir / "metrics.csv").string()));
+    episodes = std::min(episodes, tables.back().rows.size());
+  }
+  CsvWriter csv(path.string());
+  std::vector<std::string> header = {"episode"};
+  for (const char* c : kColumns) {
+    header.push_back(c);
+    header.push_back(std::string(c) + "_ci95");
+  }
+  csv.header(header);
+  for (std::size_t e = 0; e < episodes; ++e) {
+    csv << static_cast<long long>(e + 1);
+    for (const char* c : kColumns) {
+      std::vector<double> xs;
+      for (const auto& t : tables) {
+        const int col = t.column(c);
+        if (col >= 0 && !t.rows[e][static_cast<std::size_t>(col)].empty())
+          xs.push_back(parse_csv_number(t, e, col));
+      }
+      if (xs.empty()) {
+        csv << ""
+            << "";
+      } else {
+        const auto [m, ci] = mean_ci(xs);
+        csv << m << ci;
+      }
+    }
+    csv.end_row();
+  }
+}
+
+}  // namespace
+
+void AblationConfig::visit(config::Visitor& v) {
+  v.text("train_config", train_config,
+         "Training config every run starts from (relative to the working directory).");
+  v.text("train_overrides", train_overrides,
+         "Overrides for every run, comma-separated section.key=value (e.g. train.episodes=120).");
+  v.text("variants", variants, "Variants to train, comma-separated (full, no-bias, no-risk).");
+  v.text("seeds", seeds, "Training seeds, comma-separated.");
+  v.text("demands", demands, "Evaluation demands, comma-separated presets or CSV files.");
+  v.text("table_demand", table_demand, "The demand of the Table III analogue (one of demands).");
+  v.integer("eval_seeds", eval_seeds, 1, 30, "Evaluation seeds per run.");
+  v.integer("eval_first_seed", eval_first_seed, 0, 1 << 30, "First evaluation seed.");
+  v.integer("eval_episodes", eval_episodes, 1, 10000, "Evaluation episodes per seed.");
+  v.integer("eval_steps", eval_steps, 1, 1000000, "Decision steps per evaluation episode.");
+  v.integer("min_crossed", min_crossed, 0, 100000000,
+            "Evaluation episodes are added until this many vehicles crossed per run and demand.");
+  v.flag("analyze", analyze,
+         "Attention maps and action sensitivity of the first seed's run of each variant with a "
+         "predictor.");
+}
+
+void AblationConfig::validate() const {
+  if (split_list(variants).empty())
+    throw ConfigError("", "ablation.variants", "at least one variant is needed");
+  for (const auto& v : split_list(variants))
+    if (v != "full" && v != "no-bias" && v != "no-risk")
+      throw ConfigError("", "ablation.variants", "'" + v + "'; allowed: full, no-bias, no-risk");
+  if (split_list(seeds).empty()) throw ConfigError("", "ablation.seeds", "at least one seed");
+  for (const auto& s : split_list(seeds))
+    if (s.find_first_not_of("0123456789") != std::string::npos)
+      throw ConfigError("", "ablation.seeds", "'" + s + "' is not a non-negative integer");
+  const auto d = split_list(demands);
+  if (d.empty()) throw ConfigError("", "ablation.demands", "at least one demand");
+  if (std::find(d.begin(), d.end(), table_demand) == d.end())
+    throw ConfigError("", "ablation.table_demand", "'" + table_demand + "' is not in demands");
+  if (!fs::exists(train_config))
+    throw ConfigError("", "ablation.train_config", train_config + ": no such file");
+}
+
+AblationSummary run_ablation(const AblateOptions& o) {
+  if (o.out_dir.empty()) throw ConfigError("", "", "--out: a results directory is required");
+  if (o.jobs < 1) throw ConfigError("", "", "--jobs: must be at least 1");
+  AblationFile file;
+  const auto visit = config::visitor_of(file);
+  if (!o.config_path.empty()) config::load_toml_file(o.config_path, visit);
+  for (const auto& a : o.overrides) config::apply_override(a, visit);
+  config::check_ranges(visit);
+  const AblationConfig& c = file.ablation;
+  c.validate();
+  // Fail on a bad override before anything is started.
+  for (const auto& v : split_list(c.variants)) {
+    auto ov = split_list(c.train_overrides);
+    ov.push_back("variant=" + v);
+    (void)load_train_config(c.train_config, ov);
+  }
+
+  const fs::path out(o.out_dir);
+  fs::create_directories(out / "runs");
+  {
+    std::ofstream cfg_out(out / "config.toml");
+    cfg_out << config::to_toml(visit);
+  }
+  std::vector<Run> runs;
+  for (const auto& v : split_list(c.variants))
+    for (const auto& s : split_list(c.seeds))
+      runs.push_back({v, std::stoll(s), out / "runs" / (v + "-s" + s)});
+
+  // Training: one process per run, `jobs` at a time; finished runs are reused, interrupted
+  // ones resumed from their checkpoint.
+  AblationSummary summary;
+  const std::string exe =
+      o.executable.empty() ? fs::read_symlink("/proc/self/exe").string() : o.executable;
+  const std::int64_t episodes =
+      load_train_config(c.train_config, split_list(c.train_overrides)).train.episodes;
+  std::vector<std::pair<const Run*, std::vector<std::string>>> pending;
+  for (const auto& r : runs) {
+    const bool has_ckpt = fs::exists(r.dir / "checkpoint.pt");
+    if (has_ckpt && episodes_logged(r.dir) >= episodes) {
+      ++summary.runs_reused;
+      continue;
+    }
+    std::vector<std::string> args = {"train", "--out", r.dir.string(), "--quiet"};
+    if (has_ckpt) {
+      args.push_back("--resume");
+    } else {
+      fs::remove_all(r.dir);  // a run that died before its first checkpoint starts over
+      args.insert(args.end(), {"--config", c.train_config, "--seed", std::to_string(r.seed),
+                               "--set", "variant=" + r.variant});
+      for (const auto& ov : split_list(c.train_overrides)) args.insert(args.end(), {"--set", ov});
+    }
+    pending.push_back({&r, args});
+  }
+  Progress progress("ablate: train", static_cast<long long>(pending.size()), !o.quiet, 0.0);
+  std::map<pid_t, const Run*> active;
+  std::size_t next = 0, finished = 0;
+  std::string failure;
+  while (next < pending.size() || !active.empty()) {
+    while (failure.empty() && next < pending.size() &&
+           active.size() < static_cast<std::size_t>(o.jobs)) {
+      const auto& [run, args] = pending[next++];
+      fs::create_directories(run->dir.parent_path());
+      const fs::path log = run->dir.string() + ".log";
+      active[spawn(exe, args, log)] = run;
+    }
+    if (active.empty()) break;
+    int status = 0;
+    const pid_t pid = waitpid(-1, &status, 0);
+    if (pid < 0) throw Error("ablate: waiting for a training process failed");
+    const auto it = active.find(pid);
+    if (it == active.end()) continue;
+    const Run* run = it->second;
+    active.erase(it);
+    ++finished;
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+      if (failure.empty())
+        failure =
+            "ablate: training " + run->dir.string() + " failed; see " + run->dir.string() + ".log";
+    } else {
+      ++summary.runs_trained;
+    }
+    progress.update(static_cast<long long>(finished),
+                    run->variant + " seed " + std::to_string(run->seed) + " done");
+  }
+  if (!failure.empty()) throw Error(failure);
+  progress.finish(std::to_string(summary.runs_trained) + " trained, " +
+                  std::to_string(summary.runs_reused) + " reused");
+
+  // Evaluation: every run at every demand, `jobs` threads.
+  const auto demands = split_list(c.demands);
+  std::vector<EvalReport> reports(runs.size() * demands.size());
+  Progress eval_progress("ablate: eval", static_cast<long long>(reports.size()), !o.quiet, 0.0);
+  std::mutex progress_mutex;
+  std::size_t evaluated = 0;
+  parallel_for(reports.size(), static_cast<std::size_t>(o.jobs), [&](std::size_t i) {
+    const Run& r = runs[i / demands.size()];
+    EvalOptions eo;
+    eo.run_dir = r.dir.string();
+    eo.demand = demands[i % demands.size()];
+    eo.seeds = c.eval_seeds;
+    eo.first_seed = c.eval_first_seed;
+    eo.episodes = c.eval_episodes;
+    eo.steps = c.eval_steps;
+    eo.min_crossed = c.min_crossed;
+    reports[i] = evaluate(eo);
+    std::lock_guard<std::mutex> lock(progress_mutex);
+    eval_progress.update(static_cast<long long>(++evaluated),
+                         r.variant + " seed " + std::to_string(r.seed) + " " + eo.demand);
+  });
+  eval_progress.finish(std::to_string(reports.size()) + " evaluations");
+
+  // Table: (variant, demand) rows across training seeds.
+  const auto variants = split_list(c.variants);
+  std::map<std::pair<std::string, std::string>, EvalReport> combined;
+  for (const auto& v : variants)
+    for (std::size_t d = 0; d < demands.size(); ++d) {
+      std::vector<const EvalReport*> of_variant;
+      for (std::size_t k = 0; k < runs.size(); ++k)
+        if (runs[k].variant == v) of_variant.push_back(&reports[k * demands.size() + d]);
+      combined[{v, demands[d]}] = combine(of_variant);
+    }
+  {
+    CsvWriter csv((out / "table.csv").string());
+    std::vector<std::string> header = {"variant", "demand", "demand_vph"};
+    for (const auto& col : eval_columns()) header.push_back(col);
+    csv.header(header);
+    for (const auto& v : variants)
+      for (const auto& d : demands) {
+        const EvalReport& r = combined[{v, d}];
+        csv << v << d << r.demand_vph;
+        write_eval_columns(csv, r);
+        csv.end_row();
+      }
+  }
+  auto table_at = [&](const std::string& d) {
+    std::vector<const EvalReport*> rows;
+    for (const auto& v : variants) rows.push_back(&combined[{v, d}]);
+    return markdown_table(rows, variants);
+  };
+  summary.table_md = table_at(c.table_demand);
+  {
+    std::ofstream md(out / "table.md");
+    md << "Each variant trained on seeds " << c.seeds << " (" << c.train_config
+       << (c.train_overrides.empty() ? "" : ", " + c.train_overrides) << "); each run evaluated on "
+       << c.eval_seeds << " seeds x " << c.eval_episodes << " episodes x " << c.eval_steps
+       << " steps; mean ± Student-t 95% half-width across training seeds, collision rate with the "
+          "Wilson 95% interval of the pooled counts.\n\n### "
+       << c.table_demand << " demand (Table III)\n\n"
+       << summary.table_md;
+    for (const auto& d : demands)
+      if (d != c.table_demand) md << "\n### " << d << " demand\n\n" << table_at(d);
+  }
+  fs::create_directories(out / "curves");
+  for (const auto& v : variants) {
+    std::vector<Run> of_variant;
+    for (const auto& r : runs)
+      if (r.variant == v) of_variant.push_back(r);
+    write_curves(out / "curves" / (v + ".csv"), of_variant);
+  }
+  if (c.analyze)
+    for (const auto& v : variants) {
+      if (v == "no-risk") continue;
+      const Run& first =
+          *std::find_if(runs.begin(), runs.end(), [&](const Run& r) { return r.variant == v; });
+      analyze_attention(first.dir.string(), -1);
+      analyze_sensitivity(first.dir.string());
+      const fs::path dest = out / "analysis" / v;
+      fs::create_directories(dest);
+      for (const auto& f : fs::directory_iterator(first.dir / "analysis"))
+        fs::copy_file(f.path(), dest / f.path().filename(), fs::copy_options::overwrite_existing);
+    }
+  return summary;
+}
+
+}  // namespace sacrwb::experiment

@@ -1,8 +1,11 @@
+#include <torch/version.h>
+
 #include <cstdio>
 #include <fstream>
 #include <string>
 
 #include "sacrwb/experiment/policy.h"
+#include "sacrwb/experiment/report.h"
 
 namespace sacrwb::experiment {
 
@@ -26,6 +29,21 @@ std::string check_blas(bool warn) {
                  "install libopenblas0-pthread (scripts/setup.sh does)\n",
                  found.c_str());
   return found;
+}
+
+std::string software_versions() {
+#if defined(__clang__)
+  const std::string compiler = std::string("Clang ") + __clang_version__;
+#elif defined(__GNUC__)
+  const std::string compiler = "GCC " + std::to_string(__GNUC__) + "." +
+                               std::to_string(__GNUC_MINOR__) + "." +
+                               std::to_string(__GNUC_PATCHLEVEL__);
+#else
+  const std::string compiler = "unknown";
+#endif
+  const std::string blas = check_blas(false);
+  return std::string("LibTorch: ") + TORCH_VERSION + "\ncompiler: " + compiler +
+         "\nBLAS: " + (blas.empty() ? std::string("none mapped") : blas) + "\n";
 }
 
 }  // namespace sacrwb::experiment

@@ -1,1 +1,276 @@
-// compare (being written).
+#include "sacrwb/experiment/compare.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <mutex>
+
+#include "sacrwb/core/csv.h"
+#include "sacrwb/core/error.h"
+#include "sacrwb/core/progress.h"
+#include "sacrwb/experiment/train_config.h"
+#include "tables.h"
+
+namespace sacrwb::experiment {
+namespace fs = std::filesystem;
+
+namespace {
+
+struct CompareFile {
+  CompareConfig compare;
+  void visit(config::Visitor& v) {
+    v.section("compare", compare, "Controllers, scenarios and protocol of `sacrwb compare`.");
+  }
+};
+
+// The IDM presets: "paper" is Table I; "realistic" is configs/realistic.toml (2 m jam gap).
+std::vector<std::string> idm_overrides(const std::string& preset) {
+  if (preset == "realistic") return {"idm.s0_m=2.0"};
+  return {};
+}
+
+struct Scenario {
+  std::string layout, idm;
+  std::vector<std::string> overrides() const {
+    auto o = idm_overrides(idm);
+    o.push_back("layout.layout=" + layout);
+    return o;
+  }
+};
+
+struct Entry {
+  std::string label;    // table name
+  std::string run_dir;  // empty: a rule controller named `label`
+};
+
+// A trained run is compared only on the layout and IDM preset it was trained on.
+bool run_matches(const std::string& run_dir, const Scenario& sc) {
+  const std::string path = (fs::path(run_dir) / "config.toml").string();
+  const TrainConfig own = load_train_config(path, {});
+  const TrainConfig moved = load_train_config(path, sc.overrides());
+  auto section = [](sim::ScenarioConfig& s) {
+    return config::to_toml([&s](config::Visitor& v) {
+      v.section("layout", s.layout, "");
+      v.section("idm", s.idm, "");
+    });
+  };
+  TrainConfig a = own, b = moved;
+  return section(a.scenario) == section(b.scenario);
+}
+
+}  // namespace
+
+void CompareConfig::visit(config::Visitor& v) {
+  v.text("controllers", controllers,
+         "Rule controllers, comma-separated (idm, human, fcfs, signal, aim).");
+  v.text("runs", runs,
+         "Trained runs as label=RUN_DIR, comma-separated; each is evaluated on the layout and "
+         "IDM preset it was trained on.");
+  v.text("base_config", base_config,
+         "TOML config the rule controllers' scenario starts from (empty: the defaults).");
+  v.text("layouts", layouts, "Layouts, comma-separated (dedicated, shared).");
+  v.text("idm", idm, "IDM presets, comma-separated: paper (Table I), realistic (s0 = 2 m).");
+  v.text("demands", demands, "Demand presets or CSV files, comma-separated.");
+  v.integer("seeds", seeds, 1, 30, "Evaluation seeds.");
+  v.integer("first_seed", first_seed, 0, 1 << 30, "First evaluation seed.");
+  v.integer("episodes", episodes, 1, 10000, "Episodes per seed before the min_crossed rounds.");
+  v.integer("steps", steps, 1, 1000000, "Decision steps per episode.");
+  v.integer("min_crossed", min_crossed, 0, 100000000,
+            "Episodes are added (one per seed per round) until this many vehicles crossed.");
+  v.integer("max_episodes", max_episodes, 1, 100000, "Cap on episodes per seed.");
+  v.flag("ramp", ramp, "Record the AWT/AQL series under the ramp demand (dedicated, paper IDM).");
+  v.integer("ramp_episodes", ramp_episodes, 1, 1000, "Episodes per seed of the ramp series.");
+}
+
+void CompareConfig::validate() const {
+  const auto names = control::rule_controller_names();
+  for (const auto& c : split_list(controllers))
+    if (std::find(names.begin(), names.end(), c) == names.end())
+      throw ConfigError("", "compare.controllers",
+                        "'" + c +
+                            "' is not a rule controller; allowed: idm, human, fcfs, "
+                            "signal, aim");
+  for (const auto& r : split_list(runs)) {
+    const auto eq = r.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == r.size())
+      throw ConfigError("", "compare.runs", "'" + r + "' is not label=RUN_DIR");
+    const std::string dir = r.substr(eq + 1);
+    if (!fs::exists(fs::path(dir) / "config.toml"))
+      throw ConfigError("", "compare.runs", dir + " is not a run directory (no config.toml)");
+  }
+  for (const auto& l : split_list(layouts))
+    if (l != "dedicated" && l != "shared")
+      throw ConfigError("", "compare.layouts", "'" + l + "'; allowed: dedicated, shared");
+  for (const auto& p : split_list(idm))
+    if (p != "paper" && p != "realistic")
+      throw ConfigError("", "compare.idm", "'" + p + "'; allowed: paper, realistic");
+  if (split_list(controllers).empty() && split_list(runs).empty())
+    throw ConfigError("", "compare.controllers", "nothing to compare: no controllers and no runs");
+  if (split_list(layouts).empty() || split_list(idm).empty() || split_list(demands).empty())
+    throw ConfigError("", "compare", "layouts, idm and demands each need at least one item");
+}
+
+std::string markdown_table(const std::vector<const EvalReport*>& rows,
+                           const std::vector<std::string>& labels) {
+  std::string md =
+      "| controller | AQL (veh) | AWT (s) | CR (%) [Wilson 95%] | delay (s) | throughput (veh/h) "
+      "| crossed |\n|---|---|---|---|---|---|---|\n";
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const EvalReport& r = *rows[i];
+    auto pm = [&](const char* key, int d) {
+      const MetricSummary& m = r.metric(key);
+      return fixed(m.mean, d) + " ± " + fixed(m.ci95, d);
+    };
+    const double cr = r.crossed ? 100.0 * r.collisions / r.crossed : 0.0;
+    md += "| " + labels[i] + " | " + pm("aql_veh", 3) + " | " + pm("awt_s", 2) + " | " +
+          fixed(cr, 3) + " [" + fixed(r.cr_wilson_lo_pct, 3) + ", " + fixed(r.cr_wilson_hi_pct, 3) +
+          "] | " + pm("delay_s", 2) + " | " + pm("throughput_vph", 0) + " | " +
+          std::to_string(r.crossed) + " |\n";
+  }
+  return md;
+}
+
+std::vector<CompareRow> run_compare(const CompareOptions& o) {
+  if (o.out_dir.empty()) throw ConfigError("", "", "--out: a results directory is required");
+  if (o.jobs < 1) throw ConfigError("", "", "--jobs: must be at least 1");
+  CompareFile file;
+  const auto visit = config::visitor_of(file);
+  if (!o.config_path.empty()) config::load_toml_file(o.config_path, visit);
+  for (const auto& a : o.overrides) config::apply_override(a, visit);
+  config::check_ranges(visit);
+  const CompareConfig& c = file.compare;
+  c.validate();
+
+  std::vector<Entry> entries;
+  for (const auto& name : split_list(c.controllers)) entries.push_back({name, ""});
+  for (const auto& r : split_list(c.runs)) {
+    const auto eq = r.find('=');
+    entries.push_back({r.substr(0, eq), r.substr(eq + 1)});
+  }
+  std::vector<Scenario> scenarios;
+  for (const auto& l : split_list(c.layouts))
+    for (const auto& p : split_list(c.idm)) scenarios.push_back({l, p});
+
+  // Every (scenario, demand, entry) evaluation, in table order.
+  struct Task {
+    CompareRow row;
+    EvalOptions eval;
+  };
+  std::vector<Task> tasks;
+  auto make_eval = [&](const Entry& e, const Scenario& sc, const std::string& demand) {
+    EvalOptions eo;
+    if (e.run_dir.empty()) {
+      eo.controller = e.label;
+      eo.config_path = c.base_config;
+    } else {
+      eo.run_dir = e.run_dir;
+    }
+    eo.overrides = sc.overrides();
+    eo.demand = demand;
+    eo.seeds = c.seeds;
+    eo.first_seed = c.first_seed;
+    eo.episodes = c.episodes;
+    eo.steps = c.steps;
+    eo.min_crossed = c.min_crossed;
+    eo.max_episodes = c.max_episodes;
+    return eo;
+  };
+  for (const auto& sc : scenarios)
+    for (const auto& demand : split_list(c.demands))
+      for (const auto& e : entries) {
+        if (!e.run_dir.empty() && !run_matches(e.run_dir, sc)) continue;
+        tasks.push_back({{sc.layout, sc.idm, demand, e.label, {}}, make_eval(e, sc, demand)});
+      }
+  // The dynamic series: ramp demand, the first scenario on the dedicated layout, paper IDM.
+  std::vector<Task> ramp;
+  const Scenario ramp_sc{"dedicated", "paper"};
+  if (c.ramp)
+    for (const auto& e : entries) {
+      if (!e.run_dir.empty() && !run_matches(e.run_dir, ramp_sc)) continue;
+      EvalOptions eo = make_eval(e, ramp_sc, "ramp");
+      eo.episodes = c.ramp_episodes;
+      eo.min_crossed = 0;
+      eo.record_series = true;
+      ramp.push_back({{"dedicated", "paper", "ramp", e.label, {}}, eo});
+    }
+
+  fs::create_directories(o.out_dir);
+  {
+    std::ofstream cfg_out(fs::path(o.out_dir) / "config.toml");
+    cfg_out << config::to_toml(visit);
+  }
+  const std::size_t total = tasks.size() + ramp.size();
+  std::mutex progress_mutex;
+  std::size_t done = 0;
+  Progress progress("compare", static_cast<long long>(total), !o.quiet, 0.0);
+  auto run_task = [&](Task& t) {
+    t.row.report = evaluate(t.eval);
+    std::lock_guard<std::mutex> lock(progress_mutex);
+    const EvalReport& r = t.row.report;
+    progress.update(static_cast<long long>(++done),
+                    t.row.layout + "/" + t.row.idm + "/" + t.row.demand + " " + t.row.controller +
+                        ": CR " + fixed(r.crossed ? 100.0 * r.collisions / r.crossed : 0.0, 3) +
+                        "% AWT " + fixed(r.metric("awt_s").mean, 1) + "s (" +
+                        std::to_string(r.crossed) + " crossed, " + fixed(r.wall_s, 0) + "s)");
+  };
+  std::vector<Task*> all;
+  for (auto& t : tasks) all.push_back(&t);
+  for (auto& t : ramp) all.push_back(&t);
+  parallel_for(all.size(), static_cast<std::size_t>(o.jobs),
+               [&](std::size_t i) { run_task(*all[i]); });
+  progress.finish(std::to_string(total) + " evaluations");
+
+  {
+    CsvWriter csv((fs::path(o.out_dir) / "table.csv").string());
+    std::vector<std::string> header = {"layout", "idm", "demand", "demand_vph", "controller"};
+    for (const auto& col : eval_columns()) header.push_back(col);
+    csv.header(header);
+    for (const auto& t : tasks) {
+      csv << t.row.layout << t.row.idm << t.row.demand << t.row.report.demand_vph
+          << t.row.controller;
+      write_eval_columns(csv, t.row.report);
+      csv.end_row();
+    }
+  }
+  {
+    std::ofstream md(fs::path(o.out_dir) / "table.md");
+    md << "Evaluation: " << c.seeds << " seeds from " << c.first_seed << ", " << c.steps
+       << " decision steps per episode, episodes added until at least " << c.min_crossed
+       << " vehicles crossed; mean ± Student-t 95% half-width across seeds, collision rate with "
+          "the Wilson 95% interval of the pooled counts.\n";
+    for (std::size_t b = 0; b < tasks.size();) {
+      std::size_t e = b;
+      std::vector<const EvalReport*> reports;
+      std::vector<std::string> labels;
+      while (e < tasks.size() && tasks[e].row.layout == tasks[b].row.layout &&
+             tasks[e].row.idm == tasks[b].row.idm && tasks[e].row.demand == tasks[b].row.demand) {
+        reports.push_back(&tasks[e].row.report);
+        labels.push_back(tasks[e].row.controller);
+        ++e;
+      }
+      md << "\n### " << tasks[b].row.layout << " layout, " << tasks[b].row.idm << " IDM, "
+         << tasks[b].row.demand << " demand (" << fixed(tasks[b].row.report.demand_vph, 0)
+         << " veh/h)\n\n"
+         << markdown_table(reports, labels);
+      b = e;
+    }
+  }
+  if (!ramp.empty()) {
+    fs::create_directories(fs::path(o.out_dir) / "ramp");
+    for (const auto& t : ramp) {
+      CsvWriter csv((fs::path(o.out_dir) / "ramp" / (t.row.controller + ".csv")).string());
+      csv.header({"t_s", "demand_vph", "awt_s", "aql_veh", "queue_veh"});
+      for (const auto& p : t.row.report.series) {
+        csv << p.t_s << p.demand_vph << p.awt_s << p.aql_veh << p.queue_veh;
+        csv.end_row();
+      }
+    }
+  }
+  std::vector<CompareRow> rows;
+  for (auto& t : tasks) rows.push_back(std::move(t.row));
+  for (auto& t : ramp) rows.push_back(std::move(t.row));
+  return rows;
+}
+
+}  // namespace sacrwb::experiment

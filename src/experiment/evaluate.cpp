@@ -7,6 +7,7 @@
 
 #include "sacrwb/control/runner.h"
 #include "sacrwb/core/error.h"
+#include "sacrwb/core/units.h"
 #include "sacrwb/experiment/policy.h"
 #include "sacrwb/experiment/train_config.h"
 #include "sacrwb/sim/world.h"
@@ -30,12 +31,19 @@ std::pair<double, double> wilson95(std::int64_t k, std::int64_t n) {
   return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
 }
 
+const MetricSummary& EvalReport::metric(const std::string& key) const {
+  for (const auto& m : metrics)
+    if (m.key == key) return m;
+  throw Error("no metric '" + key + "' in the evaluation report");
+}
+
 EvalReport evaluate(const EvalOptions& o) {
   if (o.run_dir.empty() == o.controller.empty())
     throw ConfigError("", "", "eval: give exactly one of --run RUN_DIR or --controller NAME");
   if (o.seeds < 1) throw ConfigError("", "", "--seeds: must be at least 1");
   if (o.episodes < 1) throw ConfigError("", "", "--episodes: must be at least 1");
   if (o.steps < 1) throw ConfigError("", "", "--steps: must be at least 1");
+  if (o.min_crossed < 0) throw ConfigError("", "", "--min-crossed: must be at least 0");
   set_torch_threads(static_cast<int>(o.threads));
 
   TrainConfig cfg;
@@ -60,7 +68,6 @@ EvalReport evaluate(const EvalOptions& o) {
   rep.demand = cfg.scenario.demand.profile;
   rep.layout = cfg.scenario.layout.layout;
   rep.seeds = o.seeds;
-  rep.episodes = o.episodes;
   rep.steps = o.steps;
 
   auto layout = std::make_shared<const sim::Layout>(cfg.scenario.layout);
@@ -69,26 +76,71 @@ EvalReport evaluate(const EvalOptions& o) {
   control::EpisodeOptions opt;
   opt.decision_steps = o.steps;
 
-  std::vector<std::string> keys;
-  std::vector<std::vector<double>> per_seed;  // [seed][metric]
-  const auto start = std::chrono::steady_clock::now();
-  for (std::int64_t s = 0; s < o.seeds; ++s) {
+  rep.demand_vph = profile->mean_total_vph(static_cast<double>(o.steps) *
+                                           cfg.scenario.world.decision_interval_s);
+  const double lanes = static_cast<double>(layout->controlled_approach_links().size());
+  std::int64_t episodes_run = 0;  // per seed
+  auto run_one = [&](std::int64_t s, std::int64_t e) {
     const auto seed = static_cast<std::uint64_t>(o.first_seed + s);
-    std::vector<double> sums;
-    for (std::int64_t e = 0; e < o.episodes; ++e) {
-      sim::World world(cfg.scenario, layout, profile,
-                       derive_seed(seed, static_cast<std::uint64_t>(e)));
-      const auto r = control::run_episode(world, *controller, cfg.control.human, opt);
-      const auto items = r.metrics.items();
-      if (keys.empty())
-        for (const auto& [k, v] : items) keys.push_back(k);
-      sums.resize(items.size(), 0.0);
-      for (std::size_t i = 0; i < items.size(); ++i) sums[i] += items[i].second;
-      rep.collisions += r.metrics.collisions;
-      rep.crossed += r.metrics.crossed;
+    sim::World world(cfg.scenario, layout, profile,
+                     derive_seed(seed, static_cast<std::uint64_t>(e)));
+    if (o.record_series) {
+      rep.series.resize(static_cast<std::size_t>(o.steps));
+      opt.on_step = [&](std::int64_t step) {
+        SeriesPoint& p = rep.series[static_cast<std::size_t>(step - 1)];  // step counts from 1
+        const sim::Metrics m = world.metrics();
+        int queued = 0;
+        for (const auto& v : world.vehicles())
+          queued += !v.crossed && v.movement < sim::kNumControlledMovements &&
+                    v.speed_mps < units::kStoppedSpeed_mps;
+        double rate = 0;
+        for (int mv = 0; mv < sim::kNumMovements; ++mv)
+          rate += profile->rate_vph(mv, world.time_s());
+        p.t_s = static_cast<double>(step) * cfg.scenario.world.decision_interval_s;
+        p.demand_vph += rate;
+        p.awt_s += m.awt_s;
+        p.aql_veh += m.aql_veh;
+        p.queue_veh += queued / lanes;
+      };
     }
-    for (double& v : sums) v /= static_cast<double>(o.episodes);
-    per_seed.push_back(sums);
+    return control::run_episode(world, *controller, cfg.control.human, opt).metrics;
+  };
+
+  std::vector<std::string> keys;
+  std::vector<std::vector<double>> sums(static_cast<std::size_t>(o.seeds));  // [seed][metric]
+  const auto start = std::chrono::steady_clock::now();
+  auto add = [&](std::int64_t s, const sim::Metrics& m) {
+    const auto items = m.items();
+    if (keys.empty())
+      for (const auto& [k, v] : items) keys.push_back(k);
+    auto& row = sums[static_cast<std::size_t>(s)];
+    row.resize(items.size(), 0.0);
+    for (std::size_t i = 0; i < items.size(); ++i) row[i] += items[i].second;
+    rep.collisions += m.collisions;
+    rep.crossed += m.crossed;
+  };
+  // The first `episodes` per seed, then one more per seed per round while crossings are short.
+  for (std::int64_t s = 0; s < o.seeds; ++s)
+    for (std::int64_t e = 0; e < o.episodes; ++e) add(s, run_one(s, e));
+  episodes_run = o.episodes;
+  while (rep.crossed < o.min_crossed && episodes_run < o.max_episodes) {
+    for (std::int64_t s = 0; s < o.seeds; ++s) add(s, run_one(s, episodes_run));
+    ++episodes_run;
+  }
+  rep.episodes = episodes_run;
+  std::vector<std::vector<double>> per_seed;
+  for (auto& row : sums) {
+    for (double& v : row) v /= static_cast<double>(episodes_run);
+    per_seed.push_back(row);
+  }
+  if (o.record_series) {
+    const double n = static_cast<double>(o.seeds * episodes_run);
+    for (auto& p : rep.series) {
+      p.demand_vph /= n;
+      p.awt_s /= n;
+      p.aql_veh /= n;
+      p.queue_veh /= n;
+    }
   }
   rep.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const double t = student_t95(o.seeds - 1);

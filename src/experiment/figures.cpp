@@ -1,1 +1,726 @@
-// figures (being written).
+// Figures from result files (docs/results-files.md, table "Figures"): each figure is written as
+// NAME.dat (the plotted numbers, one block per series) and NAME.gp (a gnuplot script reading
+// only NAME.dat), then rendered by gnuplot to NAME.png and NAME.svg in the figures folder.
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "sacrwb/core/csv.h"
+#include "sacrwb/core/error.h"
+#include "sacrwb/experiment/report.h"
+
+namespace sacrwb::experiment {
+namespace fs = std::filesystem;
+namespace {
+
+// About the paper's figure proportions; large enough to read in the HTML report.
+constexpr int kFigureWidthPx = 800;
+constexpr int kFigureHeightPx = 500;
+// Per-episode training values are noisy; the paper's curves are smoothed over about 10.
+constexpr int kMovingAverageEpisodes = 10;
+// Opacity of the 95% interval bands: light enough to see overlapping variants.
+constexpr double kBandOpacity = 0.2;
+// Series colours (colour-blind-safe Okabe-Ito order), assigned by series index.
+const char* const kColours[] = {"#0072B2", "#D55E00", "#009E73", "#CC79A7",
+                                "#E69F00", "#56B4E9", "#F0E442", "#000000"};
+constexpr std::size_t kColourCount = sizeof(kColours) / sizeof(kColours[0]);
+// The faint raw curve under a moving average (a light tint of the first colour).
+constexpr const char* kFaintColour = "#A6CBE3";
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+const char* colour(std::size_t i) { return kColours[i % kColourCount]; }
+
+// ---------------------------------------------------------------------------------------------
+// Reading inputs
+
+bool is_file(const fs::path& p) {
+  std::error_code ec;
+  return fs::is_regular_file(p, ec);
+}
+
+// Whether a file holds data after its `header_lines`: a run or sweep that has only begun has
+// a header and no rows yet, and makes no figure rather than a gnuplot error.
+bool has_data(const fs::path& p, int header_lines) {
+  std::ifstream in(p);
+  std::string line;
+  int lines = 0;
+  while (lines <= header_lines && std::getline(in, line))
+    if (line.find_first_not_of(" \t\r,") != std::string::npos && line[0] != '#') ++lines;
+  return lines > header_lines;
+}
+
+// The CSV files DIR/*.csv with rows, sorted by name so that series order (and colours) are
+// deterministic.
+std::vector<fs::path> csv_files_in(const fs::path& dir) {
+  const std::string suffix = ".csv";
+  std::vector<fs::path> out;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return out;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (e.is_regular_file() && name.size() > suffix.size() &&
+        name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0 &&
+        has_data(e.path(), 1))
+      out.push_back(e.path());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// A numeric column found by header name; empty fields ("not applicable") become NaN.
+std::vector<double> numeric_column(const CsvTable& t, const std::string& name) {
+  const int c = t.column(name);
+  if (c < 0) throw Error(t.path + ": no column '" + name + "' (expected by docs/results-files.md)");
+  std::vector<double> out;
+  out.reserve(t.rows.size());
+  for (std::size_t r = 0; r < t.rows.size(); ++r)
+    out.push_back(t.rows[r][c].empty() ? kNaN : parse_csv_number(t, r, c));
+  return out;
+}
+
+std::vector<std::string> text_column(const CsvTable& t, const std::string& name) {
+  const int c = t.column(name);
+  if (c < 0) throw Error(t.path + ": no column '" + name + "' (expected by docs/results-files.md)");
+  std::vector<std::string> out;
+  for (const auto& row : t.rows) out.push_back(row[c]);
+  return out;
+}
+
+// A headerless N x M matrix of numbers (the attention files).
+std::vector<std::vector<double>> read_matrix(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) throw Error(path.string() + ": cannot open file");
+  std::vector<std::vector<double>> rows;
+  std::string line;
+  int lineno = 0;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    std::vector<double> row;
+    std::stringstream cells(line);
+    std::string cell;
+    while (std::getline(cells, cell, ',')) {
+      char* end = nullptr;
+      const double v = std::strtod(cell.c_str(), &end);
+      while (*end == ' ' || *end == '\t' || *end == '\r') ++end;
+      if (end == cell.c_str() || *end != '\0')
+        throw Error(path.string() + ":" + std::to_string(lineno) + ": expected a number, got '" +
+                    cell + "'");
+      row.push_back(v);
+    }
+    if (!rows.empty() && row.size() != rows.front().size())
+      throw Error(path.string() + ":" + std::to_string(lineno) + ": expected " +
+                  std::to_string(rows.front().size()) + " columns, got " +
+                  std::to_string(row.size()));
+    rows.push_back(std::move(row));
+  }
+  if (rows.empty()) throw Error(path.string() + ": empty matrix");
+  return rows;
+}
+
+// The `variant = "..."` key of a run's config.toml, for legends; "" when absent.
+std::string run_variant(const fs::path& dir) {
+  std::ifstream in(dir / "config.toml");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("[", 0) == 0) break;  // top-level keys come before the first table
+    if (line.rfind("variant", 0) != 0) continue;
+    const auto q1 = line.find('"');
+    const auto q2 = q1 == std::string::npos ? q1 : line.find('"', q1 + 1);
+    if (q2 != std::string::npos) return line.substr(q1 + 1, q2 - q1 - 1);
+  }
+  return "";
+}
+
+std::string run_label(const fs::path& dir) {
+  const std::string v = run_variant(dir);
+  return v.empty() ? std::string("SAC-RWB") : "SAC-RWB " + v;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Writing the data and the script
+
+std::string number(double v) {
+  if (!std::isfinite(v)) return "NaN";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
+}
+
+// A gnuplot single-quoted string: no escapes inside, a quote is doubled; a control character
+// (a newline in a file name) would end the command, so it becomes a space.
+std::string gp_string(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) {
+    if (c == '\'')
+      out += "''";
+    else
+      out += static_cast<unsigned char>(c) < 0x20 ? ' ' : c;
+  }
+  return out + "'";
+}
+
+struct Figure {
+  std::string title;
+  std::string setup;  // gnuplot settings after the common ones (labels, ranges, key)
+  std::string plot;   // the plot command, reading the variable `data`
+  std::string data;   // NAME.dat
+};
+
+// One data block per series, separated by two blank lines (gnuplot's `index`).
+class DataWriter {
+ public:
+  void block(const std::string& comment, const std::vector<std::vector<double>>& columns) {
+    if (blocks_++) out_ << "\n\n";
+    out_ << "# " << comment << "\n";
+    const std::size_t n = columns.empty() ? 0 : columns.front().size();
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t c = 0; c < columns.size(); ++c)
+        out_ << (c ? " " : "") << number(columns[c][i]);
+      out_ << "\n";
+    }
+  }
+  std::string str() const { return out_.str(); }
+
+ private:
+  std::ostringstream out_;
+  int blocks_ = 0;
+};
+
+std::string axis_labels(const std::string& x, const std::string& y) {
+  return "set xlabel " + gp_string(x) + "\nset ylabel " + gp_string(y) + "\n";
+}
+
+std::string script(const std::string& name, const fs::path& root,
+                   const std::vector<fs::path>& inputs, const Figure& f) {
+  std::ostringstream s;
+  s << "# " << name << ": " << f.title << "\n"
+    << "# Made by sacrwb from";
+  for (const auto& p : inputs) s << " " << p.lexically_relative(root).string();
+  s << " (see docs/results-files.md); edit and rerun with `gnuplot " << name << ".gp`.\n"
+    << "data = " << gp_string(name + ".dat") << "\n"
+    << "set terminal pngcairo size " << kFigureWidthPx << "," << kFigureHeightPx
+    << " noenhanced font 'sans,10' background '#ffffff'\n"
+    << "set output " << gp_string(name + ".png") << "\n"
+    << "set title " << gp_string(f.title) << "\n"
+    << "set grid lc rgb '#dddddd'\n"
+    << "set border lc rgb '#444444'\n"
+    << "set datafile missing 'NaN'\n"
+    << "set key opaque box lc rgb '#cccccc' samplen 3\n"  // a legend never hides behind data
+    << f.setup << f.plot << "\n"
+    << "set terminal svg size " << kFigureWidthPx << "," << kFigureHeightPx
+    << " noenhanced font 'sans,10' background '#ffffff'\n"
+    << "set output " << gp_string(name + ".svg") << "\n"
+    << "replot\n"
+    << "unset output\n";
+  return s.str();
+}
+
+// A mean line with its shaded 95% interval; block columns: x, mean, low, high.
+std::string band_and_line(std::size_t block, std::size_t colour_index, const std::string& title) {
+  const std::string c = gp_string(colour(colour_index));
+  char opacity[16];
+  std::snprintf(opacity, sizeof opacity, "%.2f", kBandOpacity);
+  return "data index " + std::to_string(block) + " using 1:3:4 with filledcurves fc rgb " + c +
+         " fs transparent solid " + opacity + " noborder notitle, data index " +
+         std::to_string(block) + " using 1:2 with lines lc rgb " + c + " lw 2 title " +
+         gp_string(title);
+}
+
+// Mean and 95% half-width columns of a curves/VARIANT.csv as x, mean, low, high (a missing
+// half-width, e.g. from a single seed, draws no band).
+std::vector<std::vector<double>> mean_band(const CsvTable& t, const std::string& key) {
+  const auto x = numeric_column(t, "episode");
+  const auto m = numeric_column(t, key);
+  const auto h = numeric_column(t, key + "_ci95");
+  std::vector<double> lo(m.size()), hi(m.size());
+  for (std::size_t i = 0; i < m.size(); ++i) {
+    const double w = std::isfinite(h[i]) ? h[i] : 0.0;
+    lo[i] = m[i] - w;
+    hi[i] = m[i] + w;
+  }
+  return {x, m, lo, hi};
+}
+
+// Trailing mean over the last kMovingAverageEpisodes finite values.
+std::vector<double> moving_average(const std::vector<double>& v) {
+  std::vector<double> out(v.size(), kNaN);
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    double sum = 0.0;
+    int n = 0;
+    const std::size_t first = i + 1 >= kMovingAverageEpisodes ? i + 1 - kMovingAverageEpisodes : 0;
+    for (std::size_t j = first; j <= i; ++j)
+      if (std::isfinite(v[j])) sum += v[j], ++n;
+    if (n) out[i] = sum / n;
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The figures. Each has an `inputs` function (the files it reads; empty when it cannot be
+// made) and a `build` function.
+
+using InputsFn = std::function<std::vector<fs::path>(const fs::path& dir)>;
+using BuildFn = std::function<Figure(const fs::path& dir, const std::vector<fs::path>& inputs)>;
+
+struct FigureSpec {
+  std::string name;
+  InputsFn inputs;
+  BuildFn build;
+};
+
+// The paths that hold data after `header_lines` (1 for the CSVs, 0 for the matrices).
+std::vector<fs::path> with_data(std::vector<fs::path> paths, int header_lines = 1) {
+  std::vector<fs::path> out;
+  for (auto& p : paths)
+    if (has_data(p, header_lines)) out.push_back(std::move(p));
+  return out;
+}
+
+// Training curves: a run's metrics.csv (raw and moving average), else an ablation's
+// curves/full.csv (mean over seeds with its band).
+std::vector<fs::path> training_inputs(const fs::path& dir) {
+  if (has_data(dir / "metrics.csv", 1)) return {dir / "metrics.csv"};
+  return with_data({dir / "curves" / "full.csv"});
+}
+
+Figure training_figure(const fs::path& dir, const std::vector<fs::path>& inputs,
+                       const std::string& key, const std::string& title, const std::string& ylabel,
+                       const std::string& key_position) {
+  const CsvTable t = read_csv(inputs.front().string());
+  Figure f;
+  f.title = title;
+  f.setup = axis_labels("episode", ylabel) + "set key " + key_position + "\n";
+  DataWriter d;
+  if (inputs.front().filename() == "metrics.csv") {
+    const auto v = numeric_column(t, key);
+    d.block(key + " per episode: episode, raw, moving average",
+            {numeric_column(t, "episode"), v, moving_average(v)});
+    const std::string who = run_label(dir);
+    f.plot = "plot data index 0 using 1:2 with lines lc rgb " + gp_string(kFaintColour) +
+             " lw 1 title " + gp_string(who + ", per episode") +
+             ", data index 0 using 1:3 with lines lc rgb " + gp_string(colour(0)) + " lw 2 title " +
+             gp_string(who + ", " + std::to_string(kMovingAverageEpisodes) + "-episode mean");
+  } else {
+    d.block("full: episode, mean, mean - ci95, mean + ci95", mean_band(t, key));
+    f.plot = "plot " + band_and_line(0, 0, "full (mean over seeds, 95% interval)");
+  }
+  f.data = d.str();
+  return f;
+}
+
+// One series per curves/VARIANT.csv, named by `label`.
+Figure ablation_curves(const std::vector<fs::path>& inputs, const std::string& key,
+                       const std::string& title, const std::string& ylabel,
+                       const std::string& key_position,
+                       const std::function<std::string(const std::string&)>& label) {
+  Figure f;
+  f.title = title;
+  f.setup = axis_labels("episode", ylabel) + "set key " + key_position + "\n";
+  DataWriter d;
+  std::vector<std::string> parts;
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    const std::string variant = inputs[i].stem().string();
+    d.block(variant + ": episode, mean, mean - ci95, mean + ci95",
+            mean_band(read_csv(inputs[i].string()), key));
+    parts.push_back(band_and_line(i, i, label(variant)));
+  }
+  f.plot = "plot ";
+  for (std::size_t i = 0; i < parts.size(); ++i) f.plot += (i ? ", \\\n     " : "") + parts[i];
+  f.data = d.str();
+  return f;
+}
+
+// Ramp figures: one line per ramp/CONTROLLER.csv, and the demand on the right axis.
+Figure ramp_figure(const std::vector<fs::path>& inputs, const std::string& key,
+                   const std::string& title, const std::string& ylabel) {
+  Figure f;
+  f.title = title;
+  f.setup = axis_labels("time (s)", ylabel) +
+            "set y2label 'demand (veh/h)'\nset y2tics\nset ytics nomirror\nset key top left\n";
+  DataWriter d;
+  f.plot = "plot ";
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    const CsvTable t = read_csv(inputs[i].string());
+    const std::string controller = inputs[i].stem().string();
+    d.block(controller + ": t_s, demand_vph, " + key,
+            {numeric_column(t, "t_s"), numeric_column(t, "demand_vph"), numeric_column(t, key)});
+    f.plot += (i ? ", \\\n     " : "") + std::string("data index ") + std::to_string(i) +
+              " using 1:3 with lines lc rgb " + gp_string(colour(i)) + " lw 2 title " +
+              gp_string(controller);
+  }
+  // Every controller sees the same ramp; draw the demand of the first.
+  f.plot +=
+      ", \\\n     data index 0 using 1:2 axes x1y2 with lines dt 2 lc rgb '#777777' "
+      "lw 1 title 'demand (right axis)'";
+  f.data = d.str();
+  return f;
+}
+
+// Ablation metrics against demand, one line with error bars per variant in table.csv.
+Figure versus_demand(const std::vector<fs::path>& inputs, const std::string& title,
+                     const std::string& ylabel,
+                     const std::function<double(const CsvTable&, std::size_t, bool)>& bound,
+                     const std::string& key) {
+  const CsvTable t = read_csv(inputs.front().string());
+  const auto variants = text_column(t, "variant");
+  const auto demand = numeric_column(t, "demand_vph");
+  const auto value = numeric_column(t, key);
+  std::vector<std::string> order;  // variants in table order
+  for (const auto& v : variants)
+    if (std::find(order.begin(), order.end(), v) == order.end()) order.push_back(v);
+  Figure f;
+  f.title = title;
+  f.setup = axis_labels("demand (veh/h)", ylabel) +
+            "set key top left\nset offsets graph 0.03, graph 0.03, 0, 0\n";
+  DataWriter d;
+  f.plot = "plot ";
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    std::vector<std::size_t> rows;
+    for (std::size_t r = 0; r < variants.size(); ++r)
+      if (variants[r] == order[k]) rows.push_back(r);
+    std::sort(rows.begin(), rows.end(),
+              [&](std::size_t a, std::size_t b) { return demand[a] < demand[b]; });
+    std::vector<double> x, y, lo, hi;
+    for (std::size_t r : rows) {
+      x.push_back(demand[r]);
+      y.push_back(value[r]);
+      lo.push_back(bound(t, r, false));
+      hi.push_back(bound(t, r, true));
+    }
+    d.block(order[k] + ": demand_vph, " + key + ", low, high", {x, y, lo, hi});
+    f.plot += (k ? ", \\\n     " : "") + std::string("data index ") + std::to_string(k) +
+              " using 1:2:3:4 with yerrorlines lc rgb " + gp_string(colour(k)) +
+              " lw 2 pt 7 ps 0.8 title " + gp_string(order[k]);
+  }
+  f.data = d.str();
+  return f;
+}
+
+// A bound from the Student-t half-width column KEY_ci95 (absent: no bar).
+std::function<double(const CsvTable&, std::size_t, bool)> ci95_bound(const std::string& key,
+                                                                     const std::string& ci) {
+  return [key, ci](const CsvTable& t, std::size_t r, bool upper) {
+    const double m = numeric_column(t, key)[r];
+    const double h = numeric_column(t, ci)[r];
+    const double w = std::isfinite(h) ? h : 0.0;
+    return upper ? m + w : m - w;
+  };
+}
+
+// Attention: a run's analysis/ or an ablation's analysis/full/.
+fs::path attention_file(const fs::path& dir, const std::string& which) {
+  const std::string name = "attention_l0_h0_" + which + ".csv";
+  if (is_file(dir / "analysis" / "full" / name)) return dir / "analysis" / "full" / name;
+  return dir / "analysis" / name;
+}
+
+Figure attention_figure(const fs::path& dir, const std::vector<fs::path>& inputs,
+                        const std::string& title) {
+  const auto m = read_matrix(inputs.front());
+  const bool run = inputs.front().parent_path().filename() == "analysis";
+  const std::string who = run ? run_label(dir) : std::string("full");
+  Figure f;
+  f.title = title + ", layer 0, head 0 (" + who + ")";
+  const std::string rows = std::to_string(m.size()), cols = std::to_string(m.front().size());
+  f.setup = axis_labels("key step (decision steps, 0 = oldest)",
+                        "query step (decision steps, 0 = oldest)") +
+            "set cblabel 'score (-)'\nset size ratio -1\nunset key\nset grid front\n"
+            "set xrange [-0.5:" +
+            cols + "-0.5]\nset yrange [" + rows +
+            "-0.5:-0.5]\n"
+            "set palette defined (0 '#440154', 1 '#3B528B', 2 '#21918C', 3 '#5EC962', "
+            "4 '#FDE725')\n";
+  std::ostringstream d;
+  d << "# " << inputs.front().filename().string() << ": row = query step, column = key step\n";
+  for (const auto& row : m) {
+    for (std::size_t c = 0; c < row.size(); ++c) d << (c ? " " : "") << number(row[c]);
+    d << "\n";
+  }
+  f.data = d.str();
+  f.plot = "plot data matrix with image";
+  return f;
+}
+
+// Sensitivity: one curve per analysis/VARIANT/sensitivity.csv, else the run's own.
+std::vector<fs::path> sensitivity_inputs(const fs::path& dir) {
+  std::vector<fs::path> out;
+  std::error_code ec;
+  if (fs::is_directory(dir / "analysis", ec))
+    for (const auto& e : fs::directory_iterator(dir / "analysis", ec))
+      if (e.is_directory() && has_data(e.path() / "sensitivity.csv", 1))
+        out.push_back(e.path() / "sensitivity.csv");
+  std::sort(out.begin(), out.end());
+  if (out.empty()) return with_data({dir / "analysis" / "sensitivity.csv"});
+  return out;
+}
+
+Figure sensitivity_figure(const fs::path& dir, const std::vector<fs::path>& inputs) {
+  Figure f;
+  f.title = "Action sensitivity of the predicted risk";
+  // Below the plot: the curves may rise or fall anywhere in the sweep.
+  f.setup =
+      axis_labels("last acceleration (m/s^2)", "P(collision)") + "set key below\nset bmargin 5\n";
+  DataWriter d;
+  f.plot = "plot ";
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    const CsvTable t = read_csv(inputs[i].string());
+    const bool run = inputs[i].parent_path().filename() == "analysis";
+    const std::string who = run ? run_label(dir) : inputs[i].parent_path().filename().string();
+    d.block(who + ": acc_mps2, risk", {numeric_column(t, "acc_mps2"), numeric_column(t, "risk")});
+    f.plot += (i ? ", \\\n     " : "") + std::string("data index ") + std::to_string(i) +
+              " using 1:2 with linespoints lc rgb " + gp_string(colour(i)) +
+              " lw 2 pt 7 ps 0.6 title " + gp_string(who);
+  }
+  f.data = d.str();
+  return f;
+}
+
+std::string attention_variant_label(const std::string& v) {
+  if (v == "full") return "full (biased attention)";
+  if (v == "no-bias") return "no-bias (standard attention)";
+  return v;
+}
+
+// The figure table of docs/results-files.md, in its order.
+const std::vector<FigureSpec>& figure_specs() {
+  static const std::vector<FigureSpec> specs = [] {
+    std::vector<FigureSpec> s;
+    s.push_back({"training_conflict", training_inputs, [](const fs::path& d, const auto& in) {
+                   return training_figure(d, in, "conflict_rate", "Training conflict rate",
+                                          "conflict rate (fraction of vehicle outcomes)",
+                                          "top right");
+                 }});
+    s.push_back({"training_reward", training_inputs, [](const fs::path& d, const auto& in) {
+                   return training_figure(d, in, "reward_total", "Training reward",
+                                          "reward per transition (-)", "bottom right");
+                 }});
+    s.push_back({"ablation_reward_eff",
+                 [](const fs::path& d) { return csv_files_in(d / "curves"); },
+                 [](const fs::path&, const auto& in) {
+                   return ablation_curves(in, "reward_eff", "Efficiency reward of the ablations",
+                                          "efficiency reward per transition (-)", "bottom right",
+                                          [](const std::string& v) { return v; });
+                 }});
+    s.push_back({"ramp_awt", [](const fs::path& d) { return csv_files_in(d / "ramp"); },
+                 [](const fs::path&, const auto& in) {
+                   return ramp_figure(in, "awt_s", "Average waiting time under rising demand",
+                                      "AWT, running mean (s)");
+                 }});
+    s.push_back({"ramp_aql", [](const fs::path& d) { return csv_files_in(d / "ramp"); },
+                 [](const fs::path&, const auto& in) {
+                   return ramp_figure(in, "aql_veh", "Average queue length under rising demand",
+                                      "AQL, running mean (veh/lane)");
+                 }});
+    // Only an ablation's table.csv (it has a `variant` column) is plotted against demand.
+    const InputsFn ablation_table = [](const fs::path& d) -> std::vector<fs::path> {
+      if (!is_file(d / "table.csv")) return {};
+      const CsvTable t = read_csv((d / "table.csv").string());
+      if (t.column("variant") < 0 || t.rows.empty()) return {};
+      return {d / "table.csv"};
+    };
+    s.push_back({"ablation_vs_demand_awt", ablation_table, [](const fs::path&, const auto& in) {
+                   return versus_demand(in, "Average waiting time of the ablations vs demand",
+                                        "AWT (s)", ci95_bound("awt_s", "awt_ci95"), "awt_s");
+                 }});
+    s.push_back({"ablation_vs_demand_aql", ablation_table, [](const fs::path&, const auto& in) {
+                   return versus_demand(in, "Average queue length of the ablations vs demand",
+                                        "AQL (veh/lane)", ci95_bound("aql_veh", "aql_ci95"),
+                                        "aql_veh");
+                 }});
+    s.push_back({"ablation_vs_demand_cr", ablation_table, [](const fs::path&, const auto& in) {
+                   return versus_demand(
+                       in, "Collision rate of the ablations vs demand (Wilson 95% interval)",
+                       "collision rate (%)",
+                       [](const CsvTable& t, std::size_t r, bool upper) {
+                         return numeric_column(t, upper ? "cr_hi_pct" : "cr_lo_pct")[r];
+                       },
+                       "cr_pct");
+                 }});
+    s.push_back({"risk_loss",
+                 [](const fs::path& d) {
+                   return with_data({d / "curves" / "full.csv", d / "curves" / "no-bias.csv"});
+                 },
+                 [](const fs::path&, const auto& in) {
+                   return ablation_curves(
+                       in, "risk_loss", "Risk-model loss, biased vs standard attention",
+                       "risk-model loss (-)", "top right", attention_variant_label);
+                 }});
+    const auto attention = [&s](const std::string& which, const std::string& title) {
+      s.push_back(
+          {"attention_" + which,
+           [which](const fs::path& d) { return with_data({attention_file(d, which)}, 0); },
+           [title](const fs::path& d, const auto& in) { return attention_figure(d, in, title); }});
+    };
+    attention("raw", "Raw attention scores QK^T/sqrt(d)");
+    attention("biased", "Biased attention scores QK^T/sqrt(d) + B");
+    attention("bias", "Attention bias B");
+    s.push_back({"sensitivity", sensitivity_inputs, sensitivity_figure});
+    return s;
+  }();
+  return specs;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Running gnuplot
+
+// The full path of PROGRAM found on PATH, or "".
+std::string find_on_path(const std::string& program) {
+  const char* path = std::getenv("PATH");
+  if (!path) return "";
+  std::stringstream dirs(path);
+  std::string d;
+  while (std::getline(dirs, d, ':')) {
+    if (d.empty()) d = ".";
+    const std::string candidate = d + "/" + program;
+    if (::access(candidate.c_str(), X_OK) == 0) return candidate;
+  }
+  return "";
+}
+
+std::string gnuplot_path() {
+  const std::string p = find_on_path("gnuplot");
+  if (p.empty())
+    throw Error(
+        "gnuplot not found on PATH; the figures need it (Debian: apt-get install gnuplot-nox)");
+  return p;
+}
+
+struct ProcessResult {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr together
+};
+
+// Runs PROGRAM ARGS in CWD (when not empty) and collects its output.
+ProcessResult run_process(const std::string& program, const std::vector<std::string>& args,
+                          const std::string& cwd) {
+  std::vector<char*> argv;
+  argv.push_back(const_cast<char*>(program.c_str()));
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  int fds[2];
+  if (::pipe(fds) != 0) throw Error(std::string("cannot create a pipe: ") + std::strerror(errno));
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    ::close(fds[0]);
+    ::close(fds[1]);
+    throw Error(std::string("cannot start ") + program + ": " + std::strerror(errno));
+  }
+  if (pid == 0) {  // child: only async-signal-safe calls until exec
+    const int devnull = ::open("/dev/null", O_RDONLY);
+    if (devnull >= 0) ::dup2(devnull, 0);
+    ::dup2(fds[1], 1);
+    ::dup2(fds[1], 2);
+    ::close(fds[0]);
+    ::close(fds[1]);
+    if (!cwd.empty() && ::chdir(cwd.c_str()) != 0) ::_exit(126);
+    ::execv(program.c_str(), argv.data());
+    ::_exit(127);
+  }
+  ::close(fds[1]);
+  ProcessResult r;
+  char buf[4096];
+  for (;;) {
+    const ssize_t n = ::read(fds[0], buf, sizeof buf);
+    if (n > 0)
+      r.output.append(buf, static_cast<std::size_t>(n));
+    else if (n == 0 || errno != EINTR)
+      break;
+  }
+  ::close(fds[0]);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return r;
+}
+
+void write_text(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) throw Error(path.string() + ": cannot open for writing");
+  out << text;
+  if (!out) throw Error(path.string() + ": write failed");
+}
+
+std::string trimmed(std::string s) {
+  while (!s.empty() && (s.back() == '\n' || s.back() == '\r' || s.back() == ' ')) s.pop_back();
+  return s;
+}
+
+}  // namespace
+
+std::vector<std::string> available_figures(const std::string& dir) {
+  std::vector<std::string> out;
+  for (const auto& spec : figure_specs())
+    if (!spec.inputs(dir).empty()) out.push_back(spec.name);
+  return out;
+}
+
+std::vector<std::string> figure_inputs(const std::string& dir, const std::string& name) {
+  for (const auto& spec : figure_specs())
+    if (spec.name == name) {
+      std::vector<std::string> out;
+      for (const auto& p : spec.inputs(dir)) out.push_back(p.string());
+      return out;
+    }
+  throw Error("no figure named '" + name + "' (see docs/results-files.md)");
+}
+
+std::vector<std::string> make_figures(const std::string& dir, const std::string& figures_dir) {
+  const fs::path root(dir);
+  std::error_code ec;
+  if (!fs::is_directory(root, ec)) throw Error(dir + ": not a directory");
+  struct Planned {
+    const FigureSpec* spec;
+    std::vector<fs::path> inputs;
+  };
+  std::vector<Planned> planned;
+  for (const auto& spec : figure_specs()) {
+    auto inputs = spec.inputs(root);
+    if (!inputs.empty()) planned.push_back({&spec, std::move(inputs)});
+  }
+  if (planned.empty()) return {};
+  const std::string gnuplot = gnuplot_path();
+  const fs::path out_dir = figures_dir.empty() ? root / "figures" : fs::path(figures_dir);
+  fs::create_directories(out_dir, ec);
+  if (ec) throw Error(out_dir.string() + ": cannot create the figures folder: " + ec.message());
+  std::vector<std::string> made;
+  for (const auto& p : planned) {
+    const std::string& name = p.spec->name;
+    const Figure f = p.spec->build(root, p.inputs);
+    write_text(out_dir / (name + ".dat"), f.data);
+    write_text(out_dir / (name + ".gp"), script(name, root, p.inputs, f));
+    const ProcessResult r = run_process(gnuplot, {name + ".gp"}, out_dir.string());
+    if (r.exit_code != 0)
+      throw Error("gnuplot failed on " + (out_dir / (name + ".gp")).string() + " (exit " +
+                  std::to_string(r.exit_code) + "): " + trimmed(r.output));
+    for (const char* ext : {".png", ".svg"})
+      if (fs::file_size(out_dir / (name + ext), ec) == 0 || ec)
+        throw Error("gnuplot wrote no " + (out_dir / (name + ext)).string() + ": " +
+                    trimmed(r.output));
+    made.push_back(name);
+  }
+  return made;
+}
+
+std::string gnuplot_version() {
+  const ProcessResult r = run_process(gnuplot_path(), {"--version"}, "");
+  if (r.exit_code != 0) throw Error("gnuplot --version failed: " + trimmed(r.output));
+  return trimmed(r.output);
+}
+
+}  // namespace sacrwb::experiment

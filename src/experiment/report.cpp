@@ -1,1 +1,477 @@
-// report (being written).
+// The HTML report of results directories (docs/results-files.md): one self-contained file,
+// figures inlined as data: URIs and the style inline, so it can be mailed or archived alone.
+#include "sacrwb/experiment/report.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "sacrwb/core/csv.h"
+#include "sacrwb/core/error.h"
+#include "sacrwb/core/version.h"
+
+namespace sacrwb::experiment {
+namespace fs = std::filesystem;
+namespace {
+
+// Table cells longer than this are shown rounded, with the file's text as a tooltip.
+constexpr std::size_t kMaxCellChars = 7;
+// Significant digits of rounded numbers in the report.
+constexpr int kReportDigits = 4;
+// The run summary compares the first and the last fifth of the episodes.
+constexpr std::size_t kSummaryParts = 5;
+
+bool is_file(const fs::path& p) {
+  std::error_code ec;
+  return fs::is_regular_file(p, ec);
+}
+
+bool is_dir(const fs::path& p) {
+  std::error_code ec;
+  return fs::is_directory(p, ec);
+}
+
+std::string read_file(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path.string() + ": cannot open file");
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+std::string format_number(double v) {
+  if (!std::isfinite(v)) return "n/a";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.*g", kReportDigits, v);
+  return buf;
+}
+
+// A CSV cell for display: short text as it is, long numbers rounded.
+std::string display_cell(const std::string& s) {
+  if (s.size() <= kMaxCellChars) return s;
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (end == s.c_str() || *end != '\0') return s;
+  char buf[32];
+  if (std::fabs(v) >= 1e4)
+    std::snprintf(buf, sizeof buf, "%.1f", v);  // large counts keep their integer digits
+  else
+    std::snprintf(buf, sizeof buf, "%.*g", kReportDigits, v);
+  return buf;
+}
+
+std::string cell(const std::string& text) {
+  const std::string shown = display_cell(text);
+  if (shown == text) return "<td>" + html_escape(text) + "</td>";
+  return "<td title=\"" + html_escape(text) + "\">" + html_escape(shown) + "</td>";
+}
+
+std::string csv_table_html(const CsvTable& t) {
+  std::ostringstream h;
+  h << "<div class=\"scroll\"><table>\n<thead><tr>";
+  for (const auto& c : t.header) h << "<th>" << html_escape(c) << "</th>";
+  h << "</tr></thead>\n<tbody>\n";
+  for (const auto& row : t.rows) {
+    h << "<tr>";
+    for (const auto& c : row) h << cell(c);
+    h << "</tr>\n";
+  }
+  h << "</tbody></table></div>\n";
+  return h.str();
+}
+
+// Mean of the finite values of column `c` in rows [first, last).
+double mean_of(const CsvTable& t, int c, std::size_t first, std::size_t last) {
+  double sum = 0.0;
+  int n = 0;
+  for (std::size_t r = first; r < last; ++r) {
+    if (t.rows[r][c].empty()) continue;
+    const double v = parse_csv_number(t, r, c);
+    if (std::isfinite(v)) sum += v, ++n;
+  }
+  return n ? sum / n : std::nan("");
+}
+
+// A run's metrics.csv: episode count, then first-fifth vs last-fifth means.
+std::string run_summary_html(const fs::path& metrics_path) {
+  const CsvTable t = read_csv(metrics_path.string());
+  std::ostringstream h;
+  const std::size_t n = t.rows.size();
+  h << "<h3>Training (metrics.csv)</h3>\n<p>" << n << " episodes";
+  const int steps = t.column("env_steps"), wall = t.column("wall_s");
+  if (n && steps >= 0) h << ", " << html_escape(t.rows[n - 1][steps]) << " environment steps";
+  if (n && wall >= 0 && !t.rows[n - 1][wall].empty())
+    h << ", " << format_number(parse_csv_number(t, n - 1, wall)) << " s of training";
+  h << ".</p>\n";
+  if (n == 0) return h.str();
+  const std::size_t part = std::max<std::size_t>(1, n / kSummaryParts);
+  h << "<table>\n<thead><tr><th>metric</th><th>first fifth (episodes 1-" << part
+    << ")</th><th>last fifth (episodes " << n - part + 1 << "-" << n
+    << ")</th></tr></thead>\n<tbody>\n";
+  for (const char* key : {"reward_eff", "conflict_rate", "collision_rate_pct", "risk_loss"}) {
+    const int c = t.column(key);
+    if (c < 0) continue;
+    h << "<tr><td>" << key << "</td><td>" << format_number(mean_of(t, c, 0, part)) << "</td><td>"
+      << format_number(mean_of(t, c, n - part, n)) << "</td></tr>\n";
+  }
+  h << "</tbody></table>\n";
+  return h.str();
+}
+
+// eval.json holds one flat JSON object per line (`sacrwb eval --format json`).
+class FlatJson {
+ public:
+  explicit FlatJson(const std::string& s) : s_(s) {}
+
+  // The object's key/value pairs (strings unquoted), or nullopt when it is not flat JSON.
+  std::optional<std::vector<std::pair<std::string, std::string>>> object() {
+    std::vector<std::pair<std::string, std::string>> out;
+    if (!eat('{')) return std::nullopt;
+    if (eat('}')) return out;
+    do {
+      auto key = string();
+      if (!key || !eat(':')) return std::nullopt;
+      auto value = peek() == '"' ? string() : bare();
+      if (!value) return std::nullopt;
+      out.emplace_back(std::move(*key), std::move(*value));
+    } while (eat(','));
+    if (!eat('}')) return std::nullopt;
+    skip_space();
+    if (i_ != s_.size()) return std::nullopt;
+    return out;
+  }
+
+ private:
+  void skip_space() {
+    while (i_ < s_.size() && std::isspace(static_cast<unsigned char>(s_[i_]))) ++i_;
+  }
+  char peek() {
+    skip_space();
+    return i_ < s_.size() ? s_[i_] : '\0';
+  }
+  bool eat(char c) {
+    if (peek() != c) return false;
+    ++i_;
+    return true;
+  }
+  std::optional<std::string> string() {
+    if (!eat('"')) return std::nullopt;
+    std::string out;
+    while (i_ < s_.size() && s_[i_] != '"') {
+      if (s_[i_] == '\\' && i_ + 1 < s_.size()) ++i_;  // keeps the escaped character as is
+      out += s_[i_++];
+    }
+    if (i_ >= s_.size()) return std::nullopt;
+    ++i_;
+    return out;
+  }
+  std::optional<std::string> bare() {  // number, true, false, null
+    skip_space();
+    const std::size_t b = i_;
+    while (i_ < s_.size() && s_[i_] != ',' && s_[i_] != '}' &&
+           !std::isspace(static_cast<unsigned char>(s_[i_])))
+      ++i_;
+    if (i_ == b) return std::nullopt;
+    return s_.substr(b, i_ - b);
+  }
+  const std::string& s_;
+  std::size_t i_ = 0;
+};
+
+std::string eval_html(const fs::path& path) {
+  const std::string text = read_file(path);
+  std::ostringstream h;
+  h << "<h3>Evaluation (eval.json)</h3>\n";
+  std::stringstream lines(text);
+  std::string line;
+  while (std::getline(lines, line)) {
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    auto obj = FlatJson(line).object();
+    if (!obj) {  // not the flat format: show the file as it is
+      return "<h3>Evaluation (eval.json)</h3>\n<pre>" + html_escape(text) + "</pre>\n";
+    }
+    h << "<table>\n<tbody>\n";
+    for (const auto& [k, v] : *obj)
+      h << "<tr><th>" << html_escape(k) << "</th>" << cell(v) << "</tr>\n";
+    h << "</tbody></table>\n";
+  }
+  return h.str();
+}
+
+// The title in the first line of NAME.gp ("# NAME: TITLE"), for captions.
+std::string figure_title(const fs::path& script, const std::string& name) {
+  std::ifstream in(script);
+  std::string line;
+  std::getline(in, line);
+  const std::string prefix = "# " + name + ": ";
+  return line.rfind(prefix, 0) == 0 ? line.substr(prefix.size()) : std::string();
+}
+
+// Newest modification time of a figure's inputs, to tell whether its image is stale.
+bool figure_is_current(const fs::path& png, const std::vector<std::string>& inputs) {
+  std::error_code ec;
+  const auto made = fs::last_write_time(png, ec);
+  if (ec) return false;
+  for (const auto& in : inputs) {
+    const auto t = fs::last_write_time(in, ec);
+    if (ec || t > made) return false;
+  }
+  return true;
+}
+
+bool writable(const fs::path& dir) {
+  const fs::path target = is_dir(dir / "figures") ? dir / "figures" : dir;
+  return ::access(target.c_str(), W_OK) == 0;
+}
+
+// A temporary folder removed with this object, for figures not saved next to their inputs.
+class TempDir {
+ public:
+  const fs::path& path() {
+    if (path_.empty()) {
+      std::string pattern = (fs::temp_directory_path() / "sacrwb-report-XXXXXX").string();
+      if (!::mkdtemp(pattern.data()))
+        throw Error("cannot create a temporary folder in " + fs::temp_directory_path().string());
+      path_ = pattern;
+    }
+    return path_;
+  }
+  ~TempDir() {
+    std::error_code ec;
+    if (!path_.empty()) fs::remove_all(path_, ec);
+  }
+
+ private:
+  fs::path path_;
+};
+
+std::string figures_html(const fs::path& dir, bool save, TempDir& temp, std::size_t index) {
+  const auto names = available_figures(dir.string());
+  if (names.empty()) return "";
+  fs::path fig_dir = dir / "figures";
+  bool current = true;
+  for (const auto& name : names)
+    current =
+        current && figure_is_current(fig_dir / (name + ".png"), figure_inputs(dir.string(), name));
+  if (!current) {
+    if (!save || !writable(dir)) fig_dir = temp.path() / std::to_string(index);
+    make_figures(dir.string(), fig_dir.string());
+  }
+  std::ostringstream h;
+  h << "<h3>Figures</h3>\n";
+  for (const auto& name : names) {
+    const std::string title = figure_title(fig_dir / (name + ".gp"), name);
+    h << "<figure id=\"fig-" << index << "-" << html_escape(name)
+      << "\"><img src=\"data:image/png;base64,"
+      << base64_encode(read_file(fig_dir / (name + ".png"))) << "\" alt=\""
+      << html_escape(title.empty() ? name : title) << "\"><figcaption><code>" << html_escape(name)
+      << "</code>" << (title.empty() ? "" : ": " + html_escape(title))
+      << "</figcaption></figure>\n";
+  }
+  return h.str();
+}
+
+std::string config_html(const fs::path& path, const std::string& label) {
+  return "<details><summary>" + html_escape(label) + "</summary><pre>" +
+         html_escape(read_file(path)) + "</pre></details>\n";
+}
+
+std::string configs_html(const fs::path& dir, ResultKind kind) {
+  std::vector<std::pair<fs::path, std::string>> configs;
+  if (is_file(dir / "config.toml")) configs.emplace_back(dir / "config.toml", "config.toml");
+  if (kind == ResultKind::kAblation && is_dir(dir / "runs")) {
+    std::vector<fs::path> runs;
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(dir / "runs", ec))
+      if (is_file(e.path() / "config.toml")) runs.push_back(e.path());
+    std::sort(runs.begin(), runs.end());
+    for (const auto& r : runs)
+      configs.emplace_back(r / "config.toml", "runs/" + r.filename().string() + "/config.toml");
+  }
+  if (configs.empty()) return "";
+  std::string h = "<h3>Configuration</h3>\n";
+  for (const auto& [path, label] : configs) h += config_html(path, label);
+  return h;
+}
+
+std::string section_html(const std::string& dir_text, bool save, TempDir& temp, std::size_t index) {
+  const fs::path dir(dir_text);
+  const ResultKind kind = result_kind(dir_text);
+  std::ostringstream h;
+  h << "<section id=\"dir-" << index << "\">\n<h2>" << html_escape(dir_text)
+    << " <span class=\"kind\">" << to_string(kind) << "</span></h2>\n";
+  if (is_file(dir / "metrics.csv")) h << run_summary_html(dir / "metrics.csv");
+  if (is_file(dir / "eval.json")) h << eval_html(dir / "eval.json");
+  if (is_file(dir / "table.csv")) {
+    h << "<h3>Results (table.csv)</h3>\n" << csv_table_html(read_csv((dir / "table.csv").string()));
+  }
+  h << figures_html(dir, save, temp, index);
+  h << configs_html(dir, kind);
+  h << "</section>\n";
+  return h.str();
+}
+
+std::string versions_html() {
+  std::vector<std::pair<std::string, std::string>> rows{{"sacrwb", kVersion}};
+  std::stringstream lines(software_versions());
+  std::string line;
+  while (std::getline(lines, line)) {
+    const auto colon = line.find(": ");
+    if (colon != std::string::npos)
+      rows.emplace_back(line.substr(0, colon), line.substr(colon + 2));
+  }
+  try {
+    rows.emplace_back("gnuplot", gnuplot_version());
+  } catch (const Error&) {
+    rows.emplace_back("gnuplot", "not found on PATH");
+  }
+  std::string h = "<section id=\"software\">\n<h2>Software</h2>\n<table>\n<tbody>\n";
+  for (const auto& [k, v] : rows)
+    h += "<tr><th>" + html_escape(k) + "</th><td>" + html_escape(v) + "</td></tr>\n";
+  return h + "</tbody></table>\n</section>\n";
+}
+
+constexpr const char* kStyle = R"(body{font-family:sans-serif;max-width:1100px;margin:2em auto;
+padding:0 1em;color:#222;line-height:1.4}
+h1{border-bottom:2px solid #0072B2}h2{margin-top:2em;border-bottom:1px solid #ccc}
+.kind{font-size:0.6em;background:#0072B2;color:#fff;padding:0.1em 0.5em;border-radius:0.3em;
+vertical-align:middle}
+table{border-collapse:collapse;margin:0.5em 0;font-size:0.85em}
+th,td{border:1px solid #ccc;padding:0.2em 0.5em;text-align:right}
+th{background:#f3f3f3}tbody th{text-align:left}
+.scroll{overflow-x:auto}
+figure{margin:1em 0}figure img{max-width:100%;height:auto;border:1px solid #eee}
+figcaption{font-size:0.85em;color:#555}
+pre{background:#f7f7f7;padding:0.5em;overflow-x:auto;font-size:0.8em}
+details{margin:0.3em 0}summary{cursor:pointer}
+)";
+
+}  // namespace
+
+const char* to_string(ResultKind kind) {
+  switch (kind) {
+    case ResultKind::kRun:
+      return "run";
+    case ResultKind::kCompare:
+      return "compare";
+    case ResultKind::kAblation:
+      return "ablation";
+  }
+  return "unknown";
+}
+
+ResultKind result_kind(const std::string& dir) {
+  const fs::path d(dir);
+  if (!is_dir(d)) throw ConfigError("", "", dir + ": no such directory");
+  if (is_file(d / "table.csv")) {
+    const CsvTable t = read_csv((d / "table.csv").string());
+    if (t.column("variant") >= 0) return ResultKind::kAblation;
+    if (t.column("controller") >= 0) return ResultKind::kCompare;
+  }
+  if (is_dir(d / "curves")) return ResultKind::kAblation;
+  if (is_dir(d / "ramp")) return ResultKind::kCompare;
+  if (is_file(d / "metrics.csv")) return ResultKind::kRun;
+  throw ConfigError("", "",
+                    dir +
+                        ": not a results directory (a run holds metrics.csv, a compare "
+                        "directory table.csv or ramp/, an ablation table.csv or curves/; see "
+                        "docs/results-files.md)");
+}
+
+std::string html_escape(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  for (char c : text) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&#39;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
+std::string base64_encode(const std::string& bytes) {
+  static const char* const kAlphabet =
+      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((bytes.size() + 2) / 3 * 4);
+  std::size_t i = 0;
+  for (; i + 2 < bytes.size(); i += 3) {
+    const unsigned v = static_cast<unsigned char>(bytes[i]) << 16 |
+                       static_cast<unsigned char>(bytes[i + 1]) << 8 |
+                       static_cast<unsigned char>(bytes[i + 2]);
+    out += kAlphabet[v >> 18 & 63];
+    out += kAlphabet[v >> 12 & 63];
+    out += kAlphabet[v >> 6 & 63];
+    out += kAlphabet[v & 63];
+  }
+  if (i < bytes.size()) {
+    const bool two = i + 1 < bytes.size();
+    const unsigned v = static_cast<unsigned char>(bytes[i]) << 16 |
+                       (two ? static_cast<unsigned char>(bytes[i + 1]) << 8 : 0u);
+    out += kAlphabet[v >> 18 & 63];
+    out += kAlphabet[v >> 12 & 63];
+    out += two ? kAlphabet[v >> 6 & 63] : '=';
+    out += '=';
+  }
+  return out;
+}
+
+std::string render_report(const ReportOptions& options) {
+  if (options.dirs.empty()) throw ConfigError("", "", "report: give at least one directory");
+  // Every directory's kind first, so a bad one fails before any figure is made.
+  for (const auto& d : options.dirs) result_kind(d);
+  TempDir temp;
+  std::ostringstream h;
+  h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>"
+    << html_escape(options.title) << "</title>\n<style>\n"
+    << kStyle << "</style>\n</head>\n<body>\n<h1>" << html_escape(options.title) << "</h1>\n"
+    << "<p>Made by <code>sacrwb report</code> from the result files described in "
+       "docs/results-files.md.</p>\n<ul>\n";
+  for (std::size_t i = 0; i < options.dirs.size(); ++i)
+    h << "<li><a href=\"#dir-" << i << "\">" << html_escape(options.dirs[i]) << "</a> ("
+      << to_string(result_kind(options.dirs[i])) << ")</li>\n";
+  h << "<li><a href=\"#software\">software versions</a></li>\n</ul>\n";
+  for (std::size_t i = 0; i < options.dirs.size(); ++i)
+    h << section_html(options.dirs[i], options.save_figures, temp, i);
+  h << versions_html() << "</body>\n</html>\n";
+  return h.str();
+}
+
+std::string write_report(const ReportOptions& options) {
+  const std::string html = render_report(options);
+  std::ofstream out(options.out_path, std::ios::binary | std::ios::trunc);
+  if (!out) throw Error(options.out_path + ": cannot open for writing");
+  out << html;
+  out.close();
+  if (!out) throw Error(options.out_path + ": write failed");
+  return options.out_path;
+}
+
+}  // namespace sacrwb::experiment

@@ -129,37 +129,76 @@ class WangPolicyController final : public LearnedController {
   std::unique_ptr<agents::Dqn> dqn_;
 };
 
-}  // namespace
+// The trained networks of a run's checkpoint (full or exported), with a replay too small to
+// matter: evaluation never learns.
+std::unique_ptr<agents::Dqn> load_q_network(torch::serialize::InputArchive& in,
+                                            const std::string& run_dir, const TrainConfig& cfg) {
+  agents::DqnConfig dc = cfg.dqn;
+  dc.replay_capacity = 1000;
+  const int wdim = env::kBaseObsDim + (cfg.env.obs.movement_onehot ? 2 : 0);
+  auto dqn = std::make_unique<agents::Dqn>(wdim, 2, dc, 0);
+  torch::serialize::InputArchive dqn_in;
+  if (!in.try_read("dqn", dqn_in)) throw Error(run_dir + ": checkpoint has no Q-network");
+  torch::serialize::InputArchive q_only;
+  dqn_in.read("q", q_only);
+  dqn->load_q(q_only);
+  return dqn;
+}
 
-std::unique_ptr<control::Controller> load_policy_controller(const std::string& run_dir,
-                                                            const TrainConfig& cfg) {
-  torch::serialize::InputArchive in;
-  load_archive(in, (std::filesystem::path(run_dir) / kCheckpointFile).string());
-  if (cfg.algorithm == "wang") {
-    agents::DqnConfig dc = cfg.dqn;
-    dc.replay_capacity = 1000;
-    const int wdim = env::kBaseObsDim + (cfg.env.obs.movement_onehot ? 2 : 0);
-    auto dqn = std::make_unique<agents::Dqn>(wdim, 2, dc, 0);
-    torch::serialize::InputArchive dqn_in;
-    if (!in.try_read("dqn", dqn_in)) throw Error(run_dir + ": checkpoint has no Q-network");
-    torch::serialize::InputArchive q_only;
-    dqn_in.read("q", q_only);
-    dqn->load_q(q_only);
-    return std::make_unique<WangPolicyController>(std::move(dqn), cfg);
-  }
+std::unique_ptr<agents::Sac> load_actor(torch::serialize::InputArchive& in,
+                                        const std::string& run_dir, const TrainConfig& cfg) {
   agents::SacConfig sc = cfg.sac;
-  sc.replay_capacity = 1000;  // evaluation needs no replay
+  sc.replay_capacity = 1000;
   const int dim = env::kBaseObsDim + (cfg.env.obs.movement_onehot ? 2 : 0);
   auto sac = std::make_unique<agents::Sac>(dim, sc, 0);
   torch::serialize::InputArchive sac_in;
-  in.read("sac", sac_in);
+  if (!in.try_read("sac", sac_in)) throw Error(run_dir + ": checkpoint has no SAC policy");
   try {
     sac->load_actor(sac_in);
   } catch (const c10::Error& e) {
     throw Error(run_dir + ": checkpoint does not match the run's config (" +
                 std::string(e.what_without_backtrace()) + ")");
   }
-  return std::make_unique<SacPolicyController>(std::move(sac), cfg);
+  return sac;
+}
+
+}  // namespace
+
+std::unique_ptr<control::Controller> load_policy_controller(const std::string& run_dir,
+                                                            const TrainConfig& cfg) {
+  torch::serialize::InputArchive in;
+  load_archive(in, (std::filesystem::path(run_dir) / kCheckpointFile).string());
+  if (cfg.algorithm == "wang")
+    return std::make_unique<WangPolicyController>(load_q_network(in, run_dir, cfg), cfg);
+  return std::make_unique<SacPolicyController>(load_actor(in, run_dir, cfg), cfg);
+}
+
+std::uintmax_t export_policy(const std::string& run_dir, const std::string& out_dir) {
+  namespace fs = std::filesystem;
+  const fs::path src(run_dir), dst(out_dir);
+  if (!fs::exists(src / kConfigFile))
+    throw ConfigError("", "", "--run: " + run_dir + " is not a run directory (no config.toml)");
+  if (fs::weakly_canonical(src) == fs::weakly_canonical(dst))
+    throw ConfigError("", "", "--out: must differ from --run");
+  const TrainConfig cfg = load_train_config((src / kConfigFile).string(), {});
+  torch::serialize::InputArchive in;
+  load_archive(in, (src / kCheckpointFile).string());
+  torch::serialize::OutputArchive out, agent;
+  out.write("format", torch::tensor(kCheckpointVersion));
+  if (cfg.algorithm == "wang") {
+    torch::serialize::OutputArchive q;
+    load_q_network(in, run_dir, cfg)->save_q(q);
+    agent.write("q", q);
+    out.write("dqn", agent);
+  } else {
+    load_actor(in, run_dir, cfg)->save_actor(agent);
+    out.write("sac", agent);
+  }
+  fs::create_directories(dst);
+  for (const char* f : {kConfigFile, kMetricsFile})
+    if (fs::exists(src / f)) fs::copy_file(src / f, dst / f, fs::copy_options::overwrite_existing);
+  save_archive_atomically(out, (dst / kCheckpointFile).string());
+  return fs::file_size(dst / kCheckpointFile);
 }
 
 }  // namespace sacrwb::experiment

@@ -140,4 +140,36 @@ TEST(Cli, TrainEvalAnalyzeOnATinyRun) {
   EXPECT_EQ(run("analyze attention --run " + run_dir + " --sample 100000").code, 2);
 }
 
+TEST(Cli, AblateTrainsInParallelReusesRunsAndWritesTheTable) {
+  const std::string dir = ::testing::TempDir() + "ablate_cli";
+  std::system(("rm -rf " + dir).c_str());
+  const std::string train_cfg = ::testing::TempDir() + "ablate_train.toml";
+  std::ofstream(train_cfg) << "[episode]\nsteps = 60\n[train]\nepisodes = 2\n"
+                              "[sac]\nhidden = 32\nbatch = 32\nreplay_capacity = 20000\n"
+                              "warmup_steps = 30\n"
+                              "[risk]\nd_model = 16\nheads = 2\nffn = 32\nbatch = 16\n"
+                              "min_per_buffer = 4\ntrain_every = 10\nbuffer_size = 1000\n";
+  const std::string args = "ablate --out " + dir +
+                           " --jobs 2 --set ablation.train_config=" + train_cfg +
+                           " --set ablation.variants=full,no-risk --set ablation.seeds=1,2"
+                           " --set ablation.demands=low,medium --set ablation.eval_seeds=2"
+                           " --set ablation.eval_episodes=1 --set ablation.eval_steps=80";
+  const Result a = run(args);
+  ASSERT_EQ(a.code, 0) << a.out;
+  EXPECT_NE(a.out.find("trained 4 runs, reused 0"), std::string::npos) << a.out;
+  std::ifstream table(dir + "/table.csv");
+  int rows = 0;
+  for (std::string line; std::getline(table, line);) ++rows;
+  EXPECT_EQ(rows, 1 + 2 * 2);  // header + variants x demands
+  EXPECT_TRUE(std::ifstream(dir + "/curves/no-risk.csv").good());
+  EXPECT_TRUE(std::ifstream(dir + "/analysis/full/sensitivity.csv").good());
+  EXPECT_FALSE(std::ifstream(dir + "/analysis/no-risk/sensitivity.csv").good());
+  // A second call finds every run complete and only re-evaluates.
+  const Result again = run(args);
+  ASSERT_EQ(again.code, 0) << again.out;
+  EXPECT_NE(again.out.find("trained 0 runs, reused 4"), std::string::npos) << again.out;
+  // A bad variant is refused before anything starts.
+  EXPECT_EQ(run("ablate --out " + dir + " --set ablation.variants=full,half").code, 2);
+}
+
 }  // namespace

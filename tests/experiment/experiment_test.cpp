@@ -6,6 +6,7 @@
 
 #include "sacrwb/core/csv.h"
 #include "sacrwb/core/error.h"
+#include "sacrwb/experiment/compare.h"
 #include "sacrwb/experiment/evaluate.h"
 #include "sacrwb/experiment/policy.h"
 #include "sacrwb/experiment/train.h"
@@ -155,6 +156,84 @@ TEST(Eval, IntervalsAndProtocol) {
       EXPECT_GT(m.ci95, 0.0);
     }
   EXPECT_TRUE(has_awt);
+}
+
+TEST(Eval, MinCrossedAddsRoundsAndSeriesFollowsTheRamp) {
+  EvalOptions o;
+  o.controller = "fcfs";
+  o.seeds = 2;
+  o.episodes = 1;
+  o.steps = 150;
+  const EvalReport base = evaluate(o);
+  o.min_crossed = 3 * base.crossed;
+  const EvalReport more = evaluate(o);
+  EXPECT_GE(more.crossed, o.min_crossed);
+  EXPECT_GT(more.episodes, 1);
+  // The first round is the same episodes as before: rounds only add.
+  EXPECT_GT(more.crossed, base.crossed);
+
+  o.min_crossed = 0;
+  o.demand = "ramp";
+  o.record_series = true;
+  o.steps = 400;
+  const EvalReport ramp = evaluate(o);
+  ASSERT_EQ(ramp.series.size(), 400u);
+  EXPECT_DOUBLE_EQ(ramp.series.front().t_s, 1.0);
+  EXPECT_DOUBLE_EQ(ramp.series.back().t_s, 400.0);
+  EXPECT_LT(ramp.series[10].demand_vph, ramp.series[390].demand_vph);
+  EXPECT_NEAR(ramp.series.back().awt_s, ramp.metric("awt_s").mean, 1e-9);
+  double queue = 0;
+  for (const auto& p : ramp.series) queue += p.queue_veh;
+  EXPECT_GT(queue, 0.0);
+  EXPECT_THROW(ramp.metric("no_such_metric"), Error);
+}
+
+TEST(Compare, TableRowsPerScenarioAndRunsOnlyOnTheirOwnLayout) {
+  const std::string run_dir = fresh_dir("compare_run");
+  TrainOptions t;
+  t.config_path = tiny_config();
+  t.out_dir = run_dir;
+  t.overrides = {"variant=no-risk", "train.episodes=1"};
+  t.quiet = true;
+  train(t);
+  const std::string out = fresh_dir("compare_out");
+  CompareOptions o;
+  o.out_dir = out;
+  o.jobs = 2;
+  o.quiet = true;
+  o.overrides = {"compare.controllers=fcfs,idm",
+                 "compare.runs=sac=" + run_dir,
+                 "compare.layouts=dedicated,shared",
+                 "compare.idm=paper",
+                 "compare.demands=low",
+                 "compare.seeds=2",
+                 "compare.episodes=1",
+                 "compare.steps=120",
+                 "compare.min_crossed=150",
+                 "compare.ramp_episodes=1"};
+  const auto rows = run_compare(o);
+  // 2 layouts x (fcfs, idm) + the run on its own (dedicated) layout, + 3 ramp series.
+  ASSERT_EQ(rows.size(), 5u + 3u);
+  const CsvTable table = read_csv(out + "/table.csv");
+  ASSERT_EQ(table.rows.size(), 5u);
+  const int controller = table.column("controller"), layout = table.column("layout");
+  const int crossed = table.column("crossed"), lo = table.column("cr_lo_pct");
+  ASSERT_GE(controller, 0);
+  ASSERT_GE(lo, 0);
+  for (std::size_t i = 0; i < table.rows.size(); ++i) {
+    EXPECT_GE(parse_csv_number(table, i, crossed), 150) << i;
+    if (table.rows[i][controller] == "sac") EXPECT_EQ(table.rows[i][layout], "dedicated");
+  }
+  EXPECT_TRUE(fs::exists(out + "/ramp/fcfs.csv"));
+  EXPECT_EQ(read_csv(out + "/ramp/sac.csv").rows.size(), 120u);
+  std::ifstream md(out + "/table.md");
+  std::stringstream text;
+  text << md.rdbuf();
+  EXPECT_NE(text.str().find("### shared layout, paper IDM, low demand"), std::string::npos);
+  EXPECT_NE(text.str().find("| sac |"), std::string::npos);
+
+  o.overrides.push_back("compare.controllers=fcfs,teleport");
+  EXPECT_THROW(run_compare(o), ConfigError);
 }
 
 TEST(Train, WangBaselineTrainsResumesAndEvaluates) {

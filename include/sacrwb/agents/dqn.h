@@ -32,6 +32,7 @@ class Dqn {
   void load(torch::serialize::InputArchive& in);
   // The Q-network's weights only (evaluation).
   void load_q(torch::serialize::InputArchive& in) { q_->load(in); }
+  void save_q(torch::serialize::OutputArchive& out) const { q_->save(out); }
 
  private:
   std::int64_t obs_dim_, actions_;

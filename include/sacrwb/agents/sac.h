@@ -52,6 +52,8 @@ class Sac {
   void load(torch::serialize::InputArchive& in);
   // Weights of the actor only (what evaluation needs).
   void load_actor(torch::serialize::InputArchive& in);
+  // Only what load_actor reads: the policy network (an exported, evaluation-only model).
+  void save_actor(torch::serialize::OutputArchive& out) const;
 
  private:
   std::int64_t obs_dim_;

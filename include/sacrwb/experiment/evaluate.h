@@ -24,6 +24,21 @@ struct EvalOptions {
   std::int64_t steps = 1000;
   double warmup_s = 0.0;
   std::int64_t threads = 1;
+  // Adds rounds of one more episode per seed until the pooled crossings reach this (0: off),
+  // so rare collisions are compared on enough vehicles; at most max_episodes per seed.
+  std::int64_t min_crossed = 0;
+  std::int64_t max_episodes = 1000;
+  // Records the per-decision-step series (mean over every episode run).
+  bool record_series = false;
+};
+
+// One decision step of the dynamic-performance series.
+struct SeriesPoint {
+  double t_s = 0;
+  double demand_vph = 0;  // arrival rate at t over all movements
+  double awt_s = 0;       // running mean waiting time of the vehicles crossed so far
+  double aql_veh = 0;     // running mean queue per controlled lane
+  double queue_veh = 0;   // queued vehicles per controlled lane at t
 };
 
 struct MetricSummary {
@@ -37,7 +52,10 @@ struct EvalReport {
   std::int64_t collisions = 0, crossed = 0;  // pooled
   double cr_wilson_lo_pct = 0, cr_wilson_hi_pct = 0;
   double wall_s = 0;
-  std::int64_t seeds = 0, episodes = 0, steps = 0;
+  std::int64_t seeds = 0, episodes = 0, steps = 0;            // episodes per seed
+  double demand_vph = 0;                                      // mean arrival rate over the episode
+  std::vector<SeriesPoint> series;                            // when record_series
+  const MetricSummary& metric(const std::string& key) const;  // throws when unknown
 };
 
 EvalReport evaluate(const EvalOptions& options);

@@ -2,6 +2,7 @@
 // for every controlled vehicle in the control zone, in one batched forward pass per decision.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -14,6 +15,11 @@ namespace sacrwb::experiment {
 // missing, corrupt or does not match the config.
 std::unique_ptr<control::Controller> load_policy_controller(const std::string& run_dir,
                                                             const TrainConfig& cfg);
+
+// Writes an evaluation-only copy of a trained run into out_dir: config.toml, metrics.csv and
+// a checkpoint with the policy network alone (no critics, optimisers, predictor or replay),
+// which `eval`, `compare` and `replay` read like the full one. Returns the checkpoint's size.
+std::uintmax_t export_policy(const std::string& run_dir, const std::string& out_dir);
 
 // Warns on stderr when LibTorch computes on the reference BLAS (about 4x slower than
 // OpenBLAS, DESIGN.md section 13). Returns the BLAS library found, or "".

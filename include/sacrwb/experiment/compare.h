@@ -1,0 +1,57 @@
+// `sacrwb compare` (paper Table II and the dynamic-performance figure): every controller on the
+// same seeds and demand presets, for each layout and IDM preset, on the evaluation protocol of
+// DESIGN.md section 10, with enough episodes that the collision rate rests on at least
+// `min_crossed` vehicles per controller. Result files: docs/results-files.md.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "sacrwb/core/config.h"
+#include "sacrwb/experiment/evaluate.h"
+
+namespace sacrwb::experiment {
+
+struct CompareConfig {
+  std::string controllers = "idm,human,fcfs,signal,aim";  // rule controllers
+  std::string runs;         // trained runs as "label=RUN_DIR,...", each evaluated on its own layout
+  std::string base_config;  // TOML scenario for the rule controllers (empty: defaults)
+  std::string layouts = "dedicated,shared";
+  std::string idm = "paper,realistic";  // IDM presets (realistic: configs/realistic.toml)
+  std::string demands = "low,medium,high";
+  std::int64_t seeds = 3;
+  std::int64_t first_seed = 1001;
+  std::int64_t episodes = 10;  // per seed, before the min_crossed rounds
+  std::int64_t steps = 1000;
+  std::int64_t min_crossed = 30000;
+  std::int64_t max_episodes = 400;  // per seed
+  bool ramp = true;                 // the dynamic series under the ramp demand
+  std::int64_t ramp_episodes = 2;   // per seed
+
+  void visit(config::Visitor& v);
+  void validate() const;
+};
+
+struct CompareOptions {
+  std::string config_path;
+  std::string out_dir;
+  std::vector<std::string> overrides;  // compare.key=value
+  std::int64_t jobs = 1;               // evaluations run side by side (threads)
+  bool quiet = false;
+};
+
+struct CompareRow {
+  std::string layout, idm, demand, controller;
+  EvalReport report;
+};
+
+// Runs the comparison, writes DIR/{config.toml,table.csv,table.md,ramp/*.csv} and returns the
+// rows in table order.
+std::vector<CompareRow> run_compare(const CompareOptions& options);
+
+// The Markdown table of one scenario's rows (paper Table II plus delay, throughput, intervals).
+std::string markdown_table(const std::vector<const EvalReport*>& rows,
+                           const std::vector<std::string>& labels);
+
+}  // namespace sacrwb::experiment
