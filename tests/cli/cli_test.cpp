@@ -49,12 +49,28 @@ TEST(Cli, BadControllerIsOneLineNamingFlagAndValues) {
 }
 
 TEST(Cli, BadValuesExitTwo) {
-  for (const char* args :
-       {"simulate --format xml", "simulate --layout round", "simulate --steps 0",
-        "simulate --seed abc", "simulate --bogus", "simulate --demand no_such_file.csv",
-        "simulate --set world.dt_s=7", "simulate --set nothere.x=1", "frobnicate", "eval --seeds 2",
-        "eval --controller fcfs --format xml", "eval --controller warp", "train --config x.toml",
-        "eval --run no/such/run"}) {
+  for (const char* args : {"simulate --format xml",
+                           "simulate --layout round",
+                           "simulate --steps 0",
+                           "simulate --seed abc",
+                           "simulate --bogus",
+                           "simulate --demand no_such_file.csv",
+                           "simulate --set world.dt_s=7",
+                           "simulate --set nothere.x=1",
+                           "frobnicate",
+                           "eval --seeds 2",
+                           "eval --controller fcfs --format xml",
+                           "eval --controller warp",
+                           "train --config x.toml",
+                           "eval --run no/such/run",
+                           "replay --controller warp --out x.html",
+                           "replay --controller fcfs --steps 0 --out x.html",
+                           "compare --out x --jobs 0",
+                           "compare --out x --set compare.layouts=diagonal",
+                           "compare --out x --set compare.runs=a",
+                           "ablate --out x --set ablation.seeds=one",
+                           "report no/such/dir",
+                           "export --run no/such/run --out x"}) {
     const Result r = run(args);
     EXPECT_EQ(r.code, 2) << args << "\n" << r.out;
     EXPECT_EQ(lines(r.out), 1) << args << "\n" << r.out;
