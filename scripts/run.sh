@@ -19,7 +19,8 @@ mkdir -p "$out"
 "$sacrwb" train --config configs/quick.toml --out "$out/quick" --seed 1
 "$sacrwb" analyze attention --run "$out/quick"
 "$sacrwb" analyze sensitivity --run "$out/quick"
-"$sacrwb" report "$out/compare" "$out/quick" models/sac-rwb-medium --out "$out/report.html"
+"$sacrwb" report "$out/compare" "$out/quick" models/sac-rwb-medium --no-save-figures \
+  --out "$out/report.html"
 "$sacrwb" replay --run models/sac-rwb-medium --seed 1 --steps 600 --out "$out/replay.html"
 echo
 cat "$out/compare/table.md"

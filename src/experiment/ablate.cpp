@@ -314,7 +314,7 @@ AblationSummary run_ablation(const AblateOptions& o) {
   auto table_at = [&](const std::string& d) {
     std::vector<const EvalReport*> rows;
     for (const auto& v : variants) rows.push_back(&combined[{v, d}]);
-    return markdown_table(rows, variants);
+    return markdown_table(rows, variants, "variant");
   };
   summary.table_md = table_at(c.table_demand);
   {

@@ -112,10 +112,11 @@ void CompareConfig::validate() const {
 }
 
 std::string markdown_table(const std::vector<const EvalReport*>& rows,
-                           const std::vector<std::string>& labels) {
-  std::string md =
-      "| controller | AQL (veh) | AWT (s) | CR (%) [Wilson 95%] | delay (s) | throughput (veh/h) "
-      "| crossed |\n|---|---|---|---|---|---|---|\n";
+                           const std::vector<std::string>& labels,
+                           const std::string& label_column) {
+  std::string md = "| " + label_column +
+                   " | AQL (veh) | AWT (s) | CR (%) [Wilson 95%] | delay (s) | throughput (veh/h) "
+                   "| crossed |\n|---|---|---|---|---|---|---|\n";
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const EvalReport& r = *rows[i];
     auto pm = [&](const char* key, int d) {

@@ -52,6 +52,7 @@ std::vector<CompareRow> run_compare(const CompareOptions& options);
 
 // The Markdown table of one scenario's rows (paper Table II plus delay, throughput, intervals).
 std::string markdown_table(const std::vector<const EvalReport*>& rows,
-                           const std::vector<std::string>& labels);
+                           const std::vector<std::string>& labels,
+                           const std::string& label_column = "controller");
 
 }  // namespace sacrwb::experiment
