@@ -24,3 +24,9 @@ target_compile_definitions(test_cli PRIVATE SACRWB_BINARY="$<TARGET_FILE:sacrwb>
 add_dependencies(test_cli sacrwb)
 sacrwb_test(test_replay SOURCES experiment/replay_test.cpp LIBS sacrwb::experiment)
 sacrwb_test(test_report SOURCES experiment/report_test.cpp LIBS sacrwb::experiment)
+
+# docs/results.md is generated from the committed results/ files: it must be what the script
+# makes of them, byte for byte.
+add_test(NAME ResultsDoc.IsGeneratedFromTheCommittedResults
+         COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/results_doc.sh --check)
+set_tests_properties(ResultsDoc.IsGeneratedFromTheCommittedResults PROPERTIES LABELS unit)
