@@ -6,7 +6,8 @@
 #      -> out/quick/
 #   3. out/report.html (tables, figures, configs) and out/replay.html (an animated episode of
 #      the shipped model)
-# and prints the comparison table. About 10 minutes on 2 cores once the packages are installed.
+# and prints the comparison table. 6.5 minutes from a fresh clone on 2 cores (build included)
+# once the packages are installed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh

@@ -66,18 +66,6 @@ pid_t spawn(const std::string& exe, const std::vector<std::string>& args, const 
   return pid;
 }
 
-// Mean and Student-t half-width of the non-empty values.
-std::pair<double, double> mean_ci(const std::vector<double>& xs) {
-  if (xs.empty()) return {NAN, NAN};
-  double mean = 0, var = 0;
-  for (double x : xs) mean += x;
-  mean /= static_cast<double>(xs.size());
-  for (double x : xs) var += (x - mean) * (x - mean);
-  const double n = static_cast<double>(xs.size());
-  const double sd = xs.size() > 1 ? std::sqrt(var / (n - 1)) : 0.0;
-  return {mean, student_t95(static_cast<std::int64_t>(xs.size()) - 1) * sd / std::sqrt(n)};
-}
-
 // One report per (variant, demand) from the runs' reports: means across training seeds with
 // Student-t intervals, pooled counts with the Wilson interval.
 EvalReport combine(const std::vector<const EvalReport*>& reports) {
@@ -92,7 +80,7 @@ EvalReport combine(const std::vector<const EvalReport*>& reports) {
   for (auto& m : out.metrics) {
     std::vector<double> xs;
     for (const auto* r : reports) xs.push_back(r->metric(m.key).mean);
-    std::tie(m.mean, m.ci95) = mean_ci(xs);
+    std::tie(m.mean, m.ci95) = mean_ci95(xs);
   }
   const auto [lo, hi] = wilson95(out.collisions, out.crossed);
   out.cr_wilson_lo_pct = 100.0 * lo;
@@ -129,7 +117,7 @@ void write_curves(const fs::path& path, const std::vector<Run>& runs) {
         csv << ""
             << "";
       } else {
-        const auto [m, ci] = mean_ci(xs);
+        const auto [m, ci] = mean_ci95(xs);
         csv << m << ci;
       }
     }

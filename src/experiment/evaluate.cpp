@@ -23,6 +23,17 @@ double student_t95(std::int64_t dof) {
   return dof <= 30 ? kT[dof] : 1.960;
 }
 
+std::pair<double, double> mean_ci95(const std::vector<double>& xs) {
+  if (xs.empty()) return {std::nan(""), std::nan("")};
+  const double n = static_cast<double>(xs.size());
+  double mean = 0, var = 0;
+  for (double x : xs) mean += x;
+  mean /= n;
+  for (double x : xs) var += (x - mean) * (x - mean);
+  const double sd = xs.size() > 1 ? std::sqrt(var / (n - 1)) : 0.0;
+  return {mean, student_t95(static_cast<std::int64_t>(xs.size()) - 1) * sd / std::sqrt(n)};
+}
+
 std::pair<double, double> wilson95(std::int64_t k, std::int64_t n) {
   if (n <= 0) return {0.0, 0.0};
   const double z = 1.959964, p = static_cast<double>(k) / n, z2 = z * z;
@@ -143,15 +154,11 @@ EvalReport evaluate(const EvalOptions& o) {
     }
   }
   rep.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const double t = student_t95(o.seeds - 1);
   for (std::size_t i = 0; i < keys.size(); ++i) {
-    double mean = 0, var = 0;
-    for (const auto& row : per_seed) mean += row[i];
-    mean /= static_cast<double>(per_seed.size());
-    for (const auto& row : per_seed) var += (row[i] - mean) * (row[i] - mean);
-    const double sd = per_seed.size() > 1 ? std::sqrt(var / (per_seed.size() - 1)) : 0.0;
-    rep.metrics.push_back(
-        {keys[i], mean, t * sd / std::sqrt(static_cast<double>(per_seed.size()))});
+    std::vector<double> xs;
+    for (const auto& row : per_seed) xs.push_back(row[i]);
+    const auto [mean, ci95] = mean_ci95(xs);
+    rep.metrics.push_back({keys[i], mean, ci95});
   }
   const auto [lo, hi] = wilson95(rep.collisions, rep.crossed);
   rep.cr_wilson_lo_pct = 100.0 * lo;

@@ -222,7 +222,9 @@ TEST(Compare, TableRowsPerScenarioAndRunsOnlyOnTheirOwnLayout) {
   ASSERT_GE(lo, 0);
   for (std::size_t i = 0; i < table.rows.size(); ++i) {
     EXPECT_GE(parse_csv_number(table, i, crossed), 150) << i;
-    if (table.rows[i][controller] == "sac") EXPECT_EQ(table.rows[i][layout], "dedicated");
+    if (table.rows[i][controller] == "sac") {
+      EXPECT_EQ(table.rows[i][layout], "dedicated");
+    }
   }
   EXPECT_TRUE(fs::exists(out + "/ramp/fcfs.csv"));
   EXPECT_EQ(read_csv(out + "/ramp/sac.csv").rows.size(), 120u);

@@ -62,6 +62,8 @@ EvalReport evaluate(const EvalOptions& options);
 
 // Student t quantile for a two-sided 95% interval with `dof` degrees of freedom.
 double student_t95(std::int64_t dof);
+// Mean and Student-t 95% half-width of a sample (NaN for an empty one, 0 width for one value).
+std::pair<double, double> mean_ci95(const std::vector<double>& xs);
 // Wilson score interval (95%) for k successes in n trials, as fractions.
 std::pair<double, double> wilson95(std::int64_t k, std::int64_t n);
 
