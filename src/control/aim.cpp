@@ -68,9 +68,9 @@ bool AimController::fits(sim::MovementId m, const std::vector<Window>& windows) 
   for (const auto& [id, r] : granted_) {
     for (const Window& w : windows) {
       if (w.other != r.movement) continue;
+      const double buffer = cfg_.buffer_s + merge_headway_s_[m][r.movement];
       for (const Window& g : r.windows)
-        if (g.other == m && w.t_in_s - cfg_.buffer_s < g.t_out_s &&
-            g.t_in_s - cfg_.buffer_s < w.t_out_s)
+        if (g.other == m && w.t_in_s - buffer < g.t_out_s && g.t_in_s - buffer < w.t_out_s)
           return false;
     }
   }
@@ -84,6 +84,17 @@ bool AimController::try_grant(sim::VehicleId id, sim::MovementId m, std::vector<
 }
 
 void AimController::command(const sim::TrafficView& view, sim::CommandSink& sink) {
+  if (!merge_headway_set_) {
+    const sim::ScenarioConfig& c = view.config();
+    const double headway_s = c.idm.time_headway_s + c.idm.s0_m / c.world.v_max_mps;
+    for (int a = 0; a < sim::kNumMovements; ++a)
+      for (int b = 0; b < sim::kNumMovements; ++b)
+        merge_headway_s_[a][b] =
+            a != b && view.layout().route(a).exit_link == view.layout().route(b).exit_link
+                ? headway_s
+                : 0.0;
+    merge_headway_set_ = true;
+  }
   const double t = view.time_s();
   const double dt = view.config().world.dt_s;
   const double interval = view.config().world.decision_interval_s;

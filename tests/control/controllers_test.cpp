@@ -324,4 +324,17 @@ TEST(Aim, ReservationsNeverOverlapAndVehiclesKeepToThem) {
 }
 
 }  // namespace
+// On the shared layout two movements merge into one exit lane; with the paper's 10 m jam gap a
+// follower that entered right after the leader's merge window braked inside the box, behind
+// its own windows, and was hit by a crossing vehicle (found by `sacrwb compare`).
+TEST(Aim, NoCollisionsWhereMovementsMergeIntoOneExitLane) {
+  for (const std::uint64_t seed : {1, 2, 3, 4}) {
+    sim::World w(scenario("medium", "shared"), seed);
+    AimController aim;
+    const auto r = run_episode(w, aim, HumanConfig{}, EpisodeOptions{600, "", {}});
+    EXPECT_GT(r.metrics.crossed, 150) << seed;
+    EXPECT_EQ(r.metrics.collisions, 0) << seed;
+  }
+}
+
 }  // namespace sacrwb::control

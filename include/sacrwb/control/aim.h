@@ -4,9 +4,11 @@
 // (IDM from its current speed toward v_max, behind its leader as that leader moves now) spends
 // in each of its conflict zones, widened by a safety buffer. A request that overlaps no granted
 // window of a conflicting movement is granted and the vehicle drives through on it; a rejected
-// one holds toward the line and asks again. Granted windows of one zone never overlap.
+// one holds toward the line and asks again. Granted windows of one zone never overlap, and
+// movements that merge into one exit lane are kept IDM's desired headway apart.
 #pragma once
 
+#include <array>
 #include <unordered_map>
 #include <vector>
 
@@ -41,6 +43,11 @@ class AimController final : public Controller {
  private:
   std::vector<Window> simulate(const sim::TrafficView& view, const sim::Vehicle& v,
                                bool behind_leader) const;
+  // Extra separation between movements that merge into one exit lane, s: the follower must
+  // keep IDM's desired gap (s0 + v T) behind the leader after the merge, or it brakes inside
+  // the box, behind its reserved windows. Set from the layout on the first command.
+  std::array<std::array<double, sim::kNumMovements>, sim::kNumMovements> merge_headway_s_{};
+  bool merge_headway_set_ = false;
   AimConfig cfg_;
   std::unordered_map<sim::VehicleId, Reservation> granted_;
 };
