@@ -12,6 +12,19 @@ endif()
 
 option(SACRWB_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SACRWB_BUILD_BENCH "Build the Google Benchmark programs" ON)
+# The SUMO backend (DESIGN.md section 11) needs libsumo (Debian `sumo`); on by default when
+# found. Without it `--backend sumo` is a clear error and the SUMO tests are not built.
+find_path(SUMO_INCLUDE_DIR libsumo/libsumo.h)
+find_library(SUMO_LIBRARY sumocpp)
+if(SUMO_INCLUDE_DIR AND SUMO_LIBRARY)
+  set(SACRWB_SUMO_FOUND ON)
+else()
+  set(SACRWB_SUMO_FOUND OFF)
+endif()
+option(SACRWB_WITH_SUMO "Build the SUMO backend on libsumo" ${SACRWB_SUMO_FOUND})
+if(SACRWB_WITH_SUMO AND NOT SACRWB_SUMO_FOUND)
+  message(FATAL_ERROR "SACRWB_WITH_SUMO is on but libsumo was not found (install `sumo`)")
+endif()
 set(SACRWB_SANITIZE "" CACHE STRING "Sanitizers to enable, e.g. address,undefined")
 
 find_program(CCACHE_PROGRAM ccache)

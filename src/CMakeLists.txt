@@ -39,6 +39,19 @@ add_library(sacrwb_env
 add_library(sacrwb::env ALIAS sacrwb_env)
 target_link_libraries(sacrwb_env PUBLIC sacrwb::sim)
 
+# SUMO: network generation always; the libsumo session only with SACRWB_WITH_SUMO.
+add_library(sacrwb_sumo sumo/network.cpp)
+add_library(sacrwb::sumo ALIAS sacrwb_sumo)
+target_link_libraries(sacrwb_sumo PUBLIC sacrwb::sim)
+if(SACRWB_WITH_SUMO)
+  target_sources(sacrwb_sumo PRIVATE sumo/session.cpp)
+  target_include_directories(sacrwb_sumo SYSTEM PRIVATE ${SUMO_INCLUDE_DIR})
+  target_link_libraries(sacrwb_sumo PRIVATE ${SUMO_LIBRARY})
+  target_compile_definitions(sacrwb_sumo PUBLIC SACRWB_WITH_SUMO=1)
+else()
+  target_sources(sacrwb_sumo PRIVATE sumo/session_unavailable.cpp)
+endif()
+
 # Torch layers: one precompiled header, built once and reused.
 
 add_library(sacrwb_nn nn/risk_transformer.cpp nn/sac_nets.cpp)

@@ -1,0 +1,61 @@
+// The SUMO network of a layout (DESIGN.md section 11), generated with netconvert from plain
+// nodes / edges / connections XML written from the same LayoutConfig the built-in simulator
+// uses: one approach edge and one exit edge per road, lanes as in sim::Layout, one connection
+// per movement, and a square junction shape whose border is the stop lines, so the box has
+// the built-in geometry. SUMO-free itself (it only runs the netconvert program).
+#pragma once
+
+#include <string>
+
+#include "sacrwb/sim/config.h"
+#include "sacrwb/sim/layout.h"
+
+namespace sacrwb::sumo {
+
+// A fresh directory under the system's temp folder, removed with everything in it on
+// destruction (a SUMO run never leaves files behind).
+class TempDir {
+ public:
+  TempDir();
+  ~TempDir();
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+// SUMO's junction types we generate (`sumo:TYPE` baselines use the last three).
+// "priority" is what controlled runs use: our controllers, not SUMO, decide who enters.
+bool is_junction_type(const std::string& type);
+
+// Edge ids: "N_in" (from the north approach into the box), "N_out" (leaving to the north).
+std::string approach_edge(sim::Approach a);
+std::string exit_edge(sim::Approach a);
+// SUMO lane index (0 = rightmost) of a sim::Layout lane index (0 = next to the centre line).
+int sumo_lane(const sim::Layout& layout, int lane);
+// The connection of a movement: approach edge and lane, exit edge and lane.
+struct Connection {
+  std::string from, to;
+  int from_lane, to_lane;
+};
+Connection connection_of(const sim::Layout& layout, sim::MovementId m);
+
+// Writes net.nod.xml, net.edg.xml and net.con.xml into dir.
+void write_plain_xml(const sim::Layout& layout, double speed_limit_mps,
+                     const std::string& junction_type, const std::string& dir);
+
+// Writes the plain XML and runs netconvert; returns the path of DIR/net.net.xml. Throws Error
+// when netconvert is missing (install `sumo`: scripts/setup.sh) or fails (with its output).
+std::string build_network(const sim::Layout& layout, double speed_limit_mps,
+                          const std::string& junction_type, const std::string& dir);
+
+// Writes DIR/routes.rou.xml: the vehicle type from the scenario's IDM parameters (SUMO's IDM,
+// no driver imperfection) and one route "mM" per movement M; returns its path.
+std::string write_routes(const sim::ScenarioConfig& scenario, const sim::Layout& layout,
+                         const std::string& dir);
+inline constexpr const char* kVehicleType = "sacrwb_idm";
+std::string route_id(sim::MovementId m);
+
+}  // namespace sacrwb::sumo

@@ -1,0 +1,71 @@
+// One SUMO simulation in this process through libsumo (DESIGN.md section 11), behind an
+// interface that does not expose libsumo's headers. libsumo holds one simulation per process:
+// opening a second while one is open is an error. Available only when built with
+// SACRWB_WITH_SUMO; otherwise every constructor throws a clear Error.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace sacrwb::sumo {
+
+struct SessionOptions {
+  double step_length_s = 0.1;
+  double time_to_teleport_s = 10.0;  // SUMO's deadlock breaker (our world.deadlock_timeout_s)
+  double waiting_memory_s = 1e6;     // --waiting-time-memory: the whole episode
+  std::uint64_t seed = 1;
+};
+
+// SUMO's speed modes: 31 obeys everything (SUMO's default). 23 drops bit 3, "regard right of
+// way at intersections" (foes still approaching), so our controllers decide who enters; the
+// vehicle keeps SUMO's safe speed behind its leader and still yields to foes already inside
+// the junction, like the built-in in-box yielding. 55 also sets bit 5, "disregard right of
+// way within intersections": no yielding at all (world.in_box_yielding = false).
+inline constexpr int kSpeedModeSumo = 31;
+inline constexpr int kSpeedModeIgnoreRightOfWay = 23;
+inline constexpr int kSpeedModeIgnoreJunction = 55;
+
+struct SumoVehicle {
+  std::string id, lane;
+  double lane_pos_m = 0, speed_mps = 0, acc_mps2 = 0, x_m = 0, y_m = 0, angle_deg = 0;
+  double waiting_s = 0;
+};
+
+struct SumoCollision {
+  std::string collider, victim, lane;
+};
+
+class Session {
+ public:
+  Session(const std::string& net_file, const std::string& routes_file,
+          const SessionOptions& options);
+  ~Session();
+  Session(const Session&) = delete;
+  Session& operator=(const Session&) = delete;
+
+  static bool available();       // built with libsumo
+  static std::string version();  // "SUMO v1_15_0+..." ("" without libsumo)
+
+  void step();  // one step of step_length_s
+  double time_s() const;
+
+  // Queues a vehicle for insertion now on route `route` (see write_routes), lane index of the
+  // first edge (0 = rightmost), speed "max" when depart_speed_mps < 0.
+  void add(const std::string& id, const std::string& route, int depart_lane,
+           double depart_speed_mps, double depart_pos_m = 0.0);
+  void set_speed_mode(const std::string& id, int mode);
+  // The speed to take over the next step (SUMO's safe speed still applies with bit 0 of the
+  // speed mode); a negative speed hands the vehicle back to its car-following model.
+  void set_speed(const std::string& id, double speed_mps);
+
+  std::vector<SumoVehicle> vehicles() const;
+  // What happened during the last step.
+  std::vector<SumoCollision> collisions() const;
+  std::vector<std::string> arrived() const;
+  std::vector<std::string> teleported() const;
+  double lane_length(const std::string& lane_id) const;
+};
+
+}  // namespace sacrwb::sumo

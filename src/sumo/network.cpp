@@ -1,0 +1,147 @@
+#include "sacrwb/sumo/network.h"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "sacrwb/core/error.h"
+
+namespace sacrwb::sumo {
+namespace fs = std::filesystem;
+
+TempDir::TempDir() {
+  std::string pattern = (fs::temp_directory_path() / "sacrwb-sumo-XXXXXX").string();
+  if (!mkdtemp(pattern.data())) throw Error("cannot create a temporary directory for SUMO");
+  path_ = pattern;
+}
+
+TempDir::~TempDir() {
+  std::error_code ec;
+  fs::remove_all(path_, ec);
+}
+
+bool is_junction_type(const std::string& type) {
+  return type == "priority" || type == "allway_stop" || type == "traffic_light" ||
+         type == "right_before_left" || type == "unregulated";
+}
+
+std::string approach_edge(sim::Approach a) {
+  return std::string(1, sim::approach_letter(a)) + "_in";
+}
+std::string exit_edge(sim::Approach a) { return std::string(1, sim::approach_letter(a)) + "_out"; }
+
+int sumo_lane(const sim::Layout& layout, int lane) { return layout.lanes_per_road() - 1 - lane; }
+
+Connection connection_of(const sim::Layout& layout, sim::MovementId m) {
+  const sim::Route& r = layout.route(m);
+  const sim::Link& in = layout.link(r.approach_link);
+  const sim::Link& out = layout.link(r.exit_link);
+  return {approach_edge(in.road), exit_edge(out.road), sumo_lane(layout, in.lane),
+          sumo_lane(layout, out.lane)};
+}
+
+void write_plain_xml(const sim::Layout& layout, double speed_limit_mps,
+                     const std::string& junction_type, const std::string& dir) {
+  if (!is_junction_type(junction_type))
+    throw Error("unknown SUMO junction type '" + junction_type +
+                "'; allowed: priority, allway_stop, traffic_light, right_before_left, "
+                "unregulated");
+  const sim::LayoutConfig& c = layout.config();
+  const double h = layout.box_half_size_m();
+  std::ostringstream nodes, edges, cons;
+  nodes.precision(10);
+  edges.precision(10);
+  // The box: a square whose sides are the stop lines, so approach edges end where ours do.
+  nodes << "<nodes>\n  <node id=\"C\" x=\"0\" y=\"0\" type=\"" << junction_type << "\" shape=\""
+        << -h << "," << -h << " " << h << "," << -h << " " << h << "," << h << " " << -h << "," << h
+        << "\"/>\n";
+  edges << "<edges>\n";
+  for (int ai = 0; ai < sim::kNumApproaches; ++ai) {
+    const auto a = static_cast<sim::Approach>(ai);
+    // Vehicles of approach a travel along dir; their road's outer end lies against it.
+    const sim::Vec2 heading = layout.route(sim::movement_id(a, sim::Turn::kStraight)).approach_dir;
+    const double in_far = h + c.approach_length_m, out_far = h + c.exit_length_m;
+    const std::string letter(1, sim::approach_letter(a));
+    nodes << "  <node id=\"" << letter << "_start\" x=\"" << -heading.x * in_far << "\" y=\""
+          << -heading.y * in_far << "\" type=\"dead_end\"/>\n";
+    nodes << "  <node id=\"" << letter << "_end\" x=\"" << -heading.x * out_far << "\" y=\""
+          << -heading.y * out_far << "\" type=\"dead_end\"/>\n";
+    // Lanes spread to the right of the edge line (right-hand traffic), as in sim::Layout.
+    for (const auto& [id, from, to] :
+         {std::array<std::string, 3>{approach_edge(a), letter + "_start", "C"},
+          std::array<std::string, 3>{exit_edge(a), "C", letter + "_end"}})
+      edges << "  <edge id=\"" << id << "\" from=\"" << from << "\" to=\"" << to << "\" numLanes=\""
+            << layout.lanes_per_road() << "\" speed=\"" << speed_limit_mps << "\" width=\""
+            << c.lane_width_m << "\" spreadType=\"right\"/>\n";
+  }
+  nodes << "</nodes>\n";
+  edges << "</edges>\n";
+  cons << "<connections>\n";
+  for (sim::MovementId m = 0; m < sim::kNumMovements; ++m) {
+    const Connection k = connection_of(layout, m);
+    cons << "  <connection from=\"" << k.from << "\" to=\"" << k.to << "\" fromLane=\""
+         << k.from_lane << "\" toLane=\"" << k.to_lane << "\"/>\n";
+  }
+  cons << "</connections>\n";
+  std::ofstream(fs::path(dir) / "net.nod.xml") << nodes.str();
+  std::ofstream(fs::path(dir) / "net.edg.xml") << edges.str();
+  std::ofstream(fs::path(dir) / "net.con.xml") << cons.str();
+}
+
+std::string build_network(const sim::Layout& layout, double speed_limit_mps,
+                          const std::string& junction_type, const std::string& dir) {
+  write_plain_xml(layout, speed_limit_mps, junction_type, dir);
+  const fs::path d(dir), net = d / "net.net.xml", log = d / "netconvert.log";
+  if (std::system("command -v netconvert >/dev/null 2>&1") != 0)
+    throw Error("netconvert not found: install SUMO (bash scripts/setup.sh installs `sumo`)");
+  // Only our connections; no turnarounds; no curvature speed limit (the built-in model has
+  // none); fine internal lanes so their lengths match the built-in paths.
+  const std::string cmd = "netconvert --node-files '" + (d / "net.nod.xml").string() +
+                          "' --edge-files '" + (d / "net.edg.xml").string() +
+                          "' --connection-files '" + (d / "net.con.xml").string() +
+                          "' --output-file '" + net.string() +
+                          "' --no-turnarounds true --offset.disable-normalization true"
+                          " --junctions.limit-turn-speed -1 --junctions.internal-link-detail 20"
+                          " --no-warnings true > '" +
+                          log.string() + "' 2>&1";
+  const int status = std::system(cmd.c_str());
+  if (status != 0 || !fs::exists(net)) {
+    std::ifstream in(log);
+    std::stringstream text;
+    text << in.rdbuf();
+    throw Error("netconvert failed to build the SUMO network:\n" + text.str());
+  }
+  return net.string();
+}
+
+std::string route_id(sim::MovementId m) { return "m" + std::to_string(m); }
+
+std::string write_routes(const sim::ScenarioConfig& scenario, const sim::Layout& layout,
+                         const std::string& dir) {
+  const sim::IdmConfig& idm = scenario.idm;
+  std::ostringstream r;
+  r.precision(10);
+  // SUMO's IDM: accel = a, decel = b, tau = T, minGap = s0, delta 4 as the built-in model.
+  r << "<routes>\n  <vType id=\"" << kVehicleType << "\" carFollowModel=\"IDM\" accel=\""
+    << idm.a_max_mps2 << "\" decel=\"" << idm.b_comfort_mps2 << "\" emergencyDecel=\""
+    << idm.emergency_decel_mps2 << "\" tau=\"" << idm.time_headway_s << "\" minGap=\"" << idm.s0_m
+    << "\" length=\"" << layout.config().vehicle_length_m << "\" width=\""
+    << layout.config().vehicle_width_m << "\" maxSpeed=\"" << scenario.world.v_max_mps
+    << "\" speedFactor=\"1\" speedDev=\"0\" sigma=\"0\" delta=\"4\"/>\n";
+  for (sim::MovementId m = 0; m < sim::kNumMovements; ++m) {
+    const Connection k = connection_of(layout, m);
+    r << "  <route id=\"" << route_id(m) << "\" edges=\"" << k.from << " " << k.to << "\"/>\n";
+  }
+  r << "</routes>\n";
+  const fs::path path = fs::path(dir) / "routes.rou.xml";
+  std::ofstream(path) << r.str();
+  return path.string();
+}
+
+}  // namespace sacrwb::sumo

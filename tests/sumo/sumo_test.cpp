@@ -1,0 +1,228 @@
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include "sacrwb/core/error.h"
+#include "sacrwb/sumo/network.h"
+#include "sacrwb/sumo/session.h"
+
+namespace sacrwb::sumo {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string attr(const std::string& element, const std::string& name) {
+  const std::regex re("\\b" + name + "=\"([^\"]*)\"");
+  std::smatch m;
+  return std::regex_search(element, m, re) ? m[1].str() : "";
+}
+
+// Elements <tag .../> or <tag ...> of a net file, as their opening text.
+std::vector<std::string> elements(const std::string& xml, const std::string& tag) {
+  std::vector<std::string> out;
+  const std::regex re("<" + tag + " [^>]*>");
+  for (auto it = std::sregex_iterator(xml.begin(), xml.end(), re); it != std::sregex_iterator();
+       ++it)
+    out.push_back(it->str());
+  return out;
+}
+
+struct Net {
+  std::map<std::string, int> edge_lanes;    // normal edges -> lanes
+  std::map<std::string, double> lane_len;   // every lane
+  std::vector<std::string> connections;     // from normal edges
+  std::map<std::string, std::string> next;  // internal lane -> the internal lane it continues in
+};
+
+Net parse(const std::string& file) {
+  const std::string xml = read_file(file);
+  Net n;
+  for (const auto& e : elements(xml, "lane"))
+    n.lane_len[attr(e, "id")] = std::stod(attr(e, "length"));
+  for (const auto& e : elements(xml, "edge"))
+    if (attr(e, "function").empty()) n.edge_lanes[attr(e, "id")] = 0;
+  for (auto& [id, count] : n.edge_lanes)
+    for (const auto& [lane, len] : n.lane_len)
+      if (lane.rfind(id + "_", 0) == 0) ++count;
+  for (const auto& c : elements(xml, "connection")) {
+    const std::string from = attr(c, "from");
+    if (from[0] == ':') {
+      if (!attr(c, "via").empty()) n.next[from + "_" + attr(c, "fromLane")] = attr(c, "via");
+    } else {
+      n.connections.push_back(from + ":" + attr(c, "fromLane") + ">" + attr(c, "to") + ":" +
+                              attr(c, "toLane") + "@" + attr(c, "via"));
+    }
+  }
+  return n;
+}
+
+// Length of the path through the box of a connection: its internal lane and the ones it
+// continues in (SUMO splits left turns at internal junctions).
+double internal_length(const Net& n, std::string lane) {
+  double len = 0;
+  for (int guard = 0; guard < 10 && !lane.empty(); ++guard) {
+    len += n.lane_len.at(lane);
+    const auto it = n.next.find(lane);
+    lane = it == n.next.end() ? "" : it->second;
+  }
+  return len;
+}
+
+TEST(SumoNetwork, EdgesConnectionsAndBoxMatchTheLayout) {
+  for (const char* kind : {"dedicated", "shared"}) {
+    sim::LayoutConfig cfg;
+    cfg.layout = kind;
+    const sim::Layout layout(cfg);
+    TempDir dir;
+    const Net n = parse(build_network(layout, 10.0, "priority", dir.path()));
+    const int lanes = layout.lanes_per_road();
+    for (const char* e : {"N_in", "E_in", "S_in", "W_in", "N_out", "E_out", "S_out", "W_out"}) {
+      ASSERT_EQ(n.edge_lanes.count(e), 1u) << kind << " " << e;
+      EXPECT_EQ(n.edge_lanes.at(e), lanes) << kind << " " << e;
+      EXPECT_NEAR(n.lane_len.at(std::string(e) + "_0"),
+                  std::string(e).find("_in") != std::string::npos ? cfg.approach_length_m
+                                                                  : cfg.exit_length_m,
+                  0.01)
+          << kind << " " << e;
+    }
+    // Exactly one connection per movement, on the layout's lanes.
+    ASSERT_EQ(n.connections.size(), static_cast<std::size_t>(sim::kNumMovements)) << kind;
+    std::set<std::string> want;
+    for (sim::MovementId m = 0; m < sim::kNumMovements; ++m) {
+      const Connection k = connection_of(layout, m);
+      want.insert(k.from + ":" + std::to_string(k.from_lane) + ">" + k.to + ":" +
+                  std::to_string(k.to_lane));
+    }
+    std::set<std::string> got;
+    for (const auto& c : n.connections) got.insert(c.substr(0, c.find('@')));
+    EXPECT_EQ(got, want) << kind;
+    // The paths through the box: straight exactly, turns within 5 % of the built-in arcs
+    // (netconvert draws its own curves through the same end points).
+    for (sim::MovementId m = 0; m < sim::kNumMovements; ++m) {
+      const Connection k = connection_of(layout, m);
+      const std::string key = k.from + ":" + std::to_string(k.from_lane) + ">" + k.to + ":" +
+                              std::to_string(k.to_lane) + "@";
+      std::string via;
+      for (const auto& c : n.connections)
+        if (c.rfind(key, 0) == 0) via = c.substr(key.size());
+      ASSERT_FALSE(via.empty()) << kind << " " << sim::movement_name(m);
+      const double built_in = layout.route(m).box_length_m;
+      EXPECT_NEAR(internal_length(n, via), built_in, 0.05 * built_in)
+          << kind << " " << sim::movement_name(m);
+    }
+  }
+}
+
+TEST(SumoNetwork, JunctionTypesAndErrors) {
+  const sim::Layout layout{sim::LayoutConfig{}};
+  for (const char* type : {"allway_stop", "traffic_light", "priority"}) {
+    TempDir dir;
+    const std::string xml = read_file(build_network(layout, 10.0, type, dir.path()));
+    const auto junctions = elements(xml, "junction");
+    bool found = false;
+    for (const auto& j : junctions)
+      if (attr(j, "id") == "C") {
+        found = true;
+        EXPECT_EQ(attr(j, "type"), type);
+      }
+    EXPECT_TRUE(found) << type;
+  }
+  TempDir dir;
+  EXPECT_THROW(build_network(layout, 10.0, "roundabout", dir.path()), Error);
+  // netconvert missing: a message that says what to install.
+  const std::string path = std::getenv("PATH");
+  setenv("PATH", "", 1);
+  try {
+    build_network(layout, 10.0, "priority", dir.path());
+    ADD_FAILURE() << "expected an error without netconvert";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("netconvert not found"), std::string::npos) << e.what();
+  }
+  setenv("PATH", path.c_str(), 1);
+}
+
+TEST(SumoNetwork, TempDirLeavesNothingBehind) {
+  std::string kept;
+  {
+    TempDir dir;
+    kept = dir.path();
+    std::ofstream(kept + "/x.txt") << "x";
+    EXPECT_TRUE(fs::exists(kept + "/x.txt"));
+  }
+  EXPECT_FALSE(fs::exists(kept));
+}
+
+#ifdef SACRWB_WITH_SUMO
+// Two straight movements from neighbouring approaches, timed to reach their shared zone
+// together: with every junction rule off (speed mode 55) SUMO lets both through and reports
+// the junction collision; with approach right of way off but in-junction yielding on (23, the
+// built-in in-box yielding) the later one waits inside the box; SUMO's own rules (31) avoid it.
+void count_collisions_of_a_conflicting_pair(int speed_mode, int* collisions) {
+  sim::ScenarioConfig sc;
+  const sim::Layout layout(sc.layout);
+  TempDir dir;
+  const std::string net = build_network(layout, sc.world.v_max_mps, "priority", dir.path());
+  const std::string routes = write_routes(sc, layout, dir.path());
+  Session s(net, routes, SessionOptions{});
+  const sim::MovementId a = sim::movement_id(sim::Approach::kNorth, sim::Turn::kStraight);
+  const sim::MovementId b = sim::movement_id(sim::Approach::kEast, sim::Turn::kStraight);
+  // Start positions that bring both fronts to their intervals of the shared zone together.
+  const sim::ConflictZone* z = layout.zone(a, b);
+  ASSERT_NE(z, nullptr);
+  const double start_b_m = 150.0, start_a_m = start_b_m + z->begin_m - z->other_begin_m;
+  s.add("a", route_id(a), connection_of(layout, a).from_lane, 10.0, start_a_m);
+  s.add("b", route_id(b), connection_of(layout, b).from_lane, 10.0, start_b_m);
+  bool both_seen = false;
+  for (int i = 0; i < 300; ++i) {
+    s.step();
+    const auto vs = s.vehicles();
+    if (vs.size() == 2 && !both_seen) {
+      both_seen = true;
+      for (const auto& v : vs) {
+        s.set_speed_mode(v.id, speed_mode);
+        s.set_speed(v.id, 10.0);
+      }
+    }
+    *collisions += static_cast<int>(s.collisions().size());
+  }
+  EXPECT_TRUE(both_seen);
+}
+
+TEST(SumoSession, ConflictingPairCollidesOnlyWithoutRightOfWay) {
+  int no_rules = 0, yielding_inside = 0, sumo_rules = 0;
+  count_collisions_of_a_conflicting_pair(kSpeedModeIgnoreJunction, &no_rules);
+  count_collisions_of_a_conflicting_pair(kSpeedModeIgnoreRightOfWay, &yielding_inside);
+  count_collisions_of_a_conflicting_pair(kSpeedModeSumo, &sumo_rules);
+  EXPECT_EQ(no_rules, 1);
+  EXPECT_EQ(yielding_inside, 0);
+  EXPECT_EQ(sumo_rules, 0);
+}
+
+TEST(SumoSession, OneSimulationPerProcessAndClearErrors) {
+  sim::ScenarioConfig sc;
+  const sim::Layout layout(sc.layout);
+  TempDir dir;
+  const std::string net = build_network(layout, 10.0, "priority", dir.path());
+  const std::string routes = write_routes(sc, layout, dir.path());
+  Session s(net, routes, SessionOptions{});
+  EXPECT_THROW(Session(net, routes, SessionOptions{}), Error);
+  EXPECT_THROW(s.add("x", "no_such_route", 0, -1.0), Error);
+  EXPECT_FALSE(Session::version().empty());
+}
+#endif
+
+}  // namespace
+}  // namespace sacrwb::sumo
