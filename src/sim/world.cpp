@@ -139,37 +139,11 @@ std::uint64_t World::state_hash() const {
 }
 
 Metrics World::metrics() const {
-  const MetricsRecorder& r = s_.metrics;
-  Metrics m;
-  m.crossed = r.crossed;
-  m.awt_s = r.crossed ? r.waiting_sum_s / r.crossed : 0.0;
-  m.delay_s = r.left_box ? r.delay_sum_s / r.left_box : 0.0;
-  const double lanes = static_cast<double>(layout_->controlled_approach_links().size());
-  m.aql_veh = r.window_s > 0 ? r.queued_integral / r.window_s / lanes : 0.0;
-  m.collisions = r.collisions;
-  m.collision_rate_pct = r.crossed ? 100.0 * r.collisions / r.crossed : 0.0;
-  m.inserted = r.inserted;
-  m.exited = r.exited;
-  m.removed = r.removed;
-  m.present = static_cast<std::int64_t>(s_.vehicles.size());
-  double wait_sum = 0;
-  for (const auto& v : s_.vehicles)
-    if (!v.crossed && v.waiting_s > 0) {
-      ++m.still_waiting;
-      wait_sum += v.waiting_s;
-    }
-  m.still_waiting_mean_s = m.still_waiting ? wait_sum / m.still_waiting : 0.0;
-  for (const auto& q : s_.backlog) m.backlog += static_cast<std::int64_t>(q.size());
-  m.throughput_vph = r.window_s > 0 ? r.crossed / r.window_s * units::kSecondsPerHour : 0.0;
-  m.mean_speed_mps =
-      r.window_vehicle_seconds > 0 ? r.speed_integral / r.window_vehicle_seconds : 0.0;
-  m.pet_events = r.pet_events;
-  m.min_pet_s = r.min_pet_s;
-  m.deadlock_breaks = r.deadlock_breaks;
-  m.stopped_in_box = r.stopped_in_box;
-  m.vehicle_seconds = r.vehicle_seconds;
-  m.sim_s = s_.time_s;
-  return m;
+  std::int64_t backlog = 0;
+  for (const auto& q : s_.backlog) backlog += static_cast<std::int64_t>(q.size());
+  return summarize(s_.metrics, s_.vehicles,
+                   static_cast<int>(layout_->controlled_approach_links().size()), backlog,
+                   s_.time_s);
 }
 
 }  // namespace sacrwb::sim

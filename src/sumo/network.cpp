@@ -8,6 +8,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <regex>
 #include <sstream>
 
 #include "sacrwb/core/error.h"
@@ -121,6 +123,62 @@ std::string build_network(const sim::Layout& layout, double speed_limit_mps,
 }
 
 std::string route_id(sim::MovementId m) { return "m" + std::to_string(m); }
+
+sim::MovementId movement_of_route(const std::string& route) {
+  for (sim::MovementId m = 0; m < sim::kNumMovements; ++m)
+    if (route == route_id(m)) return m;
+  return -1;
+}
+
+namespace {
+
+std::string xml_attr(const std::string& element, const std::string& name) {
+  const std::regex re("\\b" + name + "=\"([^\"]*)\"");
+  std::smatch m;
+  return std::regex_search(element, m, re) ? m[1].str() : "";
+}
+
+}  // namespace
+
+InternalLanes internal_lanes(const std::string& net_file, const sim::Layout& layout) {
+  std::ifstream in(net_file);
+  if (!in) throw Error(net_file + ": cannot read the SUMO network");
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string xml = text.str();
+  std::map<std::string, double> length;          // lane id -> length
+  std::map<std::string, std::string> via, next;  // connection key -> first lane; lane -> next
+  const std::regex lane_re("<lane [^>]*>"), con_re("<connection [^>]*>");
+  for (auto it = std::sregex_iterator(xml.begin(), xml.end(), lane_re);
+       it != std::sregex_iterator(); ++it)
+    length[xml_attr(it->str(), "id")] = std::stod(xml_attr(it->str(), "length"));
+  for (auto it = std::sregex_iterator(xml.begin(), xml.end(), con_re); it != std::sregex_iterator();
+       ++it) {
+    const std::string e = it->str(), from = xml_attr(e, "from"), v = xml_attr(e, "via");
+    if (v.empty()) continue;
+    if (from[0] == ':')
+      next[from + "_" + xml_attr(e, "fromLane")] = v;
+    else
+      via[from + ":" + xml_attr(e, "fromLane") + ">" + xml_attr(e, "to") + ":" +
+          xml_attr(e, "toLane")] = v;
+  }
+  InternalLanes out;
+  for (sim::MovementId m = 0; m < sim::kNumMovements; ++m) {
+    const Connection k = connection_of(layout, m);
+    const auto it = via.find(k.from + ":" + std::to_string(k.from_lane) + ">" + k.to + ":" +
+                             std::to_string(k.to_lane));
+    if (it == via.end())
+      throw Error(net_file + ": no path through the box for " + sim::movement_name(m));
+    double offset = 0;
+    for (std::string lane = it->second; !lane.empty() && out[m].size() < 8;) {
+      out[m].push_back({lane, offset, length.at(lane)});
+      offset += length.at(lane);
+      const auto n = next.find(lane);
+      lane = n == next.end() ? "" : n->second;
+    }
+  }
+  return out;
+}
 
 std::string write_routes(const sim::ScenarioConfig& scenario, const sim::Layout& layout,
                          const std::string& dir) {

@@ -2,6 +2,8 @@
 
 #include <libsumo/libsumo.h>
 
+#include <limits>
+
 #include "sacrwb/core/error.h"
 
 namespace sacrwb::sumo {
@@ -98,6 +100,21 @@ void Session::set_speed(const std::string& id, double speed_mps) {
   guarded("speed", [&] {
     libsumo::Vehicle::setSpeed(id, speed_mps);
     return 0;
+  });
+}
+
+void Session::remove(const std::string& id) {
+  guarded("removing a vehicle", [&] {
+    libsumo::Vehicle::remove(id);
+    return 0;
+  });
+}
+
+std::pair<std::string, double> Session::leader(const std::string& id, double distance_m) const {
+  return guarded("leader", [&] {
+    auto l = libsumo::Vehicle::getLeader(id, distance_m);
+    if (l.first.empty()) l.second = std::numeric_limits<double>::infinity();
+    return l;
   });
 }
 

@@ -20,6 +20,8 @@ double Session::time_s() const { unavailable(); }
 void Session::add(const std::string&, const std::string&, int, double, double) { unavailable(); }
 void Session::set_speed_mode(const std::string&, int) { unavailable(); }
 void Session::set_speed(const std::string&, double) { unavailable(); }
+void Session::remove(const std::string&) { unavailable(); }
+std::pair<std::string, double> Session::leader(const std::string&, double) const { unavailable(); }
 std::vector<SumoVehicle> Session::vehicles() const { unavailable(); }
 std::vector<SumoCollision> Session::collisions() const { unavailable(); }
 std::vector<std::string> Session::arrived() const { unavailable(); }

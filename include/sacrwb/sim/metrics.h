@@ -57,4 +57,10 @@ struct Metrics {
   std::vector<std::pair<std::string, double>> items() const;
 };
 
+struct Vehicle;
+
+// The summary every backend reports from its recorder and its live vehicles.
+Metrics summarize(const MetricsRecorder& r, const std::vector<Vehicle>& vehicles,
+                  int controlled_lanes, std::int64_t backlog, double time_s);
+
 }  // namespace sacrwb::sim

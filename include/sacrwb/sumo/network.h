@@ -5,7 +5,9 @@
 // the built-in geometry. SUMO-free itself (it only runs the netconvert program).
 #pragma once
 
+#include <array>
 #include <string>
+#include <vector>
 
 #include "sacrwb/sim/config.h"
 #include "sacrwb/sim/layout.h"
@@ -57,5 +59,18 @@ std::string write_routes(const sim::ScenarioConfig& scenario, const sim::Layout&
                          const std::string& dir);
 inline constexpr const char* kVehicleType = "sacrwb_idm";
 std::string route_id(sim::MovementId m);
+// Movement of a route id, -1 when it is not one of ours.
+sim::MovementId movement_of_route(const std::string& route);
+
+// The internal lanes a movement crosses the box on, in order (netconvert splits left turns at
+// internal junctions), with their offsets from the stop line along SUMO's path.
+struct InternalLane {
+  std::string id;
+  double offset_m, length_m;
+};
+using InternalLanes = std::array<std::vector<InternalLane>, sim::kNumMovements>;
+// Reads them from a network made by build_network; throws Error naming the file when a
+// movement has no path through the box.
+InternalLanes internal_lanes(const std::string& net_file, const sim::Layout& layout);
 
 }  // namespace sacrwb::sumo

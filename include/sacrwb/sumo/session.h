@@ -60,6 +60,11 @@ class Session {
   // speed mode); a negative speed hands the vehicle back to its car-following model.
   void set_speed(const std::string& id, double speed_mps);
 
+  void remove(const std::string& id);
+  // Leader within `distance_m` ahead on the vehicle's route: (id, bumper gap); ("", inf) if
+  // none.
+  std::pair<std::string, double> leader(const std::string& id, double distance_m) const;
+
   std::vector<SumoVehicle> vehicles() const;
   // What happened during the last step.
   std::vector<SumoCollision> collisions() const;

@@ -1,0 +1,89 @@
+// The SUMO backend (DESIGN.md section 11): the same scenario as sim::World, simulated by SUMO
+// through libsumo. Arrivals come from the same demand generator and seed, enter under the
+// built-in insertion rule, and drive SUMO's IDM with the scenario's parameters. Every sub-step
+// SUMO's state is mirrored into sim::Vehicle in built-in route coordinates (the path through
+// the box scaled to the built-in length), so controllers, the observation and the metrics run
+// on the same code path as in the built-in simulator. Controlled vehicles in the zone follow
+// their commands with SUMO's junction right of way off; SUMO keeps their lane safety.
+#pragma once
+
+#include <deque>
+#include <memory>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "sacrwb/core/rng.h"
+#include "sacrwb/sim/backend.h"
+#include "sacrwb/sim/demand.h"
+#include "sacrwb/sim/idm.h"
+#include "sacrwb/sumo/network.h"
+#include "sacrwb/sumo/session.h"
+
+namespace sacrwb::sumo {
+
+struct SumoBackendOptions {
+  // Junction type of the generated network; controllers drive the vehicles unless
+  // `sumo_drives` (the `sumo:TYPE` baselines: SUMO's own junction control, no commands).
+  std::string junction_type = "priority";
+  bool sumo_drives = false;
+};
+
+class SumoBackend final : public sim::Backend {
+ public:
+  SumoBackend(const sim::ScenarioConfig& cfg, std::uint64_t seed,
+              const SumoBackendOptions& options = {});
+  ~SumoBackend() override;
+
+  // TrafficView
+  const sim::Layout& layout() const override { return layout_; }
+  const sim::ScenarioConfig& config() const override { return cfg_; }
+  double time_s() const override { return time_s_; }
+  const std::vector<sim::Vehicle>& vehicles() const override { return vehicles_; }
+  int index_of(sim::VehicleId id) const override;
+  const std::vector<int>& box_occupants(sim::MovementId m) const override { return occupants_[m]; }
+  int lane_head(int approach_link) const override;
+
+  // Backend
+  void substep(sim::CommandSource& source) override;
+  sim::CommandSink command_sink() override { return sim::CommandSink(vehicles_); }
+  const sim::StepEvents& events() const override { return events_; }
+  void clear_events() override { events_.clear(); }
+  void begin_decision_interval() override;
+  sim::Metrics metrics() const override;
+  std::int64_t steps() const override { return substeps_; }
+
+ private:
+  struct Pending {
+    double scheduled_s;
+    sim::MovementId movement;
+  };
+  void insert();
+  void apply_commands();
+  void read_state();
+  double free_flow_time_s(sim::MovementId m) const;
+
+  sim::ScenarioConfig cfg_;
+  sim::Layout layout_;
+  SumoBackendOptions options_;
+  sim::DemandProfile profile_;
+  sim::DemandGenerator demand_;
+  sim::IdmModel idm_;
+  TempDir dir_;  // network and routes; removed with the backend
+  InternalLanes internal_;
+  std::unique_ptr<Session> session_;
+
+  double time_s_ = 0, dt_ = 0.1;
+  std::int64_t substeps_ = 0;
+  sim::VehicleId next_id_ = 0;
+  std::vector<sim::Vehicle> vehicles_;
+  std::unordered_map<sim::VehicleId, int> index_;
+  Rng rng_;                                   // tie-break draws, as sim::World
+  std::vector<std::deque<Pending>> backlog_;  // per approach link
+  std::vector<std::vector<int>> occupants_;
+  sim::StepEvents events_;
+  sim::MetricsRecorder metrics_;
+  std::vector<sim::DemandGenerator::Arrival> arrivals_;
+};
+
+}  // namespace sacrwb::sumo

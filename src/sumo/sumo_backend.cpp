@@ -1,0 +1,302 @@
+#include "sacrwb/sumo/sumo_backend.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "sacrwb/core/error.h"
+#include "sacrwb/core/rng.h"
+#include "sacrwb/core/units.h"
+
+namespace sacrwb::sumo {
+namespace {
+
+// How far ahead SUMO looks for a vehicle's leader, m (beyond it the road counts as free).
+constexpr double kLeaderSearch_m = 150.0;
+
+}  // namespace
+
+SumoBackend::SumoBackend(const sim::ScenarioConfig& cfg, std::uint64_t seed,
+                         const SumoBackendOptions& options)
+    : cfg_(cfg),
+      layout_(cfg.layout),
+      options_(options),
+      profile_(sim::DemandProfile::from_config(cfg.demand)),
+      idm_({cfg.idm.a_max_mps2, cfg.idm.time_headway_s, cfg.idm.b_comfort_mps2, cfg.idm.s0_m,
+            cfg.world.v_max_mps}) {
+  cfg_.validate();
+  if (cfg_.world.rv_rate < 1.0)
+    throw ConfigError("", "world.rv_rate", "the SUMO backend drives every vehicle (rv_rate 1)");
+  // The same arrival streams as sim::World with this seed.
+  const std::uint64_t world_seed = derive_seed(seed, 0);
+  demand_ = sim::DemandGenerator(&profile_, world_seed);
+  rng_ = Rng(world_seed, 1);
+  dt_ = cfg_.world.dt_s;
+  const std::string net =
+      build_network(layout_, cfg_.world.v_max_mps, options_.junction_type, dir_.path());
+  const std::string routes = write_routes(cfg_, layout_, dir_.path());
+  internal_ = internal_lanes(net, layout_);
+  SessionOptions so;
+  so.step_length_s = dt_;
+  so.time_to_teleport_s = cfg_.world.deadlock_timeout_s;
+  so.seed = seed;
+  session_ = std::make_unique<Session>(net, routes, so);
+  backlog_.resize(static_cast<std::size_t>(sim::kNumApproaches * layout_.lanes_per_road()));
+  occupants_.resize(sim::kNumMovements);
+  metrics_.window_start_s = cfg_.world.warmup_s;
+}
+
+SumoBackend::~SumoBackend() = default;
+
+int SumoBackend::index_of(sim::VehicleId id) const {
+  const auto it = index_.find(id);
+  return it == index_.end() ? -1 : it->second;
+}
+
+int SumoBackend::lane_head(int approach_link) const {
+  int head = -1;
+  for (int i = 0; i < static_cast<int>(vehicles_.size()); ++i) {
+    const sim::Vehicle& v = vehicles_[i];
+    if (v.link == approach_link && !v.crossed && (head < 0 || v.pos_m > vehicles_[head].pos_m))
+      head = i;
+  }
+  return head;
+}
+
+void SumoBackend::begin_decision_interval() {
+  for (auto& v : vehicles_) v.acc_integral = 0.0;
+}
+
+double SumoBackend::free_flow_time_s(sim::MovementId m) const {
+  const sim::Route& r = layout_.route(m);
+  return (r.exit_start_m + layout_.vehicle_length_m()) / cfg_.world.v_max_mps;
+}
+
+sim::Metrics SumoBackend::metrics() const {
+  std::int64_t backlog = 0;
+  for (const auto& q : backlog_) backlog += static_cast<std::int64_t>(q.size());
+  return sim::summarize(metrics_, vehicles_,
+                        static_cast<int>(layout_.controlled_approach_links().size()), backlog,
+                        time_s_);
+}
+
+// Arrivals join their lane's backlog; the first enters when the lane start has the jam
+// distance free, at the fastest speed IDM can brake from comfortably (the built-in rule).
+void SumoBackend::insert() {
+  arrivals_.clear();
+  demand_.generate(time_s_, arrivals_);
+  for (const auto& a : arrivals_)
+    backlog_[static_cast<std::size_t>(layout_.route(a.movement).approach_link)].push_back(
+        {a.time_s, a.movement});
+  for (int link = 0; link < static_cast<int>(backlog_.size()); ++link) {
+    auto& queue = backlog_[static_cast<std::size_t>(link)];
+    if (queue.empty()) continue;
+    double gap = sim::kNoLeaderGap_m, v_leader = 0;
+    for (const auto& u : vehicles_)
+      if (u.link == link && u.pos_m - u.length_m < gap) {
+        gap = u.pos_m - u.length_m;
+        v_leader = u.speed_mps;
+      }
+    if (gap < cfg_.idm.s0_m) continue;
+    double speed = cfg_.world.v_max_mps;
+    while (speed > 0 && idm_.accel(speed, gap, v_leader) < -cfg_.idm.b_comfort_mps2)
+      speed = std::max(0.0, speed - 1.0);
+    const Pending p = queue.front();
+    queue.pop_front();
+    sim::Vehicle v;
+    v.id = next_id_++;
+    v.movement = p.movement;
+    v.link = link;
+    v.pos_m = 0.0;
+    v.d_m = -layout_.route(p.movement).box_entry_m;
+    v.speed_mps = speed;
+    v.length_m = cfg_.layout.vehicle_length_m;
+    v.width_m = cfg_.layout.vehicle_width_m;
+    v.scheduled_s = p.scheduled_s;
+    v.inserted_s = time_s_;
+    v.tiebreak = rng_.uniform();
+    // SUMO places the front at the vehicle's length: the back at the lane start.
+    session_->add(std::to_string(v.id), route_id(v.movement),
+                  sumo_lane(layout_, layout_.link(link).lane), speed, v.length_m);
+    session_->set_speed_mode(
+        std::to_string(v.id),
+        options_.sumo_drives
+            ? kSpeedModeSumo
+            : (cfg_.world.in_box_yielding ? kSpeedModeIgnoreRightOfWay : kSpeedModeIgnoreJunction));
+    index_[v.id] = static_cast<int>(vehicles_.size());
+    vehicles_.push_back(v);
+    events_.inserted.push_back({time_s_, v.id, v.movement});
+    ++metrics_.inserted;
+  }
+}
+
+// Commands of the vehicles in the control zone become the speed SUMO takes over the next step
+// (its safe speed behind the leader still applies); everyone else follows SUMO's IDM.
+void SumoBackend::apply_commands() {
+  if (options_.sumo_drives) return;
+  const double control = cfg_.layout.control_distance_m, b = cfg_.idm.b_comfort_mps2;
+  for (const auto& v : vehicles_) {
+    const std::string id = std::to_string(v.id);
+    if (!v.in_control_zone(control) || v.command.kind == sim::Command::Kind::kFree) {
+      session_->set_speed(id, -1.0);
+      if (v.command.reserved)
+        session_->set_speed_mode(id, kSpeedModeIgnoreJunction);  // the manager keeps foes out
+      continue;
+    }
+    double a = v.command.acc_mps2;
+    if (v.command.kind == sim::Command::Kind::kHold)
+      a = std::max(-b, idm_.accel(v.speed_mps, -v.d_m, 0.0, units::kHoldJamGap_m));
+    a = std::min(a, idm_.accel(v.speed_mps, v.gap_m, v.leader_speed_mps));
+    session_->set_speed(id, std::clamp(v.speed_mps + a * dt_, 0.0, cfg_.world.v_max_mps));
+  }
+}
+
+void SumoBackend::substep(sim::CommandSource& source) {
+  insert();
+  sim::CommandSink sink(vehicles_);
+  source.command(*this, sink);
+  apply_commands();
+  session_->step();
+  time_s_ += dt_;
+  ++substeps_;
+  read_state();
+}
+
+void SumoBackend::read_state() {
+  const double t = time_s_;
+  const bool in_window = t > metrics_.window_start_s;
+  std::vector<char> gone(vehicles_.size(), 0);
+  auto remove_event = [&](int i, sim::RemovalReason reason) {
+    const sim::Vehicle& v = vehicles_[i];
+    events_.removed.push_back({t, v.id, v.movement, reason, v.crossed, v.rl, v.acc_integral});
+    ++metrics_.removed;
+    gone[i] = 1;
+  };
+  auto index_of_name = [&](const std::string& name) {
+    return index_of(static_cast<sim::VehicleId>(std::stol(name)));
+  };
+  for (const auto& c : session_->collisions()) {
+    const int ia = index_of_name(c.collider), ib = index_of_name(c.victim);
+    if (ia < 0 || ib < 0 || gone[ia] || gone[ib]) continue;
+    const sim::Vehicle &a = vehicles_[ia], &b = vehicles_[ib];
+    const sim::Vec2 pa = layout_.pose(a.movement, a.pos_m).p;
+    const sim::Vec2 pb = layout_.pose(b.movement, b.pos_m).p;
+    events_.collisions.push_back(
+        {t, a.id, b.id, a.movement, b.movement, (pa + pb) * 0.5, a.in_box || b.in_box});
+    if (in_window) ++metrics_.collisions;
+    remove_event(ia, sim::RemovalReason::kCollision);
+    remove_event(ib, sim::RemovalReason::kCollision);
+  }
+  for (const auto& name : session_->arrived()) {
+    const int i = index_of_name(name);
+    if (i < 0 || gone[i]) continue;
+    events_.exited.push_back({t, vehicles_[i].id, vehicles_[i].movement});
+    ++metrics_.exited;
+    gone[i] = 1;
+  }
+  metrics_.deadlock_breaks += static_cast<std::int64_t>(session_->teleported().size());
+
+  // Mirror SUMO's state into built-in route coordinates.
+  const double control = cfg_.layout.control_distance_m;
+  double speed_sum = 0;
+  int queued = 0;
+  for (const auto& s : session_->vehicles()) {
+    const int i = index_of_name(s.id);
+    if (i < 0 || gone[i]) continue;
+    sim::Vehicle& v = vehicles_[i];
+    const sim::Route& r = layout_.route(v.movement);
+    const double prev_speed = v.speed_mps;
+    if (s.lane[0] == ':') {
+      const auto& lanes = internal_[v.movement];
+      const double total = lanes.back().offset_m + lanes.back().length_m;
+      for (const auto& l : lanes)
+        if (l.id == s.lane)
+          v.pos_m = r.box_entry_m + (l.offset_m + s.lane_pos_m) / total * r.box_length_m;
+      v.link = r.box_link;
+    } else if (s.lane.find("_in_") != std::string::npos) {
+      v.pos_m = s.lane_pos_m;
+      v.link = r.approach_link;
+    } else {
+      v.pos_m = r.exit_start_m + s.lane_pos_m;
+      v.link = r.exit_link;
+    }
+    v.link_start_m = v.link == r.approach_link ? 0.0
+                     : v.link == r.box_link    ? r.box_entry_m
+                                               : r.exit_start_m;
+    v.d_m = v.pos_m - r.box_entry_m;
+    v.speed_mps = s.speed_mps;
+    v.acc_mps2 = (s.speed_mps - prev_speed) / dt_;
+    v.acc_integral += v.acc_mps2 * dt_;
+    if (v.speed_mps < units::kStoppedSpeed_mps) {
+      v.stopped_for_s += dt_;
+      if (!v.crossed) v.waiting_s += dt_;
+    } else {
+      v.stopped_for_s = 0;
+    }
+    const auto [leader, gap] = session_->leader(s.id, kLeaderSearch_m);
+    const int li = leader.empty() ? -1 : index_of_name(leader);
+    v.leader = li >= 0 ? vehicles_[li].id : sim::kNoVehicle;
+    v.gap_m = li >= 0 ? gap + cfg_.idm.s0_m : sim::kNoLeaderGap_m;  // SUMO's gap excludes minGap
+    v.leader_speed_mps = li >= 0 ? vehicles_[li].speed_mps : 0.0;
+
+    if (v.zone_entered_s < 0 && v.d_m >= -control) {
+      v.zone_entered_s = t;
+      events_.entered_zone.push_back({t, v.id, v.movement});
+    }
+    if (!v.crossed && v.d_m >= 0) {
+      v.crossed = true;
+      v.crossed_s = t;
+      events_.crossed.push_back({t, v.id, v.movement});
+      if (in_window) {
+        ++metrics_.crossed;
+        metrics_.waiting_sum_s += v.waiting_s;
+      }
+    } else if (!v.crossed && v.d_m >= -cfg_.world.at_line_m && lane_head(v.link) == i) {
+      if (v.line_reached_s < 0) v.line_reached_s = t;
+      if (v.stopped_at_line_s < 0 && v.speed_mps < units::kStoppedSpeed_mps)
+        v.stopped_at_line_s = t;
+    }
+    v.in_box = v.d_m > 0 && v.d_m - v.length_m < r.box_length_m;
+    if (v.crossed && !v.left_box && v.d_m - v.length_m >= r.box_length_m) {
+      v.left_box = true;
+      events_.left_box.push_back({t, v.id, v.movement});
+      if (in_window) {
+        ++metrics_.left_box;
+        metrics_.delay_sum_s += (t - v.scheduled_s) - free_flow_time_s(v.movement);
+      }
+    }
+    if (cfg_.world.training() && v.in_box && v.speed_mps < units::kStoppedSpeed_mps) {
+      session_->remove(s.id);  // paper section IV: a stop in the box is a conflict
+      ++metrics_.stopped_in_box;
+      remove_event(i, sim::RemovalReason::kStoppedInBox);
+      continue;
+    }
+    speed_sum += v.speed_mps;
+    if (!v.crossed && v.movement < sim::kNumControlledMovements &&
+        v.speed_mps < units::kStoppedSpeed_mps)
+      ++queued;
+  }
+
+  // Drop the vehicles that left, keeping the order of the others.
+  std::vector<sim::Vehicle> kept;
+  kept.reserve(vehicles_.size());
+  for (std::size_t i = 0; i < vehicles_.size(); ++i)
+    if (!gone[i]) kept.push_back(vehicles_[i]);
+  vehicles_.swap(kept);
+  index_.clear();
+  for (int i = 0; i < static_cast<int>(vehicles_.size()); ++i) index_[vehicles_[i].id] = i;
+  for (auto& occ : occupants_) occ.clear();
+  for (int i = 0; i < static_cast<int>(vehicles_.size()); ++i) {
+    const sim::Vehicle& v = vehicles_[i];
+    if (v.d_m >= 0 && v.d_m < layout_.route(v.movement).box_length_m + v.length_m)
+      occupants_[v.movement].push_back(i);
+  }
+
+  metrics_.vehicle_seconds += static_cast<double>(vehicles_.size()) * dt_;
+  if (!in_window) return;
+  metrics_.window_s += dt_;
+  metrics_.queued_integral += queued * dt_;
+  metrics_.speed_integral += speed_sum * dt_;
+  metrics_.window_vehicle_seconds += static_cast<double>(vehicles_.size()) * dt_;
+}
+
+}  // namespace sacrwb::sumo
