@@ -40,7 +40,7 @@ add_library(sacrwb::env ALIAS sacrwb_env)
 target_link_libraries(sacrwb_env PUBLIC sacrwb::sim)
 
 # SUMO: network generation always; the libsumo session only with SACRWB_WITH_SUMO.
-add_library(sacrwb_sumo sumo/network.cpp sumo/sumo_backend.cpp)
+add_library(sacrwb_sumo sumo/backends.cpp sumo/network.cpp sumo/sumo_backend.cpp)
 add_library(sacrwb::sumo ALIAS sacrwb_sumo)
 target_link_libraries(sacrwb_sumo PUBLIC sacrwb::sim)
 if(SACRWB_WITH_SUMO)
@@ -92,7 +92,7 @@ add_library(sacrwb_experiment
   experiment/wang_trainer.cpp
 )
 add_library(sacrwb::experiment ALIAS sacrwb_experiment)
-target_link_libraries(sacrwb_experiment PUBLIC sacrwb::agents sacrwb::env sacrwb::control)
+target_link_libraries(sacrwb_experiment PUBLIC sacrwb::agents sacrwb::env sacrwb::control sacrwb::sumo)
 target_precompile_headers(sacrwb_experiment REUSE_FROM sacrwb_nn)
 
 add_library(sacrwb_cli_lib

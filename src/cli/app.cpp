@@ -17,6 +17,7 @@ int main_entry(int argc, char** argv) {
   const Runner export_model = add_export(app);
   const Runner analyze = add_analyze(app);
   const Runner compare = add_compare(app);
+  const Runner crosscheck = add_crosscheck(app);
   const Runner ablate = add_ablate(app);
   const Runner report = add_report(app);
   const Runner replay = add_replay(app);
@@ -40,6 +41,7 @@ int main_entry(int argc, char** argv) {
     if (app.got_subcommand("export")) return export_model();
     if (app.got_subcommand("analyze")) return analyze();
     if (app.got_subcommand("compare")) return compare();
+    if (app.got_subcommand("crosscheck")) return crosscheck();
     if (app.got_subcommand("ablate")) return ablate();
     if (app.got_subcommand("report")) return report();
     if (app.got_subcommand("replay")) return replay();

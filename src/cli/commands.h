@@ -20,6 +20,7 @@ Runner add_eval(CLI::App& app);
 Runner add_export(CLI::App& app);
 Runner add_analyze(CLI::App& app);
 Runner add_compare(CLI::App& app);
+Runner add_crosscheck(CLI::App& app);
 Runner add_ablate(CLI::App& app);
 Runner add_report(CLI::App& app);
 Runner add_replay(CLI::App& app);

@@ -1,10 +1,14 @@
 // `sacrwb compare` (paper Table II) and `sacrwb ablate` (paper Table III).
+#include <fstream>
 #include <iostream>
 #include <memory>
+#include <sstream>
 
 #include "commands.h"
+#include "output.h"
 #include "sacrwb/experiment/ablate.h"
 #include "sacrwb/experiment/compare.h"
+#include "sacrwb/experiment/evaluate.h"
 #include "sacrwb/experiment/report.h"
 
 namespace sacrwb::cli {
@@ -45,6 +49,56 @@ Runner add_ablate(CLI::App& app) {
     std::cout << s.table_md << "trained " << s.runs_trained << " runs, reused " << s.runs_reused
               << "; wrote " << o->out_dir << "/table.csv, table.md and " << figures.size()
               << " figures\n";
+    return kExitOk;
+  };
+}
+
+Runner add_crosscheck(CLI::App& app) {
+  struct Args {
+    std::vector<std::string> controllers = {"fcfs", "human", "idm"}, demands = {"low", "medium"};
+    std::string out;
+    std::int64_t seeds = 3, episodes = 1, steps = 1000;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* sub = app.add_subcommand(
+      "crosscheck", "Run controllers on both backends (built-in, SUMO) and compare the metrics");
+  sub->add_option("--controller", a->controllers, "Comma-separated rule controllers")
+      ->delimiter(',')
+      ->capture_default_str();
+  sub->add_option("--demand", a->demands, "Comma-separated demands")
+      ->delimiter(',')
+      ->capture_default_str();
+  sub->add_option("--seeds", a->seeds, "Evaluation seeds (1001..)")->capture_default_str();
+  sub->add_option("--episodes", a->episodes, "Episodes per seed")->capture_default_str();
+  sub->add_option("--steps", a->steps, "Decision steps per episode")->capture_default_str();
+  sub->add_option("--out", a->out, "Also write the table to this Markdown file");
+  return [a] {
+    std::ostringstream md;
+    md << "| controller | demand | metric | built-in | SUMO | SUMO / built-in - 1 |\n"
+          "|---|---|---|---|---|---|\n";
+    for (const auto& c : a->controllers)
+      for (const auto& d : a->demands) {
+        experiment::EvalReport r[2];
+        for (int b = 0; b < 2; ++b) {
+          experiment::EvalOptions o;
+          o.controller = c;
+          o.demand = d;
+          o.seeds = a->seeds;
+          o.episodes = a->episodes;
+          o.steps = a->steps;
+          o.backend = b ? "sumo" : "builtin";
+          r[b] = experiment::evaluate(o);
+        }
+        for (const char* key : {"awt_s", "aql_veh", "delay_s", "collision_rate_pct", "crossed"}) {
+          const double x = r[0].metric(key).mean, y = r[1].metric(key).mean;
+          md << "| " << c << " | " << d << " | " << key << " | " << format_number(x) << " | "
+             << format_number(y) << " | "
+             << (x != 0 ? format_number(100.0 * (y / x - 1.0)) + " %" : "-") << " |\n";
+        }
+        std::cerr << "crosscheck: " << c << " at " << d << " done\n";
+      }
+    std::cout << md.str();
+    if (!a->out.empty()) std::ofstream(a->out) << md.str();
     return kExitOk;
   };
 }

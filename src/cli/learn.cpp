@@ -90,7 +90,8 @@ Runner add_eval(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("eval", "Evaluate a trained run or a rule controller");
   sub->add_option("--run", a->opt.run_dir, "Run directory of a trained policy");
   sub->add_option("--controller", a->opt.controller,
-                  "Rule controller: idm | human | fcfs | signal | aim");
+                  "Rule controller: idm | human | fcfs | signal | aim | sumo:allway_stop | "
+                  "sumo:priority | sumo:traffic_light (with --backend sumo)");
   sub->add_option("--config", a->opt.config_path, "TOML config (with --controller)");
   sub->add_option("--set", a->opt.overrides, "Override a config key: section.key=value");
   sub->add_option("--demand", a->opt.demand, "low | medium | high | ramp | FILE.csv");
@@ -104,6 +105,8 @@ Runner add_eval(CLI::App& app) {
   sub->add_option("--warmup-s", a->opt.warmup_s, "Exclude the first seconds of each episode")
       ->capture_default_str();
   sub->add_option("--threads", a->opt.threads, "LibTorch intra-op threads")->capture_default_str();
+  sub->add_option("--backend", a->opt.backend, "builtin | sumo (SUMO through libsumo)")
+      ->capture_default_str();
   sub->add_option("--format", a->format, "table | json")->capture_default_str();
   return [a] { return run_eval(*a); };
 }

@@ -11,6 +11,7 @@
 #include "sacrwb/experiment/train_config.h"
 #include "sacrwb/sim/config.h"
 #include "sacrwb/sim/world.h"
+#include "sacrwb/sumo/backends.h"
 
 namespace sacrwb::cli {
 namespace {
@@ -25,6 +26,7 @@ struct SimulateArgs {
   std::string config_path;
   std::string format = "table";
   std::string trace_path;
+  std::string backend = "builtin";
   std::vector<std::string> overrides;
   std::uint64_t seed = 1;
   std::int64_t steps = 1000;
@@ -45,8 +47,14 @@ int run_simulate(const SimulateArgs& a) {
   }
   const auto names = control::rule_controller_names();
   for (const auto& c : controllers)
-    if (std::find(names.begin(), names.end(), c) == names.end())
-      bad_value("--controller", c, "idm, human, fcfs, signal, aim (or a comma-separated list)");
+    if (std::find(names.begin(), names.end(), c) == names.end() &&
+        sumo::sumo_junction_of(c).empty())
+      bad_value("--controller", c,
+                std::string("idm, human, fcfs, signal, aim, ") + sumo::kSumoBaselines +
+                    " (or a comma-separated list)");
+  const auto backends = sumo::backend_names();
+  if (std::find(backends.begin(), backends.end(), a.backend) == backends.end())
+    bad_value("--backend", a.backend, "builtin, sumo");
   if (controllers.size() > 1 && !a.trace_path.empty())
     bad_value("--trace", a.trace_path, "one file per run: give a single --controller");
   if (a.format != "table" && a.format != "json") bad_value("--format", a.format, "table, json");
@@ -70,12 +78,15 @@ int run_simulate(const SimulateArgs& a) {
 
   std::vector<Row> rows;
   for (const auto& name : controllers) {
-    sim::World world(cfg.scenario, a.seed);
-    auto controller = control::make_rule_controller(name, cfg.control);
+    // SUMO's junction baselines: SUMO drives, the controller's commands are not applied.
+    const std::string junction = sumo::sumo_junction_of(name);
+    const auto world =
+        sumo::make_backend(junction.empty() ? a.backend : "sumo", cfg.scenario, a.seed, junction);
+    auto controller = control::make_rule_controller(junction.empty() ? name : "idm", cfg.control);
     control::EpisodeOptions opt;
     opt.decision_steps = a.steps;
     opt.trace_path = a.trace_path;
-    const control::EpisodeResult r = run_episode(world, *controller, cfg.control.human, opt);
+    const control::EpisodeResult r = run_episode(*world, *controller, cfg.control.human, opt);
     Row row = r.metrics.items();
     row.push_back({"steps", static_cast<double>(a.steps)});
     row.push_back({"seed", static_cast<double>(a.seed)});
@@ -83,13 +94,15 @@ int run_simulate(const SimulateArgs& a) {
     if (a.format == "json")  // one object per line, one line per controller
       std::cout << to_json(row, {{"controller", name},
                                  {"demand", cfg.scenario.demand.profile},
+                                 {"backend", junction.empty() ? a.backend : "sumo"},
                                  {"layout", cfg.scenario.layout.layout}})
                 << "\n";
     rows.push_back(std::move(row));
   }
   if (a.format == "table") {
     std::cout << "demand " << cfg.scenario.demand.profile << ", layout "
-              << cfg.scenario.layout.layout << ", seed " << a.seed << ", " << a.steps << " steps\n";
+              << cfg.scenario.layout.layout << ", backend " << a.backend << ", seed " << a.seed
+              << ", " << a.steps << " steps\n";
     print_table(std::cout, controllers, rows);
   }
   return kExitOk;
@@ -113,6 +126,8 @@ Runner add_simulate(CLI::App& app) {
   sub->add_option("--set", args->overrides, "Override a config key: section.key=value");
   sub->add_option("--format", args->format, "table | json")->capture_default_str();
   sub->add_option("--trace", args->trace_path, "Write every vehicle's state per decision step");
+  sub->add_option("--backend", args->backend, "builtin | sumo (SUMO through libsumo)")
+      ->capture_default_str();
   return [args] { return run_simulate(*args); };
 }
 

@@ -11,6 +11,7 @@
 #include "sacrwb/experiment/policy.h"
 #include "sacrwb/experiment/train_config.h"
 #include "sacrwb/sim/world.h"
+#include "sacrwb/sumo/backends.h"
 
 namespace sacrwb::experiment {
 
@@ -57,7 +58,11 @@ EvalReport evaluate(const EvalOptions& o) {
   if (o.min_crossed < 0) throw ConfigError("", "", "--min-crossed: must be at least 0");
   set_torch_threads(static_cast<int>(o.threads));
 
+  if (o.backend != "builtin" && o.backend != "sumo")
+    throw ConfigError("", "",
+                      "--backend: '" + o.backend + "' is not allowed; allowed: builtin, sumo");
   TrainConfig cfg;
+  std::string junction;  // SUMO's own junction control (`sumo:TYPE`)
   std::unique_ptr<control::Controller> controller;
   EvalReport rep;
   if (!o.run_dir.empty()) {
@@ -69,7 +74,9 @@ EvalReport evaluate(const EvalOptions& o) {
     rep.controller = cfg.algorithm + ":" + o.run_dir;
   } else {
     cfg = load_train_config(o.config_path, o.overrides);
-    controller = control::make_rule_controller(o.controller, cfg.control);
+    junction = sumo::sumo_junction_of(o.controller);
+    controller =
+        control::make_rule_controller(junction.empty() ? o.controller : "idm", cfg.control);
     rep.controller = o.controller;
   }
   cfg.scenario.world.mode = "test";
@@ -93,8 +100,13 @@ EvalReport evaluate(const EvalOptions& o) {
   std::int64_t episodes_run = 0;  // per seed
   auto run_one = [&](std::int64_t s, std::int64_t e) {
     const auto seed = static_cast<std::uint64_t>(o.first_seed + s);
-    sim::World world(cfg.scenario, layout, profile,
-                     derive_seed(seed, static_cast<std::uint64_t>(e)));
+    const std::uint64_t world_seed = derive_seed(seed, static_cast<std::uint64_t>(e));
+    std::unique_ptr<sim::Backend> backend;
+    if (o.backend == "builtin" && junction.empty())
+      backend = std::make_unique<sim::World>(cfg.scenario, layout, profile, world_seed);
+    else
+      backend = sumo::make_backend("sumo", cfg.scenario, world_seed, junction);
+    sim::Backend& world = *backend;
     if (o.record_series) {
       rep.series.resize(static_cast<std::size_t>(o.steps));
       opt.on_step = [&](std::int64_t step) {

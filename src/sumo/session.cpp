@@ -2,6 +2,7 @@
 
 #include <libsumo/libsumo.h>
 
+#include <iostream>
 #include <limits>
 
 #include "sacrwb/core/error.h"
@@ -30,35 +31,33 @@ std::string Session::version() { return libsumo::Simulation::getVersion().second
 Session::Session(const std::string& net_file, const std::string& routes_file,
                  const SessionOptions& o) {
   if (g_open) throw Error("SUMO: a simulation is already open in this process");
-  const std::vector<std::string> args = {"sumo",
-                                         "--net-file",
-                                         net_file,
-                                         "--route-files",
-                                         routes_file,
-                                         "--step-length",
-                                         std::to_string(o.step_length_s),
-                                         "--collision.action",
-                                         "remove",
-                                         "--collision.check-junctions",
-                                         "true",
-                                         "--waiting-time-memory",
-                                         std::to_string(o.waiting_memory_s),
-                                         "--time-to-teleport",
-                                         std::to_string(o.time_to_teleport_s),
-                                         "--seed",
-                                         std::to_string(o.seed % 2147483647ULL),
-                                         "--no-step-log",
-                                         "true",
-                                         "--no-warnings",
-                                         "true",
-                                         "--duration-log.disable",
-                                         "true",
-                                         "--default.action-step-length",
-                                         std::to_string(o.step_length_s)};
+  std::vector<std::string> args = {"sumo"};
+  auto option = [&args](const char* name, const std::string& value) {
+    args.push_back(name);
+    args.push_back(value);
+  };
+  option("--net-file", net_file);
+  option("--route-files", routes_file);
+  option("--step-length", std::to_string(o.step_length_s));
+  option("--default.action-step-length", std::to_string(o.step_length_s));
+  option("--collision.action", "remove");
+  option("--collision.check-junctions", "true");
+  option("--waiting-time-memory", std::to_string(o.waiting_memory_s));
+  option("--ignore-junction-blocker", std::to_string(o.junction_blocker_s));
+  option("--time-to-teleport", std::to_string(o.time_to_teleport_s));
+  option("--seed", std::to_string(o.seed % 2147483647ULL));
+  option("--no-step-log", "true");
+  option("--no-warnings", "true");
+  option("--duration-log.disable", "true");
+  // SUMO switches std::cout to fixed two-decimal output; our tables and JSON keep theirs.
+  const std::ios_base::fmtflags flags = std::cout.flags();
+  const std::streamsize precision = std::cout.precision();
   guarded("starting the simulation", [&] {
     libsumo::Simulation::start(args);
     return 0;
   });
+  std::cout.flags(flags);
+  std::cout.precision(precision);
   g_open = true;
 }
 

@@ -8,9 +8,14 @@
 #include <set>
 #include <sstream>
 
+#include "sacrwb/control/controller.h"
+#include "sacrwb/control/runner.h"
 #include "sacrwb/core/error.h"
+#include "sacrwb/sim/world.h"
+#include "sacrwb/sumo/backends.h"
 #include "sacrwb/sumo/network.h"
 #include "sacrwb/sumo/session.h"
+#include "sacrwb/sumo/sumo_backend.h"
 
 namespace sacrwb::sumo {
 namespace {
@@ -221,6 +226,43 @@ TEST(SumoSession, OneSimulationPerProcessAndClearErrors) {
   EXPECT_THROW(Session(net, routes, SessionOptions{}), Error);
   EXPECT_THROW(s.add("x", "no_such_route", 0, -1.0), Error);
   EXPECT_FALSE(Session::version().empty());
+}
+
+TEST(SumoBackend, FcfsCrossesSafelyAndConservesVehicles) {
+  sim::ScenarioConfig sc;
+  SumoBackend sumo(sc, 1);
+  const control::ControlConfig cc;
+  auto fcfs = control::make_rule_controller("fcfs", cc);
+  control::EpisodeOptions o;
+  o.decision_steps = 300;
+  const sim::Metrics m = control::run_episode(sumo, *fcfs, cc.human, o).metrics;
+  EXPECT_GE(m.crossed, 50);
+  EXPECT_EQ(m.collisions, 0);
+  EXPECT_EQ(m.inserted, m.exited + m.removed + m.present);
+  EXPECT_GT(m.awt_s, 0.0);  // FCFS holds vehicles at the line
+}
+
+// The same controller, demand and seed in both backends: the same arrivals (crossings agree
+// closely) and waiting of the same order.
+TEST(SumoBackend, AgreesWithTheBuiltInSimulatorOnArrivalsAndWaiting) {
+  sim::ScenarioConfig sc;
+  const control::ControlConfig cc;
+  sim::Metrics m[2];
+  for (int b = 0; b < 2; ++b) {
+    const auto backend = make_backend(b ? "sumo" : "builtin", sc, 7);
+    auto human = control::make_rule_controller("human", cc);
+    control::EpisodeOptions o;
+    o.decision_steps = 400;
+    m[b] = control::run_episode(*backend, *human, cc.human, o).metrics;
+  }
+  EXPECT_EQ(m[0].inserted, m[1].inserted);
+  EXPECT_NEAR(static_cast<double>(m[1].crossed), static_cast<double>(m[0].crossed),
+              0.05 * static_cast<double>(m[0].crossed));
+  EXPECT_GT(m[1].awt_s, 0.5 * m[0].awt_s);
+  EXPECT_LT(m[1].awt_s, 2.0 * m[0].awt_s);
+  EXPECT_THROW(make_backend("carla", sc, 1), ConfigError);
+  EXPECT_THROW(sumo_junction_of("sumo:roundabout"), ConfigError);
+  EXPECT_EQ(sumo_junction_of("sumo:allway_stop"), "allway_stop");
 }
 #endif
 

@@ -13,8 +13,14 @@ namespace sacrwb::sumo {
 
 struct SessionOptions {
   double step_length_s = 0.1;
-  double time_to_teleport_s = 10.0;  // SUMO's deadlock breaker (our world.deadlock_timeout_s)
-  double waiting_memory_s = 1e6;     // --waiting-time-memory: the whole episode
+  // SUMO's deadlock breakers. A vehicle that blocks the junction is ignored by its foes after
+  // junction_blocker_s (the built-in in-box deadlock breaker, world.deadlock_timeout_s); one
+  // stuck for time_to_teleport_s is teleported (counted as a deadlock break). Vehicles held at
+  // the line by a controller or a red light are not stuck, so the teleport time is SUMO's
+  // default, not the built-in timeout.
+  double junction_blocker_s = 10.0;
+  double time_to_teleport_s = 300.0;
+  double waiting_memory_s = 1e6;  // --waiting-time-memory: the whole episode
   std::uint64_t seed = 1;
 };
 
