@@ -3,6 +3,11 @@ find_package(benchmark REQUIRED)
 add_executable(sim_throughput sim_throughput.cpp)
 target_link_libraries(sim_throughput PRIVATE sacrwb::control benchmark::benchmark)
 
+if(SACRWB_WITH_SUMO)
+  add_executable(backend_compare backend_compare.cpp)
+  target_link_libraries(backend_compare PRIVATE sacrwb::control sacrwb::sumo benchmark::benchmark)
+endif()
+
 add_executable(sac_update sac_update.cpp)
 target_link_libraries(sac_update PRIVATE sacrwb::experiment benchmark::benchmark)
 target_precompile_headers(sac_update REUSE_FROM sacrwb_nn)

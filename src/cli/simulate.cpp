@@ -102,7 +102,9 @@ int run_simulate(const SimulateArgs& a) {
   if (a.format == "table") {
     std::cout << "demand " << cfg.scenario.demand.profile << ", layout "
               << cfg.scenario.layout.layout << ", backend " << a.backend << ", seed " << a.seed
-              << ", " << a.steps << " steps\n";
+              << ", " << a.steps << " steps"
+              << (a.controller.find("sumo:") != std::string::npos ? " (sumo:* always on SUMO)" : "")
+              << "\n";
     print_table(std::cout, controllers, rows);
   }
   return kExitOk;

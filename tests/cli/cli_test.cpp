@@ -70,7 +70,10 @@ TEST(Cli, BadValuesExitTwo) {
                            "compare --out x --set compare.runs=a",
                            "ablate --out x --set ablation.seeds=one",
                            "report no/such/dir",
-                           "export --run no/such/run --out x"}) {
+                           "export --run no/such/run --out x",
+                           "simulate --backend carla",
+                           "simulate --controller sumo:roundabout --backend sumo",
+                           "eval --controller fcfs --backend carla"}) {
     const Result r = run(args);
     EXPECT_EQ(r.code, 2) << args << "\n" << r.out;
     EXPECT_EQ(lines(r.out), 1) << args << "\n" << r.out;
@@ -186,6 +189,18 @@ TEST(Cli, AblateTrainsInParallelReusesRunsAndWritesTheTable) {
   EXPECT_NE(again.out.find("trained 0 runs, reused 4"), std::string::npos) << again.out;
   // A bad variant is refused before anything starts.
   EXPECT_EQ(run("ablate --out " + dir + " --set ablation.variants=full,half").code, 2);
+}
+
+TEST(Cli, SimulateOnSumoGivesTheSameKeys) {
+  const Result b = run("simulate --controller fcfs --steps 200 --format json");
+  const Result s = run("simulate --backend sumo --controller fcfs --steps 200 --format json");
+  ASSERT_EQ(b.code, 0) << b.out;
+  ASSERT_EQ(s.code, 0) << s.out;
+  EXPECT_NE(s.out.find("\"backend\":\"sumo\""), std::string::npos) << s.out;
+  for (const char* key :
+       {"\"awt_s\"", "\"aql_veh\"", "\"collision_rate_pct\"", "\"crossed\"", "\"deadlock_breaks\""})
+    EXPECT_NE(s.out.find(key), std::string::npos) << key;
+  EXPECT_EQ(lines(s.out), 1) << s.out;  // nothing of SUMO's own output on our streams
 }
 
 }  // namespace
