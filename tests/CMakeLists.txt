@@ -23,7 +23,7 @@ sacrwb_test(test_cli SOURCES cli/cli_test.cpp LIBS sacrwb::core)
 target_compile_definitions(test_cli PRIVATE SACRWB_BINARY="$<TARGET_FILE:sacrwb>")
 add_dependencies(test_cli sacrwb)
 if(SACRWB_WITH_SUMO)  # netconvert and libsumo come with the same package
-  sacrwb_test(test_sumo SOURCES sumo/sumo_test.cpp LIBS sacrwb::sumo sacrwb::control)
+  sacrwb_test(test_sumo SOURCES sumo/sumo_test.cpp LIBS sacrwb::sumo sacrwb::control sacrwb::env)
 endif()
 sacrwb_test(test_replay SOURCES experiment/replay_test.cpp LIBS sacrwb::experiment)
 sacrwb_test(test_report SOURCES experiment/report_test.cpp LIBS sacrwb::experiment)

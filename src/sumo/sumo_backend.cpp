@@ -37,7 +37,7 @@ SumoBackend::SumoBackend(const sim::ScenarioConfig& cfg, std::uint64_t seed,
   internal_ = internal_lanes(net, layout_);
   SessionOptions so;
   so.step_length_s = dt_;
-  so.time_to_teleport_s = cfg_.world.deadlock_timeout_s;
+  so.junction_blocker_s = cfg_.world.deadlock_timeout_s;
   so.seed = seed;
   session_ = std::make_unique<Session>(net, routes, so);
   backlog_.resize(static_cast<std::size_t>(sim::kNumApproaches * layout_.lanes_per_road()));
@@ -102,31 +102,48 @@ void SumoBackend::insert() {
       speed = std::max(0.0, speed - 1.0);
     const Pending p = queue.front();
     queue.pop_front();
-    sim::Vehicle v;
-    v.id = next_id_++;
-    v.movement = p.movement;
-    v.link = link;
-    v.pos_m = 0.0;
-    v.d_m = -layout_.route(p.movement).box_entry_m;
-    v.speed_mps = speed;
-    v.length_m = cfg_.layout.vehicle_length_m;
-    v.width_m = cfg_.layout.vehicle_width_m;
-    v.scheduled_s = p.scheduled_s;
-    v.inserted_s = time_s_;
-    v.tiebreak = rng_.uniform();
     // SUMO places the front at the vehicle's length: the back at the lane start.
-    session_->add(std::to_string(v.id), route_id(v.movement),
-                  sumo_lane(layout_, layout_.link(link).lane), speed, v.length_m);
-    session_->set_speed_mode(
-        std::to_string(v.id),
-        options_.sumo_drives
-            ? kSpeedModeSumo
-            : (cfg_.world.in_box_yielding ? kSpeedModeIgnoreRightOfWay : kSpeedModeIgnoreJunction));
-    index_[v.id] = static_cast<int>(vehicles_.size());
-    vehicles_.push_back(v);
-    events_.inserted.push_back({time_s_, v.id, v.movement});
-    ++metrics_.inserted;
+    add_vehicle(p.movement, cfg_.layout.vehicle_length_m, speed, p.scheduled_s);
   }
+}
+
+sim::VehicleId SumoBackend::add_vehicle(sim::MovementId m, double pos_m, double speed_mps,
+                                        double scheduled_s) {
+  const sim::Route& r = layout_.route(m);
+  sim::Vehicle v;
+  v.id = next_id_++;
+  v.movement = m;
+  v.link = r.approach_link;
+  v.pos_m = pos_m;
+  v.d_m = pos_m - r.box_entry_m;
+  v.speed_mps = speed_mps;
+  v.length_m = cfg_.layout.vehicle_length_m;
+  v.width_m = cfg_.layout.vehicle_width_m;
+  v.scheduled_s = scheduled_s;
+  v.inserted_s = time_s_;
+  v.tiebreak = rng_.uniform();
+  const std::string name = std::to_string(v.id);
+  session_->add(name, route_id(m), sumo_lane(layout_, layout_.link(v.link).lane), speed_mps, pos_m);
+  const int mode = options_.sumo_drives         ? kSpeedModeSumo
+                   : cfg_.world.in_box_yielding ? kSpeedModeIgnoreRightOfWay
+                                                : kSpeedModeIgnoreJunction;
+  session_->set_speed_mode(name, mode);
+  index_[v.id] = static_cast<int>(vehicles_.size());
+  vehicles_.push_back(v);
+  events_.inserted.push_back({time_s_, v.id, v.movement});
+  ++metrics_.inserted;
+  return v.id;
+}
+
+sim::VehicleId SumoBackend::spawn(const sim::SpawnSpec& spec) {
+  if (spec.movement < 0 || spec.movement >= sim::kNumMovements)
+    throw Error("spawn: movement out of range");
+  const sim::Route& r = layout_.route(spec.movement);
+  const double pos = r.box_entry_m + spec.d_m;
+  if (spec.d_m >= 0 || pos < cfg_.layout.vehicle_length_m)
+    throw Error("spawn: the SUMO backend places vehicles on their approach only");
+  return add_vehicle(spec.movement, pos, std::clamp(spec.speed_mps, 0.0, cfg_.world.v_max_mps),
+                     time_s_);
 }
 
 // Commands of the vehicles in the control zone become the speed SUMO takes over the next step

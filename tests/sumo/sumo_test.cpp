@@ -11,6 +11,7 @@
 #include "sacrwb/control/controller.h"
 #include "sacrwb/control/runner.h"
 #include "sacrwb/core/error.h"
+#include "sacrwb/env/observation.h"
 #include "sacrwb/sim/world.h"
 #include "sacrwb/sumo/backends.h"
 #include "sacrwb/sumo/network.h"
@@ -263,6 +264,58 @@ TEST(SumoBackend, AgreesWithTheBuiltInSimulatorOnArrivalsAndWaiting) {
   EXPECT_THROW(make_backend("carla", sc, 1), ConfigError);
   EXPECT_THROW(sumo_junction_of("sumo:roundabout"), ConfigError);
   EXPECT_EQ(sumo_junction_of("sumo:allway_stop"), "allway_stop");
+}
+
+// Holds every vehicle in the control zone at its line.
+struct HoldAll final : sim::CommandSource {
+  void command(const sim::TrafficView& view, sim::CommandSink& sink) override {
+    for (int i = 0; i < static_cast<int>(view.vehicles().size()); ++i)
+      sink.set(i, sim::Command::hold());
+  }
+};
+
+// A hand-placed situation in both backends gives the same observation: W-GL and N-GS held at
+// their lines for 15 s (waiting), the ego S-GS and E-GL approaching.
+TEST(SumoBackend, ObservationOfAHandPlacedSituationMatchesTheBuiltIn) {
+  sim::ScenarioConfig sc;
+  sc.demand.profile = "none";
+  using sim::Approach;
+  using sim::Turn;
+  const sim::SpawnSpec waiting[] = {
+      {sim::movement_id(Approach::kWest, Turn::kLeft), -2.0, 0.0},
+      {sim::movement_id(Approach::kNorth, Turn::kStraight), -3.0, 0.0}};
+  const sim::SpawnSpec moving[] = {
+      {sim::movement_id(Approach::kSouth, Turn::kStraight), -28.0, 6.0},
+      {sim::movement_id(Approach::kEast, Turn::kLeft), -60.0, 8.0}};
+  sim::World world(sc, 1);
+  SumoBackend sumo(sc, 1);
+  std::vector<float> obs[2];
+  const env::EnvConfig ec;
+  for (int b = 0; b < 2; ++b) {
+    sim::Backend& backend = b ? static_cast<sim::Backend&>(sumo) : world;
+    auto spawn = [&](const sim::SpawnSpec& s) { return b ? sumo.spawn(s) : world.spawn(s); };
+    HoldAll hold;
+    for (const auto& s : waiting) spawn(s);
+    for (int i = 0; i < 150; ++i) backend.substep(hold);
+    const sim::VehicleId ego = spawn(moving[0]);
+    spawn(moving[1]);
+    for (int i = 0; i < 10; ++i) backend.substep(hold);
+    const int e = backend.index_of(ego);
+    ASSERT_GE(e, 0) << b;
+    env::ObservationBuilder builder(ec.obs, ec.reward, backend.config(), backend.layout());
+    obs[b].assign(static_cast<std::size_t>(builder.dim()), 0.0f);
+    builder.write(builder.summarize(backend), backend.vehicles()[e], obs[b].data());
+  }
+  // d_inter and speed of the ego within 0.75 m and 0.5 m/s of each other (SUMO integrates
+  // positions with Euler steps, the built-in world ballistically), waiting times within 3 s
+  // (SUMO's held vehicles creep to their stop more slowly), the counts and the empty box
+  // exactly.
+  EXPECT_NEAR(obs[1][0], obs[0][0], 0.75 / 30.0);
+  EXPECT_NEAR(obs[1][1], obs[0][1], 0.5 / 10.0);
+  for (std::size_t i = 2; i < obs[0].size(); ++i)
+    EXPECT_NEAR(obs[1][i], obs[0][i], i < 10 ? 3.0 / 300.0 : 1e-6) << "index " << i;
+  EXPECT_GT(obs[0][2 + 3], 0.03f);  // W-GL's waiting is in the observation (4th for S-GS)
+  EXPECT_GT(obs[1][2 + 3], 0.03f);
 }
 #endif
 

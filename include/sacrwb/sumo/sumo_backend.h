@@ -17,6 +17,7 @@
 #include "sacrwb/sim/backend.h"
 #include "sacrwb/sim/demand.h"
 #include "sacrwb/sim/idm.h"
+#include "sacrwb/sim/world.h"
 #include "sacrwb/sumo/network.h"
 #include "sacrwb/sumo/session.h"
 
@@ -53,12 +54,17 @@ class SumoBackend final : public sim::Backend {
   sim::Metrics metrics() const override;
   std::int64_t steps() const override { return substeps_; }
 
+  // A vehicle placed by hand on its approach (spec.d_m < 0; tests, scripted scenarios). SUMO
+  // inserts it in the next sub-step.
+  sim::VehicleId spawn(const sim::SpawnSpec& spec);
+
  private:
   struct Pending {
     double scheduled_s;
     sim::MovementId movement;
   };
   void insert();
+  sim::VehicleId add_vehicle(sim::MovementId m, double pos_m, double speed_mps, double scheduled_s);
   void apply_commands();
   void read_state();
   double free_flow_time_s(sim::MovementId m) const;
