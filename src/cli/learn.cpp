@@ -74,6 +74,8 @@ Runner add_train(CLI::App& app) {
   sub->add_option("--seed", a->seed, "Seed (overrides train.seed)");
   sub->add_option("--threads", a->threads, "LibTorch intra-op threads (default 1)");
   sub->add_flag("--quiet", a->opt.quiet, "No progress output");
+  sub->add_option("--backend", a->opt.backend, "builtin | sumo (episodes in SUMO, slower)")
+      ->capture_default_str();
   return [a] {
     if (a->seed >= 0) a->opt.seed = a->seed;
     if (a->threads > 0) a->opt.threads = a->threads;

@@ -27,6 +27,8 @@ Environment::Environment(const EnvConfig& cfg, BackendFactory factory)
     : cfg_(cfg), factory_(std::move(factory)) {}
 
 void Environment::reset(std::uint64_t seed) {
+  builder_.reset();
+  backend_.reset();  // before the next one: SUMO holds one simulation per process
   backend_ = factory_(seed);
   builder_ = std::make_unique<ObservationBuilder>(cfg_.obs, cfg_.reward, backend_->config(),
                                                   backend_->layout());

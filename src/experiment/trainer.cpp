@@ -19,6 +19,7 @@
 #include "sacrwb/experiment/policy.h"
 #include "sacrwb/experiment/train.h"
 #include "sacrwb/sim/world.h"
+#include "sacrwb/sumo/backends.h"
 #include "trainer_common.h"
 
 namespace sacrwb::experiment {
@@ -45,13 +46,15 @@ struct EpisodeStats {
 
 const std::vector<std::string>& metric_columns() { return kMetricColumnList; }
 
-TrainingEnv::TrainingEnv(const TrainConfig& cfg)
+TrainingEnv::TrainingEnv(const TrainConfig& cfg, const std::string& backend)
     : layout(std::make_shared<const sim::Layout>(cfg.scenario.layout)),
       profile(std::make_shared<const sim::DemandProfile>(
           sim::DemandProfile::from_config(cfg.scenario.demand))),
       human(cfg.control.human),
       env(cfg.env,
-          [scenario = cfg.scenario, l = layout, p = profile](std::uint64_t s) {
+          [scenario = cfg.scenario, l = layout, p = profile,
+           backend](std::uint64_t s) -> std::unique_ptr<sim::Backend> {
+            if (backend == "sumo") return sumo::make_backend("sumo", scenario, s);
             return std::make_unique<sim::World>(scenario, l, p, s);
           }),
       obs_dim(env::kBaseObsDim + (cfg.env.obs.movement_onehot ? 2 : 0)) {
@@ -100,6 +103,9 @@ std::string fmt(double v, int prec = 3) {
 
 TrainSummary train(const TrainOptions& o) {
   if (o.out_dir.empty()) throw ConfigError("", "", "--out: a run directory is required");
+  if (o.backend != "builtin" && o.backend != "sumo")
+    throw ConfigError("", "",
+                      "--backend: '" + o.backend + "' is not allowed; allowed: builtin, sumo");
   const fs::path dir(o.out_dir);
   const fs::path ckpt_path = dir / kCheckpointFile;
   const fs::path metrics_path = dir / kMetricsFile;
@@ -124,7 +130,7 @@ TrainSummary train(const TrainOptions& o) {
   if (cfg.algorithm == "wang") return train_wang(cfg, o);
 
   const std::uint64_t seed = static_cast<std::uint64_t>(cfg.train.seed);
-  TrainingEnv training(cfg);
+  TrainingEnv training(cfg, o.backend);
   env::Environment& env = training.env;
   const int dim = training.obs_dim;
   agents::Sac sac(dim, cfg.sac, seed);

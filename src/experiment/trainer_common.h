@@ -16,7 +16,7 @@ namespace sacrwb::experiment {
 // The training environment of a config: built-in worlds sharing one layout and demand
 // profile, seeded per episode, with 'human' driving the vehicles the learner does not.
 struct TrainingEnv {
-  explicit TrainingEnv(const TrainConfig& cfg);
+  TrainingEnv(const TrainConfig& cfg, const std::string& backend);
   std::shared_ptr<const sim::Layout> layout;
   std::shared_ptr<const sim::DemandProfile> profile;
   control::HumanController human;

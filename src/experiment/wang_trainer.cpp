@@ -38,7 +38,7 @@ TrainSummary train_wang(const TrainConfig& cfg, const TrainOptions& o) {
   const fs::path dir(o.out_dir);
   const fs::path ckpt_path = dir / kCheckpointFile, metrics_path = dir / kMetricsFile;
   const std::uint64_t seed = static_cast<std::uint64_t>(cfg.train.seed);
-  TrainingEnv training(cfg);
+  TrainingEnv training(cfg, o.backend);
   env::Environment& env = training.env;
   const int dim = training.obs_dim;
   agents::Dqn dqn(dim, 2, cfg.dqn, seed);

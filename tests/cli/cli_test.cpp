@@ -203,4 +203,23 @@ TEST(Cli, SimulateOnSumoGivesTheSameKeys) {
   EXPECT_EQ(lines(s.out), 1) << s.out;  // nothing of SUMO's own output on our streams
 }
 
+TEST(Cli, TrainAndEvalOnSumo) {
+  const std::string cfg = ::testing::TempDir() + "tiny_sumo.toml";
+  std::ofstream(cfg) << "variant = \"no-risk\"\n[episode]\nsteps = 60\n[train]\nepisodes = 2\n"
+                        "[sac]\nhidden = 32\nbatch = 32\nreplay_capacity = 20000\n"
+                        "warmup_steps = 30\n";
+  const std::string run_dir = ::testing::TempDir() + "tiny_sumo_run";
+  std::system(("rm -rf " + run_dir).c_str());
+  const Result t = run("train --backend sumo --config " + cfg + " --out " + run_dir + " --quiet");
+  ASSERT_EQ(t.code, 0) << t.out;
+  std::ifstream metrics(run_dir + "/metrics.csv");
+  int rows = 0;
+  for (std::string line; std::getline(metrics, line);) ++rows;
+  EXPECT_EQ(rows, 3);  // header + 2 episodes
+  const Result e =
+      run("eval --run " + run_dir + " --backend sumo --seeds 1 --episodes 1 --steps 60");
+  EXPECT_EQ(e.code, 0) << e.out;
+  EXPECT_EQ(run("train --backend carla --config " + cfg + " --out " + run_dir + "2").code, 2);
+}
+
 }  // namespace

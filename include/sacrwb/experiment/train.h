@@ -17,7 +17,8 @@ struct TrainOptions {
   std::optional<std::int64_t> seed;
   std::optional<std::int64_t> threads;
   bool resume = false;
-  bool quiet = false;  // no progress output (tests)
+  bool quiet = false;               // no progress output (tests)
+  std::string backend = "builtin";  // or "sumo": episodes run in SUMO through libsumo
 };
 
 struct TrainSummary {
