@@ -44,10 +44,7 @@ void World::stage_insert() {
       v_leader = u.speed_mps;
     }
     if (gap < idm_.p.s0_m) continue;
-    // Fastest speed (in 1 m/s steps) at which IDM needs no more than comfortable braking.
-    double speed = cfg_.world.v_max_mps;
-    while (speed > 0 && idm_.accel(speed, gap, v_leader) < -idm_.p.b_comfort_mps2)
-      speed = std::max(0.0, speed - 1.0);
+    const double speed = insertion_speed_mps(idm_, gap, v_leader);
 
     const Pending p = queue.front();
     queue.pop_front();

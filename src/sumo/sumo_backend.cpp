@@ -97,9 +97,7 @@ void SumoBackend::insert() {
         v_leader = u.speed_mps;
       }
     if (gap < cfg_.idm.s0_m) continue;
-    double speed = cfg_.world.v_max_mps;
-    while (speed > 0 && idm_.accel(speed, gap, v_leader) < -cfg_.idm.b_comfort_mps2)
-      speed = std::max(0.0, speed - 1.0);
+    const double speed = sim::insertion_speed_mps(idm_, gap, v_leader);
     const Pending p = queue.front();
     queue.pop_front();
     // SUMO places the front at the vehicle's length: the back at the lane start.

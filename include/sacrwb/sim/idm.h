@@ -75,4 +75,13 @@ inline double idm_accel(const IdmParams& p, double v, double gap_m, double v_lea
   return idm_accel(p, v, gap_m, v_leader, p.s0_m);
 }
 
+// Insertion rule shared by every backend: the fastest speed (in 1 m/s steps, at most v0) at
+// which IDM needs no more than comfortable braking behind a leader at `gap_m`.
+inline double insertion_speed_mps(const IdmModel& idm, double gap_m, double v_leader_mps) {
+  double speed = idm.p.v0_mps;
+  while (speed > 0 && idm.accel(speed, gap_m, v_leader_mps) < -idm.p.b_comfort_mps2)
+    speed = std::max(0.0, speed - 1.0);
+  return speed;
+}
+
 }  // namespace sacrwb::sim
