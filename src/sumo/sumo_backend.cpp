@@ -176,6 +176,16 @@ void SumoBackend::substep(sim::CommandSource& source) {
   read_state();
 }
 
+// True when `u` drives ahead of `ego` on the same lanes: the same movement, the same approach
+// lane before the line, a movement sharing the ego's lane (shared layout), or the ego's exit.
+bool SumoBackend::on_own_path(const sim::Vehicle& ego, const sim::Vehicle& u) const {
+  const sim::Route &re = layout_.route(ego.movement), &ru = layout_.route(u.movement);
+  if (u.movement == ego.movement) return true;
+  if (!u.crossed) return ru.approach_link == re.approach_link;
+  if (u.link == ru.exit_link) return ru.exit_link == re.exit_link;
+  return layout_.siblings(u.movement, ego.movement);  // in the box, not yet off the ego's lane
+}
+
 void SumoBackend::read_state() {
   const double t = time_s_;
   const bool in_window = t > metrics_.window_start_s;
@@ -214,6 +224,11 @@ void SumoBackend::read_state() {
   const double control = cfg_.layout.control_distance_m;
   double speed_sum = 0;
   int queued = 0;
+  struct LeaderOf {
+    int vehicle, leader;
+    double gap_m;
+  };
+  std::vector<LeaderOf> leaders;
   for (const auto& s : session_->vehicles()) {
     const int i = index_of_name(s.id);
     if (i < 0 || gone[i]) continue;
@@ -248,10 +263,7 @@ void SumoBackend::read_state() {
       v.stopped_for_s = 0;
     }
     const auto [leader, gap] = session_->leader(s.id, kLeaderSearch_m);
-    const int li = leader.empty() ? -1 : index_of_name(leader);
-    v.leader = li >= 0 ? vehicles_[li].id : sim::kNoVehicle;
-    v.gap_m = li >= 0 ? gap + cfg_.idm.s0_m : sim::kNoLeaderGap_m;  // SUMO's gap excludes minGap
-    v.leader_speed_mps = li >= 0 ? vehicles_[li].speed_mps : 0.0;
+    leaders.push_back({i, leader.empty() ? -1 : index_of_name(leader), gap});
 
     if (v.zone_entered_s < 0 && v.d_m >= -control) {
       v.zone_entered_s = t;
@@ -289,6 +301,16 @@ void SumoBackend::read_state() {
     if (!v.crossed && v.movement < sim::kNumControlledMovements &&
         v.speed_mps < units::kStoppedSpeed_mps)
       ++queued;
+  }
+
+  // SUMO's leader may be a foe crossing the ego's path inside the junction (a "link leader");
+  // the built-in model follows only vehicles on its own path, and so does the mirror.
+  for (const auto& [i, li, gap] : leaders) {
+    sim::Vehicle& v = vehicles_[i];
+    const bool follows = li >= 0 && !gone[li] && on_own_path(v, vehicles_[li]);
+    v.leader = follows ? vehicles_[li].id : sim::kNoVehicle;
+    v.gap_m = follows ? gap + cfg_.idm.s0_m : sim::kNoLeaderGap_m;  // SUMO's gap excludes minGap
+    v.leader_speed_mps = follows ? vehicles_[li].speed_mps : 0.0;
   }
 
   // Drop the vehicles that left, keeping the order of the others.

@@ -244,7 +244,7 @@ TEST(SumoBackend, FcfsCrossesSafelyAndConservesVehicles) {
 }
 
 // The same controller, demand and seed in both backends: the same arrivals (crossings agree
-// closely) and waiting of the same order.
+// closely) and waiting within 20 %.
 TEST(SumoBackend, AgreesWithTheBuiltInSimulatorOnArrivalsAndWaiting) {
   sim::ScenarioConfig sc;
   const control::ControlConfig cc;
@@ -259,8 +259,8 @@ TEST(SumoBackend, AgreesWithTheBuiltInSimulatorOnArrivalsAndWaiting) {
   EXPECT_EQ(m[0].inserted, m[1].inserted);
   EXPECT_NEAR(static_cast<double>(m[1].crossed), static_cast<double>(m[0].crossed),
               0.05 * static_cast<double>(m[0].crossed));
-  EXPECT_GT(m[1].awt_s, 0.5 * m[0].awt_s);
-  EXPECT_LT(m[1].awt_s, 2.0 * m[0].awt_s);
+  EXPECT_NEAR(m[1].awt_s, m[0].awt_s, 0.2 * m[0].awt_s);  // the cross-check's tolerance
+  EXPECT_NEAR(m[1].aql_veh, m[0].aql_veh, 0.2 * m[0].aql_veh);
   EXPECT_THROW(make_backend("carla", sc, 1), ConfigError);
   EXPECT_THROW(sumo_junction_of("sumo:roundabout"), ConfigError);
   EXPECT_EQ(sumo_junction_of("sumo:allway_stop"), "allway_stop");
@@ -316,6 +316,47 @@ TEST(SumoBackend, ObservationOfAHandPlacedSituationMatchesTheBuiltIn) {
     EXPECT_NEAR(obs[1][i], obs[0][i], i < 10 ? 3.0 / 300.0 : 1e-6) << "index " << i;
   EXPECT_GT(obs[0][2 + 3], 0.03f);  // W-GL's waiting is in the observation (4th for S-GS)
   EXPECT_GT(obs[1][2 + 3], 0.03f);
+}
+// Drives one vehicle through and holds the others at their lines.
+struct PassOne final : sim::CommandSource {
+  sim::VehicleId pass = sim::kNoVehicle;
+  void command(const sim::TrafficView& view, sim::CommandSink& sink) override {
+    for (int i = 0; i < static_cast<int>(view.vehicles().size()); ++i)
+      sink.set(i, view.vehicles()[i].id == pass ? sim::Command::free() : sim::Command::hold());
+  }
+};
+
+// SUMO reports a foe crossing in the junction as the leader of a vehicle approaching the line;
+// the mirror, like the built-in world, follows only vehicles on the vehicle's own lanes.
+TEST(SumoBackend, FollowsOnlyVehiclesOnItsOwnPath) {
+  sim::ScenarioConfig sc;
+  sc.demand.profile = "none";
+  using sim::Approach;
+  using sim::Turn;
+  const sim::MovementId cross = sim::movement_id(Approach::kWest, Turn::kStraight);
+  const sim::MovementId ego_m = sim::movement_id(Approach::kSouth, Turn::kStraight);
+  sim::World world(sc, 1);
+  SumoBackend sumo(sc, 1);
+  for (int b = 0; b < 2; ++b) {
+    sim::Backend& backend = b ? static_cast<sim::Backend&>(sumo) : world;
+    auto spawn = [&](const sim::SpawnSpec& s) { return b ? sumo.spawn(s) : world.spawn(s); };
+    PassOne source;
+    source.pass = spawn({cross, -6.0, 6.0});
+    const sim::VehicleId ego = spawn({ego_m, -12.0, 6.0});
+    const sim::VehicleId follower = spawn({ego_m, -45.0, 8.0});
+    bool foe_in_box = false;
+    for (int i = 0; i < 40; ++i) {
+      backend.substep(source);
+      const int f = backend.index_of(source.pass);
+      if (f >= 0 && backend.vehicles()[f].in_box) foe_in_box = true;
+      const int e = backend.index_of(ego), k = backend.index_of(follower);
+      ASSERT_GE(e, 0) << b;
+      ASSERT_GE(k, 0) << b;
+      EXPECT_EQ(backend.vehicles()[e].leader, sim::kNoVehicle) << "backend " << b << " step " << i;
+      EXPECT_EQ(backend.vehicles()[k].leader, ego) << "backend " << b << " step " << i;
+    }
+    EXPECT_TRUE(foe_in_box) << b;
+  }
 }
 #endif
 

@@ -67,6 +67,7 @@ class SumoBackend final : public sim::Backend {
   sim::VehicleId add_vehicle(sim::MovementId m, double pos_m, double speed_mps, double scheduled_s);
   void apply_commands();
   void read_state();
+  bool on_own_path(const sim::Vehicle& ego, const sim::Vehicle& u) const;
   double free_flow_time_s(sim::MovementId m) const;
 
   sim::ScenarioConfig cfg_;
