@@ -59,7 +59,8 @@ add_library(sacrwb::nn ALIAS sacrwb_nn)
 target_link_libraries(sacrwb_nn PUBLIC sacrwb::core ${TORCH_LIBRARIES})
 target_precompile_headers(sacrwb_nn PRIVATE <torch/torch.h>)
 
-add_library(sacrwb_agents agents/dqn.cpp agents/replay.cpp agents/risk.cpp agents/sac.cpp)
+add_library(sacrwb_agents agents/collective.cpp agents/dqn.cpp agents/replay.cpp agents/risk.cpp
+                          agents/sac.cpp)
 add_library(sacrwb::agents ALIAS sacrwb_agents)
 target_link_libraries(sacrwb_agents PUBLIC sacrwb::nn)
 target_precompile_headers(sacrwb_agents REUSE_FROM sacrwb_nn)
@@ -81,10 +82,12 @@ add_library(sacrwb_experiment
   experiment/analyze.cpp
   experiment/blas_check.cpp
   experiment/compare.cpp
+  experiment/distributed.cpp
   experiment/evaluate.cpp
   experiment/figures.cpp
   experiment/replay.cpp
   experiment/report.cpp
+  experiment/process_group.cpp
   experiment/sac_policy.cpp
   experiment/tables.cpp
   experiment/train_config.cpp
@@ -102,6 +105,7 @@ add_library(sacrwb_cli_lib
   cli/experiments.cpp
   cli/replay.cpp
   cli/report.cpp
+  cli/launch.cpp
   cli/learn.cpp
   cli/output.cpp
 )
@@ -114,6 +118,10 @@ target_link_libraries(sacrwb PRIVATE sacrwb::cli_lib)
 
 # Torch-free sources of torch layers skip the precompiled header (cheaper to compile).
 set_source_files_properties(
-  experiment/ablate.cpp experiment/blas_check.cpp experiment/compare.cpp experiment/evaluate.cpp
+  experiment/ablate.cpp experiment/blas_check.cpp experiment/compare.cpp experiment/distributed.cpp
+  experiment/evaluate.cpp
   experiment/figures.cpp experiment/replay.cpp experiment/report.cpp experiment/tables.cpp experiment/train_config.cpp
   PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+# c10d's Gloo process group is declared only with USE_C10D_GLOO (Debian's LibTorch has it).
+set_source_files_properties(experiment/process_group.cpp PROPERTIES
+  COMPILE_DEFINITIONS USE_C10D_GLOO SKIP_PRECOMPILE_HEADERS ON)

@@ -27,6 +27,11 @@ if(SACRWB_WITH_SUMO)  # netconvert and libsumo come with the same package
 endif()
 sacrwb_test(test_replay SOURCES experiment/replay_test.cpp LIBS sacrwb::experiment)
 sacrwb_test(test_report SOURCES experiment/report_test.cpp LIBS sacrwb::experiment)
+sacrwb_test(test_distributed SOURCES experiment/distributed_test.cpp LIBS sacrwb::experiment)
+target_include_directories(test_distributed PRIVATE ${PROJECT_SOURCE_DIR}/src/experiment)
+target_precompile_headers(test_distributed REUSE_FROM sacrwb_nn)
+target_compile_definitions(test_distributed PRIVATE SACRWB_BINARY="$<TARGET_FILE:sacrwb>")
+add_dependencies(test_distributed sacrwb)
 
 # docs/results.md is generated from the committed results/ files: it must be what the script
 # makes of them, byte for byte.

@@ -256,6 +256,7 @@ double RiskPredictor::train_step(const SequenceBatch& b) {
       torch::binary_cross_entropy_with_logits(model_->forward(b.x, b.valid), b.label);
   opt_->zero_grad();
   loss.backward();
+  if (collective_) collective_->average_gradients(model_->parameters());
   if (cfg_.grad_clip > 0) torch::nn::utils::clip_grad_norm_(model_->parameters(), cfg_.grad_clip);
   opt_->step();
   return loss.item<double>();
@@ -288,6 +289,10 @@ double RiskPredictor::holdout_accuracy() {
     ++classes;
   }
   return acc / classes;
+}
+
+void RiskPredictor::broadcast_parameters() {
+  if (collective_) collective_->broadcast_from_rank0(model_->parameters());
 }
 
 bool RiskPredictor::parameters_finite() {

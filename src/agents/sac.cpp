@@ -106,6 +106,7 @@ SacLosses Sac::update(const Batch& b) {
   const torch::Tensor critic_loss = torch::mse_loss(q1, y) + torch::mse_loss(q2, y);
   critic_opt_->zero_grad();
   critic_loss.backward();
+  if (collective_) collective_->average_gradients(critic_->parameters());
   critic_opt_->step();
 
   // The actor's gradient flows through the critics to the action, not into their weights.
@@ -115,6 +116,7 @@ SacLosses Sac::update(const Batch& b) {
   const torch::Tensor actor_loss = (alpha * logp - torch::min(q1p, q2p)).mean();
   actor_opt_->zero_grad();
   actor_loss.backward();
+  if (collective_) collective_->average_gradients(actor_->parameters());
   actor_opt_->step();
   set_requires_grad(*critic_, true);
 
@@ -122,6 +124,7 @@ SacLosses Sac::update(const Batch& b) {
     const torch::Tensor alpha_loss = -(log_alpha_ * (logp.detach() + cfg_.target_entropy)).mean();
     alpha_opt_->zero_grad();
     alpha_loss.backward();
+    if (collective_) collective_->average_gradients({log_alpha_});
     alpha_opt_->step();
     out.alpha_loss = alpha_loss.item<double>();
   }
@@ -135,6 +138,15 @@ SacLosses Sac::update(const Batch& b) {
 }
 
 SacLosses Sac::update_from_replay() { return update(replay_.sample(cfg_.batch, rng_)); }
+
+void Sac::broadcast_parameters() {
+  if (!collective_) return;
+  std::vector<torch::Tensor> all = actor_->parameters();
+  for (const auto& p : critic_->parameters()) all.push_back(p);
+  for (const auto& p : target_->parameters()) all.push_back(p);
+  all.push_back(log_alpha_);
+  collective_->broadcast_from_rank0(all);
+}
 
 bool Sac::parameters_finite() {
   for (torch::nn::Module* m :

@@ -21,6 +21,7 @@ int main_entry(int argc, char** argv) {
   const Runner ablate = add_ablate(app);
   const Runner report = add_report(app);
   const Runner replay = add_replay(app);
+  const Runner launch = add_launch(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -45,6 +46,7 @@ int main_entry(int argc, char** argv) {
     if (app.got_subcommand("ablate")) return ablate();
     if (app.got_subcommand("report")) return report();
     if (app.got_subcommand("replay")) return replay();
+    if (app.got_subcommand("launch")) return launch();
   } catch (const ConfigError& e) {
     std::cerr << "sacrwb: error: " << e.what() << "\n";
     return kExitUsage;

@@ -24,6 +24,7 @@ Runner add_crosscheck(CLI::App& app);
 Runner add_ablate(CLI::App& app);
 Runner add_report(CLI::App& app);
 Runner add_replay(CLI::App& app);
+Runner add_launch(CLI::App& app);
 
 int main_entry(int argc, char** argv);
 

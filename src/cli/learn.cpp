@@ -15,6 +15,9 @@ namespace {
 struct TrainArgs {
   experiment::TrainOptions opt;
   std::int64_t seed = -1, threads = -1;
+  int rank = -1, world_size = -1;
+  std::string master;
+  double dist_timeout_s = 60.0;
 };
 
 struct EvalArgs {
@@ -76,9 +79,27 @@ Runner add_train(CLI::App& app) {
   sub->add_flag("--quiet", a->opt.quiet, "No progress output");
   sub->add_option("--backend", a->opt.backend, "builtin | sumo (episodes in SUMO, slower)")
       ->capture_default_str();
+  sub->add_option("--rank", a->rank, "Data-parallel: this process's rank (or RANK)");
+  sub->add_option("--world-size", a->world_size,
+                  "Data-parallel: number of ranks (or WORLD_SIZE); see docs/distributed.md");
+  sub->add_option("--master", a->master,
+                  "Data-parallel: HOST:PORT of rank 0's store (or MASTER_ADDR, MASTER_PORT)");
+  sub->add_option("--dist-timeout", a->dist_timeout_s,
+                  "Data-parallel: seconds before a silent rank stops the others")
+      ->capture_default_str();
   return [a] {
     if (a->seed >= 0) a->opt.seed = a->seed;
     if (a->threads > 0) a->opt.threads = a->threads;
+    experiment::DistributedOptions& d = a->opt.dist;
+    d.read_environment();
+    if (a->world_size >= 0) {
+      d.world_size = a->world_size;
+      d.enabled = true;
+    }
+    if (a->rank >= 0) d.rank = a->rank;
+    if (!a->master.empty()) d.set_master(a->master);
+    d.timeout_s = a->dist_timeout_s;
+    if (d.enabled) d.validate();
     const auto s = experiment::train(a->opt);
     std::cout << "trained " << s.episodes << " episodes (" << s.env_steps << " env steps, "
               << s.updates << " updates) in " << format_number(s.wall_s) << " s; run in "

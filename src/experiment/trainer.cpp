@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "checkpoint.h"
+#include "process_group.h"
 #include "sacrwb/agents/risk.h"
 #include "sacrwb/agents/rng_state.h"
 #include "sacrwb/agents/sac.h"
@@ -92,6 +93,15 @@ void truncate_metrics(const fs::path& path, std::int64_t episodes) {
 
 namespace {
 
+// Checkpoint of a rank: rank 0's is the run's checkpoint.pt (what eval loads); every other
+// rank keeps its own replay and random state next to it, for --resume.
+fs::path rank_checkpoint(const fs::path& dir, int rank) {
+  return rank == 0 ? dir / kCheckpointFile
+                   : dir / ("checkpoint.rank" + std::to_string(rank) + ".pt");
+}
+
+constexpr const char* kRankFailed = "rank 0 failed: ";
+
 std::string fmt(double v, int prec = 3) {
   std::ostringstream os;
   os.precision(prec);
@@ -107,29 +117,61 @@ TrainSummary train(const TrainOptions& o) {
     throw ConfigError("", "",
                       "--backend: '" + o.backend + "' is not allowed; allowed: builtin, sumo");
   const fs::path dir(o.out_dir);
-  const fs::path ckpt_path = dir / kCheckpointFile;
+  // Data-parallel: every rank joins the process group first; rank 0 alone checks and writes
+  // the run directory and hands its final config to the others through the store.
+  std::unique_ptr<ProcessGroup> group;
+  if (o.dist.enabled) group = std::make_unique<ProcessGroup>(o.dist);
+  const int rank = group ? group->rank() : 0, world = group ? group->world_size() : 1;
+  const bool lead = rank == 0;
+  const fs::path ckpt_path = rank_checkpoint(dir, rank);
   const fs::path metrics_path = dir / kMetricsFile;
   TrainConfig cfg;
-  if (o.resume) {
-    if (!fs::exists(dir / kConfigFile))
-      throw Error((dir / kConfigFile).string() + ": no run to resume");
-    cfg = load_train_config((dir / kConfigFile).string(), o.overrides);
-    if (!fs::exists(ckpt_path)) throw Error(ckpt_path.string() + ": no checkpoint to resume from");
+  if (lead) {
+    try {
+      if (o.resume) {
+        if (!fs::exists(dir / kConfigFile))
+          throw Error((dir / kConfigFile).string() + ": no run to resume");
+        cfg = load_train_config((dir / kConfigFile).string(), o.overrides);
+        if (!fs::exists(ckpt_path))
+          throw Error(ckpt_path.string() + ": no checkpoint to resume from");
+      } else {
+        cfg = load_train_config(o.config_path, o.overrides);
+        if (o.seed) cfg.train.seed = *o.seed;
+        if (fs::exists(ckpt_path) || fs::exists(metrics_path))
+          throw Error(dir.string() + " already holds a run; use --resume or another --out");
+        fs::create_directories(dir);
+        write_text_atomically(dir / kConfigFile, config::to_toml(config::visitor_of(cfg)));
+      }
+    } catch (const std::exception& e) {
+      if (group) group->share_text("config", kRankFailed + std::string(e.what()));
+      throw;
+    }
+    if (group) group->share_text("config", config::to_toml(config::visitor_of(cfg)));
   } else {
-    cfg = load_train_config(o.config_path, o.overrides);
-    if (o.seed) cfg.train.seed = *o.seed;
-    if (fs::exists(ckpt_path) || fs::exists(metrics_path))
-      throw Error(dir.string() + " already holds a run; use --resume or another --out");
-    fs::create_directories(dir);
-    write_text_atomically(dir / kConfigFile, config::to_toml(config::visitor_of(cfg)));
+    const std::string text = group->share_text("config", "");
+    if (text.rfind(kRankFailed, 0) == 0)
+      throw Error("distributed training, rank " + std::to_string(rank) + ": " + text);
+    const auto visit = config::visitor_of(cfg);
+    config::load_toml_string(text, "rank 0's config", visit);
+    cfg.validate();
+    if (o.resume && !fs::exists(ckpt_path))
+      throw Error(ckpt_path.string() + ": no checkpoint of rank " + std::to_string(rank) +
+                  " to resume from");
   }
   if (o.threads) cfg.train.threads = *o.threads;
   cfg.scenario.world.mode = "training";  // paper section IV: a stop in the box is a conflict
   set_torch_threads(static_cast<int>(cfg.train.threads));
   check_blas();
-  if (cfg.algorithm == "wang") return train_wang(cfg, o);
+  if (cfg.algorithm == "wang") {
+    if (group)
+      throw Error("distributed training supports algorithm = \"sac\"; run wang in one process");
+    return train_wang(cfg, o);
+  }
 
-  const std::uint64_t seed = static_cast<std::uint64_t>(cfg.train.seed);
+  // Rank 0 draws exactly what a plain run draws; the other ranks see other worlds and noise.
+  const std::uint64_t seed = lead ? static_cast<std::uint64_t>(cfg.train.seed)
+                                  : derive_seed(static_cast<std::uint64_t>(cfg.train.seed),
+                                                1000 + static_cast<std::uint64_t>(rank));
   TrainingEnv training(cfg, o.backend);
   env::Environment& env = training.env;
   const int dim = training.obs_dim;
@@ -138,6 +180,8 @@ TrainSummary train(const TrainOptions& o) {
   const agents::RiskConfig risk_cfg = cfg.risk_for_variant();
   std::unique_ptr<agents::RiskPredictor> risk;
   if (cfg.uses_risk()) risk = std::make_unique<agents::RiskPredictor>(risk_cfg, dim, seed);
+  // Collective decisions: every rank takes part in the same reductions (a null group: local).
+  auto everywhere = [&](bool flag) { return group ? group->all(flag) : flag; };
   env::RewardConfig reward_cfg = cfg.env.reward;
   if (!risk) reward_cfg.lambda_risk = 0.0;
   const std::int64_t hist = risk_cfg.history;
@@ -168,12 +212,35 @@ TrainSummary train(const TrainOptions& o) {
     credit = state.data_ptr<double>()[0];
     wall_before = state.data_ptr<double>()[1];
     explore = agents::rng_from_tensor(rng);
-    truncate_metrics(metrics_path, first_episode);
+    torch::Tensor ranks;
+    const std::int64_t saved_world =
+        in.try_read("ranks", ranks) ? ranks.data_ptr<std::int64_t>()[1] : 1;
+    if (saved_world != world)
+      throw Error(ckpt_path.string() + ": the run was trained with " + std::to_string(saved_world) +
+                  " rank(s); resume it with the same world size, not " + std::to_string(world));
+    if (lead) truncate_metrics(metrics_path, first_episode);
+  }
+  if (group) {
+    // Every rank must resume from the same episode, then starts from rank 0's networks.
+    std::vector<double> episode{static_cast<double>(first_episode)};
+    group->sum(episode);
+    if (episode[0] != static_cast<double>(first_episode * world))
+      throw Error("distributed resume: the ranks' checkpoints are from different episodes; " +
+                  ckpt_path.string() + " is at episode " + std::to_string(first_episode));
+    sac.set_collective(group.get());
+    sac.broadcast_parameters();
+    if (risk) {
+      risk->set_collective(group.get());
+      risk->broadcast_parameters();
+    }
   }
 
-  const bool new_file = !fs::exists(metrics_path);
-  CsvWriter metrics(metrics_path.string(), /*append=*/!new_file);
-  if (new_file) metrics.header(metric_columns());
+  std::unique_ptr<CsvWriter> metrics_file;
+  if (lead) {
+    const bool new_file = !fs::exists(metrics_path);
+    metrics_file = std::make_unique<CsvWriter>(metrics_path.string(), /*append=*/!new_file);
+    if (new_file) metrics_file->header(metric_columns());
+  }
 
   auto save_checkpoint = [&](std::int64_t episodes_done, double wall) {
     torch::serialize::OutputArchive out, sac_out;
@@ -188,11 +255,14 @@ TrainSummary train(const TrainOptions& o) {
     out.write("counters", torch::tensor({episodes_done, env_steps}, torch::kInt64));
     out.write("state", torch::tensor({credit, wall}, torch::kFloat64));
     out.write("explore_rng", agents::rng_to_tensor(explore));
+    out.write("ranks",
+              torch::tensor({static_cast<std::int64_t>(rank), static_cast<std::int64_t>(world)},
+                            torch::kInt64));
     save_archive_atomically(out, ckpt_path.string());
   };
 
   const std::int64_t episodes = cfg.train.episodes;
-  Progress progress("train", episodes, !o.quiet);
+  Progress progress("train", episodes, !o.quiet && lead);
   const auto start = std::chrono::steady_clock::now();
   auto wall_now = [&] {
     return wall_before +
@@ -248,7 +318,7 @@ TrainSummary train(const TrainOptions& o) {
           risk->log().finish(out.id, out.collision, risk_cfg.windows == "all",
                              risk_cfg.braking_augmentation, risk->replay(), risk->rng());
       }
-      if (risk && env_steps % risk_cfg.train_every == 0 && risk->replay().ready()) {
+      if (risk && env_steps % risk_cfg.train_every == 0 && everywhere(risk->replay().ready())) {
         const agents::RiskTrainStats rs = risk->train_round();
         if (!std::isfinite(rs.loss))
           throw Error("risk predictor diverged in episode " + std::to_string(ep + 1) +
@@ -258,9 +328,10 @@ TrainSummary train(const TrainOptions& o) {
       }
       if (env_steps <= cfg.sac.warmup_steps) continue;
       credit += cfg.sac.updates_per_step;
+      const bool replay_ready = credit < 1.0 || everywhere(sac.replay().size() >= cfg.sac.batch);
       while (credit >= 1.0) {
         credit -= 1.0;
-        if (sac.replay().size() < cfg.sac.batch) continue;
+        if (!replay_ready) continue;
         const agents::SacLosses l = sac.update_from_replay();
         if (!std::isfinite(l.critic) || !std::isfinite(l.actor) || !std::isfinite(l.alpha))
           throw Error("training diverged in episode " + std::to_string(ep + 1) + " (critic loss " +
@@ -287,45 +358,74 @@ TrainSummary train(const TrainOptions& o) {
 
     const sim::Metrics m = env.backend().metrics();
     const double wall = wall_now();
-    const double tn = st.transitions ? static_cast<double>(st.transitions) : 1.0;
-    const double un = static_cast<double>(st.updates);
-    const double conflict_rate =
-        st.outcomes ? static_cast<double>(st.conflicts) / st.outcomes : 0.0;
-    const double sps = (env_steps - ep_steps0) / std::max(1e-9, wall - ep_start);
-    metrics << static_cast<long long>(ep + 1) << static_cast<long long>(env_steps) << wall
-            << st.reward_total / tn << st.reward_eff / tn << st.reward_risk / tn
-            << st.reward_safe / tn << conflict_rate << m.collision_rate_pct << m.awt_s << m.delay_s
-            << m.aql_veh;
-    if (st.updates)
-      metrics << st.critic / un << st.actor / un << st.alpha / un;
-    else
-      metrics << ""
-              << "" << sac.alpha();
-    if (st.risk_batches)
-      metrics << st.risk_loss / static_cast<double>(st.risk_batches);
-    else
-      metrics << "";
-    if (risk_acc >= 0)
-      metrics << risk_acc;
-    else
-      metrics << "";
-    metrics << sps << static_cast<long long>(st.transitions) << static_cast<long long>(st.updates)
-            << static_cast<long long>(m.crossed) << static_cast<long long>(m.collisions);
-    if (st.updates)
-      metrics << st.entropy / un;
-    else
-      metrics << "";
-    metrics.end_row();
-    metrics.flush();
+    // The episode over every rank: counts and rewards summed, rates and losses averaged,
+    // steps/s summed (the run's throughput). One rank: the values themselves.
+    std::vector<double> g{st.reward_total,
+                          st.reward_eff,
+                          st.reward_risk,
+                          st.reward_safe,
+                          static_cast<double>(st.transitions),
+                          static_cast<double>(st.outcomes),
+                          static_cast<double>(st.conflicts),
+                          m.collision_rate_pct,
+                          m.awt_s,
+                          m.delay_s,
+                          m.aql_veh,
+                          st.critic,
+                          st.actor,
+                          st.alpha,
+                          st.entropy,
+                          static_cast<double>(st.updates),
+                          st.risk_loss,
+                          static_cast<double>(st.risk_batches),
+                          risk_acc,
+                          (env_steps - ep_steps0) / std::max(1e-9, wall - ep_start),
+                          static_cast<double>(m.crossed),
+                          static_cast<double>(m.collisions)};
+    if (group) group->sum(g);
+    const double ranks = static_cast<double>(world);
+    const double transitions = g[4], outcomes = g[5], updates = g[15], risk_batches = g[17];
+    const double tn = transitions > 0 ? transitions : 1.0;
+    const double conflict_rate = outcomes > 0 ? g[6] / outcomes : 0.0;
+    const double sps = g[19];
+    const double mean_risk_acc = g[18] / ranks;
+    if (lead) {
+      CsvWriter& metrics = *metrics_file;
+      metrics << static_cast<long long>(ep + 1) << static_cast<long long>(env_steps) << wall
+              << g[0] / tn << g[1] / tn << g[2] / tn << g[3] / tn << conflict_rate << g[7] / ranks
+              << g[8] / ranks << g[9] / ranks << g[10] / ranks;
+      if (updates > 0)
+        metrics << g[11] / updates << g[12] / updates << g[13] / updates;
+      else
+        metrics << ""
+                << "" << sac.alpha();
+      if (risk_batches > 0)
+        metrics << g[16] / risk_batches;
+      else
+        metrics << "";
+      if (risk_acc >= 0)
+        metrics << mean_risk_acc;
+      else
+        metrics << "";
+      metrics << sps << static_cast<long long>(transitions)
+              << static_cast<long long>(updates / ranks) << static_cast<long long>(g[20])
+              << static_cast<long long>(g[21]);
+      if (updates > 0)
+        metrics << g[14] / updates;
+      else
+        metrics << "";
+      metrics.end_row();
+      metrics.flush();
+    }
 
     if ((ep + 1) % cfg.train.checkpoint_every == 0 || ep + 1 == episodes)
       save_checkpoint(ep + 1, wall);
     progress.update(
-        ep + 1,
-        "conflict " + fmt(conflict_rate, 3) + "  CR " + fmt(m.collision_rate_pct, 2) + "%  AWT " +
-            fmt(m.awt_s, 1) + "s  R " + fmt(st.reward_total / tn, 2) +
-            (st.risk_batches ? "  risk loss " + fmt(st.risk_loss / st.risk_batches, 3) : "") +
-            (risk_acc >= 0 ? " acc " + fmt(risk_acc, 2) : "") + "  " + fmt(sps, 0) + " steps/s");
+        ep + 1, "conflict " + fmt(conflict_rate, 3) + "  CR " + fmt(g[7] / ranks, 2) + "%  AWT " +
+                    fmt(g[8] / ranks, 1) + "s  R " + fmt(g[0] / tn, 2) +
+                    (risk_batches > 0 ? "  risk loss " + fmt(g[16] / risk_batches, 3) : "") +
+                    (risk_acc >= 0 ? " acc " + fmt(mean_risk_acc, 2) : "") + "  " + fmt(sps, 0) +
+                    " steps/s" + (world > 1 ? " (" + std::to_string(world) + " ranks)" : ""));
   }
   TrainSummary summary{episodes, env_steps, sac.updates(), wall_now()};
   progress.finish(std::to_string(env_steps) + " env steps, " + std::to_string(sac.updates()) +

@@ -9,6 +9,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "sacrwb/agents/collective.h"
 #include "sacrwb/agents/risk_config.h"
 #include "sacrwb/core/rng.h"
 #include "sacrwb/nn/risk_transformer.h"
@@ -106,6 +107,9 @@ class RiskPredictor {
   const RiskConfig& config() const { return cfg_; }
   std::int64_t dim() const { return dim_; }
   bool parameters_finite();
+  // Data-parallel training: gradients averaged over the ranks before clipping and every step.
+  void set_collective(Collective* c) { collective_ = c; }
+  void broadcast_parameters();
 
   void save(torch::serialize::OutputArchive& out, bool with_buffers) const;
   void load(torch::serialize::InputArchive& in);
@@ -118,6 +122,7 @@ class RiskPredictor {
   HierarchicalReplay replay_;
   TrajectoryLog log_;
   Rng rng_;
+  Collective* collective_ = nullptr;
 };
 
 }  // namespace sacrwb::agents

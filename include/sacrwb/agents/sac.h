@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "sacrwb/agents/collective.h"
 #include "sacrwb/agents/replay.h"
 #include "sacrwb/agents/sac_config.h"
 #include "sacrwb/nn/sac_nets.h"
@@ -44,6 +45,12 @@ class Sac {
   nn::TwinCritic& critic() { return critic_; }
   nn::TwinCritic& target_critic() { return target_; }
 
+  // Data-parallel training: gradients are averaged over `c`'s ranks before every optimiser
+  // step (null: a single process). Call broadcast_parameters() once after setting it.
+  void set_collective(Collective* c) { collective_ = c; }
+  // Rank 0's networks and temperature on every rank.
+  void broadcast_parameters();
+
   // True when every parameter is finite.
   bool parameters_finite();
 
@@ -66,6 +73,7 @@ class Sac {
   Rng rng_;            // replay sampling
   at::Generator gen_;  // exploration noise
   std::int64_t updates_ = 0;
+  Collective* collective_ = nullptr;
 };
 
 }  // namespace sacrwb::agents

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "sacrwb/experiment/distributed.h"
+
 namespace sacrwb::experiment {
 
 struct TrainOptions {
@@ -19,6 +21,7 @@ struct TrainOptions {
   bool resume = false;
   bool quiet = false;               // no progress output (tests)
   std::string backend = "builtin";  // or "sumo": episodes run in SUMO through libsumo
+  DistributedOptions dist;          // data-parallel over ranks (docs/distributed.md)
 };
 
 struct TrainSummary {
