@@ -18,3 +18,8 @@ target_link_libraries(train_episode PRIVATE sacrwb::experiment)
 add_executable(risk_predictor risk_predictor.cpp)
 target_link_libraries(risk_predictor PRIVATE sacrwb::experiment benchmark::benchmark)
 target_precompile_headers(risk_predictor REUSE_FROM sacrwb_nn)
+
+add_executable(allreduce allreduce.cpp)
+target_link_libraries(allreduce PRIVATE sacrwb::experiment)
+target_include_directories(allreduce PRIVATE ${PROJECT_SOURCE_DIR}/src/experiment)
+target_precompile_headers(allreduce REUSE_FROM sacrwb_nn)

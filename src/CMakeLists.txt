@@ -33,7 +33,9 @@ target_link_libraries(sacrwb_sim PUBLIC sacrwb::core)
 add_library(sacrwb_env
   env/environment.cpp
   env/observation.cpp
+  env/outcome_credit.cpp
   env/reward.cpp
+  env/shield.cpp
   env/wang.cpp
 )
 add_library(sacrwb::env ALIAS sacrwb_env)
@@ -89,6 +91,7 @@ add_library(sacrwb_experiment
   experiment/report.cpp
   experiment/process_group.cpp
   experiment/sac_policy.cpp
+  experiment/shielding.cpp
   experiment/tables.cpp
   experiment/train_config.cpp
   experiment/trainer.cpp

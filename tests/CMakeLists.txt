@@ -14,10 +14,12 @@ sacrwb_test(test_core SOURCES core/config_test.cpp core/rng_test.cpp LIBS sacrwb
 sacrwb_test(test_sim
   SOURCES sim/idm_test.cpp sim/geometry_test.cpp sim/world_test.cpp sim/demand_test.cpp
   LIBS sacrwb::sim)
-sacrwb_test(test_env SOURCES env/env_test.cpp LIBS sacrwb::env)
+sacrwb_test(test_env SOURCES env/env_test.cpp env/shield_test.cpp LIBS sacrwb::env)
 sacrwb_test(test_agents SOURCES agents/sac_test.cpp agents/risk_test.cpp LIBS sacrwb::agents)
 target_precompile_headers(test_agents REUSE_FROM sacrwb_nn)
-sacrwb_test(test_experiment SOURCES experiment/experiment_test.cpp LIBS sacrwb::experiment)
+sacrwb_test(test_experiment SOURCES experiment/experiment_test.cpp
+  experiment/shield_training_test.cpp LIBS sacrwb::experiment)
+target_include_directories(test_experiment PRIVATE ${PROJECT_SOURCE_DIR}/src/experiment)
 sacrwb_test(test_control SOURCES control/controllers_test.cpp LIBS sacrwb::control)
 sacrwb_test(test_cli SOURCES cli/cli_test.cpp LIBS sacrwb::core)
 target_compile_definitions(test_cli PRIVATE SACRWB_BINARY="$<TARGET_FILE:sacrwb>")

@@ -201,6 +201,22 @@ void TrajectoryLog::window(std::int64_t vehicle, float* x, bool* valid) const {
   window_at(it->second, static_cast<std::int64_t>(it->second.size()) / dim() - 1, x, valid);
 }
 
+void TrajectoryLog::window_with(std::int64_t vehicle, const float* state, float action, float* x,
+                                bool* valid) const {
+  const std::int64_t d = dim();
+  std::vector<float> rows;
+  const auto it = steps_.find(vehicle);
+  if (it != steps_.end()) {
+    // Only the last N - 1 stored rows can appear in the window.
+    const std::int64_t len = static_cast<std::int64_t>(it->second.size()) / d;
+    const std::int64_t first = std::max<std::int64_t>(0, len - (n_ - 1));
+    rows.assign(it->second.begin() + first * d, it->second.end());
+  }
+  rows.insert(rows.end(), state, state + state_dim_);
+  rows.push_back(action);
+  window_at(rows, static_cast<std::int64_t>(rows.size()) / d - 1, x, valid);
+}
+
 void TrajectoryLog::finish(std::int64_t vehicle, bool collision, bool all_windows,
                            bool braking_augmentation, HierarchicalReplay& replay, Rng& rng) {
   const auto it = steps_.find(vehicle);
@@ -319,22 +335,28 @@ void RiskPredictor::save(torch::serialize::OutputArchive& out, bool with_buffers
 }
 
 void RiskPredictor::load(torch::serialize::InputArchive& in) {
-  torch::Tensor sizes, rng;
-  in.read("sizes", sizes);
-  const auto* s = sizes.data_ptr<std::int64_t>();
-  if (s[2] != dim_ || s[3] != cfg_.history || s[4] != cfg_.d_model)
-    throw Error("checkpoint risk predictor does not match the config (input " +
-                std::to_string(s[2]) + ", history " + std::to_string(s[3]) + ", width " +
-                std::to_string(s[4]) + ")");
-  torch::serialize::InputArchive model, opt;
-  in.read("model", model);
-  model_->load(model);
+  torch::Tensor rng;
+  load_model(in);
+  torch::serialize::InputArchive opt;
   in.read("opt", opt);
   opt_->load(opt);
   in.read("rng", rng);
   rng_ = rng_from_tensor(rng);
   torch::serialize::InputArchive buffers;
   if (in.try_read("buffers", buffers)) replay_.load(buffers);
+}
+
+void RiskPredictor::load_model(torch::serialize::InputArchive& in) {
+  torch::Tensor sizes;
+  in.read("sizes", sizes);
+  const auto* s = sizes.data_ptr<std::int64_t>();
+  if (s[2] != dim_ || s[3] != cfg_.history || s[4] != cfg_.d_model)
+    throw Error("checkpoint risk predictor does not match the config (input " +
+                std::to_string(s[2]) + ", history " + std::to_string(s[3]) + ", width " +
+                std::to_string(s[4]) + ")");
+  torch::serialize::InputArchive model;
+  in.read("model", model);
+  model_->load(model);
 }
 
 }  // namespace sacrwb::agents

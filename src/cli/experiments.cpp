@@ -42,6 +42,9 @@ Runner add_ablate(CLI::App& app) {
   sub->add_option("--set", o->overrides, "Override a key: ablation.key=value");
   sub->add_option("--jobs", o->jobs, "Training processes (and evaluation threads) side by side")
       ->capture_default_str();
+  sub->add_option("--ranks", o->ranks,
+                  "Data-parallel ranks per training run (each run a sacrwb launch)")
+      ->capture_default_str();
   sub->add_flag("--quiet", o->quiet, "No progress output");
   return [o] {
     const auto s = experiment::run_ablation(*o);

@@ -22,11 +22,16 @@ void RewardConfig::visit(config::Visitor& v) {
          "Action a in [-1, 1] commands acc_max a, m/s^2 (paper: 3).");
   v.real("conflict_progress", conflict_progress, 0.0, 1.0,
          "A conflicting vehicle in the box counts until it has passed this fraction of its path.");
+  v.real("outcome_penalty", outcome_penalty, 0.0, 1e3,
+         "Outcome credit (not in the paper): subtracted from the last transition of a "
+         "controlled vehicle that collides, or stops in the box in training; its terminal "
+         "transition waits for the outcome. 0 = the paper.");
 }
 
 void EnvConfig::visit(config::Visitor& v) {
   v.section("obs", obs, "Observation (paper section II-C).");
   v.section("reward", reward, "Reward components and weights.");
+  v.section("shield", shield, "Safety shield at decision time (not in the paper).");
   v.integer("episode_steps", episode_steps, 1, 100000000,
             "Decision steps per episode; the end is a truncation (paper: 1000).");
 }

@@ -168,6 +168,7 @@ void AblationConfig::validate() const {
 AblationSummary run_ablation(const AblateOptions& o) {
   if (o.out_dir.empty()) throw ConfigError("", "", "--out: a results directory is required");
   if (o.jobs < 1) throw ConfigError("", "", "--jobs: must be at least 1");
+  if (o.ranks < 1) throw ConfigError("", "", "--ranks: must be at least 1");
   AblationFile file;
   const auto visit = config::visitor_of(file);
   if (!o.config_path.empty()) config::load_toml_file(o.config_path, visit);
@@ -216,6 +217,8 @@ AblationSummary run_ablation(const AblateOptions& o) {
                                "--set", "variant=" + r.variant});
       for (const auto& ov : split_list(c.train_overrides)) args.insert(args.end(), {"--set", ov});
     }
+    if (o.ranks > 1)  // every run a data-parallel training of its own (docs/distributed.md)
+      args.insert(args.begin(), {"launch", "--nproc", std::to_string(o.ranks), "--"});
     pending.push_back({&r, args});
   }
   Progress progress("ablate: train", static_cast<long long>(pending.size()), !o.quiet, 0.0);

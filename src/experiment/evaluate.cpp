@@ -126,14 +126,19 @@ EvalReport evaluate(const EvalOptions& o) {
         p.queue_veh += queued / lanes;
       };
     }
-    return control::run_episode(world, *controller, cfg.control.human, opt).metrics;
+    controller->begin_episode();
+    const sim::Metrics m = control::run_episode(world, *controller, cfg.control.human, opt).metrics;
+    return std::make_pair(m, controller->episode_metrics());
   };
 
   std::vector<std::string> keys;
   std::vector<std::vector<double>> sums(static_cast<std::size_t>(o.seeds));  // [seed][metric]
   const auto start = std::chrono::steady_clock::now();
-  auto add = [&](std::int64_t s, const sim::Metrics& m) {
-    const auto items = m.items();
+  auto add = [&](std::int64_t s,
+                 const std::pair<sim::Metrics, std::vector<std::pair<std::string, double>>>& r) {
+    const sim::Metrics& m = r.first;
+    auto items = m.items();
+    items.insert(items.end(), r.second.begin(), r.second.end());
     if (keys.empty())
       for (const auto& [k, v] : items) keys.push_back(k);
     auto& row = sums[static_cast<std::size_t>(s)];

@@ -6,11 +6,13 @@
 
 #include "checkpoint.h"
 #include "sacrwb/agents/dqn.h"
+#include "sacrwb/agents/risk.h"
 #include "sacrwb/agents/sac.h"
 #include "sacrwb/core/error.h"
 #include "sacrwb/env/observation.h"
 #include "sacrwb/env/wang.h"
 #include "sacrwb/experiment/policy.h"
+#include "shielding.h"
 
 namespace sacrwb::experiment {
 
@@ -90,22 +92,62 @@ class LearnedController : public control::Controller {
   AgentBatch batch_;
 };
 
+// The SAC policy, behind the run's shield (shield.mode; off = the paper): the risk rule scores
+// candidate actions with the run's predictor on each agent's (state, applied action) history.
 class SacPolicyController final : public LearnedController {
  public:
-  SacPolicyController(std::unique_ptr<agents::Sac> sac, const TrainConfig& cfg)
-      : LearnedController(cfg), sac_(std::move(sac)) {}
+  SacPolicyController(std::unique_ptr<agents::Sac> sac, std::unique_ptr<agents::RiskPredictor> risk,
+                      const TrainConfig& cfg)
+      : LearnedController(cfg),
+        sac_(std::move(sac)),
+        risk_(std::move(risk)),
+        history_(cfg.risk.history, sac_->obs_dim()),
+        shield_(cfg.env.shield, cfg.env.reward.acc_max_mps2,
+                risk_ ? RiskModel([this](const float* x, const bool* valid, std::int64_t n) {
+                  return risk_->predict(x, valid, n);
+                })
+                      : RiskModel()) {}
   std::string name() const override { return "sac"; }
 
   void command(const sim::TrafficView& view, sim::CommandSink& sink) override {
     const AgentBatch& batch = observe(view, sink);
-    const std::vector<float> a =
-        sac_->act(batch.obs.data(), static_cast<std::int64_t>(batch.index.size()), true);
-    for (std::size_t k = 0; k < batch.index.size(); ++k)
-      sink.set(batch.index[k], sim::Command::accel(cfg_.env.reward.acc_max_mps2 * a[k]));
+    const std::int64_t n = static_cast<std::int64_t>(batch.index.size());
+    const std::vector<float> a = sac_->act(batch.obs.data(), n, true);
+    if (!shield_.active()) {
+      for (std::int64_t k = 0; k < n; ++k)
+        sink.set(batch.index[k], sim::Command::accel(cfg_.env.reward.acc_max_mps2 * a[k]));
+      return;
+    }
+    std::vector<sim::VehicleId> ids;
+    for (int i : batch.index) ids.push_back(view.vehicles()[i].id);
+    shield_.apply(view, ids, batch.obs.data(), a, history_,
+                  view.config().world.decision_interval_s);
+    const std::int64_t dim = sac_->obs_dim();
+    for (std::int64_t k = 0; k < n; ++k) {
+      sink.set(batch.index[k], shield_.commands()[k]);
+      if (risk_) history_.append(ids[k], batch.obs.data() + k * dim, shield_.recorded()[k]);
+    }
+    // Agents are in the zone until they cross: histories of the others are complete.
+    for (sim::VehicleId id : seen_)
+      if (std::find(ids.begin(), ids.end(), id) == ids.end()) history_.forget(id);
+    seen_ = ids;
+  }
+
+  void begin_episode() override {
+    shield_.reset_counts();
+    for (sim::VehicleId id : seen_) history_.forget(id);
+    seen_.clear();
+  }
+  std::vector<std::pair<std::string, double>> episode_metrics() const override {
+    return {{"shield_rate", shield_.rate()}};
   }
 
  private:
   std::unique_ptr<agents::Sac> sac_;
+  std::unique_ptr<agents::RiskPredictor> risk_;
+  agents::TrajectoryLog history_;
+  std::vector<sim::VehicleId> seen_;
+  DecisionShield shield_;
 };
 
 // The trained Wang et al. baseline: greedy go/stop from the DQN, then the conflict rule and the
@@ -170,7 +212,21 @@ std::unique_ptr<control::Controller> load_policy_controller(const std::string& r
   load_archive(in, (std::filesystem::path(run_dir) / kCheckpointFile).string());
   if (cfg.algorithm == "wang")
     return std::make_unique<WangPolicyController>(load_q_network(in, run_dir, cfg), cfg);
-  return std::make_unique<SacPolicyController>(load_actor(in, run_dir, cfg), cfg);
+  // The risk shield needs the run's predictor, which only a full checkpoint holds.
+  std::unique_ptr<agents::RiskPredictor> risk;
+  if (cfg.env.shield.uses_risk() && cfg.uses_risk()) {
+    agents::RiskConfig rc = cfg.risk_for_variant();
+    rc.buffer_size = 64;  // the smallest: evaluation never trains it
+    const int dim = env::kBaseObsDim + (cfg.env.obs.movement_onehot ? 2 : 0);
+    risk = std::make_unique<agents::RiskPredictor>(rc, dim, 0);
+    torch::serialize::InputArchive risk_in;
+    if (!in.try_read("risk", risk_in))
+      throw Error(run_dir + ": shield.mode = \"" + cfg.env.shield.mode +
+                  "\" needs the risk predictor, and this checkpoint has none (an exported "
+                  "policy? evaluate the training run)");
+    risk->load_model(risk_in);
+  }
+  return std::make_unique<SacPolicyController>(load_actor(in, run_dir, cfg), std::move(risk), cfg);
 }
 
 std::uintmax_t export_policy(const std::string& run_dir, const std::string& out_dir) {

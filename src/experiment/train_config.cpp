@@ -23,6 +23,8 @@ void TrainConfig::visit(config::Visitor& v) {
   control.visit(v);
   v.section("obs", env.obs, "Observation (paper section II-C).");
   v.section("reward", env.reward, "Reward components and weights (paper section II-C).");
+  v.section("shield", env.shield,
+            "Safety shield between the policy and the vehicles (not in the paper; off = paper).");
   v.section("sac", sac, "Soft Actor-Critic (paper section IV-A).");
   v.section("risk", risk, "Risk predictor with biased attention and hierarchical replay.");
   v.section("dqn", dqn, "Double DQN of the wang baseline.");

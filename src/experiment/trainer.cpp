@@ -17,10 +17,12 @@
 #include "sacrwb/core/error.h"
 #include "sacrwb/core/progress.h"
 #include "sacrwb/env/environment.h"
+#include "sacrwb/env/outcome_credit.h"
 #include "sacrwb/experiment/policy.h"
 #include "sacrwb/experiment/train.h"
 #include "sacrwb/sim/world.h"
 #include "sacrwb/sumo/backends.h"
+#include "shielding.h"
 #include "trainer_common.h"
 
 namespace sacrwb::experiment {
@@ -32,7 +34,7 @@ const std::vector<std::string> kMetricColumnList = {
     "reward_risk", "reward_safe", "conflict_rate", "collision_rate_pct", "awt_s",
     "delay_s",     "aql_veh",     "critic_loss",   "actor_loss",         "alpha",
     "risk_loss",   "risk_acc",    "steps_per_s",   "transitions",        "updates",
-    "crossed",     "collisions",  "entropy"};
+    "crossed",     "collisions",  "entropy",       "shield_rate"};
 
 struct EpisodeStats {
   double reward_total = 0, reward_eff = 0, reward_safe = 0;
@@ -180,6 +182,20 @@ TrainSummary train(const TrainOptions& o) {
   const agents::RiskConfig risk_cfg = cfg.risk_for_variant();
   std::unique_ptr<agents::RiskPredictor> risk;
   if (cfg.uses_risk()) risk = std::make_unique<agents::RiskPredictor>(risk_cfg, dim, seed);
+  // Issue 9 (off by default = the paper): the shield between policy and vehicles, and the
+  // outcome credit that holds terminal transitions until the box shows what they led to.
+  DecisionShield shield(cfg.env.shield, cfg.env.reward.acc_max_mps2,
+                        risk
+                            ? RiskModel([&risk](const float* x, const bool* valid, std::int64_t n) {
+                                return risk->predict(x, valid, n);
+                              })
+                            : RiskModel());
+  const agents::TrajectoryLog no_history(risk_cfg.history, dim);
+  bool risk_trained = false;  // the risk rule waits for the predictor's first training round
+  env::OutcomeCredit outcome_credit(cfg.env.reward.outcome_penalty);
+  auto add_held = [&](const env::HeldTransition& h) {
+    sac.replay().add(h.obs.data(), h.action, static_cast<float>(h.reward), nullptr, true);
+  };
   // Collective decisions: every rank takes part in the same reductions (a null group: local).
   auto everywhere = [&](bool flag) { return group ? group->all(flag) : flag; };
   env::RewardConfig reward_cfg = cfg.env.reward;
@@ -212,6 +228,7 @@ TrainSummary train(const TrainOptions& o) {
     credit = state.data_ptr<double>()[0];
     wall_before = state.data_ptr<double>()[1];
     explore = agents::rng_from_tensor(rng);
+    risk_trained = risk && risk->replay().ready();
     torch::Tensor ranks;
     const std::int64_t saved_world =
         in.try_read("ranks", ranks) ? ranks.data_ptr<std::int64_t>()[1] : 1;
@@ -273,6 +290,7 @@ TrainSummary train(const TrainOptions& o) {
     const double ep_start = wall_now();
     const std::int64_t ep_steps0 = env_steps;
     env.reset(derive_seed(seed, 10000 + static_cast<std::uint64_t>(ep)));
+    shield.reset_counts();
     EpisodeStats st;
     while (!env.done()) {
       const int n = env.num_agents();
@@ -282,7 +300,16 @@ TrainSummary train(const TrainOptions& o) {
       } else {
         actions = sac.act(env.observations().data(), n, false);
       }
-      const env::StepResult& r = env.step(actions);
+      const env::StepResult* step = nullptr;
+      if (shield.active()) {
+        shield.set_risk_ready(risk_trained);
+        shield.apply(env.backend(), env.agent_ids(), env.observations().data(), actions,
+                     risk ? risk->log() : no_history, cfg.scenario.world.decision_interval_s);
+        step = &env.step_commands(shield.commands(), shield.recorded());
+      } else {
+        step = &env.step(actions);
+      }
+      const env::StepResult& r = *step;
       ++env_steps;
       const float* next_obs = env.observations().data();
       if (risk) {
@@ -303,14 +330,21 @@ TrainSummary train(const TrainOptions& o) {
         env::Transition t = r.transitions[k];
         if (risk) t.parts.risk = -risk_p[k];
         const double reward = t.parts.total(reward_cfg);
-        sac.replay().add(r.prev_obs.data() + t.obs_row * dim, t.action, static_cast<float>(reward),
-                         t.next_row >= 0 ? next_obs + t.next_row * dim : nullptr, t.terminated);
+        const float* obs = r.prev_obs.data() + t.obs_row * dim;
+        if (outcome_credit.active() && t.terminated)
+          outcome_credit.hold(
+              {t.id, std::vector<float>(obs, obs + dim), {}, t.action, reward, true, false});
+        else
+          sac.replay().add(obs, t.action, static_cast<float>(reward),
+                           t.next_row >= 0 ? next_obs + t.next_row * dim : nullptr, t.terminated);
         st.reward_total += reward;
         st.reward_eff += t.parts.eff;
         st.reward_safe += t.parts.safe;
         st.reward_risk += t.parts.risk;
         ++st.transitions;
       }
+      if (outcome_credit.active())
+        for (const env::HeldTransition& h : outcome_credit.resolve(r.outcomes)) add_held(h);
       for (const env::Outcome& out : r.outcomes) {
         ++st.outcomes;
         st.conflicts += out.collision ? 1 : 0;
@@ -320,6 +354,7 @@ TrainSummary train(const TrainOptions& o) {
       }
       if (risk && env_steps % risk_cfg.train_every == 0 && everywhere(risk->replay().ready())) {
         const agents::RiskTrainStats rs = risk->train_round();
+        risk_trained = true;
         if (!std::isfinite(rs.loss))
           throw Error("risk predictor diverged in episode " + std::to_string(ep + 1) +
                       "; the last good checkpoint is " + ckpt_path.string());
@@ -344,6 +379,8 @@ TrainSummary train(const TrainOptions& o) {
         ++st.updates;
       }
     }
+    for (const env::HeldTransition& h : outcome_credit.release_all())
+      add_held(h);  // outcome unknown
     double risk_acc = -1.0;
     if (risk) {
       risk->log().clear();  // outcomes after the episode's end are never known
@@ -381,7 +418,9 @@ TrainSummary train(const TrainOptions& o) {
                           risk_acc,
                           (env_steps - ep_steps0) / std::max(1e-9, wall - ep_start),
                           static_cast<double>(m.crossed),
-                          static_cast<double>(m.collisions)};
+                          static_cast<double>(m.collisions),
+                          static_cast<double>(shield.decisions()),
+                          static_cast<double>(shield.interventions())};
     if (group) group->sum(g);
     const double ranks = static_cast<double>(world);
     const double transitions = g[4], outcomes = g[5], updates = g[15], risk_batches = g[17];
@@ -414,6 +453,7 @@ TrainSummary train(const TrainOptions& o) {
         metrics << g[14] / updates;
       else
         metrics << "";
+      metrics << (g[22] > 0 ? g[23] / g[22] : 0.0);
       metrics.end_row();
       metrics.flush();
     }

@@ -140,7 +140,8 @@ TrainSummary train_wang(const TrainConfig& cfg, const TrainOptions& o) {
       metrics << "";
     metrics << "" << dqn.epsilon_at(env_steps) << ""
             << "" << sps << static_cast<long long>(transitions) << static_cast<long long>(updates)
-            << static_cast<long long>(m.crossed) << static_cast<long long>(m.collisions) << "";
+            << static_cast<long long>(m.crossed) << static_cast<long long>(m.collisions) << ""
+            << "";  // entropy, shield_rate: not for the DQN
     metrics.end_row();
     metrics.flush();
     if ((ep + 1) % cfg.train.checkpoint_every == 0 || ep + 1 == cfg.train.episodes) {

@@ -191,6 +191,29 @@ TEST(Cli, AblateTrainsInParallelReusesRunsAndWritesTheTable) {
   EXPECT_EQ(run("ablate --out " + dir + " --set ablation.variants=full,half").code, 2);
 }
 
+// Sweeps and data-parallel runs compose: 2 jobs x 2 ranks, each run a `launch` of its own.
+TEST(Cli, AblateRunsEachTrainingOnSeveralRanks) {
+  const std::string dir = ::testing::TempDir() + "ablate_ranks";
+  std::system(("rm -rf " + dir).c_str());
+  const std::string train_cfg = ::testing::TempDir() + "ablate_ranks.toml";
+  std::ofstream(train_cfg) << "[episode]\nsteps = 60\n[train]\nepisodes = 2\n"
+                              "[sac]\nhidden = 32\nbatch = 32\nreplay_capacity = 20000\n"
+                              "warmup_steps = 30\n";
+  const Result a =
+      run("ablate --out " + dir + " --jobs 2 --ranks 2 --set ablation.train_config=" + train_cfg +
+          " --set ablation.variants=no-risk --set ablation.seeds=1,2"
+          " --set ablation.demands=low --set ablation.eval_seeds=1"
+          " --set ablation.eval_episodes=1 --set ablation.eval_steps=60 --set "
+          "ablation.table_demand=low");
+  ASSERT_EQ(a.code, 0) << a.out;
+  EXPECT_NE(a.out.find("trained 2 runs, reused 0"), std::string::npos) << a.out;
+  for (const char* run_dir : {"/runs/no-risk-s1", "/runs/no-risk-s2"}) {
+    EXPECT_TRUE(std::ifstream(dir + run_dir + "/checkpoint.pt").good()) << run_dir;
+    EXPECT_TRUE(std::ifstream(dir + run_dir + "/checkpoint.rank1.pt").good()) << run_dir;
+  }
+  EXPECT_EQ(run("ablate --out " + dir + " --ranks 0").code, 2);
+}
+
 TEST(Cli, SimulateOnSumoGivesTheSameKeys) {
   const Result b = run("simulate --controller fcfs --steps 200 --format json");
   const Result s = run("simulate --backend sumo --controller fcfs --steps 200 --format json");

@@ -67,9 +67,17 @@ class TrajectoryLog {
  public:
   TrajectoryLog(std::int64_t seq_len, std::int64_t state_dim);
   std::int64_t dim() const { return state_dim_ + 1; }
+  std::int64_t window_length() const { return n_; }
   void append(std::int64_t vehicle, const float* state, float action);
   // The window ending at the vehicle's latest step, left-padded with zeros.
   void window(std::int64_t vehicle, float* x, bool* valid) const;
+  // The window the vehicle would have after append(vehicle, state, action), without storing
+  // it: what the risk shield scores each candidate action with. An unknown vehicle has no
+  // history yet.
+  void window_with(std::int64_t vehicle, const float* state, float action, float* x,
+                   bool* valid) const;
+  void forget(std::int64_t vehicle) { steps_.erase(vehicle); }
+  bool knows(std::int64_t vehicle) const { return steps_.count(vehicle) != 0; }
   // Emits the vehicle's windows with its outcome and forgets it.
   void finish(std::int64_t vehicle, bool collision, bool all_windows, bool braking_augmentation,
               HierarchicalReplay& replay, Rng& rng);
@@ -113,6 +121,8 @@ class RiskPredictor {
 
   void save(torch::serialize::OutputArchive& out, bool with_buffers) const;
   void load(torch::serialize::InputArchive& in);
+  // The network alone (evaluation: no optimiser, RNG or buffers).
+  void load_model(torch::serialize::InputArchive& in);
 
  private:
   RiskConfig cfg_;

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "sacrwb/core/config.h"
@@ -52,6 +53,10 @@ class Controller : public sim::CommandSource {
   virtual std::string name() const = 0;
   // True: command() runs every sub-step; false: once per decision step (learned policies).
   virtual bool every_substep() const { return true; }
+  // Per-episode figures of the controller itself (a shield's intervention rate), next to the
+  // backend's metrics in `eval`; counted from the last begin_episode().
+  virtual void begin_episode() {}
+  virtual std::vector<std::pair<std::string, double>> episode_metrics() const { return {}; }
 };
 
 // Rule controllers by name: "idm", "human", "fcfs", "signal", "aim". Throws ConfigError otherwise.

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 
 #include "sacrwb/core/config.h"
 
@@ -22,13 +23,31 @@ struct RewardConfig {
   double lambda_safe = 10.0;
   double acc_max_mps2 = 3.0;       // action a in [-1, 1] means 3 a m/s^2 (paper)
   double conflict_progress = 0.8;  // a foe counts as a conflict until it passed 80% of its path
+  // Outcome credit (issue 9, not in the paper): subtracted from the last transition of a
+  // controlled vehicle that collides (or, in training mode, stops in the box); 0 = the paper.
+  double outcome_penalty = 0.0;
 
   void visit(config::Visitor& v);
+};
+
+// Safety shield at decision time (issue 9, not in the paper; env/shield.h has the rules).
+struct ShieldConfig {
+  std::string mode = "off";     // "off", "risk", "kinematic" or "both"
+  double risk_threshold = 0.5;  // tau: an action with collision probability P > tau is replaced
+  double margin_s = 1.0;        // added on both sides of every predicted zone occupancy
+  double horizon_s = 15.0;      // how far ahead zone occupancy is predicted
+
+  void visit(config::Visitor& v);
+  void validate() const;  // ranges and choices, for values set in code
+  bool uses_risk() const { return mode == "risk" || mode == "both"; }
+  bool uses_kinematic() const { return mode == "kinematic" || mode == "both"; }
+  bool active() const { return mode != "off"; }
 };
 
 struct EnvConfig {
   ObsConfig obs;
   RewardConfig reward;
+  ShieldConfig shield;
   std::int64_t episode_steps = 1000;  // decision steps; the end is a truncation
 
   void visit(config::Visitor& v);

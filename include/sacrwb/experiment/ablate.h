@@ -34,6 +34,7 @@ struct AblateOptions {
   std::string out_dir;
   std::vector<std::string> overrides;  // ablation.key=value
   std::int64_t jobs = 1;               // training processes / evaluation threads side by side
+  std::int64_t ranks = 1;              // data-parallel ranks per training (sacrwb launch)
   bool quiet = false;
   std::string executable;  // the sacrwb binary for the training processes (default: this one)
 };

@@ -1,0 +1,339 @@
+#include "sacrwb/env/shield.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <map>
+#include <memory>
+
+#include "sacrwb/core/error.h"
+#include "sacrwb/core/units.h"
+#include "sacrwb/env/outcome_credit.h"
+#include "sacrwb/sim/world.h"
+
+namespace sacrwb::env {
+namespace {
+
+using sim::Approach;
+using sim::movement_id;
+using sim::Turn;
+
+constexpr double kAccMax_mps2 = 3.0;  // EnvConfig::reward.acc_max_mps2 (paper)
+constexpr double kFullThrottle_mps2 = kAccMax_mps2;
+const sim::MovementId kSouthStraight = movement_id(Approach::kSouth, Turn::kStraight);
+const sim::MovementId kWestStraight = movement_id(Approach::kWest, Turn::kStraight);
+
+// ---- Risk rule ---------------------------------------------------------------------------
+
+TEST(RiskRule, PolicyAtOrBelowThresholdIsKept) {
+  const std::vector<double> acc{2.0, 0.0, -1.5, -3.0};
+  EXPECT_EQ(choose_by_risk(acc, {0.3, 0.1, 0.0, 0.0}, 0, 0.5), 0);
+  EXPECT_EQ(choose_by_risk(acc, {0.5, 0.1, 0.0, 0.0}, 0, 0.5), 0);  // P = tau is allowed
+}
+
+TEST(RiskRule, RiskyPolicyTakesStrongestSafeCandidate) {
+  const std::vector<double> acc{2.0, 0.0, -1.5, -3.0};
+  // 0 is unsafe too; -1.5 is the least braking the predictor accepts.
+  EXPECT_EQ(choose_by_risk(acc, {0.9, 0.6, 0.2, 0.1}, 0, 0.5), 2);
+  // The strongest safe acceleration wins even when a harder brake has lower risk.
+  EXPECT_EQ(choose_by_risk(acc, {0.9, 0.4, 0.2, 0.0}, 0, 0.5), 1);
+  // The rule looks at accelerations, not at candidate order.
+  EXPECT_EQ(choose_by_risk({-3.0, 2.0, 1.0}, {0.1, 0.9, 0.3}, 1, 0.5), 2);
+}
+
+TEST(RiskRule, NoneSafeTakesLowestRiskAndLargerAccelerationOnTies) {
+  EXPECT_EQ(choose_by_risk({2.0, 0.0, -1.5, -3.0}, {0.9, 0.8, 0.7, 0.75}, 0, 0.5), 2);
+  EXPECT_EQ(choose_by_risk({2.0, -3.0, 0.0, -1.5}, {0.9, 0.7, 0.7, 0.8}, 0, 0.5), 2);
+}
+
+TEST(RiskRule, BadInputThrows) {
+  EXPECT_THROW(choose_by_risk({1.0, 0.0}, {0.1}, 0, 0.5), Error);
+  EXPECT_THROW(choose_by_risk({1.0, 0.0}, {0.1, 0.2}, 2, 0.5), Error);
+}
+
+TEST(RiskRule, CandidatesArePolicyFirstAndDeduplicated) {
+  EXPECT_EQ(risk_candidates_mps2(2.0, kAccMax_mps2), (std::vector<double>{2.0, 0.0, -1.5, -3.0}));
+  EXPECT_EQ(risk_candidates_mps2(-1.5, kAccMax_mps2), (std::vector<double>{-1.5, 0.0, -3.0}));
+  EXPECT_EQ(risk_candidates_mps2(0.0, kAccMax_mps2), (std::vector<double>{0.0, -1.5, -3.0}));
+}
+
+// ---- Config ------------------------------------------------------------------------------
+
+TEST(ShieldConfigTest, LoadsModesAndRejectsUnknownOnes) {
+  ShieldConfig cfg;
+  EXPECT_FALSE(cfg.uses_risk());
+  EXPECT_FALSE(cfg.uses_kinematic());
+  config::load_toml_string("mode = \"both\"\nrisk_threshold = 0.3\n", "shield.toml",
+                           config::visitor_of(cfg));
+  EXPECT_TRUE(cfg.uses_risk());
+  EXPECT_TRUE(cfg.uses_kinematic());
+  EXPECT_DOUBLE_EQ(cfg.risk_threshold, 0.3);
+
+  ShieldConfig bad;
+  EXPECT_THROW(
+      config::load_toml_string("mode = \"sometimes\"\n", "shield.toml", config::visitor_of(bad)),
+      ConfigError);
+  EXPECT_THROW(
+      config::load_toml_string("risk_threshold = 1.5\n", "shield.toml", config::visitor_of(bad)),
+      ConfigError);
+  bad.mode = "sometimes";  // set in code: caught at the API boundary
+  EXPECT_THROW(KinematicShield(bad, kAccMax_mps2), ConfigError);
+}
+
+// ---- Kinematic shield --------------------------------------------------------------------
+
+sim::ScenarioConfig empty_scenario() {
+  sim::ScenarioConfig cfg;
+  cfg.demand.profile = "none";
+  return cfg;
+}
+
+ShieldConfig kinematic() {
+  ShieldConfig cfg;
+  cfg.mode = "kinematic";
+  return cfg;
+}
+
+// The controller's agents as the environment forms them: driven vehicles in the control zone.
+std::vector<sim::VehicleId> agents_of(const sim::TrafficView& view) {
+  std::vector<sim::VehicleId> out;
+  for (const sim::Vehicle& v : view.vehicles())
+    if (v.rl && v.in_control_zone(view.config().layout.control_distance_m)) out.push_back(v.id);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+struct DriveResult {
+  int collisions = 0;
+  int crossed = 0;
+  int interventions = 0;
+  int changed_while_stoppable = 0;  // holds of agents that would not have committed
+};
+
+// Ground truth for "commits", from the simulator itself: on a copy of the world, drive the
+// proposals for one interval; could the vehicle then still stop before its line?
+bool stoppable_after_proposals(const sim::World& world, const std::vector<sim::VehicleId>& agents,
+                               const std::vector<double>& proposed, sim::VehicleId id) {
+  sim::World probe = world;
+  sim::CommandSink sink = probe.command_sink();
+  for (std::size_t k = 0; k < agents.size(); ++k)
+    sink.set(probe.index_of(agents[k]), sim::Command::accel(proposed[k]));
+  sim::HeldCommands held;
+  probe.advance_decision(held);
+  const sim::Vehicle& v = probe.vehicles()[probe.index_of(id)];
+  const double stop_m = v.speed_mps * v.speed_mps / (2.0 * probe.config().idm.b_comfort_mps2);
+  return !v.crossed && stop_m + units::kHoldJamGap_m <= -v.d_m;
+}
+
+// Every agent proposes full throttle at every decision; the shield (if any) may replace it.
+DriveResult drive_full_throttle(sim::World& world, const KinematicShield* shield, int decisions) {
+  DriveResult run;
+  sim::HeldCommands held;
+  const double interval = world.config().world.decision_interval_s;
+  for (int step = 0; step < decisions; ++step) {
+    const std::vector<sim::VehicleId> agents = agents_of(world);
+    const std::vector<double> proposed(agents.size(), kFullThrottle_mps2);
+    std::vector<ShieldAction> actions;
+    if (shield) {
+      actions = shield->apply(world, agents, proposed, interval);
+    } else {
+      for (double a : proposed) actions.push_back({sim::Command::accel(a), a, false});
+    }
+    for (std::size_t k = 0; k < agents.size(); ++k) {
+      if (!actions[k].changed) continue;
+      ++run.interventions;
+      if (stoppable_after_proposals(world, agents, proposed, agents[k]))
+        ++run.changed_while_stoppable;
+    }
+    sim::CommandSink sink = world.command_sink();
+    for (std::size_t k = 0; k < agents.size(); ++k)
+      sink.set(world.index_of(agents[k]), actions[k].command);
+    world.advance_decision(held);
+  }
+  run.collisions = static_cast<int>(world.events().collisions.size());
+  run.crossed = static_cast<int>(world.events().crossed.size());
+  return run;
+}
+
+// South and West straight at 8 m/s, placed so that at full throttle they reach the middle of
+// their shared zone together. The zone lies at different depths on the two paths (S-GS meets
+// W-GS about 8-15 m into the box, W-GS meets S-GS about 19-26 m in), so West starts closer.
+void spawn_conflicting_pair(sim::World& world) {
+  const sim::ConflictZone& z = *world.layout().zone(kSouthStraight, kWestStraight);
+  const double west_ahead_m = 0.5 * (z.other_begin_m + z.other_end_m) - 0.5 * (z.begin_m + z.end_m);
+  constexpr double kSouthStart_m = -28.0, kSpeed_mps = 8.0;
+  world.spawn({kSouthStraight, kSouthStart_m, kSpeed_mps});
+  world.spawn({kWestStraight, kSouthStart_m + west_ahead_m, kSpeed_mps});
+}
+
+constexpr int kDecisions = 30;
+
+TEST(KinematicShield, ScriptedPairCollidesWithoutShield) {
+  sim::World world(empty_scenario(), 1);
+  spawn_conflicting_pair(world);
+  const DriveResult run = drive_full_throttle(world, nullptr, kDecisions);
+  EXPECT_GE(run.collisions, 1) << "the scripted pair is no real conflict";
+}
+
+TEST(KinematicShield, ScriptedPairHoldsOneAndBothCrossSafely) {
+  // Also without in-box yielding, the simulator's own last line of defence.
+  for (const bool in_box_yielding : {true, false}) {
+    sim::ScenarioConfig sc = empty_scenario();
+    sc.world.in_box_yielding = in_box_yielding;
+    sim::World world(sc, 1);
+    spawn_conflicting_pair(world);
+    const KinematicShield shield(kinematic(), kAccMax_mps2);
+    const DriveResult run = drive_full_throttle(world, &shield, kDecisions);
+    SCOPED_TRACE(in_box_yielding ? "with in-box yielding" : "without in-box yielding");
+    EXPECT_EQ(run.collisions, 0);
+    EXPECT_GE(run.interventions, 1);
+    EXPECT_EQ(run.changed_while_stoppable, 0);
+    EXPECT_EQ(run.crossed, 2);
+  }
+}
+
+TEST(KinematicShield, LoneAgentIsNeverChanged) {
+  const KinematicShield shield(kinematic(), kAccMax_mps2);
+  for (const double d_m : {-29.0, -15.0, -8.0, -0.5})
+    for (const double speed : {0.0, 5.0, 10.0}) {
+      sim::World world(empty_scenario(), 1);
+      const sim::VehicleId id = world.spawn({kSouthStraight, d_m, speed});
+      for (const double acc : {kFullThrottle_mps2, 0.0, -kAccMax_mps2}) {
+        const auto actions = shield.apply(world, {id}, {acc}, 1.0);
+        ASSERT_EQ(actions.size(), 1u);
+        EXPECT_FALSE(actions[0].changed) << "d " << d_m << " v " << speed << " a " << acc;
+        EXPECT_EQ(actions[0].command.kind, sim::Command::Kind::kAccel);
+        EXPECT_DOUBLE_EQ(actions[0].command.acc_mps2, acc);
+        EXPECT_DOUBLE_EQ(actions[0].acc_mps2, acc);
+      }
+    }
+}
+
+TEST(KinematicShield, HoldsAgentWhileFoeOccupiesSharedZone) {
+  const KinematicShield shield(kinematic(), kAccMax_mps2);
+  for (const double foe_speed : {0.0, 2.0}) {
+    sim::World world(empty_scenario(), 1);
+    const sim::ConflictZone* z = world.layout().zone(kSouthStraight, kWestStraight);
+    ASSERT_NE(z, nullptr);
+    const sim::VehicleId ego = world.spawn({kSouthStraight, -0.5, 0.0});
+    world.spawn({kWestStraight, 0.5 * (z->other_begin_m + z->other_end_m), foe_speed, false});
+    const auto actions = shield.apply(world, {ego}, {kFullThrottle_mps2}, 1.0);
+    EXPECT_TRUE(actions[0].changed) << "foe speed " << foe_speed;
+    EXPECT_EQ(actions[0].command.kind, sim::Command::Kind::kHold);
+    EXPECT_DOUBLE_EQ(actions[0].acc_mps2, 0.0);  // already standing at the line
+  }
+}
+
+TEST(KinematicShield, AgentThatCannotStopAnyMoreIsLeftAlone) {
+  sim::World world(empty_scenario(), 1);
+  const sim::ConflictZone* z = world.layout().zone(kSouthStraight, kWestStraight);
+  // 3 m out at 10 m/s needs 10 m at b = 5 m/s^2: a hold would only stop it inside the box.
+  const sim::VehicleId ego = world.spawn({kSouthStraight, -3.0, 10.0});
+  world.spawn({kWestStraight, 0.5 * (z->other_begin_m + z->other_end_m), 0.0, false});
+  const KinematicShield shield(kinematic(), kAccMax_mps2);
+  const auto actions = shield.apply(world, {ego}, {kFullThrottle_mps2}, 1.0);
+  EXPECT_FALSE(actions[0].changed);
+  EXPECT_EQ(actions[0].command.kind, sim::Command::Kind::kAccel);
+}
+
+TEST(KinematicShield, HeldAgentRecordsDecelerationToTheLine) {
+  sim::World world(empty_scenario(), 1);
+  const sim::ConflictZone* z = world.layout().zone(kSouthStraight, kWestStraight);
+  const sim::VehicleId ego = world.spawn({kSouthStraight, -10.5, 5.0});
+  world.spawn({kWestStraight, 0.5 * (z->other_begin_m + z->other_end_m), 0.0, false});
+  const KinematicShield shield(kinematic(), kAccMax_mps2);
+  const auto actions = shield.apply(world, {ego}, {kFullThrottle_mps2}, 1.0);
+  ASSERT_TRUE(actions[0].changed);
+  // v^2 / (2 (10.5 m - 0.5 m jam gap)) = 25 / 20.
+  EXPECT_NEAR(actions[0].acc_mps2, -1.25, 1e-12);
+}
+
+TEST(KinematicShield, OnlyOneOfTwoAgentsStoppedAtTheirLinesGoes) {
+  sim::World world(empty_scenario(), 1);
+  const sim::VehicleId south = world.spawn({kSouthStraight, -0.5, 0.0});
+  const sim::VehicleId west = world.spawn({kWestStraight, -0.5, 0.0});
+  const KinematicShield shield(kinematic(), kAccMax_mps2);
+  const auto actions =
+      shield.apply(world, {south, west}, {kFullThrottle_mps2, kFullThrottle_mps2}, 1.0);
+  const int changed = static_cast<int>(actions[0].changed) + static_cast<int>(actions[1].changed);
+  EXPECT_EQ(changed, 1);
+  EXPECT_FALSE(actions[0].changed);  // equal distance: the lower id goes first
+  EXPECT_EQ(actions[1].command.kind, sim::Command::Kind::kHold);
+
+  const DriveResult run = drive_full_throttle(world, &shield, kDecisions);
+  EXPECT_EQ(run.collisions, 0);
+  EXPECT_EQ(run.crossed, 2);
+  EXPECT_EQ(run.changed_while_stoppable, 0);
+}
+
+// ---- Outcome credit ----------------------------------------------------------------------
+
+TEST(OutcomeCredit, HeldUntilTheOutcomeAndPenalisedOnlyForCollisions) {
+  OutcomeCredit credit(10.0);
+  ASSERT_TRUE(credit.active());
+  EXPECT_FALSE(OutcomeCredit(0.0).active());
+  for (sim::VehicleId id : {4, 7, 9}) credit.hold({id, {1.0f}, {}, 0.5f, 2.0, true, false});
+  EXPECT_EQ(credit.held(), 3u);
+  // 7 collides, 4 leaves safely, 12 was never held (its last transition is not terminal).
+  const auto released = credit.resolve({{7, true}, {4, false}, {12, true}});
+  ASSERT_EQ(released.size(), 2u);
+  EXPECT_EQ(released[0].id, 7);
+  EXPECT_DOUBLE_EQ(released[0].reward, 2.0 - 10.0);
+  EXPECT_TRUE(released[0].penalised);
+  EXPECT_EQ(released[1].id, 4);
+  EXPECT_DOUBLE_EQ(released[1].reward, 2.0);
+  EXPECT_FALSE(released[1].penalised);
+  // Episode end: 9's outcome is never known; it goes unchanged.
+  const auto rest = credit.release_all();
+  ASSERT_EQ(rest.size(), 1u);
+  EXPECT_EQ(rest[0].id, 9);
+  EXPECT_DOUBLE_EQ(rest[0].reward, 2.0);
+  EXPECT_EQ(credit.held(), 0u);
+  credit.hold({3, {}, {}, 0.0f, 0.0, true, false});
+  EXPECT_THROW(credit.hold({3, {}, {}, 0.0f, 0.0, true, false}), Error);
+}
+
+// Through the environment: the scripted pair enters at full throttle and collides in the box
+// after both episodes ended at the line; a North straight vehicle (no conflict with either)
+// crosses safely. The penalty lands on the last transition of each collider, on none of the
+// safe vehicle's.
+TEST(OutcomeCredit, LandsOnTheCollidersLastTransitionsThroughTheEnvironment) {
+  EnvConfig ec;
+  ec.episode_steps = 30;
+  ec.reward.outcome_penalty = 10.0;
+  const sim::MovementId north = movement_id(Approach::kNorth, Turn::kStraight);
+  Environment env(ec, [&](std::uint64_t seed) {
+    auto w = std::make_unique<sim::World>(empty_scenario(), seed);
+    spawn_conflicting_pair(*w);
+    w->spawn({north, -28.0, 8.0});
+    return w;
+  });
+  env.reset(1);
+  OutcomeCredit credit(ec.reward.outcome_penalty);
+  std::map<sim::VehicleId, int> terminal, penalised, released;
+  while (!env.done()) {
+    const StepResult& r = env.step(std::vector<float>(env.num_agents(), 1.0f));
+    for (const Transition& t : r.transitions) {
+      if (!t.terminated) continue;
+      ++terminal[t.id];
+      credit.hold({t.id, {}, {}, t.action, t.parts.total(ec.reward), true, false});
+    }
+    for (const HeldTransition& h : credit.resolve(r.outcomes)) {
+      ++released[h.id];
+      penalised[h.id] += h.penalised;
+    }
+  }
+  for (const HeldTransition& h : credit.release_all()) ++released[h.id];
+  ASSERT_EQ(terminal.size(), 3u);  // each vehicle ends its episode once
+  int collided = 0;
+  for (const auto& [id, n] : terminal) {
+    EXPECT_EQ(n, 1);
+    EXPECT_EQ(released[id], 1) << id;  // every held transition reaches the replay once
+    collided += penalised[id];
+  }
+  EXPECT_EQ(collided, 2);
+  EXPECT_EQ(penalised[2], 0);  // the North vehicle (spawned third) left safely
+}
+
+}  // namespace
+}  // namespace sacrwb::env
