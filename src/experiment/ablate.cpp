@@ -34,10 +34,56 @@ struct AblationFile {
 };
 
 struct Run {
-  std::string variant;
+  std::string variant;  // the label of the first variant trained this way
   std::int64_t seed;
   fs::path dir;
+  std::vector<std::string> overrides;  // of the training, variant=... included
 };
+
+// A table row: LABEL=BASE+key=value...@key=value... ("full" alone: label and base full).
+// '+' overrides change the training, '@' overrides only the evaluation, so variants that
+// differ in '@' parts share their trained runs (a test-time shield on the same policy).
+struct VariantSpec {
+  std::string label, base;
+  std::vector<std::string> train, eval;
+  std::string training_key() const {
+    std::string k = base;
+    for (const auto& t : train) k += "+" + t;
+    return k;
+  }
+};
+
+VariantSpec parse_variant(const std::string& spec) {
+  VariantSpec v;
+  const auto eq = spec.find('=');
+  const auto plus_or_at = spec.find_first_of("+@");
+  std::string rest = spec;
+  if (eq != std::string::npos && eq < plus_or_at) {
+    v.label = spec.substr(0, eq);
+    rest = spec.substr(eq + 1);
+  }
+  std::size_t b = 0;
+  char kind = 0;
+  while (b <= rest.size()) {
+    const std::size_t e = std::min(rest.find_first_of("+@", b), rest.size());
+    const std::string part = rest.substr(b, e - b);
+    if (kind == 0)
+      v.base = part;
+    else
+      (kind == '+' ? v.train : v.eval).push_back(part);
+    if (e == rest.size()) break;
+    kind = rest[e];
+    b = e + 1;
+  }
+  if (v.label.empty()) v.label = v.base;
+  return v;
+}
+
+std::vector<VariantSpec> variant_specs(const std::string& variants) {
+  std::vector<VariantSpec> out;
+  for (const auto& s : split_list(variants)) out.push_back(parse_variant(s));
+  return out;
+}
 
 // Episodes the run's metrics.csv holds (0 when absent).
 std::int64_t episodes_logged(const fs::path& dir) {
@@ -132,7 +178,9 @@ void AblationConfig::visit(config::Visitor& v) {
          "Training config every run starts from (relative to the working directory).");
   v.text("train_overrides", train_overrides,
          "Overrides for every run, comma-separated section.key=value (e.g. train.episodes=120).");
-  v.text("variants", variants, "Variants to train, comma-separated (full, no-bias, no-risk).");
+  v.text("variants", variants,
+         "Variants to train, comma-separated: full, no-bias, no-risk, or LABEL=BASE+key=value"
+         "@key=value (a base variant with training '+' and evaluation-only '@' overrides).");
   v.text("seeds", seeds, "Training seeds, comma-separated.");
   v.text("demands", demands, "Evaluation demands, comma-separated presets or CSV files.");
   v.text("table_demand", table_demand, "The demand of the Table III analogue (one of demands).");
@@ -150,9 +198,19 @@ void AblationConfig::visit(config::Visitor& v) {
 void AblationConfig::validate() const {
   if (split_list(variants).empty())
     throw ConfigError("", "ablation.variants", "at least one variant is needed");
-  for (const auto& v : split_list(variants))
-    if (v != "full" && v != "no-bias" && v != "no-risk")
-      throw ConfigError("", "ablation.variants", "'" + v + "'; allowed: full, no-bias, no-risk");
+  std::vector<std::string> labels;
+  for (const auto& v : variant_specs(variants)) {
+    if (v.base != "full" && v.base != "no-bias" && v.base != "no-risk")
+      throw ConfigError("", "ablation.variants",
+                        "'" + v.base +
+                            "'; allowed: full, no-bias, no-risk (optionally as "
+                            "LABEL=BASE+key=value@key=value)");
+    if (v.label.find_first_of("/ ") != std::string::npos || v.label.empty())
+      throw ConfigError("", "ablation.variants", "label '" + v.label + "' is not a plain name");
+    if (std::find(labels.begin(), labels.end(), v.label) != labels.end())
+      throw ConfigError("", "ablation.variants", "label '" + v.label + "' appears twice");
+    labels.push_back(v.label);
+  }
   if (split_list(seeds).empty()) throw ConfigError("", "ablation.seeds", "at least one seed");
   for (const auto& s : split_list(seeds))
     if (s.find_first_not_of("0123456789") != std::string::npos)
@@ -177,9 +235,13 @@ AblationSummary run_ablation(const AblateOptions& o) {
   const AblationConfig& c = file.ablation;
   c.validate();
   // Fail on a bad override before anything is started.
-  for (const auto& v : split_list(c.variants)) {
+  const std::vector<VariantSpec> specs = variant_specs(c.variants);
+  for (const auto& v : specs) {
     auto ov = split_list(c.train_overrides);
-    ov.push_back("variant=" + v);
+    ov.push_back("variant=" + v.base);
+    ov.insert(ov.end(), v.train.begin(), v.train.end());
+    (void)load_train_config(c.train_config, ov);
+    ov.insert(ov.end(), v.eval.begin(), v.eval.end());
     (void)load_train_config(c.train_config, ov);
   }
 
@@ -189,10 +251,22 @@ AblationSummary run_ablation(const AblateOptions& o) {
     std::ofstream cfg_out(out / "config.toml");
     cfg_out << config::to_toml(visit);
   }
+  // One run per distinct training and seed, named after the first variant trained that way.
   std::vector<Run> runs;
-  for (const auto& v : split_list(c.variants))
+  std::map<std::string, std::string> trained_as;  // training key -> label of its runs
+  for (const auto& v : specs) {
+    if (!trained_as.emplace(v.training_key(), v.label).second) continue;
+    std::vector<std::string> ov = {"variant=" + v.base};
+    ov.insert(ov.end(), v.train.begin(), v.train.end());
     for (const auto& s : split_list(c.seeds))
-      runs.push_back({v, std::stoll(s), out / "runs" / (v + "-s" + s)});
+      runs.push_back({v.label, std::stoll(s), out / "runs" / (v.label + "-s" + s), ov});
+  }
+  auto runs_of = [&](const VariantSpec& v) {
+    std::vector<std::size_t> idx;
+    for (std::size_t k = 0; k < runs.size(); ++k)
+      if (runs[k].variant == trained_as.at(v.training_key())) idx.push_back(k);
+    return idx;
+  };
 
   // Training: one process per run, `jobs` at a time; finished runs are reused, interrupted
   // ones resumed from their checkpoint.
@@ -213,8 +287,8 @@ AblationSummary run_ablation(const AblateOptions& o) {
       args.push_back("--resume");
     } else {
       fs::remove_all(r.dir);  // a run that died before its first checkpoint starts over
-      args.insert(args.end(), {"--config", c.train_config, "--seed", std::to_string(r.seed),
-                               "--set", "variant=" + r.variant});
+      args.insert(args.end(), {"--config", c.train_config, "--seed", std::to_string(r.seed)});
+      for (const auto& ov : r.overrides) args.insert(args.end(), {"--set", ov});
       for (const auto& ov : split_list(c.train_overrides)) args.insert(args.end(), {"--set", ov});
     }
     if (o.ranks > 1)  // every run a data-parallel training of its own (docs/distributed.md)
@@ -256,38 +330,51 @@ AblationSummary run_ablation(const AblateOptions& o) {
   progress.finish(std::to_string(summary.runs_trained) + " trained, " +
                   std::to_string(summary.runs_reused) + " reused");
 
-  // Evaluation: every run at every demand, `jobs` threads.
+  // Evaluation: every variant's runs at every demand (with its evaluation overrides), `jobs`
+  // threads.
   const auto demands = split_list(c.demands);
-  std::vector<EvalReport> reports(runs.size() * demands.size());
+  struct EvalTask {
+    const VariantSpec* variant;
+    std::size_t run;
+    std::string demand;
+  };
+  std::vector<EvalTask> tasks;
+  for (const auto& v : specs)
+    for (std::size_t k : runs_of(v))
+      for (const auto& d : demands) tasks.push_back({&v, k, d});
+  std::vector<EvalReport> reports(tasks.size());
   Progress eval_progress("ablate: eval", static_cast<long long>(reports.size()), !o.quiet, 0.0);
   std::mutex progress_mutex;
   std::size_t evaluated = 0;
   parallel_for(reports.size(), static_cast<std::size_t>(o.jobs), [&](std::size_t i) {
-    const Run& r = runs[i / demands.size()];
+    const EvalTask& t = tasks[i];
+    const Run& r = runs[t.run];
     EvalOptions eo;
     eo.run_dir = r.dir.string();
-    eo.demand = demands[i % demands.size()];
+    eo.demand = t.demand;
     eo.seeds = c.eval_seeds;
     eo.first_seed = c.eval_first_seed;
     eo.episodes = c.eval_episodes;
     eo.steps = c.eval_steps;
     eo.min_crossed = c.min_crossed;
+    eo.overrides = t.variant->eval;
     reports[i] = evaluate(eo);
     std::lock_guard<std::mutex> lock(progress_mutex);
     eval_progress.update(static_cast<long long>(++evaluated),
-                         r.variant + " seed " + std::to_string(r.seed) + " " + eo.demand);
+                         t.variant->label + " seed " + std::to_string(r.seed) + " " + eo.demand);
   });
   eval_progress.finish(std::to_string(reports.size()) + " evaluations");
 
   // Table: (variant, demand) rows across training seeds.
-  const auto variants = split_list(c.variants);
+  std::vector<std::string> variants;
+  for (const auto& v : specs) variants.push_back(v.label);
   std::map<std::pair<std::string, std::string>, EvalReport> combined;
-  for (const auto& v : variants)
-    for (std::size_t d = 0; d < demands.size(); ++d) {
+  for (const auto& v : specs)
+    for (const auto& d : demands) {
       std::vector<const EvalReport*> of_variant;
-      for (std::size_t k = 0; k < runs.size(); ++k)
-        if (runs[k].variant == v) of_variant.push_back(&reports[k * demands.size() + d]);
-      combined[{v, demands[d]}] = combine(of_variant);
+      for (std::size_t i = 0; i < tasks.size(); ++i)
+        if (tasks[i].variant == &v && tasks[i].demand == d) of_variant.push_back(&reports[i]);
+      combined[{v.label, d}] = combine(of_variant);
     }
   {
     CsvWriter csv((out / "table.csv").string());
@@ -321,17 +408,17 @@ AblationSummary run_ablation(const AblateOptions& o) {
       if (d != c.table_demand) md << "\n### " << d << " demand\n\n" << table_at(d);
   }
   fs::create_directories(out / "curves");
-  for (const auto& v : variants) {
+  for (const auto& v : specs) {
     std::vector<Run> of_variant;
-    for (const auto& r : runs)
-      if (r.variant == v) of_variant.push_back(r);
-    write_curves(out / "curves" / (v + ".csv"), of_variant);
+    for (std::size_t k : runs_of(v)) of_variant.push_back(runs[k]);
+    write_curves(out / "curves" / (v.label + ".csv"), of_variant);
   }
   if (c.analyze)
-    for (const auto& v : variants) {
-      if (v == "no-risk") continue;
-      const Run& first =
-          *std::find_if(runs.begin(), runs.end(), [&](const Run& r) { return r.variant == v; });
+    for (const auto& spec : specs) {
+      // Once per trained predictor: the first variant trained that way, its first seed.
+      const std::string& v = spec.label;
+      if (spec.base == "no-risk" || trained_as.at(spec.training_key()) != v) continue;
+      const Run& first = runs[runs_of(spec).front()];
       analyze_attention(first.dir.string(), -1);
       analyze_sensitivity(first.dir.string());
       const fs::path dest = out / "analysis" / v;

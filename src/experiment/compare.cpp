@@ -114,9 +114,14 @@ void CompareConfig::validate() const {
 std::string markdown_table(const std::vector<const EvalReport*>& rows,
                            const std::vector<std::string>& labels,
                            const std::string& label_column) {
+  // The shield's intervention rate, where any row has a shield that acted.
+  bool shielded = false;
+  for (const EvalReport* r : rows) shielded |= shield_rate_of(*r) > 0;
   std::string md = "| " + label_column +
                    " | AQL (veh) | AWT (s) | CR (%) [Wilson 95%] | delay (s) | throughput (veh/h) "
-                   "| crossed |\n|---|---|---|---|---|---|---|\n";
+                   "| crossed |" +
+                   (shielded ? " shield (%) |\n|---|---|---|---|---|---|---|---|\n"
+                             : "\n|---|---|---|---|---|---|---|\n");
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const EvalReport& r = *rows[i];
     auto pm = [&](const char* key, int d) {
@@ -127,7 +132,8 @@ std::string markdown_table(const std::vector<const EvalReport*>& rows,
     md += "| " + labels[i] + " | " + pm("aql_veh", 3) + " | " + pm("awt_s", 2) + " | " +
           fixed(cr, 3) + " [" + fixed(r.cr_wilson_lo_pct, 3) + ", " + fixed(r.cr_wilson_hi_pct, 3) +
           "] | " + pm("delay_s", 2) + " | " + pm("throughput_vph", 0) + " | " +
-          std::to_string(r.crossed) + " |\n";
+          std::to_string(r.crossed) + " |" +
+          (shielded ? " " + fixed(100.0 * std::max(0.0, shield_rate_of(r)), 1) + " |" : "") + "\n";
   }
   return md;
 }

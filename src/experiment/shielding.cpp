@@ -29,35 +29,41 @@ void DecisionShield::apply(const sim::TrafficView& view, const std::vector<sim::
   changed_.assign(n, 0);
 
   if (cfg_.uses_risk() && risk_ready_ && n > 0) {
-    // Every agent's candidates in one batch: windows ending with (s_t, candidate).
+    // First every policy action, in one batch; then, in a second batch, the other candidates
+    // of the agents whose action is above tau (usually few: the predictor is the costly part).
     const std::int64_t len = log.window_length(), d = log.dim(), sd = log.dim() - 1;
-    std::vector<std::vector<double>> cands(n);
-    std::size_t rows = 0;
+    auto score = [&](const std::vector<std::pair<std::size_t, double>>& rows) {
+      windows_.resize(rows.size() * len * d);
+      valid_.resize(rows.size() * len);
+      for (std::size_t i = 0; i < rows.size(); ++i)
+        log.window_with(ids[rows[i].first], obs + rows[i].first * sd,
+                        static_cast<float>(rows[i].second / acc_max_mps2_),
+                        windows_.data() + i * len * d,
+                        reinterpret_cast<bool*>(valid_.data()) + i * len);
+      return risk_(windows_.data(), reinterpret_cast<const bool*>(valid_.data()),
+                   static_cast<std::int64_t>(rows.size()));
+    };
+    std::vector<std::pair<std::size_t, double>> rows;
+    for (std::size_t k = 0; k < n; ++k) rows.push_back({k, acc[k]});
+    const std::vector<float> p_policy = score(rows);
+    std::vector<std::vector<double>> cands(n), probs(n);
+    rows.clear();
     for (std::size_t k = 0; k < n; ++k) {
+      if (p_policy[k] <= cfg_.risk_threshold) continue;
       cands[k] = env::risk_candidates_mps2(acc[k], acc_max_mps2_);
-      rows += cands[k].size();
+      probs[k] = {p_policy[k]};
+      for (std::size_t c = 1; c < cands[k].size(); ++c) rows.push_back({k, cands[k][c]});
     }
-    windows_.resize(rows * len * d);
-    valid_.resize(rows * len);
-    std::size_t row = 0;
-    for (std::size_t k = 0; k < n; ++k)
-      for (double a : cands[k]) {
-        log.window_with(ids[k], obs + k * sd, static_cast<float>(a / acc_max_mps2_),
-                        windows_.data() + row * len * d,
-                        reinterpret_cast<bool*>(valid_.data()) + row * len);
-        ++row;
-      }
-    const std::vector<float> p =
-        risk_(windows_.data(), reinterpret_cast<const bool*>(valid_.data()),
-              static_cast<std::int64_t>(rows));
-    row = 0;
-    for (std::size_t k = 0; k < n; ++k) {
-      const std::vector<double> probs(p.begin() + row, p.begin() + row + cands[k].size());
-      row += cands[k].size();
-      const int pick = env::choose_by_risk(cands[k], probs, 0, cfg_.risk_threshold);
-      if (pick != 0) {
-        acc[k] = cands[k][pick];
-        changed_[k] = 1;
+    if (!rows.empty()) {
+      const std::vector<float> p = score(rows);
+      for (std::size_t i = 0; i < rows.size(); ++i) probs[rows[i].first].push_back(p[i]);
+      for (std::size_t k = 0; k < n; ++k) {
+        if (cands[k].empty()) continue;
+        const int pick = env::choose_by_risk(cands[k], probs[k], 0, cfg_.risk_threshold);
+        if (pick != 0) {
+          acc[k] = cands[k][pick];
+          changed_[k] = 1;
+        }
       }
     }
   }

@@ -23,9 +23,15 @@ std::vector<std::string> split_list(const std::string& text) {
 }
 
 std::vector<std::string> eval_columns() {
-  return {"seeds",      "episodes",  "crossed",  "collisions",     "cr_pct",
-          "cr_lo_pct",  "cr_hi_pct", "awt_s",    "awt_ci95",       "delay_s",
-          "delay_ci95", "aql_veh",   "aql_ci95", "throughput_vph", "throughput_ci95"};
+  return {"seeds",     "episodes",       "crossed",         "collisions", "cr_pct",     "cr_lo_pct",
+          "cr_hi_pct", "awt_s",          "awt_ci95",        "delay_s",    "delay_ci95", "aql_veh",
+          "aql_ci95",  "throughput_vph", "throughput_ci95", "shield_rate"};
+}
+
+double shield_rate_of(const EvalReport& r) {
+  for (const auto& m : r.metrics)
+    if (m.key == "shield_rate") return m.mean;
+  return -1.0;
 }
 
 void write_eval_columns(CsvWriter& out, const EvalReport& r) {
@@ -37,6 +43,11 @@ void write_eval_columns(CsvWriter& out, const EvalReport& r) {
     const MetricSummary& m = r.metric(key);
     out << m.mean << m.ci95;
   }
+  const double shield = shield_rate_of(r);
+  if (shield >= 0)
+    out << shield;
+  else
+    out << "";  // a controller without a shield
 }
 
 std::string fixed(double v, int decimals) {

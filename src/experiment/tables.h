@@ -17,6 +17,8 @@ std::vector<std::string> split_list(const std::string& text);
 // crossed .. throughput_ci95, in the order of docs/results-files.md.
 std::vector<std::string> eval_columns();
 void write_eval_columns(CsvWriter& out, const EvalReport& r);
+// The fraction of decisions a learned policy's shield changed, or -1 without a shield.
+double shield_rate_of(const EvalReport& r);
 
 // Fixed decimals, for Markdown tables.
 std::string fixed(double v, int decimals);

@@ -201,16 +201,29 @@ TEST(Cli, AblateRunsEachTrainingOnSeveralRanks) {
                               "warmup_steps = 30\n";
   const Result a =
       run("ablate --out " + dir + " --jobs 2 --ranks 2 --set ablation.train_config=" + train_cfg +
-          " --set ablation.variants=no-risk --set ablation.seeds=1,2"
+          " --set ablation.variants=no-risk,kin=no-risk@shield.mode=kinematic"
+          " --set ablation.seeds=1,2"
           " --set ablation.demands=low --set ablation.eval_seeds=1"
           " --set ablation.eval_episodes=1 --set ablation.eval_steps=60 --set "
           "ablation.table_demand=low");
   ASSERT_EQ(a.code, 0) << a.out;
+  // `kin` differs only in its evaluation (a test-time shield): it shares the trained runs.
   EXPECT_NE(a.out.find("trained 2 runs, reused 0"), std::string::npos) << a.out;
   for (const char* run_dir : {"/runs/no-risk-s1", "/runs/no-risk-s2"}) {
     EXPECT_TRUE(std::ifstream(dir + run_dir + "/checkpoint.pt").good()) << run_dir;
     EXPECT_TRUE(std::ifstream(dir + run_dir + "/checkpoint.rank1.pt").good()) << run_dir;
   }
+  std::ifstream table(dir + "/table.csv");
+  std::vector<std::string> rows;
+  for (std::string line; std::getline(table, line);) rows.push_back(line);
+  ASSERT_EQ(rows.size(), 3u);  // header, no-risk, kin
+  EXPECT_EQ(rows[1].rfind("no-risk,", 0), 0u);
+  EXPECT_EQ(rows[2].rfind("kin,", 0), 0u);
+  EXPECT_EQ(rows[1].substr(rows[1].size() - 2), ",0");  // shield off: shield_rate 0
+  EXPECT_NE(rows[2].back(), ',');
+  EXPECT_EQ(run("ablate --out " + dir + " --set ablation.variants=a=full,a=no-risk").code, 2);
+  EXPECT_EQ(run("ablate --out " + dir + " --set ablation.variants=x=half+shield.mode=both").code,
+            2);
   EXPECT_EQ(run("ablate --out " + dir + " --ranks 0").code, 2);
 }
 

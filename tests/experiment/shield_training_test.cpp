@@ -148,7 +148,8 @@ TEST(ShieldTraining, RiskRulePicksTheStrongestSafeCandidateOfAStubPredictor) {
   cfg.risk_threshold = 0.5;
   DecisionShield shield(cfg, 3.0, stub);
   shield.apply(world, {a, b}, obs.data(), {1.0f, -0.5f}, log, 1.0);
-  EXPECT_EQ(seen_rows, 4 + 3);  // {policy, 0, -1.5, -3}, b proposes -1.5 itself; one call
+  // Both policy actions, then a's other candidates {0, -1.5, -3}; b's own P is below tau.
+  EXPECT_EQ(seen_rows, 2 + 3);
   EXPECT_EQ(shield.commands()[0].kind, sim::Command::Kind::kAccel);
   EXPECT_EQ(shield.commands()[0].acc_mps2, 0.0);
   EXPECT_EQ(shield.recorded()[0], 0.0f);

@@ -33,7 +33,7 @@ struct RewardConfig {
 // Safety shield at decision time (issue 9, not in the paper; env/shield.h has the rules).
 struct ShieldConfig {
   std::string mode = "off";     // "off", "risk", "kinematic" or "both"
-  double risk_threshold = 0.5;  // tau: an action with collision probability P > tau is replaced
+  double risk_threshold = 0.7;  // tau: an action with collision probability P > tau is replaced
   double margin_s = 1.0;        // added on both sides of every predicted zone occupancy
   double horizon_s = 15.0;      // how far ahead zone occupancy is predicted
 
