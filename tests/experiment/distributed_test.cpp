@@ -3,7 +3,9 @@
 // resume, and a dead or missing rank stopping the others within the timeout.
 #include <fcntl.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
 #include <signal.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <torch/torch.h>
 #include <unistd.h>
@@ -24,8 +26,19 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-// A port per test process, so parallel ctest runs do not meet on one store.
-int test_port(int offset) { return 20000 + static_cast<int>(getpid() % 20000) + offset; }
+// A port the kernel says is free now, so tests that ctest runs side by side never meet on
+// one store.
+int test_port() {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof(addr);
+  bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr));
+  getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
+  close(fd);
+  return ntohs(addr.sin_port);
+}
 
 std::string fresh_dir(const std::string& name) {
   const std::string dir = ::testing::TempDir() + "dist_" + name;
@@ -150,7 +163,7 @@ std::string column(const std::string& dir, const std::string& name, std::size_t 
 TEST(Distributed, TwoRanksOnDifferentDataEndWithBitIdenticalParametersAndResume) {
   const std::string dir = fresh_dir("two");
   std::vector<std::string> args = {
-      "launch", "--nproc", "2", "--master-port", std::to_string(test_port(0)), "--"};
+      "launch", "--nproc", "2", "--master-port", std::to_string(test_port()), "--"};
   for (const auto& a : tiny_training(dir, 2)) args.push_back(a);
   ASSERT_EQ(run(args, dir + ".log"), 0) << read_text(dir + ".log");
   const std::string r0 = dir + "/checkpoint.pt", r1 = dir + "/checkpoint.rank1.pt";
@@ -170,7 +183,7 @@ TEST(Distributed, TwoRanksOnDifferentDataEndWithBitIdenticalParametersAndResume)
   EXPECT_GT(std::stod(column(dir, "updates", 1)), 0.0);
 
   // Resume the distributed run for one more episode: still identical on both ranks.
-  args = {"launch", "--nproc", "2", "--master-port", std::to_string(test_port(1)), "--"};
+  args = {"launch", "--nproc", "2", "--master-port", std::to_string(test_port()), "--"};
   for (const auto& x : tiny_training(dir, 3)) args.push_back(x);
   args.push_back("--resume");
   ASSERT_EQ(run(args, dir + ".resume.log"), 0) << read_text(dir + ".resume.log");
@@ -190,7 +203,7 @@ TEST(Distributed, WorldSizeOneIsAPlainRun) {
   ASSERT_EQ(run(tiny_training(plain, 2), plain + ".log"), 0) << read_text(plain + ".log");
   std::vector<std::string> args = tiny_training(one, 2);
   for (const auto& x : {"--world-size", "1", "--rank", "0", "--master"}) args.push_back(x);
-  args.push_back("127.0.0.1:" + std::to_string(test_port(2)));
+  args.push_back("127.0.0.1:" + std::to_string(test_port()));
   ASSERT_EQ(run(args, one + ".log"), 0) << read_text(one + ".log");
   expect_bit_identical(plain + "/checkpoint.pt", one + "/checkpoint.pt");
   const CsvTable a = read_csv(plain + "/metrics.csv"), b = read_csv(one + "/metrics.csv");
@@ -230,7 +243,7 @@ TEST(Distributed, AveragedGradientIsTheMeanOfThePerRankGradients) {
     EXPECT_FALSE(torch::allclose(n0->weight.grad(), n1->weight.grad()));  // really different
   }
   torch::Tensor got_w[2], got_b[2], weights[2];
-  const int port = test_port(3);
+  const int port = test_port();
   auto rank_main = [&](int r) {
     DistributedOptions o;
     o.enabled = true;
@@ -303,11 +316,11 @@ void expect_peer_failure_stops_rank0(int signal, int port, double timeout_s) {
 }
 
 TEST(Distributed, KilledRankMakesTheOtherExitWithinTheTimeout) {
-  expect_peer_failure_stops_rank0(SIGKILL, test_port(4), 20.0);
+  expect_peer_failure_stops_rank0(SIGKILL, test_port(), 20.0);
 }
 
 TEST(Distributed, StalledRankMakesTheOtherExitWithinTheTimeout) {
-  expect_peer_failure_stops_rank0(SIGSTOP, test_port(6), 5.0);
+  expect_peer_failure_stops_rank0(SIGSTOP, test_port(), 5.0);
 }
 
 TEST(Distributed, MissingRankFailsToJoinWithinTheTimeout) {
@@ -315,7 +328,7 @@ TEST(Distributed, MissingRankFailsToJoinWithinTheTimeout) {
   std::vector<std::string> a = tiny_training(dir, 2);
   for (const auto& x : {"--world-size", "2", "--rank", "1", "--dist-timeout", "3", "--master"})
     a.push_back(x);
-  a.push_back("127.0.0.1:" + std::to_string(test_port(5)));
+  a.push_back("127.0.0.1:" + std::to_string(test_port()));
   const auto begin = Clock::now();
   const int code = run(a, dir + ".log");
   const double took = std::chrono::duration<double>(Clock::now() - begin).count();
