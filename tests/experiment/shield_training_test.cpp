@@ -170,5 +170,57 @@ TEST(ShieldTraining, RiskRulePicksTheStrongestSafeCandidateOfAStubPredictor) {
   EXPECT_FALSE(shield.changed()[0]);
 }
 
+// mode "both" on the scripted conflicting pair (South and West straight heading for the empty
+// box together at full throttle, as in tests/env/shield_test.cpp): with a predictor that finds
+// nothing risky the kinematic rule still holds one of them, and nobody collides.
+TEST(ShieldTraining, BothHoldsOneOfAScriptedConflictingPair) {
+  for (const bool shielded : {false, true}) {
+    sim::ScenarioConfig sc;
+    sc.demand.profile = "none";
+    sim::World world(sc, 1);
+    const sim::MovementId south = sim::movement_id(sim::Approach::kSouth, sim::Turn::kStraight);
+    const sim::MovementId west = sim::movement_id(sim::Approach::kWest, sim::Turn::kStraight);
+    const sim::ConflictZone& z = *world.layout().zone(south, west);
+    const double west_ahead_m =
+        0.5 * (z.other_begin_m + z.other_end_m) - 0.5 * (z.begin_m + z.end_m);
+    world.spawn({south, -28.0, 8.0});
+    world.spawn({west, -28.0 + west_ahead_m, 8.0});
+    env::ShieldConfig cfg;
+    cfg.mode = shielded ? "both" : "off";
+    RiskModel never_risky = [](const float*, const bool*, std::int64_t n) {
+      return std::vector<float>(static_cast<std::size_t>(n), 0.0f);
+    };
+    DecisionShield shield(cfg, 3.0, never_risky);
+    agents::TrajectoryLog log(10, 98);
+    const std::vector<float> obs(2 * 98, 0.0f);
+    sim::HeldCommands held;
+    int crossed = 0;
+    for (int step = 0; step < 30; ++step) {
+      std::vector<sim::VehicleId> ids;
+      for (const sim::Vehicle& v : world.vehicles())
+        if (v.in_control_zone(sc.layout.control_distance_m)) ids.push_back(v.id);
+      std::vector<float> full(ids.size(), 1.0f);
+      sim::CommandSink sink = world.command_sink();
+      if (shielded) {
+        shield.apply(world, ids, obs.data(), full, log, 1.0);
+        for (std::size_t k = 0; k < ids.size(); ++k)
+          sink.set(world.index_of(ids[k]), shield.commands()[k]);
+      } else {
+        for (sim::VehicleId id : ids) sink.set(world.index_of(id), sim::Command::accel(3.0));
+      }
+      world.advance_decision(held);
+      crossed = static_cast<int>(world.events().crossed.size());
+    }
+    const auto collisions = world.events().collisions.size();
+    if (shielded) {
+      EXPECT_EQ(collisions, 0u);
+      EXPECT_GE(shield.interventions(), 1);
+      EXPECT_EQ(crossed, 2);
+    } else {
+      EXPECT_GE(collisions, 1u) << "the scripted pair is no real conflict";
+    }
+  }
+}
+
 }  // namespace
 }  // namespace sacrwb::experiment
