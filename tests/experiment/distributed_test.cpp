@@ -279,7 +279,14 @@ TEST(Distributed, AveragedGradientIsTheMeanOfThePerRankGradients) {
 
 // Rank 1 dies (SIGKILL: its sockets close) or stalls (SIGSTOP: it stays connected and silent);
 // rank 0 must exit non-zero, at the latest when the process group's timeout expires.
-void expect_peer_failure_stops_rank0(int signal, int port, double timeout_s) {
+struct PeerFailure {
+  bool trained = false;  // rank 0 logged an episode before rank 1 failed
+  int rank0_exit = 0;
+  double rank0_took_s = 0;  // from rank 1's failure to rank 0's exit
+  std::string rank0_log;
+};
+
+PeerFailure fail_rank1(int signal, int port, double timeout_s) {
   const std::string dir = fresh_dir("peer" + std::to_string(signal));
   const std::string master = "127.0.0.1:" + std::to_string(port);
   auto rank_args = [&](int r) {
@@ -299,28 +306,34 @@ void expect_peer_failure_stops_rank0(int signal, int port, double timeout_s) {
   };
   // Both ranks train (rank 0 has logged an episode), then rank 1 fails without a word.
   const auto begin = Clock::now();
-  while (!logged()) {
-    ASSERT_LT(Clock::now() - begin, std::chrono::seconds(120)) << read_text(dir + ".r0.log");
+  while (!logged() && Clock::now() - begin < std::chrono::seconds(120))
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
+  PeerFailure out;
+  out.trained = logged();
   kill(r1, signal);
   const auto failed = Clock::now();
-  const int code = wait_exit(r0);
-  const double took = std::chrono::duration<double>(Clock::now() - failed).count();
+  out.rank0_exit = wait_exit(r0);
+  out.rank0_took_s = std::chrono::duration<double>(Clock::now() - failed).count();
   kill(r1, SIGKILL);
   wait_exit(r1);
-  EXPECT_NE(code, 0);
-  EXPECT_LT(took, timeout_s + 10.0);
-  const std::string log = read_text(dir + ".r0.log");
-  EXPECT_NE(log.find("rank 0 of 2"), std::string::npos) << log;
+  out.rank0_log = read_text(dir + ".r0.log");
+  return out;
 }
 
 TEST(Distributed, KilledRankMakesTheOtherExitWithinTheTimeout) {
-  expect_peer_failure_stops_rank0(SIGKILL, test_port(), 20.0);
+  const PeerFailure f = fail_rank1(SIGKILL, test_port(), 20.0);
+  EXPECT_TRUE(f.trained) << f.rank0_log;
+  EXPECT_NE(f.rank0_exit, 0);
+  EXPECT_LT(f.rank0_took_s, 20.0 + 10.0);
+  EXPECT_NE(f.rank0_log.find("rank 0 of 2"), std::string::npos) << f.rank0_log;
 }
 
 TEST(Distributed, StalledRankMakesTheOtherExitWithinTheTimeout) {
-  expect_peer_failure_stops_rank0(SIGSTOP, test_port(), 5.0);
+  const PeerFailure f = fail_rank1(SIGSTOP, test_port(), 5.0);
+  EXPECT_TRUE(f.trained) << f.rank0_log;
+  EXPECT_NE(f.rank0_exit, 0);
+  EXPECT_LT(f.rank0_took_s, 5.0 + 10.0);
+  EXPECT_NE(f.rank0_log.find("did not answer within 5 s"), std::string::npos) << f.rank0_log;
 }
 
 TEST(Distributed, MissingRankFailsToJoinWithinTheTimeout) {
