@@ -1,5 +1,7 @@
 #include "sacrwb/experiment/train_config.h"
 
+#include "sacrwb/core/error.h"
+
 namespace sacrwb::experiment {
 
 void TrainLoopConfig::visit(config::Visitor& v) {
@@ -38,6 +40,16 @@ void TrainConfig::visit(config::Visitor& v) {
 void TrainConfig::validate() const {
   scenario.validate();
   config::check_ranges([this](config::Visitor& v) { const_cast<TrainConfig*>(this)->visit(v); });
+  // The shield and outcome credit act on SAC policies; Wang's method has its own conflict rule.
+  if (algorithm == "wang" && env.shield.active())
+    throw ConfigError("", "shield.mode",
+                      "'" + env.shield.mode + "' is for algorithm = \"sac\"; wang uses \"off\"");
+  if (algorithm == "wang" && env.reward.outcome_penalty > 0)
+    throw ConfigError("", "reward.outcome_penalty", "is for algorithm = \"sac\"; wang uses 0");
+  if (env.shield.uses_risk() && !uses_risk())
+    throw ConfigError("", "shield.mode",
+                      "'" + env.shield.mode + "' needs the risk predictor; variant '" + variant +
+                          "' has none (use kinematic)");
 }
 
 agents::RiskConfig TrainConfig::risk_for_variant() const {

@@ -7,8 +7,10 @@
 #include <fstream>
 
 #include "sacrwb/core/csv.h"
+#include "sacrwb/core/error.h"
 #include "sacrwb/experiment/evaluate.h"
 #include "sacrwb/experiment/train.h"
+#include "sacrwb/experiment/train_config.h"
 #include "sacrwb/sim/world.h"
 #include "shielding.h"
 
@@ -220,6 +222,15 @@ TEST(ShieldTraining, BothHoldsOneOfAScriptedConflictingPair) {
       EXPECT_GE(collisions, 1u) << "the scripted pair is no real conflict";
     }
   }
+}
+
+TEST(ShieldTraining, ConfigRefusesAShieldThatCannotWork) {
+  EXPECT_THROW(load_train_config("", {"variant=no-risk", "shield.mode=risk"}), ConfigError);
+  EXPECT_THROW(load_train_config("", {"variant=no-risk", "shield.mode=both"}), ConfigError);
+  EXPECT_NO_THROW(load_train_config("", {"variant=no-risk", "shield.mode=kinematic"}));
+  EXPECT_THROW(load_train_config("", {"algorithm=wang", "shield.mode=kinematic"}), ConfigError);
+  EXPECT_THROW(load_train_config("", {"algorithm=wang", "reward.outcome_penalty=5"}), ConfigError);
+  EXPECT_THROW(load_train_config("", {"shield.mode=sometimes"}), ConfigError);
 }
 
 }  // namespace
