@@ -40,9 +40,26 @@ struct Scenario {
 };
 
 struct Entry {
-  std::string label;    // table name
-  std::string run_dir;  // empty: a rule controller named `label`
+  std::string label;                        // table name
+  std::string run_dir;                      // empty: a rule controller named `label`
+  std::vector<std::string> eval_overrides;  // a run's "@key=value" parts
 };
+
+// "label=RUN_DIR@key=value@key=value" -> the entry of a trained run.
+Entry run_entry(const std::string& spec) {
+  const auto eq = spec.find('=');
+  Entry e{spec.substr(0, eq), "", {}};
+  std::string rest = spec.substr(eq + 1);
+  auto at = rest.find('@');
+  e.run_dir = rest.substr(0, at);
+  while (at != std::string::npos) {
+    const auto next = rest.find('@', at + 1);
+    e.eval_overrides.push_back(
+        rest.substr(at + 1, next == std::string::npos ? next : next - at - 1));
+    at = next;
+  }
+  return e;
+}
 
 // A trained run is compared only on the layout and IDM preset it was trained on.
 bool run_matches(const std::string& run_dir, const Scenario& sc) {
@@ -66,7 +83,8 @@ void CompareConfig::visit(config::Visitor& v) {
          "Rule controllers, comma-separated (idm, human, fcfs, signal, aim).");
   v.text("runs", runs,
          "Trained runs as label=RUN_DIR, comma-separated; each is evaluated on the layout and "
-         "IDM preset it was trained on.");
+         "IDM preset it was trained on. label=RUN_DIR@key=value@... overrides keys of the "
+         "evaluation only (e.g. @shield.mode=kinematic).");
   v.text("base_config", base_config,
          "TOML config the rule controllers' scenario starts from (empty: the defaults).");
   v.text("layouts", layouts, "Layouts, comma-separated (dedicated, shared).");
@@ -95,9 +113,10 @@ void CompareConfig::validate() const {
     const auto eq = r.find('=');
     if (eq == std::string::npos || eq == 0 || eq + 1 == r.size())
       throw ConfigError("", "compare.runs", "'" + r + "' is not label=RUN_DIR");
-    const std::string dir = r.substr(eq + 1);
-    if (!fs::exists(fs::path(dir) / "config.toml"))
-      throw ConfigError("", "compare.runs", dir + " is not a run directory (no config.toml)");
+    const Entry e = run_entry(r);
+    if (!fs::exists(fs::path(e.run_dir) / "config.toml"))
+      throw ConfigError("", "compare.runs", e.run_dir + " is not a run directory (no config.toml)");
+    (void)load_train_config((fs::path(e.run_dir) / "config.toml").string(), e.eval_overrides);
   }
   for (const auto& l : split_list(layouts))
     if (l != "dedicated" && l != "shared")
@@ -133,7 +152,10 @@ std::string markdown_table(const std::vector<const EvalReport*>& rows,
           fixed(cr, 3) + " [" + fixed(r.cr_wilson_lo_pct, 3) + ", " + fixed(r.cr_wilson_hi_pct, 3) +
           "] | " + pm("delay_s", 2) + " | " + pm("throughput_vph", 0) + " | " +
           std::to_string(r.crossed) + " |" +
-          (shielded ? " " + fixed(100.0 * std::max(0.0, shield_rate_of(r)), 1) + " |" : "") + "\n";
+          (shielded ? (shield_rate_of(r) < 0 ? std::string(" - |")
+                                             : " " + fixed(100.0 * shield_rate_of(r), 1) + " |")
+                    : "") +
+          "\n";
   }
   return md;
 }
@@ -150,11 +172,8 @@ std::vector<CompareRow> run_compare(const CompareOptions& o) {
   c.validate();
 
   std::vector<Entry> entries;
-  for (const auto& name : split_list(c.controllers)) entries.push_back({name, ""});
-  for (const auto& r : split_list(c.runs)) {
-    const auto eq = r.find('=');
-    entries.push_back({r.substr(0, eq), r.substr(eq + 1)});
-  }
+  for (const auto& name : split_list(c.controllers)) entries.push_back({name, "", {}});
+  for (const auto& r : split_list(c.runs)) entries.push_back(run_entry(r));
   std::vector<Scenario> scenarios;
   for (const auto& l : split_list(c.layouts))
     for (const auto& p : split_list(c.idm)) scenarios.push_back({l, p});
@@ -174,6 +193,7 @@ std::vector<CompareRow> run_compare(const CompareOptions& o) {
       eo.run_dir = e.run_dir;
     }
     eo.overrides = sc.overrides();
+    eo.overrides.insert(eo.overrides.end(), e.eval_overrides.begin(), e.eval_overrides.end());
     eo.demand = demand;
     eo.seeds = c.seeds;
     eo.first_seed = c.first_seed;

@@ -202,7 +202,7 @@ TEST(Compare, TableRowsPerScenarioAndRunsOnlyOnTheirOwnLayout) {
   o.jobs = 2;
   o.quiet = true;
   o.overrides = {"compare.controllers=fcfs,idm",
-                 "compare.runs=sac=" + run_dir,
+                 "compare.runs=sac=" + run_dir + ",sac-k=" + run_dir + "@shield.mode=kinematic",
                  "compare.layouts=dedicated,shared",
                  "compare.idm=paper",
                  "compare.demands=low",
@@ -212,10 +212,11 @@ TEST(Compare, TableRowsPerScenarioAndRunsOnlyOnTheirOwnLayout) {
                  "compare.min_crossed=150",
                  "compare.ramp_episodes=1"};
   const auto rows = run_compare(o);
-  // 2 layouts x (fcfs, idm) + the run on its own (dedicated) layout, + 3 ramp series.
-  ASSERT_EQ(rows.size(), 5u + 3u);
+  // 2 layouts x (fcfs, idm) + the run twice (without and behind a test-time shield) on its own
+  // (dedicated) layout, + 4 ramp series.
+  ASSERT_EQ(rows.size(), 6u + 4u);
   const CsvTable table = read_csv(out + "/table.csv");
-  ASSERT_EQ(table.rows.size(), 5u);
+  ASSERT_EQ(table.rows.size(), 6u);
   const int controller = table.column("controller"), layout = table.column("layout");
   const int crossed = table.column("crossed"), lo = table.column("cr_lo_pct");
   ASSERT_GE(controller, 0);
@@ -224,7 +225,12 @@ TEST(Compare, TableRowsPerScenarioAndRunsOnlyOnTheirOwnLayout) {
     EXPECT_GE(parse_csv_number(table, i, crossed), 150) << i;
     if (table.rows[i][controller] == "sac") {
       EXPECT_EQ(table.rows[i][layout], "dedicated");
+      EXPECT_EQ(table.rows[i][table.column("shield_rate")], "0");
     }
+    if (table.rows[i][controller] == "sac-k")
+      EXPECT_FALSE(table.rows[i][table.column("shield_rate")].empty());
+    if (table.rows[i][controller] == "fcfs")
+      EXPECT_TRUE(table.rows[i][table.column("shield_rate")].empty());
   }
   EXPECT_TRUE(fs::exists(out + "/ramp/fcfs.csv"));
   EXPECT_EQ(read_csv(out + "/ramp/sac.csv").rows.size(), 120u);
@@ -234,6 +240,9 @@ TEST(Compare, TableRowsPerScenarioAndRunsOnlyOnTheirOwnLayout) {
   EXPECT_NE(text.str().find("### shared layout, paper IDM, low demand"), std::string::npos);
   EXPECT_NE(text.str().find("| sac |"), std::string::npos);
 
+  o.overrides.push_back("compare.runs=sac=" + run_dir + "@shield.mode=sometimes");
+  EXPECT_THROW(run_compare(o), ConfigError);
+  o.overrides.push_back("compare.runs=sac=" + run_dir);
   o.overrides.push_back("compare.controllers=fcfs,teleport");
   EXPECT_THROW(run_compare(o), ConfigError);
 }
