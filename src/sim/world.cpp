@@ -54,11 +54,6 @@ double World::link_offset(MovementId m, int link) const {
   return r.exit_start_m;
 }
 
-double World::free_flow_time_s(MovementId m) const {
-  const Route& r = layout_->route(m);
-  return (r.exit_start_m + layout_->vehicle_length_m()) / cfg_.world.v_max_mps;
-}
-
 void World::add_to_link(int link, VehicleId id) {
   auto& members = s_.link_members[link];
   const Vehicle& v = s_.vehicles[s_.index_of_id[id]];

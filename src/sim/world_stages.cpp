@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "sacrwb/core/units.h"
+#include "sacrwb/sim/progress.h"
 #include "sacrwb/sim/world.h"
 
 namespace sacrwb::sim {
@@ -275,7 +276,6 @@ void World::record_collision(int ia, int ib, bool in_box) {
 void World::stage_advance() {
   const double t = s_.time_s;
   const bool in_window = t > s_.metrics.window_start_s;
-  const double control = cfg_.layout.control_distance_m;
   speed_sum_ = 0.0;
   queued_ = 0;
   auto& removals = removal_scratch_;
@@ -286,34 +286,9 @@ void World::stage_advance() {
     Vehicle& v = s_.vehicles[i];
     const Route& r = layout_->route(v.movement);
     const double prev_d = prev_pos_[i] - r.box_entry_m;
-    if (v.zone_entered_s < 0 && v.d_m >= -control) {
-      v.zone_entered_s = t;
-      s_.events.entered_zone.push_back({t, v.id, v.movement});
-    }
-    if (!v.crossed) {
-      if (v.d_m >= 0) {
-        v.crossed = true;
-        v.crossed_s = t;
-        s_.events.crossed.push_back({t, v.id, v.movement});
-        if (in_window) {
-          ++s_.metrics.crossed;
-          s_.metrics.waiting_sum_s += v.waiting_s;
-        }
-      } else if (v.d_m >= -cfg_.world.at_line_m && s_.link_members[v.link].front() == v.id) {
-        if (v.line_reached_s < 0) v.line_reached_s = t;
-        if (v.stopped_at_line_s < 0 && v.speed_mps < units::kStoppedSpeed_mps)
-          v.stopped_at_line_s = t;
-      }
-    }
-    v.in_box = v.d_m > 0 && v.d_m - v.length_m < r.box_length_m;
-    if (v.crossed && !v.left_box && v.d_m - v.length_m >= r.box_length_m) {
-      v.left_box = true;
-      s_.events.left_box.push_back({t, v.id, v.movement});
-      if (in_window) {
-        ++s_.metrics.left_box;
-        s_.metrics.delay_sum_s += (t - v.scheduled_s) - free_flow_time_s(v.movement);
-      }
-    }
+    record_progress(
+        v, r, t, in_window, cfg_, [&] { return s_.link_members[v.link].front() == v.id; },
+        s_.events, s_.metrics);
     if (v.crossed && prev_d < r.box_length_m + v.length_m) update_pet(v, prev_d);
 
     // Link transitions: approach -> box -> exit.

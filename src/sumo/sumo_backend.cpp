@@ -6,6 +6,7 @@
 #include "sacrwb/core/error.h"
 #include "sacrwb/core/rng.h"
 #include "sacrwb/core/units.h"
+#include "sacrwb/sim/progress.h"
 
 namespace sacrwb::sumo {
 namespace {
@@ -64,11 +65,6 @@ int SumoBackend::lane_head(int approach_link) const {
 
 void SumoBackend::begin_decision_interval() {
   for (auto& v : vehicles_) v.acc_integral = 0.0;
-}
-
-double SumoBackend::free_flow_time_s(sim::MovementId m) const {
-  const sim::Route& r = layout_.route(m);
-  return (r.exit_start_m + layout_.vehicle_length_m()) / cfg_.world.v_max_mps;
 }
 
 sim::Metrics SumoBackend::metrics() const {
@@ -221,7 +217,6 @@ void SumoBackend::read_state() {
   metrics_.deadlock_breaks += static_cast<std::int64_t>(session_->teleported().size());
 
   // Mirror SUMO's state into built-in route coordinates.
-  const double control = cfg_.layout.control_distance_m;
   double speed_sum = 0;
   int queued = 0;
   struct LeaderOf {
@@ -265,32 +260,8 @@ void SumoBackend::read_state() {
     const auto [leader, gap] = session_->leader(s.id, kLeaderSearch_m);
     leaders.push_back({i, leader.empty() ? -1 : index_of_name(leader), gap});
 
-    if (v.zone_entered_s < 0 && v.d_m >= -control) {
-      v.zone_entered_s = t;
-      events_.entered_zone.push_back({t, v.id, v.movement});
-    }
-    if (!v.crossed && v.d_m >= 0) {
-      v.crossed = true;
-      v.crossed_s = t;
-      events_.crossed.push_back({t, v.id, v.movement});
-      if (in_window) {
-        ++metrics_.crossed;
-        metrics_.waiting_sum_s += v.waiting_s;
-      }
-    } else if (!v.crossed && v.d_m >= -cfg_.world.at_line_m && lane_head(v.link) == i) {
-      if (v.line_reached_s < 0) v.line_reached_s = t;
-      if (v.stopped_at_line_s < 0 && v.speed_mps < units::kStoppedSpeed_mps)
-        v.stopped_at_line_s = t;
-    }
-    v.in_box = v.d_m > 0 && v.d_m - v.length_m < r.box_length_m;
-    if (v.crossed && !v.left_box && v.d_m - v.length_m >= r.box_length_m) {
-      v.left_box = true;
-      events_.left_box.push_back({t, v.id, v.movement});
-      if (in_window) {
-        ++metrics_.left_box;
-        metrics_.delay_sum_s += (t - v.scheduled_s) - free_flow_time_s(v.movement);
-      }
-    }
+    sim::record_progress(
+        v, r, t, in_window, cfg_, [&] { return lane_head(v.link) == i; }, events_, metrics_);
     if (cfg_.world.training() && v.in_box && v.speed_mps < units::kStoppedSpeed_mps) {
       session_->remove(s.id);  // paper section IV: a stop in the box is a conflict
       ++metrics_.stopped_in_box;

@@ -105,7 +105,6 @@ class World final : public Backend {
   void update_pet(Vehicle& v, double prev_d);
   void break_deadlocks();
   double link_offset(MovementId m, int link) const;
-  double free_flow_time_s(MovementId m) const;
 
   ScenarioConfig cfg_;
   std::shared_ptr<const Layout> layout_;

@@ -68,7 +68,6 @@ class SumoBackend final : public sim::Backend {
   void apply_commands();
   void read_state();
   bool on_own_path(const sim::Vehicle& ego, const sim::Vehicle& u) const;
-  double free_flow_time_s(sim::MovementId m) const;
 
   sim::ScenarioConfig cfg_;
   sim::Layout layout_;

@@ -1,0 +1,57 @@
+// The progress rules every backend applies to a vehicle after moving it (DESIGN.md section 3,
+// definitions table), so that events and metrics mean the same in the built-in world and in
+// SUMO: control-zone entry, crossing the stop line, reaching and stopping at the line as the
+// head of its lane, occupying and leaving the box.
+#pragma once
+
+#include "sacrwb/core/units.h"
+#include "sacrwb/sim/config.h"
+#include "sacrwb/sim/layout.h"
+#include "sacrwb/sim/metrics.h"
+#include "sacrwb/sim/vehicle.h"
+
+namespace sacrwb::sim {
+
+// Time to drive from the start of the route until the rear leaves the box at the speed limit:
+// what delay is measured against.
+inline double free_flow_time_s(const Route& r, const ScenarioConfig& sc) {
+  return (r.exit_start_m + sc.layout.vehicle_length_m) / sc.world.v_max_mps;
+}
+
+// `heads_lane()` says whether v is the first vehicle on its approach link (asked only when it
+// matters); sums count only `in_window`.
+template <class HeadsLane>
+void record_progress(Vehicle& v, const Route& r, double t, bool in_window, const ScenarioConfig& sc,
+                     HeadsLane&& heads_lane, StepEvents& events, MetricsRecorder& m) {
+  const double control_distance_m = sc.layout.control_distance_m, at_line_m = sc.world.at_line_m;
+  if (v.zone_entered_s < 0 && v.d_m >= -control_distance_m) {
+    v.zone_entered_s = t;
+    events.entered_zone.push_back({t, v.id, v.movement});
+  }
+  if (!v.crossed) {
+    if (v.d_m >= 0) {
+      v.crossed = true;
+      v.crossed_s = t;
+      events.crossed.push_back({t, v.id, v.movement});
+      if (in_window) {
+        ++m.crossed;
+        m.waiting_sum_s += v.waiting_s;
+      }
+    } else if (v.d_m >= -at_line_m && heads_lane()) {
+      if (v.line_reached_s < 0) v.line_reached_s = t;
+      if (v.stopped_at_line_s < 0 && v.speed_mps < units::kStoppedSpeed_mps)
+        v.stopped_at_line_s = t;
+    }
+  }
+  v.in_box = v.d_m > 0 && v.d_m - v.length_m < r.box_length_m;
+  if (v.crossed && !v.left_box && v.d_m - v.length_m >= r.box_length_m) {
+    v.left_box = true;
+    events.left_box.push_back({t, v.id, v.movement});
+    if (in_window) {
+      ++m.left_box;
+      m.delay_sum_s += (t - v.scheduled_s) - free_flow_time_s(r, sc);
+    }
+  }
+}
+
+}  // namespace sacrwb::sim
