@@ -22,7 +22,7 @@ void BM_Backend(benchmark::State& state, const char* backend, const char* contro
   double vehicle_seconds = 0;
   std::uint64_t seed = 1;
   for (auto _ : state) {
-    const auto world = sumo::make_backend(backend, cfg, seed++);
+    const auto world = sumo::make_backend(sim::parse_backend(backend), cfg, seed++);
     vehicle_seconds +=
         control::run_episode(*world, *c, control::HumanConfig{}, opt).metrics.vehicle_seconds;
   }

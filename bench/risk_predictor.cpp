@@ -5,6 +5,7 @@
 #include <torch/torch.h>
 
 #include "sacrwb/agents/risk.h"
+#include "sacrwb/core/bool_buffer.h"
 #include "sacrwb/experiment/policy.h"
 
 namespace {
@@ -30,9 +31,9 @@ agents::RiskPredictor& predictor() {
 void BM_RiskInference32(benchmark::State& state) {
   auto& p = predictor();
   std::vector<float> x(32 * 10 * 99, 0.2f);
-  std::vector<char> valid(32 * 10, 1);
-  for (auto _ : state)
-    benchmark::DoNotOptimize(p.predict(x.data(), reinterpret_cast<bool*>(valid.data()), 32));
+  sacrwb::BoolBuffer valid(32 * 10);
+  for (std::size_t i = 0; i < valid.size(); ++i) valid[i] = true;
+  for (auto _ : state) benchmark::DoNotOptimize(p.predict(x.data(), valid.data(), 32));
 }
 BENCHMARK(BM_RiskInference32)->Unit(benchmark::kMillisecond);
 

@@ -9,8 +9,9 @@ configure_file(${CMAKE_CURRENT_SOURCE_DIR}/core/version.h.in
 add_library(sacrwb_core
   core/config.cpp
   core/csv.cpp
-  core/progress.cpp
+  core/progress_meter.cpp
   core/rng.cpp
+  core/training_log.cpp
 )
 add_library(sacrwb::core ALIAS sacrwb_core)
 target_include_directories(sacrwb_core PUBLIC ${PROJECT_SOURCE_DIR}/include
@@ -83,10 +84,12 @@ add_library(sacrwb_experiment
   experiment/ablate.cpp
   experiment/analyze.cpp
   experiment/blas_check.cpp
+  experiment/checkpoint.cpp
   experiment/compare.cpp
   experiment/distributed.cpp
   experiment/evaluate.cpp
   experiment/figures.cpp
+  experiment/learned_controller.cpp
   experiment/replay.cpp
   experiment/report.cpp
   experiment/process_group.cpp
@@ -94,7 +97,9 @@ add_library(sacrwb_experiment
   experiment/shielding.cpp
   experiment/tables.cpp
   experiment/train_config.cpp
+  experiment/torch_runtime.cpp
   experiment/trainer.cpp
+  experiment/wang_policy.cpp
   experiment/wang_trainer.cpp
 )
 add_library(sacrwb::experiment ALIAS sacrwb_experiment)

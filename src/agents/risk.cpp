@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "sacrwb/agents/rng_state.h"
+#include "sacrwb/core/bool_buffer.h"
 #include "sacrwb/core/error.h"
 
 namespace sacrwb::agents {
@@ -29,7 +30,7 @@ void RiskConfig::visit(config::Visitor& v) {
   v.integer("train_every", train_every, 1, 1000000,
             "Train the predictor every this many env steps.");
   v.integer("batches", batches, 0, 10000, "Balanced batches per training round.");
-  v.choice("windows", windows, {"all", "last"},
+  v.choice("windows", windows, kRiskWindows,
            "Store every window of a finished trajectory (all) or only its last (reference code).");
   v.flag("braking_augmentation", braking_augmentation,
          "For each risk sequence also store a copy ending in full braking, labelled safe.");
@@ -224,9 +225,9 @@ void TrajectoryLog::finish(std::int64_t vehicle, bool collision, bool all_window
   const std::int64_t d = dim();
   const std::int64_t len = static_cast<std::int64_t>(it->second.size()) / d;
   std::vector<float> x(static_cast<std::size_t>(n_ * d));
-  std::vector<char> valid(static_cast<std::size_t>(n_));
+  BoolBuffer valid(static_cast<std::size_t>(n_));
   for (std::int64_t end = all_windows ? 0 : len - 1; end < len; ++end) {
-    window_at(it->second, end, x.data(), reinterpret_cast<bool*>(valid.data()));
+    window_at(it->second, end, x.data(), valid.data());
     const std::int64_t valid_len = std::min(end + 1, n_);
     replay.add(x.data(), valid_len, collision, rng);
     if (collision && braking_augmentation) {

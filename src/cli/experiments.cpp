@@ -89,7 +89,7 @@ Runner add_crosscheck(CLI::App& app) {
           o.seeds = a->seeds;
           o.episodes = a->episodes;
           o.steps = a->steps;
-          o.backend = b ? "sumo" : "builtin";
+          o.backend = b ? sim::BackendKind::kSumo : sim::BackendKind::kBuiltin;
           r[b] = experiment::evaluate(o);
         }
         for (const char* key : {"awt_s", "aql_veh", "delay_s", "collision_rate_pct", "crossed"}) {

@@ -18,16 +18,19 @@ struct TrainArgs {
   int rank = -1, world_size = -1;
   std::string master;
   double dist_timeout_s = 60.0;
+  std::string backend = "builtin";
 };
 
 struct EvalArgs {
   experiment::EvalOptions opt;
   std::string format = "table";
+  std::string backend = "builtin";
 };
 
 int run_eval(EvalArgs& a) {
   if (a.format != "table" && a.format != "json")
     throw ConfigError("", "", "--format: '" + a.format + "' is not allowed; allowed: table, json");
+  a.opt.backend = sim::parse_backend(a.backend);
   const experiment::EvalReport r = experiment::evaluate(a.opt);
   if (a.format == "json") {
     Row row;
@@ -77,7 +80,7 @@ Runner add_train(CLI::App& app) {
   sub->add_option("--seed", a->seed, "Seed (overrides train.seed)");
   sub->add_option("--threads", a->threads, "LibTorch intra-op threads (default 1)");
   sub->add_flag("--quiet", a->opt.quiet, "No progress output");
-  sub->add_option("--backend", a->opt.backend, "builtin | sumo (episodes in SUMO, slower)")
+  sub->add_option("--backend", a->backend, "builtin | sumo (episodes in SUMO, slower)")
       ->capture_default_str();
   sub->add_option("--rank", a->rank, "Data-parallel: this process's rank (or RANK)");
   sub->add_option("--world-size", a->world_size,
@@ -88,6 +91,7 @@ Runner add_train(CLI::App& app) {
                   "Data-parallel: seconds before a silent rank stops the others")
       ->capture_default_str();
   return [a] {
+    a->opt.backend = sim::parse_backend(a->backend);
     if (a->seed >= 0) a->opt.seed = a->seed;
     if (a->threads > 0) a->opt.threads = a->threads;
     experiment::DistributedOptions& d = a->opt.dist;
@@ -128,7 +132,7 @@ Runner add_eval(CLI::App& app) {
   sub->add_option("--warmup-s", a->opt.warmup_s, "Exclude the first seconds of each episode")
       ->capture_default_str();
   sub->add_option("--threads", a->opt.threads, "LibTorch intra-op threads")->capture_default_str();
-  sub->add_option("--backend", a->opt.backend, "builtin | sumo (SUMO through libsumo)")
+  sub->add_option("--backend", a->backend, "builtin | sumo (SUMO through libsumo)")
       ->capture_default_str();
   sub->add_option("--format", a->format, "table | json")->capture_default_str();
   return [a] { return run_eval(*a); };

@@ -52,14 +52,15 @@ int run_simulate(const SimulateArgs& a) {
       bad_value("--controller", c,
                 std::string("idm, human, fcfs, signal, aim, ") + sumo::kSumoBaselines +
                     " (or a comma-separated list)");
-  const auto backends = sumo::backend_names();
-  if (std::find(backends.begin(), backends.end(), a.backend) == backends.end())
-    bad_value("--backend", a.backend, "builtin, sumo");
+  const bool known_backend = std::any_of(sim::kBackendKinds.begin(), sim::kBackendKinds.end(),
+                                         [&](const auto& b) { return a.backend == b.name; });
+  if (!known_backend) bad_value("--backend", a.backend, "builtin, sumo");
   if (controllers.size() > 1 && !a.trace_path.empty())
     bad_value("--trace", a.trace_path, "one file per run: give a single --controller");
   if (a.format != "table" && a.format != "json") bad_value("--format", a.format, "table, json");
-  if (!a.layout.empty() && a.layout != "dedicated" && a.layout != "shared")
-    bad_value("--layout", a.layout, "dedicated, shared");
+  const bool known_layout = std::any_of(sim::kLaneLayouts.begin(), sim::kLaneLayouts.end(),
+                                        [&](const auto& l) { return a.layout == l.name; });
+  if (!a.layout.empty() && !known_layout) bad_value("--layout", a.layout, "dedicated, shared");
   if (a.steps <= 0) bad_value("--steps", std::to_string(a.steps), "a positive integer");
 
   SimulateConfig cfg;
@@ -73,15 +74,18 @@ int run_simulate(const SimulateArgs& a) {
       bad_value("--demand", a.demand, "low, medium, high, ramp, none or FILE.csv");
     cfg.scenario.demand.profile = a.demand;
   }
-  if (!a.layout.empty()) cfg.scenario.layout.layout = a.layout;
+  if (!a.layout.empty())
+    cfg.scenario.layout.layout = config::parse_enum("--layout", a.layout, sim::kLaneLayouts);
+  const sim::BackendKind backend = sim::parse_backend(a.backend);
+  const std::string layout = sim::to_string(cfg.scenario.layout.layout);
   cfg.scenario.validate();
 
   std::vector<Row> rows;
   for (const auto& name : controllers) {
     // SUMO's junction baselines: SUMO drives, the controller's commands are not applied.
     const std::string junction = sumo::sumo_junction_of(name);
-    const auto world =
-        sumo::make_backend(junction.empty() ? a.backend : "sumo", cfg.scenario, a.seed, junction);
+    const auto world = sumo::make_backend(junction.empty() ? backend : sim::BackendKind::kSumo,
+                                          cfg.scenario, a.seed, junction);
     auto controller = control::make_rule_controller(junction.empty() ? name : "idm", cfg.control);
     control::EpisodeOptions opt;
     opt.decision_steps = a.steps;
@@ -95,14 +99,13 @@ int run_simulate(const SimulateArgs& a) {
       std::cout << to_json(row, {{"controller", name},
                                  {"demand", cfg.scenario.demand.profile},
                                  {"backend", junction.empty() ? a.backend : "sumo"},
-                                 {"layout", cfg.scenario.layout.layout}})
+                                 {"layout", layout}})
                 << "\n";
     rows.push_back(std::move(row));
   }
   if (a.format == "table") {
-    std::cout << "demand " << cfg.scenario.demand.profile << ", layout "
-              << cfg.scenario.layout.layout << ", backend " << a.backend << ", seed " << a.seed
-              << ", " << a.steps << " steps"
+    std::cout << "demand " << cfg.scenario.demand.profile << ", layout " << layout << ", backend "
+              << a.backend << ", seed " << a.seed << ", " << a.steps << " steps"
               << (a.controller.find("sumo:") != std::string::npos ? " (sumo:* always on SUMO)" : "")
               << "\n";
     print_table(std::cout, controllers, rows);

@@ -67,6 +67,11 @@ void check_choice(const std::string& where, const std::string& key, const std::s
   throw ConfigError(where, key, "value '" + v + "' is not one of: " + join(allowed, ", "));
 }
 
+[[noreturn]] void throw_bad_choice_impl(const std::string& key, const std::string& v,
+                                        const std::vector<std::string>& allowed) {
+  throw ConfigError("", key, "value '" + v + "' is not one of: " + join(allowed, ", "));
+}
+
 // ---- TOML reader ---------------------------------------------------------------------------
 
 class TomlReader final : public Visitor {
@@ -383,6 +388,11 @@ std::string to_toml(const Visit& visit) {
     out << "# " << k.doc << " Allowed: " << k.allowed << ".\n" << leaf << " = " << k.value << "\n";
   }
   return root.str() + sections.str();
+}
+
+void throw_bad_choice(const std::string& key, const std::string& name,
+                      const std::vector<std::string>& allowed) {
+  throw_bad_choice_impl(key, name, allowed);
 }
 
 }  // namespace sacrwb::config

@@ -12,7 +12,7 @@
 namespace sacrwb::env {
 
 void ShieldConfig::visit(config::Visitor& v) {
-  v.choice("mode", mode, {"off", "risk", "kinematic", "both"},
+  v.choice("mode", mode, kShieldModes,
            "Safety shield at decision time: off; risk = replace an action whose predicted "
            "collision probability exceeds risk_threshold; kinematic = hold an agent at its line "
            "while a conflicting vehicle's predicted zone occupancy overlaps its own; both.");

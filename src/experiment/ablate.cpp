@@ -14,7 +14,7 @@
 
 #include "sacrwb/core/csv.h"
 #include "sacrwb/core/error.h"
-#include "sacrwb/core/progress.h"
+#include "sacrwb/core/progress_meter.h"
 #include "sacrwb/experiment/analyze.h"
 #include "sacrwb/experiment/compare.h"
 #include "sacrwb/experiment/evaluate.h"
@@ -295,7 +295,7 @@ AblationSummary run_ablation(const AblateOptions& o) {
       args.insert(args.begin(), {"launch", "--nproc", std::to_string(o.ranks), "--"});
     pending.push_back({&r, args});
   }
-  Progress progress("ablate: train", static_cast<long long>(pending.size()), !o.quiet, 0.0);
+  ProgressMeter progress("ablate: train", static_cast<long long>(pending.size()), !o.quiet, 0.0);
   std::map<pid_t, const Run*> active;
   std::size_t next = 0, finished = 0;
   std::string failure;
@@ -343,7 +343,8 @@ AblationSummary run_ablation(const AblateOptions& o) {
     for (std::size_t k : runs_of(v))
       for (const auto& d : demands) tasks.push_back({&v, k, d});
   std::vector<EvalReport> reports(tasks.size());
-  Progress eval_progress("ablate: eval", static_cast<long long>(reports.size()), !o.quiet, 0.0);
+  ProgressMeter eval_progress("ablate: eval", static_cast<long long>(reports.size()), !o.quiet,
+                              0.0);
   std::mutex progress_mutex;
   std::size_t evaluated = 0;
   parallel_for(reports.size(), static_cast<std::size_t>(o.jobs), [&](std::size_t i) {

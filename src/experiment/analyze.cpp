@@ -6,6 +6,7 @@
 
 #include "checkpoint.h"
 #include "sacrwb/agents/risk.h"
+#include "sacrwb/core/bool_buffer.h"
 #include "sacrwb/core/error.h"
 #include "sacrwb/env/observation.h"
 #include "sacrwb/experiment/train_config.h"
@@ -112,10 +113,10 @@ SensitivityReport analyze_sensitivity(const std::string& run_dir, std::int64_t p
   const std::int64_t n = p->config().history, d = p->dim();
   // The riskiest stored situation, by the predictor's own judgement.
   std::vector<float> all(static_cast<std::size_t>(buf.size() * n * d));
-  std::vector<char> valid(static_cast<std::size_t>(buf.size() * n));
+  BoolBuffer valid(static_cast<std::size_t>(buf.size() * n));
   for (std::int64_t i = 0; i < buf.size(); ++i)
-    buf.get(i, all.data() + i * n * d, reinterpret_cast<bool*>(valid.data()) + i * n);
-  const auto risk = p->predict(all.data(), reinterpret_cast<bool*>(valid.data()), buf.size());
+    buf.get(i, all.data() + i * n * d, valid.data() + i * n);
+  const auto risk = p->predict(all.data(), valid.data(), buf.size());
   // Prefer situations where braking can still matter: the ego at least 15 m before the line
   // (stopping from 10 m/s at 3 m/s^2 takes 16.7 m). The observation's first float is d/30.
   constexpr float kMinDistanceShare = 0.5f;
@@ -128,7 +129,7 @@ SensitivityReport analyze_sensitivity(const std::string& run_dir, std::int64_t p
     }
 
   std::vector<float> sweep(static_cast<std::size_t>(points * n * d));
-  std::vector<char> sweep_valid(static_cast<std::size_t>(points * n));
+  BoolBuffer sweep_valid(static_cast<std::size_t>(points * n));
   const double acc_max = cfg.env.reward.acc_max_mps2;
   for (std::int64_t k = 0; k < points; ++k) {
     std::copy_n(all.data() + best * n * d, n * d, sweep.data() + k * n * d);
@@ -136,8 +137,7 @@ SensitivityReport analyze_sensitivity(const std::string& run_dir, std::int64_t p
     const double a = -1.0 + 2.0 * k / static_cast<double>(points - 1);
     sweep[k * n * d + (n - 1) * d + (d - 1)] = static_cast<float>(a);  // the last action
   }
-  const auto p_sweep =
-      p->predict(sweep.data(), reinterpret_cast<bool*>(sweep_valid.data()), points);
+  const auto p_sweep = p->predict(sweep.data(), sweep_valid.data(), points);
   SensitivityReport r;
   const fs::path dir = fs::path(run_dir) / "analysis";
   fs::create_directories(dir);

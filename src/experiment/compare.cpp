@@ -8,7 +8,7 @@
 
 #include "sacrwb/core/csv.h"
 #include "sacrwb/core/error.h"
-#include "sacrwb/core/progress.h"
+#include "sacrwb/core/progress_meter.h"
 #include "sacrwb/experiment/train_config.h"
 #include "tables.h"
 
@@ -230,7 +230,7 @@ std::vector<CompareRow> run_compare(const CompareOptions& o) {
   const std::size_t total = tasks.size() + ramp.size();
   std::mutex progress_mutex;
   std::size_t done = 0;
-  Progress progress("compare", static_cast<long long>(total), !o.quiet, 0.0);
+  ProgressMeter progress("compare", static_cast<long long>(total), !o.quiet, 0.0);
   auto run_task = [&](Task& t) {
     t.row.report = evaluate(t.eval);
     std::lock_guard<std::mutex> lock(progress_mutex);

@@ -58,9 +58,6 @@ EvalReport evaluate(const EvalOptions& o) {
   if (o.min_crossed < 0) throw ConfigError("", "", "--min-crossed: must be at least 0");
   set_torch_threads(static_cast<int>(o.threads));
 
-  if (o.backend != "builtin" && o.backend != "sumo")
-    throw ConfigError("", "",
-                      "--backend: '" + o.backend + "' is not allowed; allowed: builtin, sumo");
   TrainConfig cfg;
   std::string junction;  // SUMO's own junction control (`sumo:TYPE`)
   std::unique_ptr<control::Controller> controller;
@@ -71,7 +68,7 @@ EvalReport evaluate(const EvalOptions& o) {
       throw ConfigError("", "", "--run: " + o.run_dir + " is not a run directory (no config.toml)");
     cfg = load_train_config(path.string(), o.overrides);
     controller = load_policy_controller(o.run_dir, cfg);
-    rep.controller = cfg.algorithm + ":" + o.run_dir;
+    rep.controller = std::string(to_string(cfg.algorithm)) + ":" + o.run_dir;
   } else {
     cfg = load_train_config(o.config_path, o.overrides);
     junction = sumo::sumo_junction_of(o.controller);
@@ -79,12 +76,12 @@ EvalReport evaluate(const EvalOptions& o) {
         control::make_rule_controller(junction.empty() ? o.controller : "idm", cfg.control);
     rep.controller = o.controller;
   }
-  cfg.scenario.world.mode = "test";
+  cfg.scenario.world.mode = sim::WorldMode::kTest;
   cfg.scenario.world.warmup_s = o.warmup_s;
   if (!o.demand.empty()) cfg.scenario.demand.profile = o.demand;
   cfg.scenario.validate();
   rep.demand = cfg.scenario.demand.profile;
-  rep.layout = cfg.scenario.layout.layout;
+  rep.layout = sim::to_string(cfg.scenario.layout.layout);
   rep.seeds = o.seeds;
   rep.steps = o.steps;
 
@@ -102,10 +99,10 @@ EvalReport evaluate(const EvalOptions& o) {
     const auto seed = static_cast<std::uint64_t>(o.first_seed + s);
     const std::uint64_t world_seed = derive_seed(seed, static_cast<std::uint64_t>(e));
     std::unique_ptr<sim::Backend> backend;
-    if (o.backend == "builtin" && junction.empty())
+    if (o.backend == sim::BackendKind::kBuiltin && junction.empty())
       backend = std::make_unique<sim::World>(cfg.scenario, layout, profile, world_seed);
     else
-      backend = sumo::make_backend("sumo", cfg.scenario, world_seed, junction);
+      backend = sumo::make_backend(sim::BackendKind::kSumo, cfg.scenario, world_seed, junction);
     sim::Backend& world = *backend;
     if (o.record_series) {
       rep.series.resize(static_cast<std::size_t>(o.steps));

@@ -469,19 +469,20 @@ Replay record_replay(const ReplayOptions& o) {
     set_torch_threads(static_cast<int>(cfg.train.threads));
     controller = load_policy_controller(o.run_dir, cfg);
     // The evaluation protocol's mode: a stop in the box is not removed as in training.
-    cfg.scenario.world.mode = "test";
-    rep.controller = cfg.algorithm + ":" + o.run_dir;
+    cfg.scenario.world.mode = sim::WorldMode::kTest;
+    rep.controller = std::string(to_string(cfg.algorithm)) + ":" + o.run_dir;
   } else {
     cfg = load_train_config(o.config_path, o.overrides);
     controller = control::make_rule_controller(o.controller, cfg.control);
     rep.controller = o.controller;
   }
   if (!o.demand.empty()) cfg.scenario.demand.profile = o.demand;
-  if (!o.layout.empty()) cfg.scenario.layout.layout = o.layout;
+  if (!o.layout.empty())
+    cfg.scenario.layout.layout = config::parse_enum("--layout", o.layout, sim::kLaneLayouts);
   cfg.scenario.validate();
 
   rep.demand = cfg.scenario.demand.profile;
-  rep.layout = cfg.scenario.layout.layout;
+  rep.layout = sim::to_string(cfg.scenario.layout.layout);
   rep.seed = o.seed;
   rep.decision_interval_s = cfg.scenario.world.decision_interval_s;
   rep.layout_config = cfg.scenario.layout;

@@ -10,7 +10,7 @@ DecisionShield::DecisionShield(const env::ShieldConfig& cfg, double acc_max_mps2
     : cfg_(cfg), acc_max_mps2_(acc_max_mps2), risk_(std::move(risk)) {
   cfg_.validate();
   if (cfg_.uses_risk() && !risk_)
-    throw Error("shield.mode = \"" + cfg_.mode +
+    throw Error("shield.mode = \"" + std::string(env::to_string(cfg_.mode)) +
                 "\" needs the run's risk predictor (variant full or no-bias, and a full "
                 "checkpoint: an exported policy has none)");
   if (cfg_.uses_kinematic()) kinematic_.emplace(cfg_, acc_max_mps2);
@@ -38,10 +38,8 @@ void DecisionShield::apply(const sim::TrafficView& view, const std::vector<sim::
       for (std::size_t i = 0; i < rows.size(); ++i)
         log.window_with(ids[rows[i].first], obs + rows[i].first * sd,
                         static_cast<float>(rows[i].second / acc_max_mps2_),
-                        windows_.data() + i * len * d,
-                        reinterpret_cast<bool*>(valid_.data()) + i * len);
-      return risk_(windows_.data(), reinterpret_cast<const bool*>(valid_.data()),
-                   static_cast<std::int64_t>(rows.size()));
+                        windows_.data() + i * len * d, valid_.data() + i * len);
+      return risk_(windows_.data(), valid_.data(), static_cast<std::int64_t>(rows.size()));
     };
     std::vector<std::pair<std::size_t, double>> rows;
     for (std::size_t k = 0; k < n; ++k) rows.push_back({k, acc[k]});

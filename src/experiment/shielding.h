@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "sacrwb/agents/risk.h"
+#include "sacrwb/core/bool_buffer.h"
 #include "sacrwb/env/shield.h"
 
 namespace sacrwb::experiment {
@@ -56,7 +57,7 @@ class DecisionShield {
   std::vector<float> recorded_;
   std::vector<char> changed_;
   std::vector<float> windows_;
-  std::vector<char> valid_;
+  BoolBuffer valid_;
   std::int64_t decisions_ = 0, interventions_ = 0;
 };
 

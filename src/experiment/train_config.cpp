@@ -15,10 +15,10 @@ void TrainLoopConfig::visit(config::Visitor& v) {
 }
 
 void TrainConfig::visit(config::Visitor& v) {
-  v.choice("variant", variant, {"full", "no-bias", "no-risk"},
+  v.choice("variant", variant, kVariants,
            "SAC-RWB variant (paper Table III): full = biased risk predictor, no-bias = "
            "standard attention (beta = 0), no-risk = no predictor (lambda_risk = 0).");
-  v.choice("algorithm", algorithm, {"sac", "wang"},
+  v.choice("algorithm", algorithm, kAlgorithms,
            "Learner: sac (SAC-RWB, see variant) or wang (Wang et al. 2025 go/stop DQN with a "
            "rule-based conflict check and arbitration).");
   scenario.visit(v);
@@ -41,20 +41,21 @@ void TrainConfig::validate() const {
   scenario.validate();
   config::check_ranges([this](config::Visitor& v) { const_cast<TrainConfig*>(this)->visit(v); });
   // The shield and outcome credit act on SAC policies; Wang's method has its own conflict rule.
-  if (algorithm == "wang" && env.shield.active())
+  const std::string shield = env::to_string(env.shield.mode);
+  if (algorithm == Algorithm::kWang && env.shield.active())
     throw ConfigError("", "shield.mode",
-                      "'" + env.shield.mode + "' is for algorithm = \"sac\"; wang uses \"off\"");
-  if (algorithm == "wang" && env.reward.outcome_penalty > 0)
+                      "'" + shield + "' is for algorithm = \"sac\"; wang uses \"off\"");
+  if (algorithm == Algorithm::kWang && env.reward.outcome_penalty > 0)
     throw ConfigError("", "reward.outcome_penalty", "is for algorithm = \"sac\"; wang uses 0");
   if (env.shield.uses_risk() && !uses_risk())
     throw ConfigError("", "shield.mode",
-                      "'" + env.shield.mode + "' needs the risk predictor; variant '" + variant +
+                      "'" + shield + "' needs the risk predictor; variant '" + to_string(variant) +
                           "' has none (use kinematic)");
 }
 
 agents::RiskConfig TrainConfig::risk_for_variant() const {
   agents::RiskConfig r = risk;
-  if (variant == "no-bias") r.beta = 0.0;
+  if (variant == Variant::kNoBias) r.beta = 0.0;
   return r;
 }
 

@@ -1,6 +1,8 @@
-// The training loop (paper Algorithm 1 with DESIGN.md section 8's corrections), without the
-// risk predictor: batch all agents' observations -> actor -> actions; step the world; store
-// one transition per agent (bootstrapping at truncation); update SAC at the configured ratio.
+// The SAC-RWB training loop: paper Algorithm 1 with the corrections of docs/training.md
+// (synchronous learner, bootstrapping at truncation). Per decision step: batch every agent's
+// observation -> actor -> actions (behind the shield, when one is on) -> step the world ->
+// score each agent's history with the risk predictor (r_risk = -P) -> store one transition per
+// agent -> train the predictor and update SAC at their configured rates.
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -12,10 +14,10 @@
 #include "sacrwb/agents/risk.h"
 #include "sacrwb/agents/rng_state.h"
 #include "sacrwb/agents/sac.h"
-#include "sacrwb/control/human.h"
-#include "sacrwb/core/csv.h"
+#include "sacrwb/core/bool_buffer.h"
 #include "sacrwb/core/error.h"
-#include "sacrwb/core/progress.h"
+#include "sacrwb/core/progress_meter.h"
+#include "sacrwb/core/training_log.h"
 #include "sacrwb/env/environment.h"
 #include "sacrwb/env/outcome_credit.h"
 #include "sacrwb/experiment/policy.h"
@@ -27,29 +29,8 @@
 
 namespace sacrwb::experiment {
 namespace fs = std::filesystem;
-namespace {
 
-const std::vector<std::string> kMetricColumnList = {
-    "episode",     "env_steps",   "wall_s",        "reward_total",       "reward_eff",
-    "reward_risk", "reward_safe", "conflict_rate", "collision_rate_pct", "awt_s",
-    "delay_s",     "aql_veh",     "critic_loss",   "actor_loss",         "alpha",
-    "risk_loss",   "risk_acc",    "steps_per_s",   "transitions",        "updates",
-    "crossed",     "collisions",  "entropy",       "shield_rate"};
-
-struct EpisodeStats {
-  double reward_total = 0, reward_eff = 0, reward_safe = 0;
-  std::int64_t transitions = 0, outcomes = 0, conflicts = 0;
-  double critic = 0, actor = 0, alpha = 0, entropy = 0;
-  std::int64_t updates = 0;
-  double reward_risk = 0, risk_loss = 0;
-  std::int64_t risk_batches = 0;
-};
-
-}  // namespace
-
-const std::vector<std::string>& metric_columns() { return kMetricColumnList; }
-
-TrainingEnv::TrainingEnv(const TrainConfig& cfg, const std::string& backend)
+TrainingEnv::TrainingEnv(const TrainConfig& cfg, sim::BackendKind backend)
     : layout(std::make_shared<const sim::Layout>(cfg.scenario.layout)),
       profile(std::make_shared<const sim::DemandProfile>(
           sim::DemandProfile::from_config(cfg.scenario.demand))),
@@ -57,7 +38,7 @@ TrainingEnv::TrainingEnv(const TrainConfig& cfg, const std::string& backend)
       env(cfg.env,
           [scenario = cfg.scenario, l = layout, p = profile,
            backend](std::uint64_t s) -> std::unique_ptr<sim::Backend> {
-            if (backend == "sumo") return sumo::make_backend("sumo", scenario, s);
+            if (backend == sim::BackendKind::kSumo) return sumo::make_backend(backend, scenario, s);
             return std::make_unique<sim::World>(scenario, l, p, s);
           }),
       obs_dim(env::kBaseObsDim + (cfg.env.obs.movement_onehot ? 2 : 0)) {
@@ -72,25 +53,6 @@ void write_text_atomically(const fs::path& path, const std::string& text) {
     out << text;
   }
   fs::rename(tmp, path);
-}
-
-// Keeps the header and the rows of the first `episodes` episodes (a resumed run rewrites later
-// rows, which the crash or stop may have left behind).
-void truncate_metrics(const fs::path& path, std::int64_t episodes) {
-  std::ifstream in(path);
-  std::string line, kept;
-  bool header = true;
-  while (std::getline(in, line)) {
-    if (header) {
-      kept += line + "\n";
-      header = false;
-      continue;
-    }
-    const long long ep = std::atoll(line.c_str());
-    if (ep <= episodes) kept += line + "\n";  // rows are numbered from 1
-  }
-  in.close();
-  write_text_atomically(path, kept);
 }
 
 namespace {
@@ -113,363 +75,472 @@ std::string fmt(double v, int prec = 3) {
 
 }  // namespace
 
-TrainSummary train(const TrainOptions& o) {
+RunSetup open_run(const TrainOptions& o) {
   if (o.out_dir.empty()) throw ConfigError("", "", "--out: a run directory is required");
-  if (o.backend != "builtin" && o.backend != "sumo")
-    throw ConfigError("", "",
-                      "--backend: '" + o.backend + "' is not allowed; allowed: builtin, sumo");
-  const fs::path dir(o.out_dir);
+  RunSetup run;
+  run.dir = o.out_dir;
   // Data-parallel: every rank joins the process group first; rank 0 alone checks and writes
   // the run directory and hands its final config to the others through the store.
-  std::unique_ptr<ProcessGroup> group;
-  if (o.dist.enabled) group = std::make_unique<ProcessGroup>(o.dist);
-  const int rank = group ? group->rank() : 0, world = group ? group->world_size() : 1;
-  const bool lead = rank == 0;
-  const fs::path ckpt_path = rank_checkpoint(dir, rank);
-  const fs::path metrics_path = dir / kMetricsFile;
-  TrainConfig cfg;
-  if (lead) {
+  if (o.dist.enabled) run.group = std::make_unique<ProcessGroup>(o.dist);
+  if (run.group) {
+    run.rank = run.group->rank();
+    run.world = run.group->world_size();
+  }
+  run.checkpoint = rank_checkpoint(run.dir, run.rank);
+  run.metrics = run.dir / kMetricsFile;
+  const fs::path config_file = run.dir / kConfigFile;
+  TrainConfig& cfg = run.cfg;
+  if (run.lead()) {
     try {
       if (o.resume) {
-        if (!fs::exists(dir / kConfigFile))
-          throw Error((dir / kConfigFile).string() + ": no run to resume");
-        cfg = load_train_config((dir / kConfigFile).string(), o.overrides);
-        if (!fs::exists(ckpt_path))
-          throw Error(ckpt_path.string() + ": no checkpoint to resume from");
+        if (!fs::exists(config_file)) throw Error(config_file.string() + ": no run to resume");
+        cfg = load_train_config(config_file.string(), o.overrides);
+        if (!fs::exists(run.checkpoint))
+          throw Error(run.checkpoint.string() + ": no checkpoint to resume from");
       } else {
         cfg = load_train_config(o.config_path, o.overrides);
         if (o.seed) cfg.train.seed = *o.seed;
-        if (fs::exists(ckpt_path) || fs::exists(metrics_path))
-          throw Error(dir.string() + " already holds a run; use --resume or another --out");
-        fs::create_directories(dir);
-        write_text_atomically(dir / kConfigFile, config::to_toml(config::visitor_of(cfg)));
+        if (fs::exists(run.checkpoint) || fs::exists(run.metrics))
+          throw Error(run.dir.string() + " already holds a run; use --resume or another --out");
+        fs::create_directories(run.dir);
+        write_text_atomically(config_file, config::to_toml(config::visitor_of(cfg)));
       }
     } catch (const std::exception& e) {
-      if (group) group->share_text("config", kRankFailed + std::string(e.what()));
+      if (run.group) run.group->share_text("config", kRankFailed + std::string(e.what()));
       throw;
     }
-    if (group) group->share_text("config", config::to_toml(config::visitor_of(cfg)));
+    if (run.group) run.group->share_text("config", config::to_toml(config::visitor_of(cfg)));
   } else {
-    const std::string text = group->share_text("config", "");
+    const std::string text = run.group->share_text("config", "");
     if (text.rfind(kRankFailed, 0) == 0)
-      throw Error("distributed training, rank " + std::to_string(rank) + ": " + text);
+      throw Error("distributed training, rank " + std::to_string(run.rank) + ": " + text);
     const auto visit = config::visitor_of(cfg);
     config::load_toml_string(text, "rank 0's config", visit);
     cfg.validate();
-    if (o.resume && !fs::exists(ckpt_path))
-      throw Error(ckpt_path.string() + ": no checkpoint of rank " + std::to_string(rank) +
+    if (o.resume && !fs::exists(run.checkpoint))
+      throw Error(run.checkpoint.string() + ": no checkpoint of rank " + std::to_string(run.rank) +
                   " to resume from");
   }
   if (o.threads) cfg.train.threads = *o.threads;
-  cfg.scenario.world.mode = "training";  // paper section IV: a stop in the box is a conflict
-  set_torch_threads(static_cast<int>(cfg.train.threads));
-  check_blas();
-  if (cfg.algorithm == "wang") {
-    if (group)
-      throw Error("distributed training supports algorithm = \"sac\"; run wang in one process");
-    return train_wang(cfg, o);
+  cfg.scenario.world.mode = sim::WorldMode::kTraining;  // paper IV: a stop in the box conflicts
+  return run;
+}
+
+namespace {
+
+// One episode's sums on one rank. Summed over the ranks (every field, in one reduction), they
+// become the episode's row of metrics.csv.
+struct EpisodeTotals {
+  double reward_total = 0, reward_eff = 0, reward_risk = 0, reward_safe = 0;
+  double transitions = 0, outcomes = 0, conflicts = 0;
+  double collision_rate_pct = 0, awt_s = 0, delay_s = 0, aql_veh = 0;  // this rank's world
+  double critic = 0, actor = 0, alpha = 0, entropy = 0, updates = 0;
+  double risk_loss = 0, risk_batches = 0, risk_acc = 0;
+  double steps_per_s = 0, crossed = 0, collisions = 0;
+  double shield_decisions = 0, shield_interventions = 0;
+
+  template <class Self, class F>
+  static void fields(Self& t, F&& f) {
+    for (auto* x : {&t.reward_total, &t.reward_eff,   &t.reward_risk,      &t.reward_safe,
+                    &t.transitions,  &t.outcomes,     &t.conflicts,        &t.collision_rate_pct,
+                    &t.awt_s,        &t.delay_s,      &t.aql_veh,          &t.critic,
+                    &t.actor,        &t.alpha,        &t.entropy,          &t.updates,
+                    &t.risk_loss,    &t.risk_batches, &t.risk_acc,         &t.steps_per_s,
+                    &t.crossed,      &t.collisions,   &t.shield_decisions, &t.shield_interventions})
+      f(*x);
   }
 
-  // Rank 0 draws exactly what a plain run draws; the other ranks see other worlds and noise.
-  const std::uint64_t seed = lead ? static_cast<std::uint64_t>(cfg.train.seed)
-                                  : derive_seed(static_cast<std::uint64_t>(cfg.train.seed),
-                                                1000 + static_cast<std::uint64_t>(rank));
-  TrainingEnv training(cfg, o.backend);
-  env::Environment& env = training.env;
-  const int dim = training.obs_dim;
-  agents::Sac sac(dim, cfg.sac, seed);
-  Rng explore(seed, 3);  // warm-up actions
-  const agents::RiskConfig risk_cfg = cfg.risk_for_variant();
-  std::unique_ptr<agents::RiskPredictor> risk;
-  if (cfg.uses_risk()) risk = std::make_unique<agents::RiskPredictor>(risk_cfg, dim, seed);
-  // Issue 9 (off by default = the paper): the shield between policy and vehicles, and the
-  // outcome credit that holds terminal transitions until the box shows what they led to.
-  DecisionShield shield(cfg.env.shield, cfg.env.reward.acc_max_mps2,
-                        risk
-                            ? RiskModel([&risk](const float* x, const bool* valid, std::int64_t n) {
-                                return risk->predict(x, valid, n);
-                              })
-                            : RiskModel());
-  const agents::TrajectoryLog no_history(risk_cfg.history, dim);
-  bool risk_trained = false;  // the risk rule waits for the predictor's first training round
-  env::OutcomeCredit outcome_credit(cfg.env.reward.outcome_penalty);
-  auto add_held = [&](const env::HeldTransition& h) {
-    sac.replay().add(h.obs.data(), h.action, static_cast<float>(h.reward), nullptr, true);
-  };
-  // Collective decisions: every rank takes part in the same reductions (a null group: local).
-  auto everywhere = [&](bool flag) { return group ? group->all(flag) : flag; };
-  env::RewardConfig reward_cfg = cfg.env.reward;
-  if (!risk) reward_cfg.lambda_risk = 0.0;
-  const std::int64_t hist = risk_cfg.history;
-  std::vector<float> windows, risk_p;
-  std::vector<char> valid;
-  std::int64_t first_episode = 0, env_steps = 0;
-  double credit = 0.0, wall_before = 0.0;
+  void sum_over(ProcessGroup& group) {
+    std::vector<double> flat;
+    fields(*this, [&](double x) { flat.push_back(x); });
+    group.sum(flat);
+    std::size_t i = 0;
+    fields(*this, [&](double& x) { x = flat[i++]; });
+  }
 
-  if (o.resume) {
+  // The row: counts and rewards summed over ranks, world metrics and accuracy averaged, losses
+  // per update, steps/s summed (the run's throughput). `alpha_now` fills alpha before the
+  // first update; `risk_measured` says whether this run has a predictor to report.
+  EpisodeRecord record(std::int64_t episode, std::int64_t env_steps, double wall_s, int world,
+                       double alpha_now, bool risk_measured) const {
+    const double ranks = static_cast<double>(world);
+    const double tn = transitions > 0 ? transitions : 1.0;
+    EpisodeRecord r;
+    r.episode = episode;
+    r.env_steps = env_steps;
+    r.wall_s = wall_s;
+    r.reward_total = reward_total / tn;
+    r.reward_eff = reward_eff / tn;
+    r.reward_risk = reward_risk / tn;
+    r.reward_safe = reward_safe / tn;
+    r.conflict_rate = outcomes > 0 ? conflicts / outcomes : 0.0;
+    r.collision_rate_pct = collision_rate_pct / ranks;
+    r.awt_s = awt_s / ranks;
+    r.delay_s = delay_s / ranks;
+    r.aql_veh = aql_veh / ranks;
+    if (updates > 0) {
+      r.critic_loss = critic / updates;
+      r.actor_loss = actor / updates;
+      r.alpha = alpha / updates;
+      r.entropy = entropy / updates;
+    } else {
+      r.alpha = alpha_now;
+    }
+    if (risk_batches > 0) r.risk_loss = risk_loss / risk_batches;
+    if (risk_measured) r.risk_acc = risk_acc / ranks;
+    r.steps_per_s = steps_per_s;
+    r.transitions = static_cast<std::int64_t>(transitions);
+    r.updates = static_cast<std::int64_t>(updates / ranks);
+    r.crossed = static_cast<std::int64_t>(crossed);
+    r.collisions = static_cast<std::int64_t>(collisions);
+    r.shield_rate = shield_decisions > 0 ? shield_interventions / shield_decisions : 0.0;
+    return r;
+  }
+};
+
+std::string progress_status(const EpisodeRecord& r, int world) {
+  return "conflict " + fmt(r.conflict_rate, 3) + "  CR " + fmt(r.collision_rate_pct, 2) +
+         "%  AWT " + fmt(r.awt_s, 1) + "s  R " + fmt(*r.reward_total, 2) +
+         (r.risk_loss ? "  risk loss " + fmt(*r.risk_loss, 3) : "") +
+         (r.risk_acc ? " acc " + fmt(*r.risk_acc, 2) : "") + "  " + fmt(r.steps_per_s, 0) +
+         " steps/s" + (world > 1 ? " (" + std::to_string(world) + " ranks)" : "");
+}
+
+// Everything one rank's SAC-RWB training holds, with the stages of a run as methods.
+class SacTraining {
+ public:
+  SacTraining(RunSetup& run, const TrainOptions& o)
+      : run_(run),
+        cfg_(run.cfg),
+        // Rank 0 draws exactly what a plain run draws; the others see other worlds and noise.
+        seed_(run.lead() ? static_cast<std::uint64_t>(cfg_.train.seed)
+                         : derive_seed(static_cast<std::uint64_t>(cfg_.train.seed),
+                                       1000 + static_cast<std::uint64_t>(run.rank))),
+        training_(cfg_, o.backend),
+        env_(training_.env),
+        dim_(training_.obs_dim),
+        sac_(dim_, cfg_.sac, seed_),
+        explore_(seed_, 3),
+        risk_cfg_(cfg_.risk_for_variant()),
+        risk_(cfg_.uses_risk() ? std::make_unique<agents::RiskPredictor>(risk_cfg_, dim_, seed_)
+                               : nullptr),
+        // Off by default (the paper): the shield between policy and vehicles, and the outcome
+        // credit that holds terminal transitions until the box shows what they led to.
+        shield_(cfg_.env.shield, cfg_.env.reward.acc_max_mps2, risk_model()),
+        no_history_(risk_cfg_.history, dim_),
+        outcome_credit_(cfg_.env.reward.outcome_penalty),
+        reward_cfg_(cfg_.env.reward) {
+    if (!risk_) reward_cfg_.lambda_risk = 0.0;
+  }
+
+  std::int64_t first_episode() const { return first_episode_; }
+  std::int64_t env_steps() const { return env_steps_; }
+  std::int64_t updates() const { return sac_.updates(); }
+  double alpha() const { return sac_.alpha(); }
+  bool has_risk() const { return risk_ != nullptr; }
+  double wall_before() const { return wall_before_; }
+
+  // --resume: networks, replays, counters and random state from this rank's checkpoint.
+  void restore() {
+    const std::string path = run_.checkpoint.string();
     torch::serialize::InputArchive in;
-    load_archive(in, ckpt_path.string());
+    load_archive(in, path);
     torch::serialize::InputArchive sac_in;
     in.read("sac", sac_in);
-    sac.load(sac_in);
-    if (risk) {
+    sac_.load(sac_in);
+    if (risk_) {
       torch::serialize::InputArchive risk_in;
       if (!in.try_read("risk", risk_in))
-        throw Error(ckpt_path.string() + ": checkpoint has no risk predictor, but variant is " +
-                    cfg.variant);
-      risk->load(risk_in);
+        throw Error(path + ": checkpoint has no risk predictor, but variant is " +
+                    std::string(to_string(cfg_.variant)));
+      risk_->load(risk_in);
     }
     torch::Tensor counters, state, rng;
     in.read("counters", counters);
     in.read("state", state);
     in.read("explore_rng", rng);
-    first_episode = counters.data_ptr<std::int64_t>()[0];
-    env_steps = counters.data_ptr<std::int64_t>()[1];
-    credit = state.data_ptr<double>()[0];
-    wall_before = state.data_ptr<double>()[1];
-    explore = agents::rng_from_tensor(rng);
-    risk_trained = risk && risk->replay().ready();
+    first_episode_ = counters.data_ptr<std::int64_t>()[0];
+    env_steps_ = counters.data_ptr<std::int64_t>()[1];
+    credit_ = state.data_ptr<double>()[0];
+    wall_before_ = state.data_ptr<double>()[1];
+    explore_ = agents::rng_from_tensor(rng);
+    risk_trained_ = risk_ && risk_->replay().ready();
     torch::Tensor ranks;
     const std::int64_t saved_world =
         in.try_read("ranks", ranks) ? ranks.data_ptr<std::int64_t>()[1] : 1;
-    if (saved_world != world)
-      throw Error(ckpt_path.string() + ": the run was trained with " + std::to_string(saved_world) +
-                  " rank(s); resume it with the same world size, not " + std::to_string(world));
-    if (lead) truncate_metrics(metrics_path, first_episode);
+    if (saved_world != run_.world)
+      throw Error(path + ": the run was trained with " + std::to_string(saved_world) +
+                  " rank(s); resume it with the same world size, not " +
+                  std::to_string(run_.world));
   }
-  if (group) {
-    // Every rank must resume from the same episode, then starts from rank 0's networks.
-    std::vector<double> episode{static_cast<double>(first_episode)};
-    group->sum(episode);
-    if (episode[0] != static_cast<double>(first_episode * world))
+
+  // Data-parallel: every rank must be at the same episode, then starts from rank 0's networks.
+  void join_ranks() {
+    ProcessGroup& group = *run_.group;
+    std::vector<double> episode{static_cast<double>(first_episode_)};
+    group.sum(episode);
+    if (episode[0] != static_cast<double>(first_episode_ * run_.world))
       throw Error("distributed resume: the ranks' checkpoints are from different episodes; " +
-                  ckpt_path.string() + " is at episode " + std::to_string(first_episode));
-    sac.set_collective(group.get());
-    sac.broadcast_parameters();
-    if (risk) {
-      risk->set_collective(group.get());
-      risk->broadcast_parameters();
+                  run_.checkpoint.string() + " is at episode " + std::to_string(first_episode_));
+    sac_.set_collective(&group);
+    sac_.broadcast_parameters();
+    if (risk_) {
+      risk_->set_collective(&group);
+      risk_->broadcast_parameters();
     }
   }
 
-  std::unique_ptr<CsvWriter> metrics_file;
-  if (lead) {
-    const bool new_file = !fs::exists(metrics_path);
-    metrics_file = std::make_unique<CsvWriter>(metrics_path.string(), /*append=*/!new_file);
-    if (new_file) metrics_file->header(metric_columns());
+  // One episode; returns this rank's sums (world metrics included).
+  EpisodeTotals run_episode(std::int64_t ep) {
+    env_.reset(derive_seed(seed_, 10000 + static_cast<std::uint64_t>(ep)));
+    shield_.reset_counts();
+    EpisodeTotals t;
+    while (!env_.done()) {
+      choose_actions();
+      const env::StepResult& r = step_world();
+      ++env_steps_;
+      if (risk_) score_risk(r);
+      store_transitions(r, t);
+      record_outcomes(r, t);
+      if (risk_ && env_steps_ % risk_cfg_.train_every == 0 && everywhere(risk_->replay().ready()))
+        train_risk(ep, t);
+      if (env_steps_ > cfg_.sac.warmup_steps) update_sac(ep, t);
+    }
+    finish_episode(ep, t);
+    return t;
   }
 
-  auto save_checkpoint = [&](std::int64_t episodes_done, double wall) {
+  void save_checkpoint(std::int64_t episodes_done, double wall) {
     torch::serialize::OutputArchive out, sac_out;
-    sac.save(sac_out, cfg.train.save_replay);
+    sac_.save(sac_out, cfg_.train.save_replay);
     out.write("format", torch::tensor({kCheckpointVersion}, torch::kInt64));
     out.write("sac", sac_out);
-    if (risk) {
+    if (risk_) {
       torch::serialize::OutputArchive risk_out;
-      risk->save(risk_out, cfg.train.save_replay);
+      risk_->save(risk_out, cfg_.train.save_replay);
       out.write("risk", risk_out);
     }
-    out.write("counters", torch::tensor({episodes_done, env_steps}, torch::kInt64));
-    out.write("state", torch::tensor({credit, wall}, torch::kFloat64));
-    out.write("explore_rng", agents::rng_to_tensor(explore));
-    out.write("ranks",
-              torch::tensor({static_cast<std::int64_t>(rank), static_cast<std::int64_t>(world)},
-                            torch::kInt64));
-    save_archive_atomically(out, ckpt_path.string());
-  };
+    out.write("counters", torch::tensor({episodes_done, env_steps_}, torch::kInt64));
+    out.write("state", torch::tensor({credit_, wall}, torch::kFloat64));
+    out.write("explore_rng", agents::rng_to_tensor(explore_));
+    out.write("ranks", torch::tensor({static_cast<std::int64_t>(run_.rank),
+                                      static_cast<std::int64_t>(run_.world)},
+                                     torch::kInt64));
+    save_archive_atomically(out, run_.checkpoint.string());
+  }
 
-  const std::int64_t episodes = cfg.train.episodes;
-  Progress progress("train", episodes, !o.quiet && lead);
+ private:
+  RiskModel risk_model() {
+    if (!risk_) return RiskModel();
+    return RiskModel([this](const float* x, const bool* valid, std::int64_t n) {
+      return risk_->predict(x, valid, n);
+    });
+  }
+
+  // Collective decisions: every rank takes part in the same reductions (no group: local).
+  bool everywhere(bool flag) { return run_.group ? run_.group->all(flag) : flag; }
+
+  std::string diverged(std::int64_t ep, const std::string& what) const {
+    return "training diverged in episode " + std::to_string(ep + 1) + what +
+           "; the last good checkpoint is " + run_.checkpoint.string();
+  }
+
+  // Uniform random actions during warm-up, then the stochastic policy.
+  void choose_actions() {
+    const int n = env_.num_agents();
+    if (env_steps_ < cfg_.sac.warmup_steps) {
+      actions_.resize(n);
+      for (auto& a : actions_) a = static_cast<float>(explore_.uniform(-1.0, 1.0));
+    } else {
+      actions_ = sac_.act(env_.observations().data(), n, false);
+    }
+  }
+
+  const env::StepResult& step_world() {
+    if (!shield_.active()) return env_.step(actions_);
+    shield_.set_risk_ready(risk_trained_);
+    shield_.apply(env_.backend(), env_.agent_ids(), env_.observations().data(), actions_,
+                  risk_ ? risk_->log() : no_history_, cfg_.scenario.world.decision_interval_s);
+    return env_.step_commands(shield_.commands(), shield_.recorded());
+  }
+
+  // Each agent's history now ends with (s_t, a_t); one batched pass gives P for r_risk = -P.
+  void score_risk(const env::StepResult& r) {
+    const std::int64_t hist = risk_cfg_.history;
+    const std::size_t nt = r.transitions.size();
+    windows_.resize(nt * hist * risk_->dim());
+    valid_.resize(nt * hist);
+    for (std::size_t k = 0; k < nt; ++k) {
+      const env::Transition& t = r.transitions[k];
+      risk_->log().append(t.id, r.prev_obs.data() + t.obs_row * dim_, t.action);
+      risk_->log().window(t.id, windows_.data() + k * hist * risk_->dim(),
+                          valid_.data() + k * hist);
+    }
+    risk_p_ = risk_->predict(windows_.data(), valid_.data(), static_cast<std::int64_t>(nt));
+  }
+
+  void store_transitions(const env::StepResult& r, EpisodeTotals& t) {
+    const float* next_obs = env_.observations().data();
+    for (std::size_t k = 0; k < r.transitions.size(); ++k) {
+      env::Transition tr = r.transitions[k];
+      if (risk_) tr.parts.risk = -risk_p_[k];
+      const double reward = tr.parts.total(reward_cfg_);
+      const float* obs = r.prev_obs.data() + tr.obs_row * dim_;
+      if (outcome_credit_.active() && tr.terminated)
+        outcome_credit_.hold(
+            {tr.id, std::vector<float>(obs, obs + dim_), {}, tr.action, reward, true, false});
+      else
+        sac_.replay().add(obs, tr.action, static_cast<float>(reward),
+                          tr.next_row >= 0 ? next_obs + tr.next_row * dim_ : nullptr,
+                          tr.terminated);
+      t.reward_total += reward;
+      t.reward_eff += tr.parts.eff;
+      t.reward_safe += tr.parts.safe;
+      t.reward_risk += tr.parts.risk;
+      t.transitions += 1;
+    }
+    if (outcome_credit_.active())
+      for (const env::HeldTransition& h : outcome_credit_.resolve(r.outcomes)) add_held(h);
+  }
+
+  void add_held(const env::HeldTransition& h) {
+    sac_.replay().add(h.obs.data(), h.action, static_cast<float>(h.reward), nullptr, true);
+  }
+
+  // An agent's outcome ends its trajectory in the risk predictor's hierarchical replay.
+  void record_outcomes(const env::StepResult& r, EpisodeTotals& t) {
+    for (const env::Outcome& out : r.outcomes) {
+      t.outcomes += 1;
+      t.conflicts += out.collision ? 1 : 0;
+      if (risk_)
+        risk_->log().finish(out.id, out.collision, risk_cfg_.windows == agents::RiskWindows::kAll,
+                            risk_cfg_.braking_augmentation, risk_->replay(), risk_->rng());
+    }
+  }
+
+  void train_risk(std::int64_t ep, EpisodeTotals& t) {
+    const agents::RiskTrainStats rs = risk_->train_round();
+    risk_trained_ = true;
+    if (!std::isfinite(rs.loss))
+      throw Error("risk predictor diverged in episode " + std::to_string(ep + 1) +
+                  "; the last good checkpoint is " + run_.checkpoint.string());
+    t.risk_loss += rs.loss * rs.batches;
+    t.risk_batches += rs.batches;
+  }
+
+  // updates_per_step SAC updates per decision step, carried over as credit.
+  void update_sac(std::int64_t ep, EpisodeTotals& t) {
+    credit_ += cfg_.sac.updates_per_step;
+    const bool replay_ready = credit_ < 1.0 || everywhere(sac_.replay().size() >= cfg_.sac.batch);
+    while (credit_ >= 1.0) {
+      credit_ -= 1.0;
+      if (!replay_ready) continue;
+      const agents::SacLosses l = sac_.update_from_replay();
+      if (!std::isfinite(l.critic) || !std::isfinite(l.actor) || !std::isfinite(l.alpha))
+        throw Error(diverged(ep, " (critic loss " + std::to_string(l.critic) + ", actor loss " +
+                                     std::to_string(l.actor) + ")"));
+      t.critic += l.critic;
+      t.actor += l.actor;
+      t.alpha += l.alpha;
+      t.entropy += l.entropy;
+      t.updates += 1;
+    }
+  }
+
+  // Held transitions whose outcome is unknown go in unchanged; the predictor's histories end;
+  // the networks are checked; the world's metrics join the totals.
+  void finish_episode(std::int64_t ep, EpisodeTotals& t) {
+    for (const env::HeldTransition& h : outcome_credit_.release_all()) add_held(h);
+    if (risk_) {
+      risk_->log().clear();  // outcomes after the episode's end are never known
+      if (!risk_->parameters_finite())
+        throw Error("risk predictor diverged in episode " + std::to_string(ep + 1) +
+                    " (non-finite parameters); the last good checkpoint is " +
+                    run_.checkpoint.string());
+      t.risk_acc = risk_->holdout_accuracy();
+    } else {
+      t.risk_acc = -1.0;
+    }
+    if (!sac_.parameters_finite()) throw Error(diverged(ep, " (non-finite parameters)"));
+    const sim::Metrics m = env_.backend().metrics();
+    t.collision_rate_pct = m.collision_rate_pct;
+    t.awt_s = m.awt_s;
+    t.delay_s = m.delay_s;
+    t.aql_veh = m.aql_veh;
+    t.crossed = static_cast<double>(m.crossed);
+    t.collisions = static_cast<double>(m.collisions);
+    t.shield_decisions = static_cast<double>(shield_.decisions());
+    t.shield_interventions = static_cast<double>(shield_.interventions());
+  }
+
+  RunSetup& run_;
+  const TrainConfig& cfg_;
+  const std::uint64_t seed_;
+  TrainingEnv training_;
+  env::Environment& env_;
+  const int dim_;
+  agents::Sac sac_;
+  Rng explore_;  // warm-up actions
+  const agents::RiskConfig risk_cfg_;
+  std::unique_ptr<agents::RiskPredictor> risk_;
+  DecisionShield shield_;
+  const agents::TrajectoryLog no_history_;
+  bool risk_trained_ = false;  // the risk rule waits for the predictor's first training round
+  env::OutcomeCredit outcome_credit_;
+  env::RewardConfig reward_cfg_;
+  std::int64_t first_episode_ = 0, env_steps_ = 0;
+  double credit_ = 0.0, wall_before_ = 0.0;
+  // Per-step buffers, kept to avoid reallocation.
+  std::vector<float> actions_, windows_, risk_p_;
+  BoolBuffer valid_;
+};
+
+}  // namespace
+
+TrainSummary train(const TrainOptions& o) {
+  RunSetup run = open_run(o);
+  set_torch_threads(static_cast<int>(run.cfg.train.threads));
+  check_blas();
+  if (run.cfg.algorithm == Algorithm::kWang) {
+    if (run.group)
+      throw Error("distributed training supports algorithm = \"sac\"; run wang in one process");
+    return train_wang(run, o);
+  }
+
+  SacTraining training(run, o);
+  if (o.resume) {
+    training.restore();
+    if (run.lead()) truncate_training_log(run.metrics.string(), training.first_episode());
+  }
+  if (run.group) training.join_ranks();
+  std::unique_ptr<TrainingLogWriter> log;
+  if (run.lead()) log = std::make_unique<TrainingLogWriter>(run.metrics.string());
+
+  const std::int64_t episodes = run.cfg.train.episodes;
+  ProgressMeter progress("train", episodes, !o.quiet && run.lead());
   const auto start = std::chrono::steady_clock::now();
   auto wall_now = [&] {
-    return wall_before +
+    return training.wall_before() +
            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   };
-  std::vector<float> actions;
-  for (std::int64_t ep = first_episode; ep < episodes; ++ep) {
+  for (std::int64_t ep = training.first_episode(); ep < episodes; ++ep) {
     const double ep_start = wall_now();
-    const std::int64_t ep_steps0 = env_steps;
-    env.reset(derive_seed(seed, 10000 + static_cast<std::uint64_t>(ep)));
-    shield.reset_counts();
-    EpisodeStats st;
-    while (!env.done()) {
-      const int n = env.num_agents();
-      if (env_steps < cfg.sac.warmup_steps) {
-        actions.resize(n);
-        for (auto& a : actions) a = static_cast<float>(explore.uniform(-1.0, 1.0));
-      } else {
-        actions = sac.act(env.observations().data(), n, false);
-      }
-      const env::StepResult* step = nullptr;
-      if (shield.active()) {
-        shield.set_risk_ready(risk_trained);
-        shield.apply(env.backend(), env.agent_ids(), env.observations().data(), actions,
-                     risk ? risk->log() : no_history, cfg.scenario.world.decision_interval_s);
-        step = &env.step_commands(shield.commands(), shield.recorded());
-      } else {
-        step = &env.step(actions);
-      }
-      const env::StepResult& r = *step;
-      ++env_steps;
-      const float* next_obs = env.observations().data();
-      if (risk) {
-        // Each agent's history now ends with (s_t, a_t); one batched pass gives r_risk = -P.
-        const std::size_t nt = r.transitions.size();
-        windows.resize(nt * hist * risk->dim());
-        valid.resize(nt * hist);
-        for (std::size_t k = 0; k < nt; ++k) {
-          const env::Transition& t = r.transitions[k];
-          risk->log().append(t.id, r.prev_obs.data() + t.obs_row * dim, t.action);
-          risk->log().window(t.id, windows.data() + k * hist * risk->dim(),
-                             reinterpret_cast<bool*>(valid.data()) + k * hist);
-        }
-        risk_p = risk->predict(windows.data(), reinterpret_cast<const bool*>(valid.data()),
-                               static_cast<std::int64_t>(nt));
-      }
-      for (std::size_t k = 0; k < r.transitions.size(); ++k) {
-        env::Transition t = r.transitions[k];
-        if (risk) t.parts.risk = -risk_p[k];
-        const double reward = t.parts.total(reward_cfg);
-        const float* obs = r.prev_obs.data() + t.obs_row * dim;
-        if (outcome_credit.active() && t.terminated)
-          outcome_credit.hold(
-              {t.id, std::vector<float>(obs, obs + dim), {}, t.action, reward, true, false});
-        else
-          sac.replay().add(obs, t.action, static_cast<float>(reward),
-                           t.next_row >= 0 ? next_obs + t.next_row * dim : nullptr, t.terminated);
-        st.reward_total += reward;
-        st.reward_eff += t.parts.eff;
-        st.reward_safe += t.parts.safe;
-        st.reward_risk += t.parts.risk;
-        ++st.transitions;
-      }
-      if (outcome_credit.active())
-        for (const env::HeldTransition& h : outcome_credit.resolve(r.outcomes)) add_held(h);
-      for (const env::Outcome& out : r.outcomes) {
-        ++st.outcomes;
-        st.conflicts += out.collision ? 1 : 0;
-        if (risk)
-          risk->log().finish(out.id, out.collision, risk_cfg.windows == "all",
-                             risk_cfg.braking_augmentation, risk->replay(), risk->rng());
-      }
-      if (risk && env_steps % risk_cfg.train_every == 0 && everywhere(risk->replay().ready())) {
-        const agents::RiskTrainStats rs = risk->train_round();
-        risk_trained = true;
-        if (!std::isfinite(rs.loss))
-          throw Error("risk predictor diverged in episode " + std::to_string(ep + 1) +
-                      "; the last good checkpoint is " + ckpt_path.string());
-        st.risk_loss += rs.loss * rs.batches;
-        st.risk_batches += rs.batches;
-      }
-      if (env_steps <= cfg.sac.warmup_steps) continue;
-      credit += cfg.sac.updates_per_step;
-      const bool replay_ready = credit < 1.0 || everywhere(sac.replay().size() >= cfg.sac.batch);
-      while (credit >= 1.0) {
-        credit -= 1.0;
-        if (!replay_ready) continue;
-        const agents::SacLosses l = sac.update_from_replay();
-        if (!std::isfinite(l.critic) || !std::isfinite(l.actor) || !std::isfinite(l.alpha))
-          throw Error("training diverged in episode " + std::to_string(ep + 1) + " (critic loss " +
-                      std::to_string(l.critic) + ", actor loss " + std::to_string(l.actor) +
-                      "); the last good checkpoint is " + ckpt_path.string());
-        st.critic += l.critic;
-        st.actor += l.actor;
-        st.alpha += l.alpha;
-        st.entropy += l.entropy;
-        ++st.updates;
-      }
-    }
-    for (const env::HeldTransition& h : outcome_credit.release_all())
-      add_held(h);  // outcome unknown
-    double risk_acc = -1.0;
-    if (risk) {
-      risk->log().clear();  // outcomes after the episode's end are never known
-      if (!risk->parameters_finite())
-        throw Error("risk predictor diverged in episode " + std::to_string(ep + 1) +
-                    " (non-finite parameters); the last good checkpoint is " + ckpt_path.string());
-      risk_acc = risk->holdout_accuracy();
-    }
-    if (!sac.parameters_finite())
-      throw Error("training diverged in episode " + std::to_string(ep + 1) +
-                  " (non-finite parameters); the last good checkpoint is " + ckpt_path.string());
-
-    const sim::Metrics m = env.backend().metrics();
+    const std::int64_t steps_before = training.env_steps();
+    EpisodeTotals totals = training.run_episode(ep);
     const double wall = wall_now();
-    // The episode over every rank: counts and rewards summed, rates and losses averaged,
-    // steps/s summed (the run's throughput). One rank: the values themselves.
-    std::vector<double> g{st.reward_total,
-                          st.reward_eff,
-                          st.reward_risk,
-                          st.reward_safe,
-                          static_cast<double>(st.transitions),
-                          static_cast<double>(st.outcomes),
-                          static_cast<double>(st.conflicts),
-                          m.collision_rate_pct,
-                          m.awt_s,
-                          m.delay_s,
-                          m.aql_veh,
-                          st.critic,
-                          st.actor,
-                          st.alpha,
-                          st.entropy,
-                          static_cast<double>(st.updates),
-                          st.risk_loss,
-                          static_cast<double>(st.risk_batches),
-                          risk_acc,
-                          (env_steps - ep_steps0) / std::max(1e-9, wall - ep_start),
-                          static_cast<double>(m.crossed),
-                          static_cast<double>(m.collisions),
-                          static_cast<double>(shield.decisions()),
-                          static_cast<double>(shield.interventions())};
-    if (group) group->sum(g);
-    const double ranks = static_cast<double>(world);
-    const double transitions = g[4], outcomes = g[5], updates = g[15], risk_batches = g[17];
-    const double tn = transitions > 0 ? transitions : 1.0;
-    const double conflict_rate = outcomes > 0 ? g[6] / outcomes : 0.0;
-    const double sps = g[19];
-    const double mean_risk_acc = g[18] / ranks;
-    if (lead) {
-      CsvWriter& metrics = *metrics_file;
-      metrics << static_cast<long long>(ep + 1) << static_cast<long long>(env_steps) << wall
-              << g[0] / tn << g[1] / tn << g[2] / tn << g[3] / tn << conflict_rate << g[7] / ranks
-              << g[8] / ranks << g[9] / ranks << g[10] / ranks;
-      if (updates > 0)
-        metrics << g[11] / updates << g[12] / updates << g[13] / updates;
-      else
-        metrics << ""
-                << "" << sac.alpha();
-      if (risk_batches > 0)
-        metrics << g[16] / risk_batches;
-      else
-        metrics << "";
-      if (risk_acc >= 0)
-        metrics << mean_risk_acc;
-      else
-        metrics << "";
-      metrics << sps << static_cast<long long>(transitions)
-              << static_cast<long long>(updates / ranks) << static_cast<long long>(g[20])
-              << static_cast<long long>(g[21]);
-      if (updates > 0)
-        metrics << g[14] / updates;
-      else
-        metrics << "";
-      metrics << (g[22] > 0 ? g[23] / g[22] : 0.0);
-      metrics.end_row();
-      metrics.flush();
-    }
-
-    if ((ep + 1) % cfg.train.checkpoint_every == 0 || ep + 1 == episodes)
-      save_checkpoint(ep + 1, wall);
-    progress.update(
-        ep + 1, "conflict " + fmt(conflict_rate, 3) + "  CR " + fmt(g[7] / ranks, 2) + "%  AWT " +
-                    fmt(g[8] / ranks, 1) + "s  R " + fmt(g[0] / tn, 2) +
-                    (risk_batches > 0 ? "  risk loss " + fmt(g[16] / risk_batches, 3) : "") +
-                    (risk_acc >= 0 ? " acc " + fmt(mean_risk_acc, 2) : "") + "  " + fmt(sps, 0) +
-                    " steps/s" + (world > 1 ? " (" + std::to_string(world) + " ranks)" : ""));
+    totals.steps_per_s = (training.env_steps() - steps_before) / std::max(1e-9, wall - ep_start);
+    const bool risk_measured = training.has_risk();
+    if (run.group) totals.sum_over(*run.group);
+    const EpisodeRecord record = totals.record(ep + 1, training.env_steps(), wall, run.world,
+                                               training.alpha(), risk_measured);
+    if (log) log->write(record);
+    if ((ep + 1) % run.cfg.train.checkpoint_every == 0 || ep + 1 == episodes)
+      training.save_checkpoint(ep + 1, wall);
+    progress.update(ep + 1, progress_status(record, run.world));
   }
-  TrainSummary summary{episodes, env_steps, sac.updates(), wall_now()};
-  progress.finish(std::to_string(env_steps) + " env steps, " + std::to_string(sac.updates()) +
-                  " updates");
+  TrainSummary summary{episodes, training.env_steps(), training.updates(), wall_now()};
+  progress.finish(std::to_string(training.env_steps()) + " env steps, " +
+                  std::to_string(training.updates()) + " updates");
   return summary;
 }
 

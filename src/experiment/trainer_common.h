@@ -1,11 +1,15 @@
-// Pieces shared by the SAC and Wang training loops.
+// Pieces shared by the SAC and Wang training loops: the training environment, the run
+// directory a training process writes, and the per-episode sums behind each metrics.csv row.
 #pragma once
 
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "process_group.h"
 #include "sacrwb/control/human.h"
+#include "sacrwb/core/training_log.h"
 #include "sacrwb/env/environment.h"
 #include "sacrwb/experiment/train.h"
 #include "sacrwb/experiment/train_config.h"
@@ -16,7 +20,7 @@ namespace sacrwb::experiment {
 // The training environment of a config: built-in worlds sharing one layout and demand
 // profile, seeded per episode, with 'human' driving the vehicles the learner does not.
 struct TrainingEnv {
-  TrainingEnv(const TrainConfig& cfg, const std::string& backend);
+  TrainingEnv(const TrainConfig& cfg, sim::BackendKind backend);
   std::shared_ptr<const sim::Layout> layout;
   std::shared_ptr<const sim::DemandProfile> profile;
   control::HumanController human;
@@ -24,11 +28,22 @@ struct TrainingEnv {
   int obs_dim;
 };
 
-const std::vector<std::string>& metric_columns();
+// A training process's place in its run: the resolved config (rank 0 reads or checks it and
+// hands it to the other ranks), its rank and the files it writes.
+struct RunSetup {
+  std::unique_ptr<ProcessGroup> group;  // null in a single process
+  int rank = 0, world = 1;
+  bool lead() const { return rank == 0; }
+  TrainConfig cfg;
+  std::filesystem::path dir, checkpoint, metrics;
+};
+
+// Joins the process group (when distributed), then loads, checks and writes the run's config
+// (rank 0) or receives it (the other ranks). Throws Error / ConfigError on bad input.
+RunSetup open_run(const TrainOptions& o);
+
 void write_text_atomically(const std::filesystem::path& path, const std::string& text);
-// Keeps the header and the rows of the first `episodes` episodes (a resumed run rewrites
-// later rows, which a crash or stop may have left behind).
-void truncate_metrics(const std::filesystem::path& path, std::int64_t episodes);
-TrainSummary train_wang(const TrainConfig& cfg, const TrainOptions& options);
+
+TrainSummary train_wang(const RunSetup& run, const TrainOptions& options);
 
 }  // namespace sacrwb::experiment

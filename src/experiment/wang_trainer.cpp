@@ -1,6 +1,6 @@
 // Training of the Wang et al. (2025) baseline: every controlled vehicle chooses go / stop with
 // a shared double DQN; "go" becomes a soft stop when the rule-based conflict check fires, and
-// simultaneous conflicting "go"s are arbitrated by priority (DESIGN.md section 9). Reward per
+// simultaneous conflicting "go"s are arbitrated by priority (include/sacrwb/env/wang.h). Reward per
 // agent and step: the ego waiting-time term (+ for go, - for stop), the improvement of the
 // mean waiting time over all directions, and -1 when the conflict rule fired.
 #include <algorithm>
@@ -12,9 +12,9 @@
 #include "sacrwb/agents/dqn.h"
 #include "sacrwb/agents/rng_state.h"
 #include "sacrwb/control/human.h"
-#include "sacrwb/core/csv.h"
 #include "sacrwb/core/error.h"
-#include "sacrwb/core/progress.h"
+#include "sacrwb/core/progress_meter.h"
+#include "sacrwb/core/training_log.h"
 #include "sacrwb/env/environment.h"
 #include "sacrwb/env/wang.h"
 #include "sacrwb/sim/world.h"
@@ -34,9 +34,9 @@ double mean_wait(const env::TrafficSummary& s) {
 
 }  // namespace
 
-TrainSummary train_wang(const TrainConfig& cfg, const TrainOptions& o) {
-  const fs::path dir(o.out_dir);
-  const fs::path ckpt_path = dir / kCheckpointFile, metrics_path = dir / kMetricsFile;
+TrainSummary train_wang(const RunSetup& run, const TrainOptions& o) {
+  const TrainConfig& cfg = run.cfg;
+  const std::string ckpt_path = run.checkpoint.string();
   const std::uint64_t seed = static_cast<std::uint64_t>(cfg.train.seed);
   TrainingEnv training(cfg, o.backend);
   env::Environment& env = training.env;
@@ -46,8 +46,8 @@ TrainSummary train_wang(const TrainConfig& cfg, const TrainOptions& o) {
   double credit = 0.0, wall_before = 0.0;
   if (o.resume) {
     torch::serialize::InputArchive in, dqn_in;
-    load_archive(in, ckpt_path.string());
-    if (!in.try_read("dqn", dqn_in)) throw Error(ckpt_path.string() + ": not a wang checkpoint");
+    load_archive(in, ckpt_path);
+    if (!in.try_read("dqn", dqn_in)) throw Error(ckpt_path + ": not a wang checkpoint");
     dqn.load(dqn_in);
     torch::Tensor counters, state;
     in.read("counters", counters);
@@ -56,13 +56,11 @@ TrainSummary train_wang(const TrainConfig& cfg, const TrainOptions& o) {
     env_steps = counters.data_ptr<std::int64_t>()[1];
     credit = state.data_ptr<double>()[0];
     wall_before = state.data_ptr<double>()[1];
-    truncate_metrics(metrics_path, first_episode);
+    truncate_training_log(run.metrics.string(), first_episode);
   }
-  const bool new_file = !fs::exists(metrics_path);
-  CsvWriter metrics(metrics_path.string(), !new_file);
-  if (new_file) metrics.header(metric_columns());
+  TrainingLogWriter log(run.metrics.string());
 
-  Progress progress("train wang", cfg.train.episodes, !o.quiet);
+  ProgressMeter progress("train wang", cfg.train.episodes, !o.quiet);
   const auto start = std::chrono::steady_clock::now();
   auto wall_now = [&] {
     return wall_before +
@@ -117,33 +115,36 @@ TrainSummary train_wang(const TrainConfig& cfg, const TrainOptions& o) {
         const double l = dqn.update_from_replay();
         if (!std::isfinite(l))
           throw Error("training diverged in episode " + std::to_string(ep + 1) +
-                      "; the last good checkpoint is " + ckpt_path.string());
+                      "; the last good checkpoint is " + ckpt_path);
         loss_sum += l;
         ++updates;
       }
     }
     if (!dqn.parameters_finite())
       throw Error("training diverged in episode " + std::to_string(ep + 1) +
-                  " (non-finite parameters); the last good checkpoint is " + ckpt_path.string());
+                  " (non-finite parameters); the last good checkpoint is " + ckpt_path);
     const sim::Metrics m = env.backend().metrics();
     const double wall = wall_now();
-    const double conflict_rate = outcomes ? static_cast<double>(conflicts) / outcomes : 0.0;
-    const double sps = (env_steps - ep_steps0) / std::max(1e-9, wall - ep_start);
-    // Same columns as SAC: critic_loss is the TD loss, alpha the exploration rate.
-    metrics << static_cast<long long>(ep + 1) << static_cast<long long>(env_steps) << wall
-            << reward_sum / std::max<std::int64_t>(1, transitions) << ""
-            << ""
-            << "" << conflict_rate << m.collision_rate_pct << m.awt_s << m.delay_s << m.aql_veh;
-    if (updates)
-      metrics << loss_sum / static_cast<double>(updates);
-    else
-      metrics << "";
-    metrics << "" << dqn.epsilon_at(env_steps) << ""
-            << "" << sps << static_cast<long long>(transitions) << static_cast<long long>(updates)
-            << static_cast<long long>(m.crossed) << static_cast<long long>(m.collisions) << ""
-            << "";  // entropy, shield_rate: not for the DQN
-    metrics.end_row();
-    metrics.flush();
+    // The SAC columns that mean something here: critic_loss is the TD loss and alpha the
+    // exploration rate; the reward parts, actor, risk, entropy and shield columns stay empty.
+    EpisodeRecord rec;
+    rec.episode = ep + 1;
+    rec.env_steps = env_steps;
+    rec.wall_s = wall;
+    rec.reward_total = reward_sum / static_cast<double>(std::max<std::int64_t>(1, transitions));
+    rec.conflict_rate = outcomes ? static_cast<double>(conflicts) / outcomes : 0.0;
+    rec.collision_rate_pct = m.collision_rate_pct;
+    rec.awt_s = m.awt_s;
+    rec.delay_s = m.delay_s;
+    rec.aql_veh = m.aql_veh;
+    if (updates) rec.critic_loss = loss_sum / static_cast<double>(updates);
+    rec.alpha = dqn.epsilon_at(env_steps);
+    rec.steps_per_s = (env_steps - ep_steps0) / std::max(1e-9, wall - ep_start);
+    rec.transitions = transitions;
+    rec.updates = updates;
+    rec.crossed = m.crossed;
+    rec.collisions = m.collisions;
+    log.write(rec);
     if ((ep + 1) % cfg.train.checkpoint_every == 0 || ep + 1 == cfg.train.episodes) {
       torch::serialize::OutputArchive out, dqn_out;
       dqn.save(dqn_out, cfg.train.save_replay);
@@ -151,10 +152,10 @@ TrainSummary train_wang(const TrainConfig& cfg, const TrainOptions& o) {
       out.write("dqn", dqn_out);
       out.write("counters", torch::tensor({ep + 1, env_steps}, torch::kInt64));
       out.write("state", torch::tensor({credit, wall}, torch::kFloat64));
-      save_archive_atomically(out, ckpt_path.string());
+      save_archive_atomically(out, ckpt_path);
     }
-    progress.update(ep + 1, "conflict " + std::to_string(conflict_rate).substr(0, 5) + "  AWT " +
-                                std::to_string(m.awt_s).substr(0, 5) + "s  eps " +
+    progress.update(ep + 1, "conflict " + std::to_string(rec.conflict_rate).substr(0, 5) +
+                                "  AWT " + std::to_string(m.awt_s).substr(0, 5) + "s  eps " +
                                 std::to_string(dqn.epsilon_at(env_steps)).substr(0, 4));
   }
   progress.finish(std::to_string(env_steps) + " env steps, " + std::to_string(dqn.updates()) +

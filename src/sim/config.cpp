@@ -6,11 +6,17 @@
 
 namespace sacrwb::sim {
 
+BackendKind parse_backend(const std::string& name) {
+  for (const auto& b : kBackendKinds)
+    if (name == b.name) return b.value;
+  throw ConfigError("", "", "--backend: '" + name + "' is not allowed; allowed: builtin, sumo");
+}
+
 void LayoutConfig::visit(config::Visitor& v) {
-  v.choice("layout", layout, {"dedicated", "shared"},
+  v.choice("layout", layout, kLaneLayouts,
            "Lanes per approach: dedicated = one lane each for left, straight, right (paper "
            "section II); shared = one left+straight lane and a right-turn lane (section IV).");
-  v.choice("conflict_set", conflict_set, {"geometry", "paper"},
+  v.choice("conflict_set", conflict_set, kConflictSets,
            "Which movement pairs conflict: from footprint geometry, or the paper reference "
            "code's set (adds the 4 same-exit-road pairs).");
   v.real("approach_length_m", approach_length_m, 40.0, 5000.0,
@@ -74,7 +80,7 @@ void WorldConfig::visit(config::Visitor& v) {
          "stops yielding (counted).");
   v.real("rv_rate", rv_rate, 0.0, 1.0,
          "Fraction of vehicles driven by the controller; the rest behave as 'human'.");
-  v.choice("mode", mode, {"test", "training"},
+  v.choice("mode", mode, kWorldModes,
            "training: a stop (< 0.1 m/s) inside the box counts as a collision and removes the "
            "vehicle (paper section IV).");
   v.real("warmup_s", warmup_s, 0.0, 1e7, "Metrics ignore the first seconds of an episode.");

@@ -46,7 +46,7 @@ MovementId parse_movement(const std::string& name) {
 }
 
 Layout::Layout(const LayoutConfig& cfg) : cfg_(cfg) {
-  shared_ = cfg.layout == "shared";
+  shared_ = cfg.layout == LaneLayout::kShared;
   lanes_per_road_ = shared_ ? 2 : 3;
   half_ = lanes_per_road_ * cfg.lane_width_m + cfg.stop_line_setback_m;
   build_routes();
@@ -194,7 +194,7 @@ void Layout::build_zones() {
     auto hi = [](int i) { return (i + 1) * kZoneStep_m; };
     return Interval{lo(ia0), hi(ia1), lo(ib0), hi(ib1)};
   };
-  const bool paper = cfg_.conflict_set == "paper";
+  const bool paper = cfg_.conflict_set == ConflictSet::kPaper;
   for (MovementId a = 0; a < kNumMovements; ++a)
     for (MovementId b = a + 1; b < kNumMovements; ++b) {
       auto iv = find(a, b, 0.0);

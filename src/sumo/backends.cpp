@@ -6,8 +6,6 @@
 
 namespace sacrwb::sumo {
 
-std::vector<std::string> backend_names() { return {"builtin", "sumo"}; }
-
 std::string sumo_junction_of(const std::string& controller) {
   const std::string prefix = "sumo:";
   if (controller.rfind(prefix, 0) != 0) return "";
@@ -18,17 +16,14 @@ std::string sumo_junction_of(const std::string& controller) {
   return type;
 }
 
-std::unique_ptr<sim::Backend> make_backend(const std::string& backend,
+std::unique_ptr<sim::Backend> make_backend(sim::BackendKind backend,
                                            const sim::ScenarioConfig& scenario, std::uint64_t seed,
                                            const std::string& sumo_junction) {
-  if (backend == "builtin") {
+  if (backend == sim::BackendKind::kBuiltin) {
     if (!sumo_junction.empty())
       throw ConfigError("", "", "--controller sumo:" + sumo_junction + " needs --backend sumo");
     return std::make_unique<sim::World>(scenario, seed);
   }
-  if (backend != "sumo")
-    throw ConfigError("", "",
-                      "--backend: '" + backend + "' is not allowed; allowed: builtin, sumo");
   SumoBackendOptions o;
   if (!sumo_junction.empty()) {
     o.junction_type = sumo_junction;

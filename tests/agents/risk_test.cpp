@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "sacrwb/core/bool_buffer.h"
 #include "sacrwb/nn/risk_transformer.h"
 
 namespace sacrwb::agents {
@@ -196,9 +197,10 @@ TEST(RiskPredictor, CheckpointHoldsModelAndBuffers) {
   b.load(in);
   EXPECT_EQ(b.replay().risk().size(), a.replay().risk().size());
   EXPECT_EQ(b.replay().safe().size(), a.replay().safe().size());
-  std::vector<char> valid(10, 1);
-  const auto pa = a.predict(seq.data(), reinterpret_cast<bool*>(valid.data()), 1);
-  const auto pb = b.predict(seq.data(), reinterpret_cast<bool*>(valid.data()), 1);
+  BoolBuffer valid(10);
+  for (std::size_t i = 0; i < valid.size(); ++i) valid[i] = true;
+  const auto pa = a.predict(seq.data(), valid.data(), 1);
+  const auto pb = b.predict(seq.data(), valid.data(), 1);
   EXPECT_FLOAT_EQ(pa[0], pb[0]);
   RiskConfig other = c;
   other.d_model = 32;

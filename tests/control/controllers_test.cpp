@@ -20,7 +20,7 @@ using sim::Turn;
 sim::ScenarioConfig scenario(const char* demand, const char* layout = "dedicated") {
   sim::ScenarioConfig cfg;
   cfg.demand.profile = demand;
-  cfg.layout.layout = layout;
+  cfg.layout.layout = config::parse_enum("layout", layout, sim::kLaneLayouts);
   return cfg;
 }
 
@@ -189,7 +189,7 @@ TEST(MixedTraffic, UncontrolledVehiclesBehaveAsHuman) {
 TEST(Signal, NeverShowsConflictingGreens) {
   for (const char* layout : {"dedicated", "shared"}) {
     sim::LayoutConfig lc;
-    lc.layout = layout;
+    lc.layout = config::parse_enum("layout", layout, sim::kLaneLayouts);
     const sim::Layout l(lc);
     SignalController signal(SignalConfig{});
     int greens = 0;

@@ -124,7 +124,7 @@ Environment scripted(std::function<void(sim::World&)> place, std::int64_t steps,
   EnvConfig cfg;
   cfg.episode_steps = steps;
   sim::ScenarioConfig sc = empty_scenario();
-  sc.world.mode = "training";
+  sc.world.mode = sim::WorldMode::kTraining;
   sc.world.in_box_yielding = yielding;
   return Environment(cfg, [sc, place](std::uint64_t seed) {
     auto w = std::make_unique<sim::World>(sc, seed);

@@ -76,7 +76,8 @@ TEST(ShieldConfigTest, LoadsModesAndRejectsUnknownOnes) {
   EXPECT_THROW(
       config::load_toml_string("risk_threshold = 1.5\n", "shield.toml", config::visitor_of(bad)),
       ConfigError);
-  bad.mode = "sometimes";  // set in code: caught at the API boundary
+  EXPECT_THROW(config::parse_enum("shield.mode", "sometimes", kShieldModes), ConfigError);
+  bad.margin_s = -1.0;  // set in code: caught at the API boundary
   EXPECT_THROW(KinematicShield(bad, kAccMax_mps2), ConfigError);
 }
 
@@ -90,7 +91,7 @@ sim::ScenarioConfig empty_scenario() {
 
 ShieldConfig kinematic() {
   ShieldConfig cfg;
-  cfg.mode = "kinematic";
+  cfg.mode = ShieldMode::kKinematic;
   return cfg;
 }
 

@@ -146,7 +146,7 @@ TEST(ShieldTraining, RiskRulePicksTheStrongestSafeCandidateOfAStubPredictor) {
     return p;
   };
   env::ShieldConfig cfg;
-  cfg.mode = "risk";
+  cfg.mode = env::ShieldMode::kRisk;
   cfg.risk_threshold = 0.5;
   DecisionShield shield(cfg, 3.0, stub);
   shield.apply(world, {a, b}, obs.data(), {1.0f, -0.5f}, log, 1.0);
@@ -188,7 +188,7 @@ TEST(ShieldTraining, BothHoldsOneOfAScriptedConflictingPair) {
     world.spawn({south, -28.0, 8.0});
     world.spawn({west, -28.0 + west_ahead_m, 8.0});
     env::ShieldConfig cfg;
-    cfg.mode = shielded ? "both" : "off";
+    cfg.mode = shielded ? env::ShieldMode::kBoth : env::ShieldMode::kOff;
     RiskModel never_risky = [](const float*, const bool*, std::int64_t n) {
       return std::vector<float>(static_cast<std::size_t>(n), 0.0f);
     };

@@ -114,7 +114,7 @@ TEST(Layout, DedicatedConflictFreePairsAreTheTwelve) {
 
 TEST(Layout, PaperConflictSetIsTheReferenceEight) {
   LayoutConfig cfg;
-  cfg.conflict_set = "paper";
+  cfg.conflict_set = ConflictSet::kPaper;
   const Layout layout(cfg);
   const auto expected = named({{"N-GS", "N-GL"},
                                {"E-GS", "E-GL"},
@@ -134,7 +134,7 @@ TEST(Layout, PaperConflictSetIsTheReferenceEight) {
 
 TEST(Layout, SharedLayout) {
   LayoutConfig cfg;
-  cfg.layout = "shared";
+  cfg.layout = LaneLayout::kShared;
   const Layout layout(cfg);
   EXPECT_EQ(layout.lanes_per_road(), 2);
   EXPECT_EQ(layout.controlled_approach_links().size(), 4u);
@@ -157,13 +157,13 @@ TEST(Layout, SharedLayout) {
 }
 
 TEST(Layout, RightTurnsConflictWithNothing) {
-  for (const char* kind : {"dedicated", "shared"}) {
+  for (const LaneLayout kind : {LaneLayout::kDedicated, LaneLayout::kShared}) {
     LayoutConfig cfg;
     cfg.layout = kind;
     const Layout layout(cfg);
     for (int a = 0; a < kNumApproaches; ++a)
       EXPECT_TRUE(layout.zones(movement_id(static_cast<Approach>(a), Turn::kRight)).empty())
-          << kind;
+          << to_string(kind);
   }
 }
 

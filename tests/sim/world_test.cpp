@@ -218,7 +218,7 @@ TEST(World, InBoxDeadlockIsBrokenAndCounted) {
 
 TEST(World, TrainingModeRemovesVehiclesStoppedInTheBox) {
   ScenarioConfig cfg = empty_scenario();
-  cfg.world.mode = "training";
+  cfg.world.mode = WorldMode::kTraining;
   World w(cfg, 1);
   spawn_deadlock(w);
   Uniform go(Command::free());

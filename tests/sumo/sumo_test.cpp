@@ -90,7 +90,7 @@ double internal_length(const Net& n, std::string lane) {
 TEST(SumoNetwork, EdgesConnectionsAndBoxMatchTheLayout) {
   for (const char* kind : {"dedicated", "shared"}) {
     sim::LayoutConfig cfg;
-    cfg.layout = kind;
+    cfg.layout = config::parse_enum("layout", kind, sim::kLaneLayouts);
     const sim::Layout layout(cfg);
     TempDir dir;
     const Net n = parse(build_network(layout, 10.0, "priority", dir.path()));
@@ -250,7 +250,8 @@ TEST(SumoBackend, AgreesWithTheBuiltInSimulatorOnArrivalsAndWaiting) {
   const control::ControlConfig cc;
   sim::Metrics m[2];
   for (int b = 0; b < 2; ++b) {
-    const auto backend = make_backend(b ? "sumo" : "builtin", sc, 7);
+    const auto backend =
+        make_backend(b ? sim::BackendKind::kSumo : sim::BackendKind::kBuiltin, sc, 7);
     auto human = control::make_rule_controller("human", cc);
     control::EpisodeOptions o;
     o.decision_steps = 400;
@@ -261,7 +262,7 @@ TEST(SumoBackend, AgreesWithTheBuiltInSimulatorOnArrivalsAndWaiting) {
               0.05 * static_cast<double>(m[0].crossed));
   EXPECT_NEAR(m[1].awt_s, m[0].awt_s, 0.2 * m[0].awt_s);  // the cross-check's tolerance
   EXPECT_NEAR(m[1].aql_veh, m[0].aql_veh, 0.2 * m[0].aql_veh);
-  EXPECT_THROW(make_backend("carla", sc, 1), ConfigError);
+  EXPECT_THROW(sim::parse_backend("carla"), ConfigError);
   EXPECT_THROW(sumo_junction_of("sumo:roundabout"), ConfigError);
   EXPECT_EQ(sumo_junction_of("sumo:allway_stop"), "allway_stop");
 }

@@ -4,6 +4,8 @@
 // key cannot be documented in one place and forgotten in another (DESIGN.md section 13).
 #pragma once
 
+#include <array>
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <initializer_list>
@@ -11,6 +13,41 @@
 #include <vector>
 
 namespace sacrwb::config {
+
+// A mode of a component as an enum with its config spelling. A mode is parsed once, when the
+// config is read; the code then compares enums, never strings.
+template <class E>
+struct EnumName {
+  E value;
+  const char* name;
+};
+template <class E, std::size_t N>
+using EnumNames = std::array<EnumName<E>, N>;
+
+template <class E, std::size_t N>
+const char* name_of(E value, const EnumNames<E, N>& names) {
+  for (const auto& n : names)
+    if (n.value == value) return n.name;
+  return "?";
+}
+
+// Throws ConfigError naming `key`, the value and the allowed names when `name` is not one.
+[[noreturn]] void throw_bad_choice(const std::string& key, const std::string& name,
+                                   const std::vector<std::string>& allowed);
+
+template <class E, std::size_t N>
+std::vector<std::string> names_of(const EnumNames<E, N>& names) {
+  std::vector<std::string> out;
+  for (const auto& n : names) out.emplace_back(n.name);
+  return out;
+}
+
+template <class E, std::size_t N>
+E parse_enum(const std::string& key, const std::string& name, const EnumNames<E, N>& names) {
+  for (const auto& n : names)
+    if (name == n.name) return n.value;
+  throw_bad_choice(key, name, names_of(names));
+}
 
 class Visitor {
  public:
@@ -21,6 +58,13 @@ class Visitor {
   virtual void flag(const char* key, bool& value, const char* doc) = 0;
   virtual void choice(const char* key, std::string& value, const std::vector<std::string>& allowed,
                       const char* doc) = 0;
+  // A mode: read and written by its name, checked against the names.
+  template <class E, std::size_t N>
+  void choice(const char* key, E& value, const EnumNames<E, N>& names, const char* doc) {
+    std::string text = name_of(value, names);
+    choice(key, text, names_of(names), doc);
+    value = parse_enum(key, text, names);
+  }
   // Free text, e.g. a file path.
   virtual void text(const char* key, std::string& value, const char* doc) = 0;
   virtual void begin_section(const char* name, const char* doc) = 0;

@@ -30,18 +30,29 @@ struct RewardConfig {
   void visit(config::Visitor& v);
 };
 
-// Safety shield at decision time (issue 9, not in the paper; env/shield.h has the rules).
+// Safety shield at decision time (not in the paper; include/sacrwb/env/shield.h has the rules):
+// none, the risk rule, the kinematic rule, or both.
+enum class ShieldMode : std::uint8_t { kOff, kRisk, kKinematic, kBoth };
+inline constexpr config::EnumNames<ShieldMode, 4> kShieldModes{
+    {{ShieldMode::kOff, "off"},
+     {ShieldMode::kRisk, "risk"},
+     {ShieldMode::kKinematic, "kinematic"},
+     {ShieldMode::kBoth, "both"}}};
+inline const char* to_string(ShieldMode m) { return config::name_of(m, kShieldModes); }
+
 struct ShieldConfig {
-  std::string mode = "off";     // "off", "risk", "kinematic" or "both"
+  ShieldMode mode = ShieldMode::kOff;
   double risk_threshold = 0.7;  // tau: an action with collision probability P > tau is replaced
   double margin_s = 1.0;        // added on both sides of every predicted zone occupancy
   double horizon_s = 15.0;      // how far ahead zone occupancy is predicted
 
   void visit(config::Visitor& v);
   void validate() const;  // ranges and choices, for values set in code
-  bool uses_risk() const { return mode == "risk" || mode == "both"; }
-  bool uses_kinematic() const { return mode == "kinematic" || mode == "both"; }
-  bool active() const { return mode != "off"; }
+  bool uses_risk() const { return mode == ShieldMode::kRisk || mode == ShieldMode::kBoth; }
+  bool uses_kinematic() const {
+    return mode == ShieldMode::kKinematic || mode == ShieldMode::kBoth;
+  }
+  bool active() const { return mode != ShieldMode::kOff; }
 };
 
 struct EnvConfig {

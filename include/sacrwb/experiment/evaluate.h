@@ -10,6 +10,8 @@
 #include <utility>
 #include <vector>
 
+#include "sacrwb/sim/config.h"
+
 namespace sacrwb::experiment {
 
 struct EvalOptions {
@@ -24,7 +26,7 @@ struct EvalOptions {
   std::int64_t steps = 1000;
   double warmup_s = 0.0;
   std::int64_t threads = 1;
-  std::string backend = "builtin";  // or "sumo"
+  sim::BackendKind backend = sim::BackendKind::kBuiltin;
   // Adds rounds of one more episode per seed until the pooled crossings reach this (0: off),
   // so rare collisions are compared on enough vehicles; at most max_episodes per seed.
   std::int64_t min_crossed = 0;

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "sacrwb/experiment/distributed.h"
+#include "sacrwb/sim/config.h"
 
 namespace sacrwb::experiment {
 
@@ -19,9 +20,9 @@ struct TrainOptions {
   std::optional<std::int64_t> seed;
   std::optional<std::int64_t> threads;
   bool resume = false;
-  bool quiet = false;               // no progress output (tests)
-  std::string backend = "builtin";  // or "sumo": episodes run in SUMO through libsumo
-  DistributedOptions dist;          // data-parallel over ranks (docs/distributed.md)
+  bool quiet = false;                                     // no progress output (tests)
+  sim::BackendKind backend = sim::BackendKind::kBuiltin;  // episodes in SUMO, or built-in
+  DistributedOptions dist;  // data-parallel over ranks (docs/distributed.md)
 };
 
 struct TrainSummary {

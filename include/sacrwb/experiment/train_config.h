@@ -15,6 +15,19 @@
 
 namespace sacrwb::experiment {
 
+// SAC-RWB variants of paper Table III: biased risk predictor, standard attention (beta = 0),
+// no predictor (lambda_risk = 0).
+enum class Variant : std::uint8_t { kFull, kNoBias, kNoRisk };
+inline constexpr config::EnumNames<Variant, 3> kVariants{
+    {{Variant::kFull, "full"}, {Variant::kNoBias, "no-bias"}, {Variant::kNoRisk, "no-risk"}}};
+inline const char* to_string(Variant v) { return config::name_of(v, kVariants); }
+
+// The learner: SAC-RWB, or the Wang et al. go/stop DQN baseline.
+enum class Algorithm : std::uint8_t { kSac, kWang };
+inline constexpr config::EnumNames<Algorithm, 2> kAlgorithms{
+    {{Algorithm::kSac, "sac"}, {Algorithm::kWang, "wang"}}};
+inline const char* to_string(Algorithm a) { return config::name_of(a, kAlgorithms); }
+
 struct TrainLoopConfig {
   std::int64_t episodes = 500;         // paper
   std::int64_t seed = 1;               // training seeds; evaluation uses 1001+ by default
@@ -26,11 +39,8 @@ struct TrainLoopConfig {
 };
 
 struct TrainConfig {
-  // Paper Table III: "full" (biased risk predictor), "no-bias" (beta = 0), "no-risk"
-  // (lambda_risk = 0, no predictor).
-  std::string variant = "full";
-  // "sac": SAC-RWB (with the variant above); "wang": the Wang et al. go/stop DQN baseline.
-  std::string algorithm = "sac";
+  Variant variant = Variant::kFull;
+  Algorithm algorithm = Algorithm::kSac;
   sim::ScenarioConfig scenario;
   control::ControlConfig control;
   env::EnvConfig env;
@@ -39,7 +49,7 @@ struct TrainConfig {
   agents::DqnConfig dqn;
   TrainLoopConfig train;
 
-  bool uses_risk() const { return variant != "no-risk"; }
+  bool uses_risk() const { return variant != Variant::kNoRisk; }
   // The predictor's settings with the variant applied (no-bias: beta = 0).
   agents::RiskConfig risk_for_variant() const;
 

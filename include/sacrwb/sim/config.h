@@ -3,15 +3,41 @@
 // --set overrides and the resolved-config file; validate() checks cross-key constraints.
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 #include "sacrwb/core/config.h"
 
 namespace sacrwb::sim {
 
+// Lanes per approach: one each for left, straight and right (GL, GS, GR), or a shared
+// left+straight lane and a right-turn lane (GL+GS, GR).
+enum class LaneLayout : std::uint8_t { kDedicated, kShared };
+inline constexpr config::EnumNames<LaneLayout, 2> kLaneLayouts{
+    {{LaneLayout::kDedicated, "dedicated"}, {LaneLayout::kShared, "shared"}}};
+inline const char* to_string(LaneLayout l) { return config::name_of(l, kLaneLayouts); }
+
+// Which movement pairs conflict: from footprint geometry, or the paper reference code's set.
+enum class ConflictSet : std::uint8_t { kGeometry, kPaper };
+inline constexpr config::EnumNames<ConflictSet, 2> kConflictSets{
+    {{ConflictSet::kGeometry, "geometry"}, {ConflictSet::kPaper, "paper"}}};
+
+// Test: the metrics of evaluation; training: a stop inside the box also counts as a collision.
+enum class WorldMode : std::uint8_t { kTest, kTraining };
+inline constexpr config::EnumNames<WorldMode, 2> kWorldModes{
+    {{WorldMode::kTest, "test"}, {WorldMode::kTraining, "training"}}};
+
+// The simulation behind a scenario: the built-in world or SUMO through libsumo.
+enum class BackendKind : std::uint8_t { kBuiltin, kSumo };
+inline constexpr config::EnumNames<BackendKind, 2> kBackendKinds{
+    {{BackendKind::kBuiltin, "builtin"}, {BackendKind::kSumo, "sumo"}}};
+inline const char* to_string(BackendKind b) { return config::name_of(b, kBackendKinds); }
+// The `--backend` flag's value; throws ConfigError naming the flag and the allowed values.
+BackendKind parse_backend(const std::string& name);
+
 struct LayoutConfig {
-  std::string layout = "dedicated";       // "dedicated" (GL, GS, GR lanes) or "shared" (GL+GS, GR)
-  std::string conflict_set = "geometry";  // "geometry" or "paper" (reference code's set)
+  LaneLayout layout = LaneLayout::kDedicated;
+  ConflictSet conflict_set = ConflictSet::kGeometry;
   double approach_length_m = 200.0;
   double exit_length_m = 100.0;
   double control_distance_m = 30.0;
@@ -55,12 +81,12 @@ struct WorldConfig {
   bool in_box_yielding = true;       // brake for a foe occupying a conflict zone ahead
   double deadlock_timeout_s = 10.0;  // in-box standstill that triggers the deadlock breaker
   double rv_rate = 1.0;              // fraction of vehicles the controller drives
-  std::string mode = "test";         // "training": a stop inside the box counts as a collision
-  double warmup_s = 0.0;             // metrics ignore the first seconds
+  WorldMode mode = WorldMode::kTest;
+  double warmup_s = 0.0;  // metrics ignore the first seconds
 
   void visit(config::Visitor& v);
   void validate() const;
-  bool training() const { return mode == "training"; }
+  bool training() const { return mode == WorldMode::kTraining; }
   int substeps_per_decision() const;
 };
 

@@ -12,8 +12,6 @@
 
 namespace sacrwb::sumo {
 
-std::vector<std::string> backend_names();  // builtin, sumo
-
 // "sumo:allway_stop" -> "allway_stop"; "" when `controller` is not a SUMO baseline. Throws
 // ConfigError for an unknown junction type.
 std::string sumo_junction_of(const std::string& controller);
@@ -21,7 +19,7 @@ inline constexpr const char* kSumoBaselines = "sumo:allway_stop, sumo:priority, 
 
 // The backend of a scenario and world seed (the built-in World or a SumoBackend); with
 // `sumo_junction` set, SUMO drives every vehicle on a junction of that type.
-std::unique_ptr<sim::Backend> make_backend(const std::string& backend,
+std::unique_ptr<sim::Backend> make_backend(sim::BackendKind backend,
                                            const sim::ScenarioConfig& scenario, std::uint64_t seed,
                                            const std::string& sumo_junction = "");
 

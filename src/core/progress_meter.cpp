@@ -1,4 +1,4 @@
-#include "sacrwb/core/progress.h"
+#include "sacrwb/core/progress_meter.h"
 
 #include <unistd.h>
 
@@ -18,7 +18,7 @@ std::string format_duration(double s) {
   return buf;
 }
 
-Progress::Progress(std::string label, long long total, bool enabled, double every_s)
+ProgressMeter::ProgressMeter(std::string label, long long total, bool enabled, double every_s)
     : label_(std::move(label)),
       total_(total),
       enabled_(enabled),
@@ -27,7 +27,7 @@ Progress::Progress(std::string label, long long total, bool enabled, double ever
       start_(std::chrono::steady_clock::now()),
       last_(start_) {}
 
-void Progress::update(long long done, const std::string& status) {
+void ProgressMeter::update(long long done, const std::string& status) {
   if (!enabled_) return;
   const auto now = std::chrono::steady_clock::now();
   const double since_last = std::chrono::duration<double>(now - last_).count();
@@ -42,7 +42,7 @@ void Progress::update(long long done, const std::string& status) {
   printed_any_ = true;
 }
 
-void Progress::finish(const std::string& status) {
+void ProgressMeter::finish(const std::string& status) {
   if (!enabled_) return;
   const double elapsed =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();

@@ -7,10 +7,10 @@
 
 namespace sacrwb {
 
-class Progress {
+class ProgressMeter {
  public:
   // `total` units of work (e.g. episodes); `every_s`: minimum seconds between plain lines.
-  Progress(std::string label, long long total, bool enabled = true, double every_s = 10.0);
+  ProgressMeter(std::string label, long long total, bool enabled = true, double every_s = 10.0);
   // Reports `done` units finished with a short status text; prints when due.
   void update(long long done, const std::string& status);
   void finish(const std::string& status);

@@ -1,0 +1,128 @@
+#include "sacrwb/core/training_log.h"
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <type_traits>
+
+#include "sacrwb/core/csv.h"
+#include "sacrwb/core/error.h"
+
+namespace sacrwb {
+namespace {
+
+template <class T>
+using Plain = std::remove_cv_t<std::remove_reference_t<T>>;
+
+}  // namespace
+
+EpisodeRecord::Maybe EpisodeRecord::value(const std::string& column) const {
+  Maybe out;
+  bool found = false;
+  columns(*this, [&](const char* name, const auto& member) {
+    if (found || column != name) return;
+    found = true;
+    using T = Plain<decltype(member)>;
+    if constexpr (std::is_same_v<T, Maybe>)
+      out = member;
+    else
+      out = static_cast<double>(member);
+  });
+  if (!found) throw Error("metrics.csv: no column '" + column + "'");
+  return out;
+}
+
+const std::vector<std::string>& training_log_columns() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> out;
+    const EpisodeRecord r;
+    EpisodeRecord::columns(r, [&](const char* name, const auto&) { out.emplace_back(name); });
+    return out;
+  }();
+  return names;
+}
+
+bool TrainingLog::has(const std::string& column) const {
+  return std::find(columns.begin(), columns.end(), column) != columns.end();
+}
+
+TrainingLogWriter::TrainingLogWriter(const std::string& path) {
+  const bool new_file = !std::filesystem::exists(path);
+  csv_ = std::make_unique<CsvWriter>(path, /*append=*/!new_file);
+  if (new_file) csv_->header(training_log_columns());
+}
+
+TrainingLogWriter::~TrainingLogWriter() = default;
+
+void TrainingLogWriter::write(const EpisodeRecord& r) {
+  CsvWriter& csv = *csv_;
+  EpisodeRecord::columns(r, [&](const char*, const auto& member) {
+    using T = Plain<decltype(member)>;
+    if constexpr (std::is_same_v<T, EpisodeRecord::Maybe>) {
+      if (member)
+        csv << *member;
+      else
+        csv << "";
+    } else if constexpr (std::is_same_v<T, std::int64_t>) {
+      csv << static_cast<long long>(member);
+    } else {
+      csv << member;
+    }
+  });
+  csv.end_row();
+  csv.flush();
+}
+
+TrainingLog read_training_log(const std::string& path) {
+  const CsvTable t = read_csv(path);
+  TrainingLog log;
+  log.path = path;
+  const EpisodeRecord blank;
+  EpisodeRecord::columns(blank, [&](const char* name, const auto&) {
+    if (t.column(name) >= 0) log.columns.emplace_back(name);
+  });
+  log.episodes.resize(t.rows.size());
+  for (std::size_t row = 0; row < t.rows.size(); ++row) {
+    EpisodeRecord::columns(log.episodes[row], [&](const char* name, auto& member) {
+      const int col = t.column(name);
+      if (col < 0) return;
+      using T = Plain<decltype(member)>;
+      const bool empty = t.rows[row][static_cast<std::size_t>(col)].empty();
+      if constexpr (std::is_same_v<T, EpisodeRecord::Maybe>) {
+        if (!empty) member = parse_csv_number(t, row, col);
+      } else {
+        if (empty)
+          throw Error(path + ":" + std::to_string(t.row_lines[row]) + ": column '" + name +
+                      "' is empty");
+        member = static_cast<T>(parse_csv_number(t, row, col));
+      }
+    });
+  }
+  return log;
+}
+
+void truncate_training_log(const std::string& path, std::int64_t episodes) {
+  std::ifstream in(path);
+  std::string line, kept;
+  bool header = true;
+  while (std::getline(in, line)) {
+    if (header) {
+      kept += line + "\n";
+      header = false;
+      continue;
+    }
+    const long long ep = std::atoll(line.c_str());
+    if (ep <= episodes) kept += line + "\n";  // rows are numbered from 1
+  }
+  in.close();
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    if (!out) throw Error(tmp + ": cannot write");
+    out << kept;
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+}  // namespace sacrwb

@@ -1,0 +1,35 @@
+#include "learned_controller.h"
+
+namespace sacrwb::experiment {
+
+void collect_agents(const sim::TrafficView& view, const env::ObservationBuilder& builder,
+                    sim::CommandSink& sink, AgentBatch& out) {
+  const double control = view.config().layout.control_distance_m;
+  const int dim = builder.dim();
+  out.summary = builder.summarize(view);
+  out.index.clear();
+  out.movement.clear();
+  out.obs.clear();
+  const auto& vs = view.vehicles();
+  for (int i = 0; i < static_cast<int>(vs.size()); ++i) {
+    if (!vs[i].in_control_zone(control)) continue;
+    if (vs[i].movement >= env::kDirections) {
+      sink.set(i, sim::Command::free());
+      continue;
+    }
+    out.index.push_back(i);
+    out.movement.push_back(vs[i].movement);
+    out.obs.resize(out.index.size() * dim);
+    builder.write(out.summary, vs[i], out.obs.data() + (out.index.size() - 1) * dim);
+  }
+}
+
+const AgentBatch& LearnedController::observe(const sim::TrafficView& view, sim::CommandSink& sink) {
+  if (!builder_)
+    builder_ = std::make_unique<env::ObservationBuilder>(cfg_.env.obs, cfg_.env.reward,
+                                                         view.config(), view.layout());
+  collect_agents(view, *builder_, sink, batch_);
+  return batch_;
+}
+
+}  // namespace sacrwb::experiment

@@ -1,0 +1,51 @@
+// What the learned controllers share: one batched observation of the controlled vehicles in
+// the control zone per decision step.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "sacrwb/control/controller.h"
+#include "sacrwb/env/observation.h"
+#include "sacrwb/experiment/train_config.h"
+
+namespace sacrwb::agents {
+class Dqn;
+}
+
+namespace sacrwb::experiment {
+
+// The controlled vehicles in the zone and their observations, for one batched forward pass.
+struct AgentBatch {
+  env::TrafficSummary summary;
+  std::vector<int> index;
+  std::vector<sim::MovementId> movement;
+  std::vector<float> obs;
+};
+
+// Fills `out` with the controlled vehicles in the zone; right turns (uncontrolled) are told
+// to drive on.
+void collect_agents(const sim::TrafficView& view, const env::ObservationBuilder& builder,
+                    sim::CommandSink& sink, AgentBatch& out);
+
+// A learned policy acting once per decision step on the observations of its agents.
+class LearnedController : public control::Controller {
+ public:
+  explicit LearnedController(const TrainConfig& cfg) : cfg_(cfg) {}
+  bool every_substep() const override { return false; }
+
+ protected:
+  // Builds this step's agent batch (the builder is made on first use, from the view's layout).
+  const AgentBatch& observe(const sim::TrafficView& view, sim::CommandSink& sink);
+  TrainConfig cfg_;
+
+ private:
+  std::unique_ptr<env::ObservationBuilder> builder_;
+  AgentBatch batch_;
+};
+
+// The trained Wang et al. baseline as a controller (wang_policy.cpp).
+std::unique_ptr<control::Controller> make_wang_controller(std::unique_ptr<agents::Dqn> dqn,
+                                                          const TrainConfig& cfg);
+
+}  // namespace sacrwb::experiment
