@@ -26,6 +26,7 @@ if(SACRWB_WITH_SUMO AND NOT SACRWB_SUMO_FOUND)
   message(FATAL_ERROR "SACRWB_WITH_SUMO is on but libsumo was not found (install `sumo`)")
 endif()
 set(SACRWB_SANITIZE "" CACHE STRING "Sanitizers to enable, e.g. address,undefined")
+option(SACRWB_WERROR "Treat compiler warnings as errors (the test script and CI turn it on)" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -36,6 +37,9 @@ endif()
 add_library(sacrwb_options INTERFACE)
 target_compile_options(sacrwb_options INTERFACE -Wall -Wextra -Wpedantic -Wshadow
                        -Wnon-virtual-dtor -Wno-unused-parameter)
+if(SACRWB_WERROR)
+  target_compile_options(sacrwb_options INTERFACE -Werror)
+endif()
 if(SACRWB_SANITIZE)
   target_compile_options(sacrwb_options INTERFACE -fsanitize=${SACRWB_SANITIZE}
                          -fno-omit-frame-pointer)

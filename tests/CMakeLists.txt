@@ -1,16 +1,30 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# One test program per layer; every test carries the ctest label `unit` unless it is `slow`.
+# One test program per layer. Every test carries the ctest label `unit`, except those that take
+# several seconds each (whole training runs, several processes, a browser), labelled `slow`.
+# Both run by default (scripts/test.sh, CI); `ctest -L unit` is the quick edit-test loop.
+set(SACRWB_SLOW_TESTS
+  Cli.BadValuesExitTwo Cli.AblateRunsEachTrainingOnSeveralRanks
+  Cli.AblateTrainsInParallelReusesRunsAndWritesTheTable Cli.TrainEvalAnalyzeOnATinyRun
+  Cli.TrainAndEvalOnSumo Distributed.TwoRanksOnDifferentDataEndWithBitIdenticalParametersAndResume
+  Distributed.StalledRankMakesTheOtherExitWithinTheTimeout Distributed.WorldSizeOneIsAPlainRun
+  Replay.HeadlessChromiumDrawsEveryVehicleAtTheSeekTime)
+list(JOIN SACRWB_SLOW_TESTS ":" SACRWB_SLOW_FILTER)
+
 function(sacrwb_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
-  gtest_discover_tests(${name} PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} TEST_FILTER "-${SACRWB_SLOW_FILTER}"
+                       PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} TEST_FILTER "${SACRWB_SLOW_FILTER}"
+                       PROPERTIES LABELS slow DISCOVERY_TIMEOUT 60)
 endfunction()
 
-sacrwb_test(test_core SOURCES core/config_test.cpp core/rng_test.cpp LIBS sacrwb::core)
+sacrwb_test(test_core SOURCES core/config_test.cpp core/rng_test.cpp core/training_log_test.cpp
+  LIBS sacrwb::core)
 sacrwb_test(test_sim
   SOURCES sim/idm_test.cpp sim/geometry_test.cpp sim/world_test.cpp sim/demand_test.cpp
   LIBS sacrwb::sim)

@@ -15,6 +15,7 @@
 #include "sacrwb/core/csv.h"
 #include "sacrwb/core/error.h"
 #include "sacrwb/core/progress_meter.h"
+#include "sacrwb/core/training_log.h"
 #include "sacrwb/experiment/analyze.h"
 #include "sacrwb/experiment/compare.h"
 #include "sacrwb/experiment/evaluate.h"
@@ -88,7 +89,8 @@ std::vector<VariantSpec> variant_specs(const std::string& variants) {
 // Episodes the run's metrics.csv holds (0 when absent).
 std::int64_t episodes_logged(const fs::path& dir) {
   if (!fs::exists(dir / "metrics.csv")) return 0;
-  return static_cast<std::int64_t>(read_csv((dir / "metrics.csv").string()).rows.size());
+  return static_cast<std::int64_t>(
+      read_training_log((dir / "metrics.csv").string()).episodes.size());
 }
 
 // Starts `exe args...` with stdout and stderr into `log`; returns the child's pid.
@@ -137,11 +139,11 @@ EvalReport combine(const std::vector<const EvalReport*>& reports) {
 void write_curves(const fs::path& path, const std::vector<Run>& runs) {
   static const char* kColumns[] = {"reward_eff",         "reward_total", "conflict_rate",
                                    "collision_rate_pct", "risk_loss",    "risk_acc"};
-  std::vector<CsvTable> tables;
+  std::vector<TrainingLog> logs;
   std::size_t episodes = SIZE_MAX;
   for (const auto& r : runs) {
-    tables.push_back(read_csv((r.dir / "metrics.csv").string()));
-    episodes = std::min(episodes, tables.back().rows.size());
+    logs.push_back(read_training_log((r.dir / "metrics.csv").string()));
+    episodes = std::min(episodes, logs.back().episodes.size());
   }
   CsvWriter csv(path.string());
   std::vector<std::string> header = {"episode"};
@@ -154,11 +156,9 @@ void write_curves(const fs::path& path, const std::vector<Run>& runs) {
     csv << static_cast<long long>(e + 1);
     for (const char* c : kColumns) {
       std::vector<double> xs;
-      for (const auto& t : tables) {
-        const int col = t.column(c);
-        if (col >= 0 && !t.rows[e][static_cast<std::size_t>(col)].empty())
-          xs.push_back(parse_csv_number(t, e, col));
-      }
+      for (const auto& log : logs)
+        if (log.has(c))
+          if (const auto x = log.episodes[e].value(c)) xs.push_back(*x);
       if (xs.empty()) {
         csv << ""
             << "";

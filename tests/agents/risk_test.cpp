@@ -166,13 +166,18 @@ int steps_to_learn_last_action(double beta, double* final_acc) {
   return steps;
 }
 
+// Both attentions learn the pattern; the recency bias must not slow learning of a pattern at
+// the most recent step (measured here: biased 60 batches, standard 55 to 0.9 held-out
+// accuracy; the paper's speed-up does not show on a task this easy, docs/training.md).
 TEST(RiskPredictor, LearnsALastActionPattern) {
   double acc_biased = 0, acc_standard = 0;
   const int biased = steps_to_learn_last_action(0.2, &acc_biased);
   const int standard = steps_to_learn_last_action(0.0, &acc_standard);
-  std::printf("steps to 0.9 held-out accuracy: biased %d, standard %d\n", biased, standard);
   EXPECT_GE(acc_biased, 0.9);
   EXPECT_GE(acc_standard, 0.9);
+  EXPECT_LE(biased, 300);
+  EXPECT_LE(standard, 300);
+  EXPECT_LE(biased, 2 * standard) << "biased " << biased << ", standard " << standard;
 }
 
 TEST(RiskPredictor, CheckpointHoldsModelAndBuffers) {

@@ -100,6 +100,37 @@ TEST(Sac, LearnsASmallContinuousTask) {
   EXPECT_LT(err, 0.02);
 }
 
+// The temperature follows the entropy: with the policy's entropy above the target alpha falls,
+// below it alpha rises (the loss -alpha (log pi + target) pushes log alpha by their gap).
+double alpha_after_updates(double target_entropy, double* entropy) {
+  SacConfig c = small_config();
+  c.initial_alpha = 0.1;
+  c.alpha_lr = 1e-2;
+  c.target_entropy = target_entropy;
+  Sac sac(2, c, 7);
+  Rng rng(3, 0);
+  for (int i = 0; i < 512; ++i) {
+    const float o[2] = {static_cast<float>(rng.uniform(-1, 1)), 0.5f};
+    sac.replay().add(o, static_cast<float>(rng.uniform(-1, 1)), 0.0f, o, false);
+  }
+  SacLosses l;
+  for (int i = 0; i < 100; ++i) l = sac.update_from_replay();
+  *entropy = l.entropy;
+  return sac.alpha();
+}
+
+TEST(Sac, TemperatureMovesAlphaTowardTheTargetEntropy) {
+  double entropy_low = 0, entropy_high = 0;
+  // A tanh-squashed Gaussian on [-1, 1] has entropy at most log 2 = 0.69: -5 is far below
+  // the policy's, +5 out of reach.
+  const double alpha_low = alpha_after_updates(-5.0, &entropy_low);
+  const double alpha_high = alpha_after_updates(5.0, &entropy_high);
+  EXPECT_GT(entropy_low, -5.0);
+  EXPECT_LT(entropy_high, 5.0);
+  EXPECT_LT(alpha_low, 0.1 * 0.5);   // 100 steps of lr 1e-2 on log alpha: about e^-1
+  EXPECT_GT(alpha_high, 0.1 * 2.0);  // and about e^+1
+}
+
 TEST(Sac, BatchedActionsMatchSingleOnes) {
   Sac sac(3, small_config(), 1);
   const std::vector<float> obs = {0.1f, 0.2f, 0.3f, -1.0f, 0.5f, 0.0f, 0.9f, 0.9f, -0.4f};

@@ -210,8 +210,9 @@ TEST(Distributed, WorldSizeOneIsAPlainRun) {
   ASSERT_EQ(a.rows.size(), b.rows.size());
   for (std::size_t r = 0; r < a.rows.size(); ++r)
     for (std::size_t c = 0; c < a.header.size(); ++c)
-      if (a.header[c] != "wall_s" && a.header[c] != "steps_per_s")
+      if (a.header[c] != "wall_s" && a.header[c] != "steps_per_s") {
         EXPECT_EQ(a.rows[r][c], b.rows[r][c]) << a.header[c] << " row " << r;
+      }
 }
 
 // Two ranks in threads of this process, each with its own batch: after average_gradients

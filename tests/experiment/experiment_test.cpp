@@ -227,10 +227,12 @@ TEST(Compare, TableRowsPerScenarioAndRunsOnlyOnTheirOwnLayout) {
       EXPECT_EQ(table.rows[i][layout], "dedicated");
       EXPECT_EQ(table.rows[i][table.column("shield_rate")], "0");
     }
-    if (table.rows[i][controller] == "sac-k")
+    if (table.rows[i][controller] == "sac-k") {
       EXPECT_FALSE(table.rows[i][table.column("shield_rate")].empty());
-    if (table.rows[i][controller] == "fcfs")
+    }
+    if (table.rows[i][controller] == "fcfs") {
       EXPECT_TRUE(table.rows[i][table.column("shield_rate")].empty());
+    }
   }
   EXPECT_TRUE(fs::exists(out + "/ramp/fcfs.csv"));
   EXPECT_EQ(read_csv(out + "/ramp/sac.csv").rows.size(), 120u);

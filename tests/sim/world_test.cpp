@@ -10,6 +10,10 @@
 namespace sacrwb::sim {
 namespace {
 
+// World::state_hash of seed 11 (default scenario, every vehicle free) sampled every 10 of 5000
+// sub-steps; see World.DeterministicForASeedDifferentAcrossSeeds.
+constexpr std::uint64_t kSeed11Hash = 842667805700500211ULL;
+
 const MovementId kSGS = movement_id(Approach::kSouth, Turn::kStraight);
 const MovementId kWGS = movement_id(Approach::kWest, Turn::kStraight);
 const MovementId kNGS = movement_id(Approach::kNorth, Turn::kStraight);
@@ -155,7 +159,10 @@ TEST(World, DeterministicForASeedDifferentAcrossSeeds) {
   EXPECT_EQ(ha, hb);
   EXPECT_EQ(a.items(), b.items());
   EXPECT_NE(ha, hc);
-  EXPECT_NE(a.inserted * 1000 + a.collisions, c.inserted * 1000 + c.collisions + 0.5);
+  EXPECT_NE(a.items(), c.items());
+  // The state of seed 11 after 5000 sub-steps, fixed: a change to the simulator's rules, its
+  // random streams or its arithmetic changes this value (and then every result file).
+  EXPECT_EQ(ha, kSeed11Hash) << "new hash " << ha;
 }
 
 TEST(World, SnapshotRestoreEqualsUninterruptedRun) {
