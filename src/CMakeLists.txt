@@ -11,6 +11,7 @@ add_library(sacrwb_core
   core/csv.cpp
   core/progress.cpp
   core/rng.cpp
+  core/subprocess.cpp
 )
 add_library(sacrwb::core ALIAS sacrwb_core)
 target_include_directories(sacrwb_core PUBLIC ${PROJECT_SOURCE_DIR}/include
@@ -54,6 +55,33 @@ else()
   target_sources(sacrwb_sumo PRIVATE sumo/session_unavailable.cpp)
 endif()
 
+# Figures, the HTML report and the replay page, from result files and recorded frames alone.
+# The page assets (report/assets/) are embedded at build time: each file becomes a generated
+# source whose function returns its bytes (report/assets.h, cmake/embed_asset.cmake).
+set(report_assets replay.html replay.css replay.js report.css)
+set(report_asset_sources)
+foreach(asset IN LISTS report_assets)
+  string(MAKE_C_IDENTIFIER "${asset}" symbol)
+  set(input ${CMAKE_CURRENT_SOURCE_DIR}/report/assets/${asset})
+  set(output ${CMAKE_CURRENT_BINARY_DIR}/generated/report/${symbol}.cpp)
+  add_custom_command(
+    OUTPUT ${output}
+    COMMAND ${CMAKE_COMMAND} -DINPUT=${input} -DOUTPUT=${output} -DSYMBOL=${symbol}
+            -DSOURCE_ROOT=${PROJECT_SOURCE_DIR} -P ${PROJECT_SOURCE_DIR}/cmake/embed_asset.cmake
+    DEPENDS ${input} ${PROJECT_SOURCE_DIR}/cmake/embed_asset.cmake
+    COMMENT "Embedding report/assets/${asset}"
+    VERBATIM)
+  list(APPEND report_asset_sources ${output})
+endforeach()
+add_library(sacrwb_report
+  report/figures.cpp
+  report/replay_page.cpp
+  report/report.cpp
+  ${report_asset_sources}
+)
+add_library(sacrwb::report ALIAS sacrwb_report)
+target_link_libraries(sacrwb_report PUBLIC sacrwb::sim PRIVATE nlohmann_json::nlohmann_json)
+
 # Torch layers: one precompiled header, built once and reused.
 
 add_library(sacrwb_nn nn/risk_transformer.cpp nn/sac_nets.cpp)
@@ -86,9 +114,7 @@ add_library(sacrwb_experiment
   experiment/compare.cpp
   experiment/distributed.cpp
   experiment/evaluate.cpp
-  experiment/figures.cpp
   experiment/replay.cpp
-  experiment/report.cpp
   experiment/process_group.cpp
   experiment/sac_policy.cpp
   experiment/shielding.cpp
@@ -98,7 +124,8 @@ add_library(sacrwb_experiment
   experiment/wang_trainer.cpp
 )
 add_library(sacrwb::experiment ALIAS sacrwb_experiment)
-target_link_libraries(sacrwb_experiment PUBLIC sacrwb::agents sacrwb::env sacrwb::control sacrwb::sumo)
+target_link_libraries(sacrwb_experiment PUBLIC sacrwb::agents sacrwb::env sacrwb::control sacrwb::sumo
+                      sacrwb::report)
 target_precompile_headers(sacrwb_experiment REUSE_FROM sacrwb_nn)
 
 add_library(sacrwb_cli_lib
@@ -113,7 +140,7 @@ add_library(sacrwb_cli_lib
   cli/output.cpp
 )
 add_library(sacrwb::cli_lib ALIAS sacrwb_cli_lib)
-target_link_libraries(sacrwb_cli_lib PUBLIC sacrwb::experiment CLI11::CLI11
+target_link_libraries(sacrwb_cli_lib PUBLIC sacrwb::experiment sacrwb::report CLI11::CLI11
                       nlohmann_json::nlohmann_json)
 
 add_executable(sacrwb cli/main.cpp)
@@ -123,7 +150,7 @@ target_link_libraries(sacrwb PRIVATE sacrwb::cli_lib)
 set_source_files_properties(
   experiment/ablate.cpp experiment/blas_check.cpp experiment/compare.cpp experiment/distributed.cpp
   experiment/evaluate.cpp
-  experiment/figures.cpp experiment/replay.cpp experiment/report.cpp experiment/tables.cpp experiment/train_config.cpp
+  experiment/replay.cpp experiment/tables.cpp experiment/train_config.cpp
   PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 # c10d's Gloo process group is declared only with USE_C10D_GLOO (Debian's LibTorch has it).
 set_source_files_properties(experiment/process_group.cpp PROPERTIES

@@ -10,7 +10,8 @@ function(sacrwb_test name)
   gtest_discover_tests(${name} PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 endfunction()
 
-sacrwb_test(test_core SOURCES core/config_test.cpp core/rng_test.cpp LIBS sacrwb::core)
+sacrwb_test(test_core SOURCES core/config_test.cpp core/rng_test.cpp core/subprocess_test.cpp
+  LIBS sacrwb::core)
 sacrwb_test(test_sim
   SOURCES sim/idm_test.cpp sim/geometry_test.cpp sim/world_test.cpp sim/demand_test.cpp
   LIBS sacrwb::sim)
@@ -28,7 +29,11 @@ if(SACRWB_WITH_SUMO)  # netconvert and libsumo come with the same package
   sacrwb_test(test_sumo SOURCES sumo/sumo_test.cpp LIBS sacrwb::sumo sacrwb::control sacrwb::env)
 endif()
 sacrwb_test(test_replay SOURCES experiment/replay_test.cpp LIBS sacrwb::experiment)
-sacrwb_test(test_report SOURCES experiment/report_test.cpp LIBS sacrwb::experiment)
+sacrwb_test(test_report SOURCES report/report_test.cpp report/replay_page_test.cpp
+  LIBS sacrwb::report)
+# The page assets are compared with the files they are embedded from.
+target_compile_definitions(test_report PRIVATE
+                           SACRWB_ASSETS_DIR="${PROJECT_SOURCE_DIR}/src/report/assets")
 sacrwb_test(test_distributed SOURCES experiment/distributed_test.cpp LIBS sacrwb::experiment)
 target_include_directories(test_distributed PRIVATE ${PROJECT_SOURCE_DIR}/src/experiment)
 target_precompile_headers(test_distributed REUSE_FROM sacrwb_nn)

@@ -9,7 +9,7 @@
 #include "sacrwb/experiment/ablate.h"
 #include "sacrwb/experiment/compare.h"
 #include "sacrwb/experiment/evaluate.h"
-#include "sacrwb/experiment/report.h"
+#include "sacrwb/report/figures.h"
 
 namespace sacrwb::cli {
 
@@ -25,7 +25,7 @@ Runner add_compare(CLI::App& app) {
   sub->add_flag("--quiet", o->quiet, "No progress output");
   return [o] {
     const auto rows = experiment::run_compare(*o);
-    const auto figures = experiment::make_figures(o->out_dir);
+    const auto figures = report::make_figures(o->out_dir);
     std::cout << "compared " << rows.size() << " (scenario, controller) pairs; wrote " << o->out_dir
               << "/table.csv, table.md and " << figures.size() << " figures\n";
     return kExitOk;
@@ -48,7 +48,7 @@ Runner add_ablate(CLI::App& app) {
   sub->add_flag("--quiet", o->quiet, "No progress output");
   return [o] {
     const auto s = experiment::run_ablation(*o);
-    const auto figures = experiment::make_figures(o->out_dir);
+    const auto figures = report::make_figures(o->out_dir);
     std::cout << s.table_md << "trained " << s.runs_trained << " runs, reused " << s.runs_reused
               << "; wrote " << o->out_dir << "/table.csv, table.md and " << figures.size()
               << " figures\n";

@@ -16,6 +16,7 @@
 
 #include "commands.h"
 #include "sacrwb/core/error.h"
+#include "sacrwb/core/subprocess.h"
 
 namespace sacrwb::cli {
 namespace {
@@ -40,26 +41,19 @@ int free_port() {
 
 pid_t start_rank(const std::string& exe, const std::vector<std::string>& args, int rank, int n,
                  const std::string& addr, int port) {
-  const pid_t pid = fork();
-  if (pid < 0) throw Error("launch: cannot start rank " + std::to_string(rank) + " (fork failed)");
-  if (pid == 0) {
-    setenv("RANK", std::to_string(rank).c_str(), 1);
-    setenv("LOCAL_RANK", std::to_string(rank).c_str(), 1);
-    setenv("WORLD_SIZE", std::to_string(n).c_str(), 1);
-    setenv("MASTER_ADDR", addr.c_str(), 1);
-    setenv("MASTER_PORT", std::to_string(port).c_str(), 1);
-    std::vector<char*> argv{const_cast<char*>(exe.c_str())};
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    execv(exe.c_str(), argv.data());
-    _exit(127);
+  subprocess::Command c;
+  c.program = exe;
+  c.args = args;
+  c.env = {{"RANK", std::to_string(rank)},
+           {"LOCAL_RANK", std::to_string(rank)},
+           {"WORLD_SIZE", std::to_string(n)},
+           {"MASTER_ADDR", addr},
+           {"MASTER_PORT", std::to_string(port)}};
+  try {
+    return subprocess::spawn(c);
+  } catch (const Error& e) {
+    throw Error("launch: rank " + std::to_string(rank) + ": " + e.what());
   }
-  return pid;
-}
-
-int exit_code(int status) {
-  if (WIFEXITED(status)) return WEXITSTATUS(status);
-  return 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
 }
 
 }  // namespace
@@ -86,8 +80,14 @@ Runner add_launch(CLI::App& app) {
     const int port = a->master_port > 0 ? a->master_port : free_port();
     const std::string exe = std::filesystem::read_symlink("/proc/self/exe").string();
     std::map<pid_t, int> ranks;
-    for (int r = 0; r < a->nproc; ++r)
-      ranks[start_rank(exe, a->command, r, a->nproc, "127.0.0.1", port)] = r;
+    try {
+      for (int r = 0; r < a->nproc; ++r)
+        ranks[start_rank(exe, a->command, r, a->nproc, "127.0.0.1", port)] = r;
+    } catch (const Error&) {  // the ranks started would wait for the missing one
+      for (const auto& [p, r] : ranks) kill(p, SIGKILL);
+      for (const auto& [p, r] : ranks) waitpid(p, nullptr, 0);
+      throw;
+    }
     int result = kExitOk;
     bool stopping = false;
     auto deadline = std::chrono::steady_clock::time_point::max();
@@ -103,7 +103,7 @@ Runner add_launch(CLI::App& app) {
       }
       const auto it = ranks.find(pid);
       if (it == ranks.end()) continue;
-      const int rank = it->second, code = exit_code(status);
+      const int rank = it->second, code = subprocess::exit_code(status);
       ranks.erase(it);
       if (code != 0 && !stopping) {
         std::cerr << "launch: rank " << rank << " exited with status " << code

@@ -1,16 +1,17 @@
 // `sacrwb report`: one self-contained HTML page of results directories (runs, compare and
 // ablation outputs), with their tables, figures and configs.
-#include "sacrwb/experiment/report.h"
+#include "sacrwb/report/report.h"
 
 #include <iostream>
 #include <memory>
 
 #include "commands.h"
+#include "sacrwb/experiment/policy.h"
 
 namespace sacrwb::cli {
 
 Runner add_report(CLI::App& app) {
-  auto opt = std::make_shared<experiment::ReportOptions>();
+  auto opt = std::make_shared<report::ReportOptions>();
   auto no_save = std::make_shared<bool>(false);
   CLI::App* sub =
       app.add_subcommand("report", "Write one HTML report of run, compare or ablation directories");
@@ -21,7 +22,8 @@ Runner add_report(CLI::App& app) {
                 "Make missing figures in a temporary folder instead of DIR/figures");
   return [opt, no_save] {
     opt->save_figures = !*no_save;
-    std::cout << experiment::write_report(*opt) << "\n";
+    opt->software_versions = experiment::software_versions();
+    std::cout << report::write_report(*opt) << "\n";
     return kExitOk;
   };
 }

@@ -1,8 +1,6 @@
 #include "sacrwb/experiment/ablate.h"
 
-#include <fcntl.h>
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -15,6 +13,7 @@
 #include "sacrwb/core/csv.h"
 #include "sacrwb/core/error.h"
 #include "sacrwb/core/progress.h"
+#include "sacrwb/core/subprocess.h"
 #include "sacrwb/experiment/analyze.h"
 #include "sacrwb/experiment/compare.h"
 #include "sacrwb/experiment/evaluate.h"
@@ -91,25 +90,14 @@ std::int64_t episodes_logged(const fs::path& dir) {
   return static_cast<std::int64_t>(read_csv((dir / "metrics.csv").string()).rows.size());
 }
 
-// Starts `exe args...` with stdout and stderr into `log`; returns the child's pid.
+// Starts `exe args...` with stdout and stderr appended to `log`; returns the child's pid.
 pid_t spawn(const std::string& exe, const std::vector<std::string>& args, const fs::path& log) {
-  const pid_t pid = fork();
-  if (pid < 0) throw Error("ablate: cannot start a training process (fork failed)");
-  if (pid == 0) {
-    const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-    if (fd >= 0) {
-      dup2(fd, 1);
-      dup2(fd, 2);
-      close(fd);
-    }
-    std::vector<char*> argv;
-    argv.push_back(const_cast<char*>(exe.c_str()));
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    execv(exe.c_str(), argv.data());
-    _exit(127);
-  }
-  return pid;
+  subprocess::Command c;
+  c.program = exe;
+  c.args = args;
+  c.out = subprocess::Redirect::append(log.string());
+  c.err = subprocess::Redirect::to_stdout();
+  return subprocess::spawn(c);
 }
 
 // One report per (variant, demand) from the runs' reports: means across training seeds with

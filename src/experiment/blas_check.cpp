@@ -5,7 +5,6 @@
 #include <string>
 
 #include "sacrwb/experiment/policy.h"
-#include "sacrwb/experiment/report.h"
 
 namespace sacrwb::experiment {
 

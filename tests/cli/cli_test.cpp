@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 namespace {
@@ -78,6 +79,22 @@ TEST(Cli, BadValuesExitTwo) {
     EXPECT_EQ(r.code, 2) << args << "\n" << r.out;
     EXPECT_EQ(lines(r.out), 1) << args << "\n" << r.out;
   }
+}
+
+// The report's software table comes from the torch layers through the CLI (the report layer
+// itself is torch-free).
+TEST(Cli, ReportListsTheSoftwareVersions) {
+  const std::string dir = ::testing::TempDir() + "report_versions_run";
+  std::system(("rm -rf " + dir + " && mkdir -p " + dir).c_str());
+  std::ofstream(dir + "/metrics.csv") << "episode,env_steps,wall_s\n";  // no episodes: no figures
+  const std::string out = dir + ".html";
+  const Result r = run("report " + dir + " --out " + out);
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ifstream in(out);
+  const std::string html((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (const char* row : {"<tr><th>sacrwb</th><td>", "<tr><th>LibTorch</th><td>",
+                          "<tr><th>compiler</th><td>", "<tr><th>BLAS</th><td>"})
+    EXPECT_NE(html.find(row), std::string::npos) << row;
 }
 
 TEST(Cli, ConfigFileErrorNamesFileAndLine) {

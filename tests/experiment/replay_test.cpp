@@ -33,8 +33,9 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 using sacrwb::ConfigError;
 using sacrwb::experiment::record_replay;
-using sacrwb::experiment::Replay;
 using sacrwb::experiment::ReplayOptions;
+using sacrwb::report::Replay;
+using sacrwb::report::replay_json;
 
 constexpr std::int64_t kBrowserSteps = 150;  // enough to pass the seek time, quick to record
 constexpr double kSeekTime_s = 100.0;
@@ -185,7 +186,7 @@ TEST(Replay, OneFramePerDecisionStepTakenAfterIt) {
   EXPECT_EQ(rep.controller, "fcfs");
   EXPECT_EQ(rep.demand, "medium");
 
-  const json data = json::parse(sacrwb::experiment::replay_json(rep));
+  const json data = json::parse(replay_json(rep));
   ASSERT_EQ(data["frames"].size(), static_cast<std::size_t>(kSteps));
   std::set<int> listed;
   for (const auto& v : data["vehicles"]) listed.insert(v[0].get<int>());
@@ -223,11 +224,11 @@ TEST(Replay, CountersAreTheWorldsMetrics) {
 }
 
 TEST(Replay, SameSeedSameDataOtherSeedDiffers) {
-  const std::string a = sacrwb::experiment::replay_json(record_replay(fcfs_medium(60)));
-  EXPECT_EQ(a, sacrwb::experiment::replay_json(record_replay(fcfs_medium(60))));
+  const std::string a = replay_json(record_replay(fcfs_medium(60)));
+  EXPECT_EQ(a, replay_json(record_replay(fcfs_medium(60))));
   ReplayOptions other = fcfs_medium(60);
   other.seed = 2;
-  EXPECT_NE(a, sacrwb::experiment::replay_json(record_replay(other)));
+  EXPECT_NE(a, replay_json(record_replay(other)));
 }
 
 TEST(Replay, BadInputIsAConfigError) {

@@ -25,6 +25,10 @@ std::uintmax_t export_policy(const std::string& run_dir, const std::string& out_
 // OpenBLAS, DESIGN.md section 13). Returns the BLAS library found, or "".
 std::string check_blas(bool warn = true);
 
+// One "name: version" line each for LibTorch, the compiler and the BLAS in use, for the
+// software table of the report (report::ReportOptions::software_versions).
+std::string software_versions();
+
 }  // namespace sacrwb::experiment
 
 namespace sacrwb::experiment {

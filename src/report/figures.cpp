@@ -1,16 +1,12 @@
 // Figures from result files (docs/results-files.md, table "Figures"): each figure is written as
 // NAME.dat (the plotted numbers, one block per series) and NAME.gp (a gnuplot script reading
 // only NAME.dat), then rendered by gnuplot to NAME.png and NAME.svg in the figures folder.
-#include <fcntl.h>
-#include <sys/wait.h>
-#include <unistd.h>
+#include "sacrwb/report/figures.h"
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -21,9 +17,9 @@
 
 #include "sacrwb/core/csv.h"
 #include "sacrwb/core/error.h"
-#include "sacrwb/experiment/report.h"
+#include "sacrwb/core/subprocess.h"
 
-namespace sacrwb::experiment {
+namespace sacrwb::report {
 namespace fs = std::filesystem;
 namespace {
 
@@ -578,75 +574,23 @@ const std::vector<FigureSpec>& figure_specs() {
 // ---------------------------------------------------------------------------------------------
 // Running gnuplot
 
-// The full path of PROGRAM found on PATH, or "".
-std::string find_on_path(const std::string& program) {
-  const char* path = std::getenv("PATH");
-  if (!path) return "";
-  std::stringstream dirs(path);
-  std::string d;
-  while (std::getline(dirs, d, ':')) {
-    if (d.empty()) d = ".";
-    const std::string candidate = d + "/" + program;
-    if (::access(candidate.c_str(), X_OK) == 0) return candidate;
-  }
-  return "";
-}
-
 std::string gnuplot_path() {
-  const std::string p = find_on_path("gnuplot");
+  const std::string p = subprocess::find_on_path("gnuplot");
   if (p.empty())
     throw Error(
         "gnuplot not found on PATH; the figures need it (Debian: apt-get install gnuplot-nox)");
   return p;
 }
 
-struct ProcessResult {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr together
-};
-
-// Runs PROGRAM ARGS in CWD (when not empty) and collects its output.
-ProcessResult run_process(const std::string& program, const std::vector<std::string>& args,
-                          const std::string& cwd) {
-  std::vector<char*> argv;
-  argv.push_back(const_cast<char*>(program.c_str()));
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  int fds[2];
-  if (::pipe(fds) != 0) throw Error(std::string("cannot create a pipe: ") + std::strerror(errno));
-  const pid_t pid = ::fork();
-  if (pid < 0) {
-    ::close(fds[0]);
-    ::close(fds[1]);
-    throw Error(std::string("cannot start ") + program + ": " + std::strerror(errno));
-  }
-  if (pid == 0) {  // child: only async-signal-safe calls until exec
-    const int devnull = ::open("/dev/null", O_RDONLY);
-    if (devnull >= 0) ::dup2(devnull, 0);
-    ::dup2(fds[1], 1);
-    ::dup2(fds[1], 2);
-    ::close(fds[0]);
-    ::close(fds[1]);
-    if (!cwd.empty() && ::chdir(cwd.c_str()) != 0) ::_exit(126);
-    ::execv(program.c_str(), argv.data());
-    ::_exit(127);
-  }
-  ::close(fds[1]);
-  ProcessResult r;
-  char buf[4096];
-  for (;;) {
-    const ssize_t n = ::read(fds[0], buf, sizeof buf);
-    if (n > 0)
-      r.output.append(buf, static_cast<std::size_t>(n));
-    else if (n == 0 || errno != EINTR)
-      break;
-  }
-  ::close(fds[0]);
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  return r;
+// Runs gnuplot ARGS in CWD (when not empty) with no input; its stdout and stderr together.
+subprocess::Output run_gnuplot(const std::string& gnuplot, const std::vector<std::string>& args,
+                               const std::string& cwd) {
+  subprocess::Command c;
+  c.program = gnuplot;
+  c.args = args;
+  c.cwd = cwd;
+  c.in = subprocess::Redirect::null();
+  return subprocess::run_capture(c);
 }
 
 void write_text(const fs::path& path, const std::string& text) {
@@ -704,23 +648,23 @@ std::vector<std::string> make_figures(const std::string& dir, const std::string&
     const Figure f = p.spec->build(root, p.inputs);
     write_text(out_dir / (name + ".dat"), f.data);
     write_text(out_dir / (name + ".gp"), script(name, root, p.inputs, f));
-    const ProcessResult r = run_process(gnuplot, {name + ".gp"}, out_dir.string());
+    const subprocess::Output r = run_gnuplot(gnuplot, {name + ".gp"}, out_dir.string());
     if (r.exit_code != 0)
       throw Error("gnuplot failed on " + (out_dir / (name + ".gp")).string() + " (exit " +
-                  std::to_string(r.exit_code) + "): " + trimmed(r.output));
+                  std::to_string(r.exit_code) + "): " + trimmed(r.text));
     for (const char* ext : {".png", ".svg"})
       if (fs::file_size(out_dir / (name + ext), ec) == 0 || ec)
         throw Error("gnuplot wrote no " + (out_dir / (name + ext)).string() + ": " +
-                    trimmed(r.output));
+                    trimmed(r.text));
     made.push_back(name);
   }
   return made;
 }
 
 std::string gnuplot_version() {
-  const ProcessResult r = run_process(gnuplot_path(), {"--version"}, "");
-  if (r.exit_code != 0) throw Error("gnuplot --version failed: " + trimmed(r.output));
-  return trimmed(r.output);
+  const subprocess::Output r = run_gnuplot(gnuplot_path(), {"--version"}, "");
+  if (r.exit_code != 0) throw Error("gnuplot --version failed: " + trimmed(r.text));
+  return trimmed(r.text);
 }
 
-}  // namespace sacrwb::experiment
+}  // namespace sacrwb::report

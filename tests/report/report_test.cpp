@@ -1,7 +1,7 @@
 // Figures and the HTML report on hand-made result directories in the documented formats
 // (docs/results-files.md): which figures are made, that the images are valid, and that the
 // report is self-contained, complete and escaped.
-#include "sacrwb/experiment/report.h"
+#include "sacrwb/report/report.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -15,8 +15,9 @@
 #include <vector>
 
 #include "sacrwb/core/error.h"
+#include "sacrwb/report/figures.h"
 
-namespace sacrwb::experiment {
+namespace sacrwb::report {
 namespace {
 namespace fs = std::filesystem;
 
@@ -41,6 +42,8 @@ constexpr const char* kInlinePng = "<img src=\"data:image/png;base64,";
 // Attention history length of the fixtures (decision steps).
 constexpr int kHistorySteps = 4;
 constexpr int kEpisodes = 20;
+// A run's metrics.csv before its first episode: a run, with no figures to make.
+constexpr const char* kNoEpisodes = "episode,env_steps,wall_s\n";
 
 void write(const fs::path& path, const std::string& text) {
   fs::create_directories(path.parent_path());
@@ -295,6 +298,7 @@ TEST_F(ReportTest, ReportIsSelfContainedCompleteAndEscaped) {
               (root_ / "ablation").string()};
   opt.title = "Fixture <report>";
   opt.out_path = (root_ / "report.html").string();
+  opt.software_versions = "LibTorch: 9.8.7\ncompiler: Test <1>\nnot a version line\n";
   EXPECT_EQ(write_report(opt), opt.out_path);
   const std::string html = slurp(opt.out_path);
 
@@ -318,9 +322,67 @@ TEST_F(ReportTest, ReportIsSelfContainedCompleteAndEscaped) {
   EXPECT_NE(html.find("a&lt;b &amp; c"), std::string::npos);
   EXPECT_EQ(html.find("a<b"), std::string::npos);
   EXPECT_NE(html.find("<title>Fixture &lt;report&gt;</title>"), std::string::npos);
-  // Software versions.
-  EXPECT_NE(html.find("LibTorch"), std::string::npos);
-  EXPECT_NE(html.find("gnuplot"), std::string::npos);
+  // Software versions: sacrwb's, the given lines, gnuplot's.
+  EXPECT_NE(html.find("<tr><th>sacrwb</th>"), std::string::npos);
+  const auto torch = html.find("<tr><th>LibTorch</th><td>9.8.7</td></tr>");
+  const auto compiler = html.find("<tr><th>compiler</th><td>Test &lt;1&gt;</td></tr>");
+  const auto gnuplot = html.find("<tr><th>gnuplot</th><td>gnuplot ");
+  ASSERT_NE(torch, std::string::npos);
+  ASSERT_NE(compiler, std::string::npos);
+  ASSERT_NE(gnuplot, std::string::npos);
+  EXPECT_LT(torch, compiler);
+  EXPECT_LT(compiler, gnuplot);
+  EXPECT_EQ(html.find("not a version line"), std::string::npos);
+}
+
+TEST_F(ReportTest, EvalJsonIsATableInFileOrderWithTheNumbersAsWritten) {
+  const fs::path run = root_ / "evaluated-run";
+  write(run / "metrics.csv", kNoEpisodes);
+  // Two lines as `sacrwb eval --format json` writes them; the keys are out of alphabetical
+  // order, and 1e300 would print as 1e+300 after a round trip through a double.
+  write(run / "eval.json",
+        "{\"controller\":\"sac:runs/a\\\"b\",\"demand\":\"medium\","
+        "\"awt_s\":0.026259999999995617,\"crossed\":325,\"huge\":1e300,\"ok\":true,"
+        "\"none\":null}\n"
+        "\n"
+        "{\"controller\":\"fcfs\",\"awt_s\":-3}\n");
+  ReportOptions opt;
+  opt.dirs = {run.string()};
+  opt.save_figures = false;
+  const std::string html = render_report(opt);
+  std::size_t at = 0;
+  for (const char* row :
+       {"<table>\n<tbody>\n<tr><th>controller</th><td>sac:runs/a&quot;b</td></tr>\n",
+        "<tr><th>demand</th><td>medium</td></tr>\n",
+        "<tr><th>awt_s</th><td title=\"0.026259999999995617\">0.02626</td></tr>\n",
+        "<tr><th>crossed</th><td>325</td></tr>\n", "<tr><th>huge</th><td>1e300</td></tr>\n",
+        "<tr><th>ok</th><td>true</td></tr>\n", "<tr><th>none</th><td>null</td></tr>\n",
+        "</tbody></table>\n<table>\n<tbody>\n<tr><th>controller</th><td>fcfs</td></tr>\n",
+        "<tr><th>awt_s</th><td>-3</td></tr>\n</tbody></table>\n"}) {
+    const auto found = html.find(row, at);
+    ASSERT_NE(found, std::string::npos) << row;
+    EXPECT_EQ(found, at == 0 ? found : at) << row;  // each row right after the one before
+    at = found + std::string(row).size();
+  }
+  EXPECT_EQ(html.find("<pre>"), std::string::npos);
+}
+
+TEST_F(ReportTest, EvalJsonThatIsNotFlatIsShownAsItIs) {
+  for (const std::string& text :
+       {std::string("{\"a\":{\"b\":1}}\n"), std::string("{\"a\":[1]}\n"), std::string("[1,2]\n"),
+        std::string("{\"a\":1} trailing\n"), std::string("{\"a\":\n")}) {
+    const fs::path run = root_ / "nested-eval-run";
+    write(run / "metrics.csv", kNoEpisodes);
+    write(run / "eval.json", text);
+    ReportOptions opt;
+    opt.dirs = {run.string()};
+    opt.save_figures = false;
+    const std::string html = render_report(opt);
+    EXPECT_NE(html.find("<h3>Evaluation (eval.json)</h3>\n<pre>" + html_escape(text) + "</pre>"),
+              std::string::npos)
+        << text;
+    EXPECT_EQ(html.find("<tr><th>a</th>"), std::string::npos) << text;
+  }
 }
 
 TEST_F(ReportTest, ReportWithoutSavingLeavesTheDirectoryAlone) {
@@ -354,4 +416,4 @@ TEST(HtmlTest, EscapeAndBase64) {
 }
 
 }  // namespace
-}  // namespace sacrwb::experiment
+}  // namespace sacrwb::report

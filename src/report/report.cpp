@@ -1,11 +1,11 @@
 // The HTML report of results directories (docs/results-files.md): one self-contained file,
-// figures inlined as data: URIs and the style inline, so it can be mailed or archived alone.
-#include "sacrwb/experiment/report.h"
+// figures inlined as data: URIs and the style (assets/report.css) inline, so it can be mailed
+// or archived alone.
+#include "sacrwb/report/report.h"
 
 #include <unistd.h>
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -13,17 +13,20 @@
 #include <fstream>
 #include <iterator>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "assets.h"
 #include "sacrwb/core/csv.h"
 #include "sacrwb/core/error.h"
 #include "sacrwb/core/version.h"
+#include "sacrwb/report/figures.h"
 
-namespace sacrwb::experiment {
+namespace sacrwb::report {
 namespace fs = std::filesystem;
 namespace {
 
@@ -129,65 +132,54 @@ std::string run_summary_html(const fs::path& metrics_path) {
   return h.str();
 }
 
-// eval.json holds one flat JSON object per line (`sacrwb eval --format json`).
-class FlatJson {
- public:
-  explicit FlatJson(const std::string& s) : s_(s) {}
+using FlatObject = std::vector<std::pair<std::string, std::string>>;
 
-  // The object's key/value pairs (strings unquoted), or nullopt when it is not flat JSON.
-  std::optional<std::vector<std::pair<std::string, std::string>>> object() {
-    std::vector<std::pair<std::string, std::string>> out;
-    if (!eat('{')) return std::nullopt;
-    if (eat('}')) return out;
-    do {
-      auto key = string();
-      if (!key || !eat(':')) return std::nullopt;
-      auto value = peek() == '"' ? string() : bare();
-      if (!value) return std::nullopt;
-      out.emplace_back(std::move(*key), std::move(*value));
-    } while (eat(','));
-    if (!eat('}')) return std::nullopt;
-    skip_space();
-    if (i_ != s_.size()) return std::nullopt;
-    return out;
+// Collects a flat JSON object (no nested objects or arrays) as key/value text, in file order:
+// strings unquoted, numbers as written in the file (a parsed double could print otherwise),
+// true, false and null as words. Anything else stops the parse.
+class FlatObjectReader : public nlohmann::json_sax<nlohmann::json> {
+ public:
+  FlatObject pairs;
+
+  bool null() override { return value("null"); }
+  bool boolean(bool v) override { return value(v ? "true" : "false"); }
+  bool number_integer(number_integer_t v) override { return value(std::to_string(v)); }
+  bool number_unsigned(number_unsigned_t v) override { return value(std::to_string(v)); }
+  bool number_float(number_float_t, const string_t& text) override { return value(text); }
+  bool string(string_t& v) override { return value(v); }
+  bool binary(binary_t&) override { return false; }
+  bool start_object(std::size_t) override { return ++depth_ == 1; }
+  bool key(string_t& k) override {
+    key_ = k;
+    return true;
+  }
+  bool end_object() override {
+    --depth_;
+    return true;
+  }
+  bool start_array(std::size_t) override { return false; }
+  bool end_array() override { return false; }
+  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception&) override {
+    return false;
   }
 
  private:
-  void skip_space() {
-    while (i_ < s_.size() && std::isspace(static_cast<unsigned char>(s_[i_]))) ++i_;
-  }
-  char peek() {
-    skip_space();
-    return i_ < s_.size() ? s_[i_] : '\0';
-  }
-  bool eat(char c) {
-    if (peek() != c) return false;
-    ++i_;
+  bool value(std::string text) {
+    if (depth_ != 1) return false;  // a bare value, not an object
+    pairs.emplace_back(key_, std::move(text));
     return true;
   }
-  std::optional<std::string> string() {
-    if (!eat('"')) return std::nullopt;
-    std::string out;
-    while (i_ < s_.size() && s_[i_] != '"') {
-      if (s_[i_] == '\\' && i_ + 1 < s_.size()) ++i_;  // keeps the escaped character as is
-      out += s_[i_++];
-    }
-    if (i_ >= s_.size()) return std::nullopt;
-    ++i_;
-    return out;
-  }
-  std::optional<std::string> bare() {  // number, true, false, null
-    skip_space();
-    const std::size_t b = i_;
-    while (i_ < s_.size() && s_[i_] != ',' && s_[i_] != '}' &&
-           !std::isspace(static_cast<unsigned char>(s_[i_])))
-      ++i_;
-    if (i_ == b) return std::nullopt;
-    return s_.substr(b, i_ - b);
-  }
-  const std::string& s_;
-  std::size_t i_ = 0;
+  int depth_ = 0;
+  std::string key_;
 };
+
+// One line of eval.json (`sacrwb eval --format json` writes one flat object per line), or
+// nullopt when it is not a flat JSON object.
+std::optional<FlatObject> flat_object(const std::string& line) {
+  FlatObjectReader reader;
+  if (!nlohmann::json::sax_parse(line, &reader)) return std::nullopt;
+  return std::move(reader.pairs);
+}
 
 std::string eval_html(const fs::path& path) {
   const std::string text = read_file(path);
@@ -197,7 +189,7 @@ std::string eval_html(const fs::path& path) {
   std::string line;
   while (std::getline(lines, line)) {
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    auto obj = FlatJson(line).object();
+    const auto obj = flat_object(line);
     if (!obj) {  // not the flat format: show the file as it is
       return "<h3>Evaluation (eval.json)</h3>\n<pre>" + html_escape(text) + "</pre>\n";
     }
@@ -322,9 +314,9 @@ std::string section_html(const std::string& dir_text, bool save, TempDir& temp, 
   return h.str();
 }
 
-std::string versions_html() {
+std::string versions_html(const std::string& software) {
   std::vector<std::pair<std::string, std::string>> rows{{"sacrwb", kVersion}};
-  std::stringstream lines(software_versions());
+  std::stringstream lines(software);
   std::string line;
   while (std::getline(lines, line)) {
     const auto colon = line.find(": ");
@@ -341,21 +333,6 @@ std::string versions_html() {
     h += "<tr><th>" + html_escape(k) + "</th><td>" + html_escape(v) + "</td></tr>\n";
   return h + "</tbody></table>\n</section>\n";
 }
-
-constexpr const char* kStyle = R"(body{font-family:sans-serif;max-width:1100px;margin:2em auto;
-padding:0 1em;color:#222;line-height:1.4}
-h1{border-bottom:2px solid #0072B2}h2{margin-top:2em;border-bottom:1px solid #ccc}
-.kind{font-size:0.6em;background:#0072B2;color:#fff;padding:0.1em 0.5em;border-radius:0.3em;
-vertical-align:middle}
-table{border-collapse:collapse;margin:0.5em 0;font-size:0.85em}
-th,td{border:1px solid #ccc;padding:0.2em 0.5em;text-align:right}
-th{background:#f3f3f3}tbody th{text-align:left}
-.scroll{overflow-x:auto}
-figure{margin:1em 0}figure img{max-width:100%;height:auto;border:1px solid #eee}
-figcaption{font-size:0.85em;color:#555}
-pre{background:#f7f7f7;padding:0.5em;overflow-x:auto;font-size:0.8em}
-details{margin:0.3em 0}summary{cursor:pointer}
-)";
 
 }  // namespace
 
@@ -451,7 +428,8 @@ std::string render_report(const ReportOptions& options) {
   std::ostringstream h;
   h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>"
     << html_escape(options.title) << "</title>\n<style>\n"
-    << kStyle << "</style>\n</head>\n<body>\n<h1>" << html_escape(options.title) << "</h1>\n"
+    << assets::report_css() << "</style>\n</head>\n<body>\n<h1>" << html_escape(options.title)
+    << "</h1>\n"
     << "<p>Made by <code>sacrwb report</code> from the result files described in "
        "docs/results-files.md.</p>\n<ul>\n";
   for (std::size_t i = 0; i < options.dirs.size(); ++i)
@@ -460,7 +438,7 @@ std::string render_report(const ReportOptions& options) {
   h << "<li><a href=\"#software\">software versions</a></li>\n</ul>\n";
   for (std::size_t i = 0; i < options.dirs.size(); ++i)
     h << section_html(options.dirs[i], options.save_figures, temp, i);
-  h << versions_html() << "</body>\n</html>\n";
+  h << versions_html(options.software_versions) << "</body>\n</html>\n";
   return h.str();
 }
 
@@ -474,4 +452,4 @@ std::string write_report(const ReportOptions& options) {
   return options.out_path;
 }
 
-}  // namespace sacrwb::experiment
+}  // namespace sacrwb::report
