@@ -69,10 +69,12 @@ target_precompile_headers(sacrwb_agents REUSE_FROM sacrwb_nn)
 
 add_library(sacrwb_control
   control/aim.cpp
+  control/allway_stop.cpp
   control/controller.cpp
   control/fcfs.cpp
   control/human.cpp
   control/idm_controller.cpp
+  control/registry.cpp
   control/runner.cpp
   control/signal.cpp
 )

@@ -4,6 +4,7 @@
 
 #include "commands.h"
 #include "output.h"
+#include "sacrwb/control/controller.h"
 #include "sacrwb/core/error.h"
 #include "sacrwb/experiment/evaluate.h"
 #include "sacrwb/experiment/policy.h"
@@ -112,9 +113,10 @@ Runner add_eval(CLI::App& app) {
   auto a = std::make_shared<EvalArgs>();
   CLI::App* sub = app.add_subcommand("eval", "Evaluate a trained run or a rule controller");
   sub->add_option("--run", a->opt.run_dir, "Run directory of a trained policy");
-  sub->add_option("--controller", a->opt.controller,
-                  "Rule controller: idm | human | fcfs | signal | aim | sumo:allway_stop | "
-                  "sumo:priority | sumo:traffic_light (with --backend sumo)");
+  sub->add_option(
+      "--controller", a->opt.controller,
+      "Rule controller: " + control::rule_controller_list(" | ") +
+          " | sumo:allway_stop | sumo:priority | sumo:traffic_light (with --backend sumo)");
   sub->add_option("--config", a->opt.config_path, "TOML config (with --controller)");
   sub->add_option("--set", a->opt.overrides, "Override a config key: section.key=value");
   sub->add_option("--demand", a->opt.demand, "low | medium | high | ramp | FILE.csv");

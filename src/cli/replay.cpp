@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "commands.h"
+#include "sacrwb/control/controller.h"
 
 namespace sacrwb::cli {
 
@@ -16,7 +17,7 @@ Runner add_replay(CLI::App& app) {
       app.add_subcommand("replay", "Write an HTML page that animates one episode on a canvas");
   sub->add_option("--run", opt->run_dir, "Run directory of a trained policy");
   sub->add_option("--controller", opt->controller,
-                  "Rule controller: idm | human | fcfs | signal | aim");
+                  "Rule controller: " + control::rule_controller_list(" | "));
   sub->add_option("--demand", opt->demand,
                   "low | medium | high | ramp | none | FILE.csv (default: config, medium)");
   sub->add_option("--layout", opt->layout, "dedicated | shared (default: config, dedicated)");

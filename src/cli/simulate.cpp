@@ -1,7 +1,9 @@
 // `sacrwb simulate`: one controller on the built-in simulator, metrics as a table or JSON;
 // `sacrwb config`: the documented list of every configuration key.
+#include <algorithm>
 #include <iostream>
 #include <memory>
+#include <string>
 
 #include "commands.h"
 #include "output.h"
@@ -50,7 +52,7 @@ int run_simulate(const SimulateArgs& a) {
     if (std::find(names.begin(), names.end(), c) == names.end() &&
         sumo::sumo_junction_of(c).empty())
       bad_value("--controller", c,
-                std::string("idm, human, fcfs, signal, aim, ") + sumo::kSumoBaselines +
+                control::rule_controller_list(", ") + ", " + sumo::kSumoBaselines +
                     " (or a comma-separated list)");
   const auto backends = sumo::backend_names();
   if (std::find(backends.begin(), backends.end(), a.backend) == backends.end())
@@ -110,13 +112,28 @@ int run_simulate(const SimulateArgs& a) {
   return kExitOk;
 }
 
+// One line per registered rule controller, under the options of `simulate --help`.
+std::string rule_controllers_footer() {
+  std::size_t width = 0;
+  for (const control::RuleControllerEntry& e : control::rule_controllers())
+    width = std::max(width, std::string(e.name).size());
+  std::string out = "Rule controllers:\n";
+  for (const control::RuleControllerEntry& e : control::rule_controllers()) {
+    const std::string name = e.name;
+    const std::string section = e.config_section;
+    out += "  " + name + std::string(width + 2 - name.size(), ' ') + e.help +
+           (section.empty() ? "" : " (config: [" + section + "])") + "\n";
+  }
+  return out;
+}
+
 }  // namespace
 
 Runner add_simulate(CLI::App& app) {
   auto args = std::make_shared<SimulateArgs>();
   CLI::App* sub = app.add_subcommand("simulate", "Run a rule controller on the built-in simulator");
   sub->add_option("--controller", args->controller,
-                  "idm | human | fcfs | signal | aim, or a comma-separated list to compare")
+                  control::rule_controller_list(" | ") + ", or a comma-separated list to compare")
       ->capture_default_str();
   sub->add_option("--demand", args->demand,
                   "low | medium | high | ramp | none | FILE.csv (default: config, medium)");
@@ -130,6 +147,7 @@ Runner add_simulate(CLI::App& app) {
   sub->add_option("--trace", args->trace_path, "Write every vehicle's state per decision step");
   sub->add_option("--backend", args->backend, "builtin | sumo (SUMO through libsumo)")
       ->capture_default_str();
+  sub->footer(rule_controllers_footer());
   return [args] { return run_simulate(*args); };
 }
 

@@ -15,19 +15,19 @@ void AimConfig::visit(config::Visitor& v) {
 }
 
 std::vector<AimController::Window> AimController::plan(const sim::TrafficView& view,
-                                                       const sim::Vehicle& v) const {
+                                                       int index) const {
   // Earliest entry: free road. Latest exit: behind the leader as if it kept its current speed
   // (a granted leader never slows down: it drives free on its own reservation).
-  std::vector<Window> fast = simulate(view, v, false), slow = simulate(view, v, true);
+  std::vector<Window> fast = simulate(view, index, false), slow = simulate(view, index, true);
   if (fast.empty() || slow.empty()) return {};
   for (std::size_t k = 0; k < fast.size(); ++k) fast[k].t_out_s = slow[k].t_out_s;
   return fast;
 }
 
-std::vector<AimController::Window> AimController::simulate(const sim::TrafficView& view,
-                                                           const sim::Vehicle& v,
+std::vector<AimController::Window> AimController::simulate(const sim::TrafficView& view, int index,
                                                            bool behind_leader) const {
   const sim::ScenarioConfig& c = view.config();
+  const sim::ObservedVehicle& v = view.vehicles()[index];
   const sim::IdmModel idm({c.idm.a_max_mps2, c.idm.time_headway_s, c.idm.b_comfort_mps2, c.idm.s0_m,
                            c.world.v_max_mps});
   const double dt = c.world.dt_s;
@@ -39,8 +39,9 @@ std::vector<AimController::Window> AimController::simulate(const sim::TrafficVie
   // Replays the simulator's own integration (IDM), optionally behind the current leader
   // extrapolated at its current speed.
   double d = v.d_m, speed = v.speed_mps, t = view.time_s();
-  double gap = behind_leader ? v.gap_m : sim::kNoLeaderGap_m;
-  const double lead_speed = v.leader_speed_mps;
+  const sim::Leader leader = view.leader(index);
+  double gap = behind_leader ? leader.gap_m : sim::kNoLeaderGap_m;
+  const double lead_speed = leader.speed_mps;
   while (d < last_end) {
     if (t - view.time_s() > cfg_.max_plan_s) return {};
     const double a = std::clamp(idm.accel(speed, gap, lead_speed), -c.idm.emergency_decel_mps2,
@@ -109,11 +110,11 @@ void AimController::command(const sim::TrafficView& view, sim::CommandSink& sink
   }
   const bool decision_due = std::fmod(t + 0.5 * dt, interval) < dt;
   rules::for_each_lane(view, sink, [&](int head) {
-    const sim::Vehicle& v = view.vehicles()[head];
+    const sim::ObservedVehicle& v = view.vehicles()[head];
     if (granted_.count(v.id)) return true;
     const bool just_entered = v.zone_entered_s >= 0 && t - v.zone_entered_s < dt;
     if (!decision_due && !just_entered) return false;
-    return try_grant(v.id, v.movement, plan(view, v));
+    return try_grant(v.id, v.movement, plan(view, head));
   });
   // Granted vehicles drive on their reservation (for_each_lane gave them plain Free).
   const auto& vs = view.vehicles();

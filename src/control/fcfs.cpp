@@ -3,9 +3,10 @@
 namespace sacrwb::control {
 namespace {
 
-bool earlier(const sim::Vehicle& a, const sim::Vehicle& b) {
-  return a.line_reached_s < b.line_reached_s ||
-         (a.line_reached_s == b.line_reached_s && a.tiebreak < b.tiebreak);
+// Vehicle a reached its line before vehicle b; equal timestamps go by the seeded coin.
+bool earlier(const sim::TrafficView& view, int a, int b) {
+  const double ta = view.vehicles()[a].line_reached_s, tb = view.vehicles()[b].line_reached_s;
+  return ta < tb || (ta == tb && view.tiebreak(a) < view.tiebreak(b));
 }
 
 }  // namespace
@@ -17,15 +18,15 @@ void FcfsController::command(const sim::TrafficView& view, sim::CommandSink& sin
 }
 
 bool FcfsController::may_enter(const sim::TrafficView& view, int ego_index) const {
-  const sim::Vehicle& ego = view.vehicles()[ego_index];
+  const sim::ObservedVehicle& ego = view.vehicles()[ego_index];
   const sim::Layout& layout = view.layout();
   for (const sim::ConflictZone& z : layout.zones(ego.movement)) {
     // Vehicles inside the box entered earlier: they must have cleared the shared zone.
     if (rules::zone_blocked(view, z)) return false;
     const int h = view.lane_head(layout.route(z.other).approach_link);
     if (h < 0) continue;
-    const sim::Vehicle& u = view.vehicles()[h];
-    if (u.movement == z.other && u.line_reached_s >= 0 && earlier(u, ego)) return false;
+    const sim::ObservedVehicle& u = view.vehicles()[h];
+    if (u.movement == z.other && u.line_reached_s >= 0 && earlier(view, h, ego_index)) return false;
   }
   return true;
 }

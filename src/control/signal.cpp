@@ -2,7 +2,18 @@
 
 #include <cmath>
 
+#include "sacrwb/sim/stopping.h"
+
 namespace sacrwb::control {
+namespace {
+
+// On yellow, a vehicle nearer than this to its line is taken to be this far when asking whether
+// it can still stop (sim/stopping.h): the deceleration stays finite. 'human' floors foes at
+// 0.1 m. The two floors were written separately, with no stated reason to differ; each is kept
+// so that results stay as they were.
+constexpr double kMinToLine_m = 0.01;
+
+}  // namespace
 
 void SignalConfig::visit(config::Visitor& v) {
   v.real("green_s", green_s, 1.0, 300.0, "Green time of each of the four phases, s.");
@@ -32,13 +43,12 @@ void SignalController::command(const sim::TrafficView& view, sim::CommandSink& s
   const double t = view.time_s();
   const double b = view.config().idm.b_comfort_mps2;
   rules::for_each_lane(view, sink, [&](int head) {
-    const sim::Vehicle& v = view.vehicles()[head];
+    const sim::ObservedVehicle& v = view.vehicles()[head];
     const Light l = light(v.movement, t);
     if (l == Light::kRed) return false;
     if (l == Light::kYellow) {
       // Go only when stopping before the line would need more than comfortable braking.
-      const double to_line = std::max(-v.d_m, 0.01);
-      if (v.speed_mps * v.speed_mps / (2.0 * to_line) <= b) return false;
+      if (!sim::cannot_stop_before_line(v.speed_mps, -v.d_m, b, kMinToLine_m)) return false;
     }
     for (const sim::ConflictZone& z : view.layout().zones(v.movement))
       if (rules::zone_blocked(view, z)) return false;

@@ -46,13 +46,13 @@ void Environment::observe() {
   agents_.clear();
   ranks_.clear();
   conflicts_.clear();
-  for (const sim::Vehicle& v : view.vehicles())
+  for (const sim::ObservedVehicle& v : view.vehicles())
     if (v.rl && v.movement < kDirections && v.in_control_zone(control)) agents_.push_back(v.id);
   std::sort(agents_.begin(), agents_.end());
   const int dim = builder_->dim();
   obs_.assign(agents_.size() * dim, 0.0f);
   for (std::size_t k = 0; k < agents_.size(); ++k) {
-    const sim::Vehicle& v = view.vehicles()[view.index_of(agents_[k])];
+    const sim::ObservedVehicle& v = view.vehicles()[view.index_of(agents_[k])];
     builder_->write(s, v, obs_.data() + k * dim);
     ranks_.push_back(waiting_rank(s.mean_wait_s, v.movement));
     conflicts_.push_back(conflict_flag(view.layout(), s, v.movement));
@@ -113,7 +113,7 @@ const StepResult& Environment::step_commands(const std::vector<sim::Command>& co
     const int idx = backend_->index_of(id);
     double acc_integral = 0;
     if (idx >= 0) {
-      acc_integral = backend_->vehicles()[idx].acc_integral;
+      acc_integral = backend_->vehicle_records()[idx].acc_integral;
       const auto it = std::lower_bound(agents_.begin(), agents_.end(), id);
       if (it != agents_.end() && *it == id) {
         t.next_row = static_cast<int>(it - agents_.begin());

@@ -67,7 +67,7 @@ std::array<sim::MovementId, kDirections> ObservationBuilder::direction_order(sim
 TrafficSummary ObservationBuilder::summarize(const sim::TrafficView& view) const {
   TrafficSummary s;
   std::array<double, kDirections> wait_sum{};
-  for (const sim::Vehicle& v : view.vehicles()) {
+  for (const sim::ObservedVehicle& v : view.vehicles()) {
     if (v.movement >= kDirections) continue;
     const int m = v.movement;
     if (v.in_control_zone(control_distance_m_)) {
@@ -88,7 +88,8 @@ TrafficSummary ObservationBuilder::summarize(const sim::TrafficView& view) const
   return s;
 }
 
-void ObservationBuilder::write(const TrafficSummary& s, const sim::Vehicle& ego, float* out) const {
+void ObservationBuilder::write(const TrafficSummary& s, const sim::ObservedVehicle& ego,
+                               float* out) const {
   const auto order = direction_order(ego.movement);
   float* p = out;
   *p++ = static_cast<float>(std::clamp(-ego.d_m / control_distance_m_, 0.0, 1.0));

@@ -8,6 +8,7 @@
 #include "sacrwb/core/error.h"
 #include "sacrwb/core/units.h"
 #include "sacrwb/sim/idm.h"
+#include "sacrwb/sim/stopping.h"
 
 namespace sacrwb::env {
 
@@ -73,6 +74,12 @@ int choose_by_risk(const std::vector<double>& candidate_acc_mps2,
 namespace {
 
 constexpr double kNever = std::numeric_limits<double>::infinity();
+// The shield asks whether a vehicle can still stop at its line (sim/stopping.h) only of vehicles
+// that have not crossed it, so the distance is always positive and needs no floor.
+constexpr double kMinToLine_m = 0.0;
+// A hold's representative deceleration is taken with at least this much room before the
+// hold's target, so that it stays finite for a vehicle already there.
+constexpr double kMinHoldRoom_m = 1e-3;
 
 // Time a vehicle is inside one conflict-zone interval; leave_s is kNever when it is still
 // there at the end of the horizon.
@@ -112,7 +119,7 @@ std::optional<Occupancy> occupancy_of(const Track& t, double begin_m, double end
 
 // Constant-speed prediction of a foe (what a roadside unit can extrapolate); nullopt when it is
 // past the zone or does not reach it within the horizon.
-std::optional<Occupancy> constant_speed_occupancy(const sim::Vehicle& v, double begin_m,
+std::optional<Occupancy> constant_speed_occupancy(const sim::ObservedVehicle& v, double begin_m,
                                                   double end_m, double horizon_s) {
   if (v.d_m >= end_m) return std::nullopt;
   if (v.speed_mps < units::kStoppedSpeed_mps) return std::nullopt;
@@ -125,7 +132,7 @@ std::optional<Occupancy> constant_speed_occupancy(const sim::Vehicle& v, double 
 // IDM term, since the simulator applies the minimum) for the interval, free-road IDM after.
 // With `coast`, the speed is held after the interval instead (the driver stops accelerating):
 // the slow edge of what the vehicle may do once it is past its point of no return.
-Track predict_plan(const sim::Vehicle& v, double proposed_mps2, int interval_steps,
+Track predict_plan(const sim::ObservedVehicle& v, double proposed_mps2, int interval_steps,
                    int horizon_steps, double dt_s, const sim::IdmParams& idm, bool coast = false) {
   Track t{{v.d_m}, dt_s, v.speed_mps, v.d_m};
   t.d_m.reserve(horizon_steps + 1);
@@ -150,10 +157,6 @@ Track predict_plan(const sim::Vehicle& v, double proposed_mps2, int interval_ste
     }
   }
   return t;
-}
-
-double stopping_distance_m(double speed_mps, double decel_mps2) {
-  return speed_mps * speed_mps / (2.0 * decel_mps2);
 }
 
 // A planned occupancy of conflict zones by an agent allowed through (or committed already).
@@ -231,9 +234,8 @@ std::vector<ShieldAction> KinematicShield::apply(const sim::TrafficView& view,
   std::vector<int> committing;
   for (int k = 0; k < n; ++k) {
     if (vehicle_index[k] < 0) continue;
-    const sim::Vehicle& v = vehicles[vehicle_index[k]];
-    const double to_line_m = -v.d_m;
-    if (stopping_distance_m(v.speed_mps, b) > to_line_m) {
+    const sim::ObservedVehicle& v = vehicles[vehicle_index[k]];
+    if (sim::cannot_stop_before_line(v.speed_mps, -v.d_m, b, kMinToLine_m)) {
       reservations.push_back({v.movement, *plan[k], *coast[k]});  // committed: left alone
       continue;
     }
@@ -242,23 +244,24 @@ std::vector<ShieldAction> KinematicShield::apply(const sim::TrafficView& view,
     // the point of no return is treated as past it.
     const bool commits =
         t.end_of_interval_d_m >= 0.0 ||
-        stopping_distance_m(t.end_of_interval_speed_mps, b) + units::kHoldJamGap_m >
+        sim::stopping_distance_m(t.end_of_interval_speed_mps, b) + units::kHoldJamGap_m >
             -t.end_of_interval_d_m;
     if (commits) committing.push_back(k);
   }
   std::sort(committing.begin(), committing.end(), [&](int x, int y) {
-    const sim::Vehicle& vx = vehicles[vehicle_index[x]];
-    const sim::Vehicle& vy = vehicles[vehicle_index[y]];
+    const sim::ObservedVehicle& vx = vehicles[vehicle_index[x]];
+    const sim::ObservedVehicle& vy = vehicles[vehicle_index[y]];
     if (vx.d_m != vy.d_m) return vx.d_m > vy.d_m;  // closest to the line first
     return vx.id < vy.id;
   });
 
   auto foe_occupancy_overlaps = [&](const sim::ConflictZone& z, const Occupancy& own) {
     for (int i : foes[z.other]) {
-      const sim::Vehicle& u = vehicles[i];
+      const sim::ObservedVehicle& u = vehicles[i];
       // A controlled vehicle not yet in the control zone that can still stop will be an agent
       // under this shield before it reaches the line: it reserves then, not now.
-      if (!u.crossed && u.rl && stopping_distance_m(u.speed_mps, b) <= -u.d_m) continue;
+      if (!u.crossed && u.rl && !sim::cannot_stop_before_line(u.speed_mps, -u.d_m, b, kMinToLine_m))
+        continue;
       std::optional<Occupancy> occ;
       if (u.crossed && u.speed_mps < units::kStoppedSpeed_mps) {
         // Stopped in the box (yielding, jammed): it may stay as long as we can see.
@@ -281,7 +284,7 @@ std::vector<ShieldAction> KinematicShield::apply(const sim::TrafficView& view,
   };
 
   for (int k : committing) {
-    const sim::Vehicle& v = vehicles[vehicle_index[k]];
+    const sim::ObservedVehicle& v = vehicles[vehicle_index[k]];
     bool conflict = false;
     for (const sim::ConflictZone& z : layout.zones(v.movement)) {
       const std::optional<Occupancy> own = agent_occupancy(*plan[k], *coast[k], z.begin_m, z.end_m);
@@ -296,8 +299,10 @@ std::vector<ShieldAction> KinematicShield::apply(const sim::TrafficView& view,
     }
     // Represent the hold by the constant deceleration that stops the front at the hold's
     // target (jam gap before the line), within the action range.
-    const double room_m = std::max(-v.d_m - units::kHoldJamGap_m, 1e-3);
-    const double stop_mps2 = v.speed_mps > 0.0 ? -v.speed_mps * v.speed_mps / (2.0 * room_m) : 0.0;
+    const double stop_mps2 =
+        v.speed_mps > 0.0
+            ? -sim::stopping_decel_mps2(v.speed_mps, -v.d_m - units::kHoldJamGap_m, kMinHoldRoom_m)
+            : 0.0;
     out[k] = {sim::Command::hold(), std::clamp(stop_mps2, -acc_max_mps2_, 0.0), true};
   }
   return out;

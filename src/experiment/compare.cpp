@@ -79,8 +79,9 @@ bool run_matches(const std::string& run_dir, const Scenario& sc) {
 }  // namespace
 
 void CompareConfig::visit(config::Visitor& v) {
-  v.text("controllers", controllers,
-         "Rule controllers, comma-separated (idm, human, fcfs, signal, aim).");
+  static const std::string controllers_doc =
+      "Rule controllers, comma-separated (" + control::rule_controller_list(", ") + ").";
+  v.text("controllers", controllers, controllers_doc.c_str());
   v.text("runs", runs,
          "Trained runs as label=RUN_DIR, comma-separated; each is evaluated on the layout and "
          "IDM preset it was trained on. label=RUN_DIR@key=value@... overrides keys of the "
@@ -105,10 +106,9 @@ void CompareConfig::validate() const {
   const auto names = control::rule_controller_names();
   for (const auto& c : split_list(controllers))
     if (std::find(names.begin(), names.end(), c) == names.end())
-      throw ConfigError("", "compare.controllers",
-                        "'" + c +
-                            "' is not a rule controller; allowed: idm, human, fcfs, "
-                            "signal, aim");
+      throw ConfigError(
+          "", "compare.controllers",
+          "'" + c + "' is not a rule controller; allowed: " + control::rule_controller_list(", "));
   for (const auto& r : split_list(runs)) {
     const auto eq = r.find('=');
     if (eq == std::string::npos || eq == 0 || eq + 1 == r.size())

@@ -63,7 +63,7 @@ ReplayFrame take_frame(const sim::World& world) {
   f.crossed = m.crossed;
   f.collisions = m.collisions;
   f.vehicles.reserve(world.vehicles().size());
-  for (const sim::Vehicle& v : world.vehicles()) {
+  for (const sim::ObservedVehicle& v : world.vehicles()) {
     // The footprint is the trace's pose taken half a length back: the rectangle the
     // simulator itself tests for collisions, so curves in the box are drawn as simulated.
     const sim::Obb box = layout.footprint(v.movement, v.pos_m, v.length_m, v.width_m);

@@ -83,7 +83,7 @@ TrainSummary train_wang(const TrainConfig& cfg, const TrainOptions& o) {
       std::vector<double> ego_wait(n);
       const auto& vs = env.backend().vehicles();
       for (int k = 0; k < n; ++k) {
-        const sim::Vehicle& v = vs[env.backend().index_of(env.agent_ids()[k])];
+        const sim::ObservedVehicle& v = vs[env.backend().index_of(env.agent_ids()[k])];
         movements[k] = v.movement;
         ego_wait[k] = v.waiting_s;
       }

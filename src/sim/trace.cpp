@@ -9,7 +9,7 @@ TraceWriter::TraceWriter(const std::string& path) : out_(path) {
 
 void TraceWriter::write(const TrafficView& view) {
   const double control = view.config().layout.control_distance_m;
-  for (const Vehicle& v : view.vehicles()) {
+  for (const ObservedVehicle& v : view.vehicles()) {
     const Pose p = view.layout().pose(v.movement, v.pos_m);
     out_ << view.time_s() << static_cast<long long>(v.id) << movement_name(v.movement) << v.pos_m
          << v.d_m << p.p.x << p.p.y << p.heading_rad() << v.speed_mps << v.acc_mps2

@@ -1,6 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <map>
+#include <set>
+#include <sstream>
 
 #include "sacrwb/control/aim.h"
 #include "sacrwb/control/controller.h"
@@ -8,6 +11,7 @@
 #include "sacrwb/control/human.h"
 #include "sacrwb/control/runner.h"
 #include "sacrwb/control/signal.h"
+#include "sacrwb/core/config.h"
 #include "sacrwb/core/rng.h"
 #include "sacrwb/sim/world.h"
 
@@ -84,7 +88,7 @@ TEST(Human, NeverEntersWithAFoeInsideItsCriticalGap) {
     MixedTraffic src(human, hc);
     int crossings = 0;
     for (int i = 0; i < 10000; ++i) {
-      const std::vector<sim::Vehicle> before = w.vehicles();
+      const std::vector<sim::Vehicle> before = w.vehicle_records();
       w.substep(src);
       for (const auto& ev : w.events().crossed) {
         if (ev.movement >= sim::kNumControlledMovements) continue;
@@ -152,21 +156,72 @@ TEST(Idm, UncontrolledTrafficCollides) {
   EXPECT_GT(r.metrics.collisions, 0);
 }
 
-TEST(RuleControllers, SafeAndFlowingOnLowAndMedium) {
-  for (const char* name : {"fcfs", "human", "signal", "aim"})
-    for (const char* demand : {"low", "medium"})
-      for (std::uint64_t seed : {1, 2, 3}) {
-        sim::World w(scenario(demand), seed);
-        auto c = make_rule_controller(name, ControlConfig{});
-        EpisodeOptions opt;
-        opt.decision_steps = 1000;
-        const EpisodeResult r = run_episode(w, *c, HumanConfig{}, opt);
-        const double demand_vph = std::string(demand) == "low" ? 600.0 : 1200.0;
-        const double min_share = std::string(demand) == "low" ? 0.9 : 0.75;
-        EXPECT_EQ(r.metrics.collisions, 0) << name << demand << seed;
-        EXPECT_GE(r.metrics.throughput_vph, min_share * demand_vph) << name << demand << seed;
-        EXPECT_EQ(r.metrics.inserted, r.metrics.exited + r.metrics.removed + r.metrics.present);
-      }
+// ---- Every registered rule controller ----------------------------------------------------
+
+class RegisteredController : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(RegisteredController, IsMadeByItsNameAndActsEverySubstep) {
+  const auto c = make_rule_controller(GetParam(), ControlConfig{});
+  ASSERT_NE(c, nullptr);
+  EXPECT_EQ(c->name(), GetParam());
+  EXPECT_TRUE(c->every_substep());
+  const RuleControllerEntry* e = find_rule_controller(GetParam());
+  ASSERT_NE(e, nullptr);
+  EXPECT_GT(std::string(e->help).size(), 10u);
+}
+
+// Every registered controller but those that coordinate nothing: 'idm' collides on purpose
+// (Idm.UncontrolledTrafficCollides).
+std::vector<std::string> coordinating_controllers() {
+  std::vector<std::string> out;
+  for (const std::string& name : rule_controller_names())
+    if (name != "idm") out.push_back(name);
+  return out;
+}
+
+class CoordinatingController : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(CoordinatingController, SafeAndFlowingOnLowAndMedium) {
+  for (const char* demand : {"low", "medium"})
+    for (std::uint64_t seed : {1, 2, 3}) {
+      sim::World w(scenario(demand), seed);
+      auto c = make_rule_controller(GetParam(), ControlConfig{});
+      EpisodeOptions opt;
+      opt.decision_steps = 1000;
+      const EpisodeResult r = run_episode(w, *c, HumanConfig{}, opt);
+      const double demand_vph = std::string(demand) == "low" ? 600.0 : 1200.0;
+      const double min_share = std::string(demand) == "low" ? 0.9 : 0.75;
+      EXPECT_EQ(r.metrics.collisions, 0) << demand << seed;
+      EXPECT_GE(r.metrics.throughput_vph, min_share * demand_vph) << demand << seed;
+      EXPECT_EQ(r.metrics.inserted, r.metrics.exited + r.metrics.removed + r.metrics.present);
+    }
+}
+
+std::string param_name(const ::testing::TestParamInfo<std::string>& p) { return p.param; }
+
+INSTANTIATE_TEST_SUITE_P(All, RegisteredController, ::testing::ValuesIn(rule_controller_names()),
+                         param_name);
+INSTANTIATE_TEST_SUITE_P(All, CoordinatingController,
+                         ::testing::ValuesIn(coordinating_controllers()), param_name);
+
+TEST(RuleControllers, ConfigSectionsAreThoseOfControlConfig) {
+  ControlConfig cc;
+  std::set<std::string> sections;
+  for (const config::KeyDoc& k : config::describe(config::visitor_of(cc)))
+    sections.insert(k.key.substr(0, k.key.find('.')));
+  std::set<std::string> named;
+  for (const RuleControllerEntry& e : rule_controllers())
+    if (*e.config_section) {
+      EXPECT_TRUE(sections.count(e.config_section)) << e.name << " reads " << e.config_section;
+      named.insert(e.config_section);
+    }
+  EXPECT_EQ(named, sections) << "a section of ControlConfig that no controller reads";
+}
+
+TEST(RuleControllers, NamesAreUnique) {
+  const auto names = rule_controller_names();
+  EXPECT_EQ(std::set<std::string>(names.begin(), names.end()).size(), names.size());
+  EXPECT_EQ(rule_controller_list(", ").substr(0, 16), "idm, human, fcfs");
 }
 
 TEST(MixedTraffic, UncontrolledVehiclesBehaveAsHuman) {
@@ -198,9 +253,10 @@ TEST(Signal, NeverShowsConflictingGreens) {
         if (signal.light(a, t) == SignalController::Light::kRed) continue;
         ++greens;
         for (sim::MovementId b = a + 1; b < sim::kNumControlledMovements; ++b)
-          if (signal.light(b, t) != SignalController::Light::kRed)
+          if (signal.light(b, t) != SignalController::Light::kRed) {
             EXPECT_FALSE(l.conflicts(a, b)) << layout << " t=" << t << " " << sim::movement_name(a)
                                             << " with " << sim::movement_name(b);
+          }
       }
     }
     EXPECT_GT(greens, 0);
@@ -212,16 +268,17 @@ TEST(Signal, HoldsOnRedAndRunsSafely) {
   SignalController signal(SignalConfig{});
   MixedTraffic src(signal, HumanConfig{});
   for (int i = 0; i < 10000; ++i) {
-    const std::vector<sim::Vehicle> before = w.vehicles();
+    const std::vector<sim::Vehicle> before = w.vehicle_records();
     const double t = w.time_s();
     w.substep(src);
     // Nobody crosses on red unless it was already committed at the change (cannot stop).
     for (const auto& ev : w.events().crossed) {
       if (ev.movement >= sim::kNumControlledMovements) continue;
       for (const auto& v : before)
-        if (v.id == ev.id && signal.light(ev.movement, t) == SignalController::Light::kRed)
+        if (v.id == ev.id && signal.light(ev.movement, t) == SignalController::Light::kRed) {
           EXPECT_GT(v.speed_mps * v.speed_mps / (2.0 * std::max(-v.d_m, 0.01)), 5.0)
               << "crossed on red at t=" << t;
+        }
     }
     w.clear_events();
   }
@@ -234,8 +291,96 @@ TEST(RuleControllers, UnknownNameListsAllowed) {
     make_rule_controller("nope", ControlConfig{});
     FAIL() << "expected an error";
   } catch (const std::exception& e) {
-    EXPECT_NE(std::string(e.what()).find("idm, human, fcfs"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("allowed: " + rule_controller_list(", ")),
+              std::string::npos)
+        << e.what();
   }
+}
+
+// ---- allway_stop: the one-file example of docs/adding-a-controller.md --------------------
+
+TEST(AllwayStop, FirstToStopGoesFirst) {
+  // Each order once: the vehicle nearer its line stops first and must cross first.
+  for (const bool south_first : {true, false}) {
+    sim::World w(scenario("none"), 1);
+    const auto s = w.spawn(
+        {sim::movement_id(Approach::kSouth, Turn::kStraight), south_first ? -20.0 : -28.0, 8.0});
+    const auto e = w.spawn(
+        {sim::movement_id(Approach::kEast, Turn::kStraight), south_first ? -28.0 : -20.0, 8.0});
+    auto stop = make_rule_controller("allway_stop", ControlConfig{});
+    MixedTraffic src(*stop, HumanConfig{});
+    std::map<sim::VehicleId, double> stopped, crossed;
+    for (int i = 0; i < 400; ++i) {
+      for (const sim::VehicleId id : {s, e}) {
+        const int k = w.index_of(id);
+        if (k >= 0 && w.vehicles()[k].stopped_at_line_s >= 0)
+          stopped.try_emplace(id, w.vehicles()[k].stopped_at_line_s);
+      }
+      w.substep(src);
+      for (const auto& ev : w.events().crossed) crossed[ev.id] = ev.time_s;
+      w.clear_events();
+    }
+    ASSERT_EQ(crossed.size(), 2u) << south_first;
+    ASSERT_EQ(stopped.size(), 2u) << "both stop before crossing";
+    const sim::VehicleId first = south_first ? s : e, second = south_first ? e : s;
+    EXPECT_LT(stopped[first], stopped[second]);
+    EXPECT_LT(crossed[first], crossed[second]);
+    EXPECT_GT(crossed[first], stopped[first]);
+  }
+}
+
+TEST(AllwayStop, NeverTwoConflictingVehiclesInASharedZone) {
+  for (const char* layout : {"dedicated", "shared"})
+    for (const char* demand : {"medium", "high"}) {
+      sim::World w(scenario(demand, layout), 1);
+      auto stop = make_rule_controller("allway_stop", ControlConfig{});
+      MixedTraffic src(*stop, HumanConfig{});
+      int crossed_without_stopping = 0;
+      for (int i = 0; i < 10000; ++i) {
+        const std::vector<sim::Vehicle> before = w.vehicle_records();
+        w.substep(src);
+        ASSERT_EQ(simultaneous_zone_occupancy(w), 0)
+            << layout << " " << demand << " t=" << w.time_s();
+        for (const auto& ev : w.events().crossed)
+          for (const auto& v : before)
+            if (v.id == ev.id && ev.movement < sim::kNumControlledMovements &&
+                v.stopped_at_line_s < 0)
+              ++crossed_without_stopping;
+        w.clear_events();
+      }
+      EXPECT_EQ(crossed_without_stopping, 0) << layout << " " << demand;
+      EXPECT_EQ(w.metrics().collisions, 0) << layout << " " << demand;
+      EXPECT_GT(w.metrics().crossed, 150) << layout << " " << demand;
+    }
+}
+
+// The how-to shows the example as it is compiled: its first code block is the whole source
+// file, its second an excerpt of the registry.
+TEST(AllwayStop, IsShownVerbatimInTheHowTo) {
+  const auto read = [](const std::string& path) {
+    std::ifstream in(std::string(SACRWB_SOURCE_DIR) + "/" + path);
+    EXPECT_TRUE(in) << path;
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  const std::string doc = read("docs/adding-a-controller.md");
+  // The code block after `marker`, or "" when there is none.
+  const auto block_after = [&doc](const std::string& marker) {
+    const std::string open = marker + "\n```cpp\n";
+    const std::size_t begin = doc.find(open);
+    if (begin == std::string::npos) return std::string();
+    const std::size_t code = begin + open.size();
+    const std::size_t end = doc.find("```\n", code);
+    return end == std::string::npos ? std::string() : doc.substr(code, end - code);
+  };
+  const std::string whole = block_after("<!-- src/control/allway_stop.cpp, verbatim -->");
+  EXPECT_EQ(whole, read("src/control/allway_stop.cpp"))
+      << "docs/adding-a-controller.md and src/control/allway_stop.cpp differ";
+  const std::string entry = block_after("<!-- src/control/registry.cpp, excerpt -->");
+  ASSERT_FALSE(entry.empty()) << "the how-to shows the registry entry";
+  EXPECT_NE(read("src/control/registry.cpp").find(entry), std::string::npos)
+      << "the registry entry in docs/adding-a-controller.md is not in src/control/registry.cpp";
 }
 
 }  // namespace
@@ -279,10 +424,11 @@ TEST(Aim, TableNeverHoldsOverlappingReservations) {
       if (ia >= ib || !layout.conflicts(a.movement, b.movement)) continue;
       for (const auto& wa : a.windows)
         for (const auto& wb : b.windows)
-          if (wa.other == b.movement && wb.other == a.movement)
+          if (wa.other == b.movement && wb.other == a.movement) {
             EXPECT_TRUE(wa.t_out_s + cfg.buffer_s <= wb.t_in_s ||
                         wb.t_out_s + cfg.buffer_s <= wa.t_in_s)
                 << ia << " and " << ib;
+          }
     }
 }
 

@@ -97,7 +97,7 @@ ShieldConfig kinematic() {
 // The controller's agents as the environment forms them: driven vehicles in the control zone.
 std::vector<sim::VehicleId> agents_of(const sim::TrafficView& view) {
   std::vector<sim::VehicleId> out;
-  for (const sim::Vehicle& v : view.vehicles())
+  for (const sim::ObservedVehicle& v : view.vehicles())
     if (v.rl && v.in_control_zone(view.config().layout.control_distance_m)) out.push_back(v.id);
   std::sort(out.begin(), out.end());
   return out;
@@ -120,7 +120,7 @@ bool stoppable_after_proposals(const sim::World& world, const std::vector<sim::V
     sink.set(probe.index_of(agents[k]), sim::Command::accel(proposed[k]));
   sim::HeldCommands held;
   probe.advance_decision(held);
-  const sim::Vehicle& v = probe.vehicles()[probe.index_of(id)];
+  const sim::ObservedVehicle& v = probe.vehicles()[probe.index_of(id)];
   const double stop_m = v.speed_mps * v.speed_mps / (2.0 * probe.config().idm.b_comfort_mps2);
   return !v.crossed && stop_m + units::kHoldJamGap_m <= -v.d_m;
 }

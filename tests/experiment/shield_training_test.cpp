@@ -199,7 +199,7 @@ TEST(ShieldTraining, BothHoldsOneOfAScriptedConflictingPair) {
     int crossed = 0;
     for (int step = 0; step < 30; ++step) {
       std::vector<sim::VehicleId> ids;
-      for (const sim::Vehicle& v : world.vehicles())
+      for (const sim::ObservedVehicle& v : world.vehicles())
         if (v.in_control_zone(sc.layout.control_distance_m)) ids.push_back(v.id);
       std::vector<float> full(ids.size(), 1.0f);
       sim::CommandSink sink = world.command_sink();

@@ -45,10 +45,10 @@ TEST(World, HeldCarStopsWithinOneMetreOfTheLine) {
   double min_gap = 1e9;
   for (int i = 0; i < 300; ++i) {
     w.substep(hold);
-    const Vehicle& v = w.vehicles()[w.index_of(id)];
+    const ObservedVehicle& v = w.vehicles()[w.index_of(id)];
     min_gap = std::min(min_gap, -v.d_m);
   }
-  const Vehicle& v = w.vehicles()[w.index_of(id)];
+  const ObservedVehicle& v = w.vehicles()[w.index_of(id)];
   EXPECT_FALSE(v.crossed);
   EXPECT_LT(v.speed_mps, 0.1);
   EXPECT_GE(min_gap, 0.0);
@@ -78,7 +78,7 @@ TEST(World, AccelCommandIsCappedByLeader) {
     w.substep(push);
     const int f = w.index_of(follow), l = w.index_of(lead);
     if (f < 0 || l < 0) break;
-    EXPECT_GT(w.vehicles()[f].gap_m, 0.0);
+    EXPECT_GT(w.leader(f).gap_m, 0.0);
   }
   EXPECT_EQ(w.metrics().collisions, 0);
 }
@@ -202,7 +202,7 @@ TEST(World, InBoxDeadlockIsBrokenAndCounted) {
   run(w, go, 9.0);
   EXPECT_EQ(w.metrics().deadlock_breaks, 0);
   for (VehicleId id : ids) {
-    const Vehicle& v = w.vehicles()[w.index_of(id)];
+    const Vehicle& v = w.vehicle_records()[w.index_of(id)];
     EXPECT_TRUE(v.yielding);
     EXPECT_LT(v.speed_mps, 0.1);
   }

@@ -352,8 +352,8 @@ TEST(SumoBackend, FollowsOnlyVehiclesOnItsOwnPath) {
       const int e = backend.index_of(ego), k = backend.index_of(follower);
       ASSERT_GE(e, 0) << b;
       ASSERT_GE(k, 0) << b;
-      EXPECT_EQ(backend.vehicles()[e].leader, sim::kNoVehicle) << "backend " << b << " step " << i;
-      EXPECT_EQ(backend.vehicles()[k].leader, ego) << "backend " << b << " step " << i;
+      EXPECT_EQ(backend.leader(e).id, sim::kNoVehicle) << "backend " << b << " step " << i;
+      EXPECT_EQ(backend.leader(k).id, ego) << "backend " << b << " step " << i;
     }
     EXPECT_TRUE(foe_in_box) << b;
   }

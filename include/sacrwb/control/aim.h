@@ -1,7 +1,7 @@
 // 'aim': reservation-based intersection management after Dresner & Stone (2008), the strong
-// FCFS baseline (DESIGN.md section 9). The head vehicle of each lane asks, when it enters the
-// control zone and then at every decision step, for the time windows its planned trajectory
-// (IDM from its current speed toward v_max, behind its leader as that leader moves now) spends
+// FCFS baseline. The head vehicle of each lane asks, when it enters the control zone and then
+// at every decision step, for the time windows its planned trajectory (IDM from its current
+// speed toward v_max, behind its leader as that leader moves now: TrafficView::leader) spends
 // in each of its conflict zones, widened by a safety buffer. A request that overlaps no granted
 // window of a conflicting movement is granted and the vehicle drives through on it; a rejected
 // one holds toward the line and asks again. Granted windows of one zone never overlap, and
@@ -32,8 +32,8 @@ class AimController final : public Controller {
   std::string name() const override { return "aim"; }
   void command(const sim::TrafficView& view, sim::CommandSink& sink) override;
 
-  // The windows a vehicle would occupy if it drove on from now (exposed for tests).
-  std::vector<Window> plan(const sim::TrafficView& view, const sim::Vehicle& v) const;
+  // The windows vehicle `index` would occupy if it drove on from now (exposed for tests).
+  std::vector<Window> plan(const sim::TrafficView& view, int index) const;
   // True when the windows (widened by the buffer) overlap no granted window of a foe.
   bool fits(sim::MovementId m, const std::vector<Window>& windows) const;
   // Grants the request when it fits; the reservation table's only way in.
@@ -41,8 +41,7 @@ class AimController final : public Controller {
   const std::unordered_map<sim::VehicleId, Reservation>& granted() const { return granted_; }
 
  private:
-  std::vector<Window> simulate(const sim::TrafficView& view, const sim::Vehicle& v,
-                               bool behind_leader) const;
+  std::vector<Window> simulate(const sim::TrafficView& view, int index, bool behind_leader) const;
   // Extra separation between movements that merge into one exit lane, s: the follower must
   // keep IDM's desired gap (s0 + v T) behind the leader after the merge, or it brakes inside
   // the box, behind its reserved windows. Set from the layout on the first command.

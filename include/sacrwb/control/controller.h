@@ -1,6 +1,7 @@
-// The controller contract (DESIGN.md section 9): every baseline and, later, every learned
-// policy turns a read-only traffic view into commands for the vehicles in the control zone.
-// Rule controllers decide go/hold every sub-step; learned ones act at decision steps.
+// The controller contract: every baseline and every learned policy turns a read-only traffic
+// view into commands for the vehicles in the control zone. Rule controllers decide go/hold
+// every sub-step; learned ones act at decision steps. The rule controllers are registered by
+// name in one table (src/control/registry.cpp); docs/adding-a-controller.md shows how to add one.
 #pragma once
 
 #include <cstdint>
@@ -59,9 +60,26 @@ class Controller : public sim::CommandSource {
   virtual std::vector<std::pair<std::string, double>> episode_metrics() const { return {}; }
 };
 
-// Rule controllers by name: "idm", "human", "fcfs", "signal", "aim". Throws ConfigError otherwise.
-std::unique_ptr<Controller> make_rule_controller(const std::string& name, const ControlConfig& cfg);
+// ---- Registry of rule controllers --------------------------------------------------------
+
+// One registered rule controller: the name `--controller` takes, how to make it, the section of
+// ControlConfig it reads, and one line for help texts.
+struct RuleControllerEntry {
+  const char* name;
+  std::unique_ptr<Controller> (*make)(const ControlConfig& cfg);
+  const char* config_section;  // "human", "signal", "aim", ...; "" when it reads none
+  const char* help;
+};
+
+// Every rule controller, in the order help texts and error messages list them.
+const std::vector<RuleControllerEntry>& rule_controllers();
+// The entry called `name`, or nullptr.
+const RuleControllerEntry* find_rule_controller(const std::string& name);
 std::vector<std::string> rule_controller_names();
+// The names joined by `separator`: "idm, human, ..." for errors, "idm | human | ..." for help.
+std::string rule_controller_list(const std::string& separator);
+// Throws ConfigError naming the allowed controllers when `name` is not registered.
+std::unique_ptr<Controller> make_rule_controller(const std::string& name, const ControlConfig& cfg);
 
 // Helpers shared by the rule controllers.
 namespace rules {

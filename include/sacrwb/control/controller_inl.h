@@ -9,7 +9,7 @@ void for_each_lane(const sim::TrafficView& view, sim::CommandSink& sink, Decide&
   const double control = view.config().layout.control_distance_m;
   const sim::Layout& layout = view.layout();
   for (int i = 0; i < static_cast<int>(vehicles.size()); ++i) {
-    const sim::Vehicle& v = vehicles[i];
+    const sim::ObservedVehicle& v = vehicles[i];
     if (!v.in_control_zone(control)) continue;
     if (v.movement >= sim::kNumControlledMovements) {
       sink.set(i, sim::Command::free());

@@ -1,5 +1,5 @@
-// 'human': the behaviour of human drivers at an all-way-yield crossing (DESIGN.md section 9),
-// also the model of uncontrolled vehicles when the controller's penetration rate is below 1.
+// 'human': the behaviour of human drivers at an all-way-yield crossing, also the model of
+// uncontrolled vehicles when the controller's penetration rate is below 1.
 // Every vehicle stops at the line; it goes when (1) no conflicting vehicle is inside the box
 // short of clearing the shared zone, (2) no conflicting vehicle stopped at its line has
 // priority (stopped earlier; on a tie the one on the right, then straight before left, then a
@@ -21,11 +21,10 @@ class HumanController final : public Controller {
   bool may_enter(const sim::TrafficView& view, int ego) const;
   // Foe u (not yet crossed) will reach its side of zone z within the critical gap and shows
   // no sign of stopping.
-  bool within_critical_gap(const sim::Vehicle& u, const sim::ConflictZone& z,
+  bool within_critical_gap(const sim::ObservedVehicle& u, const sim::ConflictZone& z,
                            double b_comfort_mps2) const;
-  // Foe u, stopped at its line, goes before ego (both stopped).
-  static bool has_priority(const sim::TrafficView& view, const sim::Vehicle& u,
-                           const sim::Vehicle& ego);
+  // The foe at index `foe`, stopped at its line, goes before the one at `ego` (both stopped).
+  static bool has_priority(const sim::TrafficView& view, int foe, int ego);
 
  private:
   HumanConfig cfg_;

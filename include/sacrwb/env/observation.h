@@ -38,7 +38,7 @@ class ObservationBuilder {
   double queue_capacity() const { return q_max_; }
 
   TrafficSummary summarize(const sim::TrafficView& view) const;
-  void write(const TrafficSummary& s, const sim::Vehicle& ego, float* out) const;
+  void write(const TrafficSummary& s, const sim::ObservedVehicle& ego, float* out) const;
 
   // Directions (controlled movement ids) in the observation order for an ego movement.
   static std::array<sim::MovementId, kDirections> direction_order(sim::MovementId ego);

@@ -14,7 +14,7 @@ namespace sacrwb::experiment {
 
 struct EvalOptions {
   std::string run_dir;     // a trained run (config.toml + checkpoint.pt), or
-  std::string controller;  // a rule controller: idm, human, fcfs
+  std::string controller;  // a registered rule controller (control::rule_controllers())
   std::string config_path;
   std::vector<std::string> overrides;
   std::string demand;  // empty: the config's

@@ -15,7 +15,7 @@ namespace sacrwb::experiment {
 
 struct ReplayOptions {
   std::string run_dir;                 // a trained run (config.toml + checkpoint.pt), or
-  std::string controller;              // a rule controller: idm, human, fcfs, signal, aim
+  std::string controller;              // a registered rule controller (control/controller.h)
   std::string config_path;             // TOML config (with controller only: a run has its own)
   std::vector<std::string> overrides;  // section.key=value
   std::string demand;                  // empty: the config's

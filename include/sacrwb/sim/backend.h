@@ -1,9 +1,14 @@
-// The one contract every simulation backend implements (the built-in World, later SUMO), and
-// the read-only view of traffic that controllers and the environment are given. A controller
-// sees only this view: positions, speeds and timestamps a roadside unit could know.
+// The one contract every simulation backend implements (the built-in World, SUMO), and the
+// read-only view of traffic that controllers and the environment are given. A controller sees
+// only this view: positions, speeds and timestamps a roadside unit could know
+// (ObservedVehicle), the layout, and two named extras below (the leader measurement and the
+// seeded tie-break coin).
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <iterator>
+#include <limits>
 #include <vector>
 
 #include "sacrwb/sim/config.h"
@@ -13,13 +18,74 @@
 
 namespace sacrwb::sim {
 
+// The observable part of a backend's vehicle records, read-only and in index order: element
+// i is `const ObservedVehicle&` bound to record i (no copy).
+class ObservedVehicles {
+ public:
+  class Iterator {
+   public:
+    using iterator_category = std::forward_iterator_tag;
+    using value_type = ObservedVehicle;
+    using difference_type = std::ptrdiff_t;
+    using pointer = const ObservedVehicle*;
+    using reference = const ObservedVehicle&;
+
+    Iterator() = default;
+    explicit Iterator(std::vector<Vehicle>::const_iterator it) : it_(it) {}
+    reference operator*() const { return *it_; }
+    pointer operator->() const { return &*it_; }
+    Iterator& operator++() {
+      ++it_;
+      return *this;
+    }
+    Iterator operator++(int) {
+      Iterator old = *this;
+      ++it_;
+      return old;
+    }
+    bool operator==(const Iterator& o) const { return it_ == o.it_; }
+    bool operator!=(const Iterator& o) const { return it_ != o.it_; }
+
+   private:
+    std::vector<Vehicle>::const_iterator it_;
+  };
+
+  explicit ObservedVehicles(const std::vector<Vehicle>& records) : records_(&records) {}
+  std::size_t size() const { return records_->size(); }
+  bool empty() const { return records_->empty(); }
+  const ObservedVehicle& operator[](std::size_t i) const { return (*records_)[i]; }
+  Iterator begin() const { return Iterator(records_->begin()); }
+  Iterator end() const { return Iterator(records_->end()); }
+
+ private:
+  const std::vector<Vehicle>* records_;
+};
+
+// The vehicle ahead on a vehicle's own path and the bumper-to-bumper gap to it.
+struct Leader {
+  VehicleId id = kNoVehicle;
+  double gap_m = std::numeric_limits<double>::infinity();  // infinite: none within look-ahead
+  double speed_mps = 0;
+};
+
 class TrafficView {
  public:
   virtual ~TrafficView() = default;
   virtual const Layout& layout() const = 0;
   virtual const ScenarioConfig& config() const = 0;
   virtual double time_s() const = 0;
-  virtual const std::vector<Vehicle>& vehicles() const = 0;
+  // What a roadside unit could know of every live vehicle, in index order.
+  ObservedVehicles vehicles() const { return ObservedVehicles(vehicle_records()); }
+  // The leader of vehicle `index` on its own path, as the backend found it from positions this
+  // sub-step: what a roadside unit measures as the gap to the vehicle ahead.
+  Leader leader(int index) const {
+    const Vehicle& v = vehicle_records()[index];
+    return {v.leader, v.gap_m, v.leader_speed_mps};
+  }
+  // The seeded coin of vehicle `index`: uniform in [0, 1), drawn once when the backend inserted
+  // it. Not a measurement: a rule that must break an exact tie (FCFS's equal timestamps, the
+  // 'human' drivers' four-way tie) tosses this coin, so a run is reproducible from its seed.
+  double tiebreak(int index) const { return vehicle_records()[index].tiebreak; }
   // Index into vehicles() of a live vehicle, or -1.
   virtual int index_of(VehicleId id) const = 0;
   // Indices of the vehicles of movement m whose front is in [0, box length + vehicle length):
@@ -27,6 +93,11 @@ class TrafficView {
   virtual const std::vector<int>& box_occupants(MovementId m) const = 0;
   // Index of the first vehicle on an approach link that has not crossed, or -1.
   virtual int lane_head(int approach_link) const = 0;
+
+ protected:
+  // The backend's whole records, index for index with vehicles(); a view hands out only their
+  // observable part (and the two extras above).
+  virtual const std::vector<Vehicle>& vehicle_records() const = 0;
 };
 
 // Where a controller writes commands: one per vehicle index of the view. A sink may accept
@@ -63,6 +134,11 @@ class HeldCommands final : public CommandSource {
 
 class Backend : public TrafficView {
  public:
+  // The whole records, the backend's bookkeeping included, for the code that runs the backend
+  // (the environment reads acc_integral; tests read the leader cache). Controllers are given a
+  // TrafficView and do not see them.
+  using TrafficView::vehicle_records;
+
   virtual void substep(CommandSource& source) = 0;
   // Runs the sub-steps of one decision interval.
   void advance_decision(CommandSource& source) {

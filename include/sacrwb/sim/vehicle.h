@@ -1,5 +1,6 @@
-// Vehicle state shared by every backend, the command a controller gives a vehicle, and the
-// per-step event arrays a backend emits (DESIGN.md section 3). Ids are stable integers.
+// Vehicle state shared by every backend (its observable part and the backend's bookkeeping),
+// the command a controller gives a vehicle, and the per-step event arrays a backend emits
+// (docs/simulator.md). Ids are stable integers.
 // Units: m, s, m/s, m/s^2.
 #pragma once
 
@@ -34,7 +35,10 @@ struct Command {
   static Command reserved_pass() { return {Kind::kFree, 0.0, true}; }
 };
 
-struct Vehicle {
+// What a roadside unit could know about a vehicle: where it is and how it moves, its size, the
+// timestamps of its progress through the intersection, whether the controller drives it, and
+// the command it was last given. This is the part a TrafficView hands to controllers.
+struct ObservedVehicle {
   VehicleId id = kNoVehicle;
   MovementId movement = 0;
   int link = 0;             // link holding the front bumper
@@ -45,7 +49,6 @@ struct Vehicle {
   double acc_mps2 = 0;  // applied during the last sub-step
   double length_m = 5, width_m = 2;
 
-  double scheduled_s = 0;  // scheduled arrival (delay counts from here)
   double inserted_s = 0;
   double zone_entered_s = -1;     // entered the control zone
   double line_reached_s = -1;     // head of its lane and within at_line_m of the line
@@ -53,28 +56,34 @@ struct Vehicle {
   double crossed_s = -1;          // front bumper passed the stop line
   double waiting_s = 0;           // time below 0.1 m/s before crossing
   double stopped_for_s = 0;       // length of the current standstill
-  double acc_integral = 0;        // integral of applied acceleration since the last decision
-  double tiebreak = 0;            // uniform [0, 1), drawn at insertion: seeded tie-breaks
 
   bool rl = true;  // driven by the controller (false: behaves as 'human')
   bool crossed = false;
   bool in_box = false;
   bool left_box = false;
+
+  Command command;
+
+  bool in_control_zone(double control_distance_m) const {
+    return !crossed && d_m >= -control_distance_m;
+  }
+};
+
+// A backend's whole record of a vehicle: the observable part and the backend's own
+// bookkeeping, which a TrafficView does not hand to controllers (see sim/backend.h).
+struct Vehicle : ObservedVehicle {
+  double scheduled_s = 0;     // scheduled arrival of the demand (delay counts from here)
+  double acc_integral = 0;    // integral of applied acceleration since the last decision
+  double tiebreak = 0;        // uniform [0, 1), drawn at insertion: seeded tie-breaks
   bool yielding = false;      // braking for a foe in a conflict zone ahead (this sub-step)
   bool ignore_yield = false;  // released by the deadlock breaker
   VehicleId yield_to = kNoVehicle;
   double yield_gap_m = 0;
 
-  Command command;
-
   // Leader found in the observe stage: bumper-to-bumper gap and speed.
   VehicleId leader = kNoVehicle;
   double gap_m = std::numeric_limits<double>::infinity();
   double leader_speed_mps = 0;
-
-  bool in_control_zone(double control_distance_m) const {
-    return !crossed && d_m >= -control_distance_m;
-  }
 };
 
 struct VehicleEvent {

@@ -41,7 +41,7 @@ class World final : public Backend {
   const Layout& layout() const override { return *layout_; }
   const ScenarioConfig& config() const override { return cfg_; }
   double time_s() const override { return s_.time_s; }
-  const std::vector<Vehicle>& vehicles() const override { return s_.vehicles; }
+  const std::vector<Vehicle>& vehicle_records() const override { return s_.vehicles; }
   int index_of(VehicleId id) const override;
   const std::vector<int>& box_occupants(MovementId m) const override { return occupants_[m]; }
   int lane_head(int approach_link) const override;

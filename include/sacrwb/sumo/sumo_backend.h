@@ -40,7 +40,7 @@ class SumoBackend final : public sim::Backend {
   const sim::Layout& layout() const override { return layout_; }
   const sim::ScenarioConfig& config() const override { return cfg_; }
   double time_s() const override { return time_s_; }
-  const std::vector<sim::Vehicle>& vehicles() const override { return vehicles_; }
+  const std::vector<sim::Vehicle>& vehicle_records() const override { return vehicles_; }
   int index_of(sim::VehicleId id) const override;
   const std::vector<int>& box_occupants(sim::MovementId m) const override { return occupants_[m]; }
   int lane_head(int approach_link) const override;

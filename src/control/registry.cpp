@@ -1,0 +1,85 @@
+// The rule controllers by name: one line each in the table below. An explicit table (not
+// self-registering static objects, which a static library may leave out at link time) is the
+// one list that --controller, help texts, error messages and tests read.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sacrwb/control/aim.h"
+#include "sacrwb/control/controller.h"
+#include "sacrwb/control/fcfs.h"
+#include "sacrwb/control/human.h"
+#include "sacrwb/control/idm_controller.h"
+#include "sacrwb/control/signal.h"
+#include "sacrwb/core/error.h"
+
+namespace sacrwb::control {
+
+// Controllers written in one source file, without a header, define their factory there.
+std::unique_ptr<Controller> make_allway_stop(const ControlConfig& cfg);
+
+namespace {
+
+template <class C>
+std::unique_ptr<Controller> make(const ControlConfig&) {
+  return std::make_unique<C>();
+}
+
+// A controller built from its own section of ControlConfig.
+template <class C, auto kSection>
+std::unique_ptr<Controller> make_from(const ControlConfig& cfg) {
+  return std::make_unique<C>(cfg.*kSection);
+}
+
+}  // namespace
+
+const std::vector<RuleControllerEntry>& rule_controllers() {
+  static const std::vector<RuleControllerEntry> table = {
+      {"idm", make<IdmController>, "",
+       "no intersection control: IDM car-following and in-box yielding only"},
+      {"human", make_from<HumanController, &ControlConfig::human>, "human",
+       "human drivers at an all-way yield: stop, then gap acceptance"},
+      {"fcfs", make<FcfsController>, "",
+       "first come, first served (the paper's baseline): first at the line goes first"},
+      {"signal", make_from<SignalController, &ControlConfig::signal>, "signal",
+       "fixed-time four-phase signal with protected left turns"},
+      {"aim", make_from<AimController, &ControlConfig::aim>, "aim",
+       "reservation-based FCFS (Dresner & Stone): time windows in the conflict zones"},
+      {"allway_stop", make_allway_stop, "",
+       "all-way stop: every vehicle stops at its line; first to stop goes first"},
+  };
+  return table;
+}
+
+const RuleControllerEntry* find_rule_controller(const std::string& name) {
+  for (const RuleControllerEntry& e : rule_controllers())
+    if (name == e.name) return &e;
+  return nullptr;
+}
+
+std::vector<std::string> rule_controller_names() {
+  std::vector<std::string> names;
+  for (const RuleControllerEntry& e : rule_controllers()) names.emplace_back(e.name);
+  return names;
+}
+
+std::string rule_controller_list(const std::string& separator) {
+  std::string out;
+  for (const RuleControllerEntry& e : rule_controllers()) {
+    if (!out.empty()) out += separator;
+    out += e.name;
+  }
+  return out;
+}
+
+std::unique_ptr<Controller> make_rule_controller(const std::string& name,
+                                                 const ControlConfig& cfg) {
+  const RuleControllerEntry* e = find_rule_controller(name);
+  if (!e)
+    throw ConfigError(
+        "", "",
+        "--controller: unknown controller '" + name + "'; allowed: " + rule_controller_list(", "));
+  return e->make(cfg);
+}
+
+}  // namespace sacrwb::control
