@@ -12,7 +12,7 @@ endif()
 
 option(SACRWB_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SACRWB_BUILD_BENCH "Build the Google Benchmark programs" ON)
-# The SUMO backend (DESIGN.md section 11) needs libsumo (Debian `sumo`); on by default when
+# The SUMO backend (docs/sumo.md) needs libsumo (Debian `sumo`); on by default when
 # found. Without it `--backend sumo` is a clear error and the SUMO tests are not built.
 find_path(SUMO_INCLUDE_DIR libsumo/libsumo.h)
 find_library(SUMO_LIBRARY sumocpp)

@@ -1,4 +1,4 @@
-// Risk predictor cost (DESIGN.md section 6 sizes: N = 10, d = 128, 4 heads, 2 blocks, FFN 512):
+// Risk predictor cost (docs/training.md sizes: N = 10, d = 128, 4 heads, 2 blocks, FFN 512):
 // inference for 32 agents, and one forward + backward + AdamW step at batch 128.
 //   build/bench/risk_predictor
 #include <benchmark/benchmark.h>

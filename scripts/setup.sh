@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Installs every Debian package sacrwb needs (DESIGN.md section 13). Idempotent and
+# Installs every Debian package sacrwb needs (docs/architecture.md). Idempotent and
 # non-interactive: packages already present are skipped, so a second run is quick.
 set -euo pipefail
 

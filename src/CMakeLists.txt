@@ -5,7 +5,7 @@ find_package(nlohmann_json REQUIRED)
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/core/version.h.in
                ${CMAKE_CURRENT_BINARY_DIR}/generated/sacrwb/core/version.h @ONLY)
 
-# Each layer is a library that depends only on the layers above it (DESIGN.md section 2).
+# Each layer is a library that depends only on the layers above it (docs/architecture.md).
 add_library(sacrwb_core
   core/config.cpp
   core/csv.cpp

@@ -32,7 +32,7 @@ void validate(const ReplayOptions& o) {
   if (!o.controller.empty()) {
     const auto names = control::rule_controller_names();
     if (std::find(names.begin(), names.end(), o.controller) == names.end())
-      bad_value("--controller", o.controller, "idm, human, fcfs, signal, aim");
+      bad_value("--controller", o.controller, control::rule_controller_list(", "));
   }
   if (!o.run_dir.empty() && !o.config_path.empty())
     throw ConfigError("", "",

@@ -1,4 +1,4 @@
-// The shield between a SAC policy's actions and the vehicles (issue 9), shared by training and
+// The shield between a SAC policy's actions and the vehicles, shared by training and
 // evaluation: the risk rule on the predictor's probabilities for candidate actions (one batched
 // forward pass for every agent and candidate), then the kinematic rule (env/shield.h).
 #pragma once

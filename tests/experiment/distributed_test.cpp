@@ -1,4 +1,4 @@
-// Data-parallel training over c10d + Gloo on loopback (DESIGN.md section 12): identical
+// Data-parallel training over c10d + Gloo on loopback (docs/distributed.md): identical
 // parameters on ranks fed different data, world size 1 = a plain run, the averaged gradient,
 // resume, and a dead or missing rank stopping the others within the timeout.
 #include <fcntl.h>

@@ -1,4 +1,4 @@
-// The shield and outcome credit in training and evaluation (issue 9): shield off reproduces the
+// The shield and outcome credit in training and evaluation: shield off reproduces the
 // unshielded run bit for bit, the risk rule on a stub predictor, outcome credit is wired in.
 #include <gtest/gtest.h>
 #include <torch/torch.h>

@@ -1,4 +1,4 @@
-// What data-parallel training needs from a process group (DESIGN.md section 12): averaged
+// What data-parallel training needs from a process group (docs/distributed.md): averaged
 // gradients, parameters copied from rank 0, and sums of small per-rank values. The learners
 // hold a Collective* that is null in a single process, where nothing is exchanged. The
 // implementation over c10d and Gloo lives in the experiment layer (distributed.h).

@@ -1,5 +1,5 @@
 // Double DQN (van Hasselt et al. 2016) with a target network and epsilon-greedy exploration,
-// the learner of the Wang et al. go/stop baseline (DESIGN.md section 9). Torch; the config is
+// the learner of the Wang et al. go/stop baseline (docs/baselines.md). Torch; the config is
 // torch-free in dqn_config.h.
 #pragma once
 

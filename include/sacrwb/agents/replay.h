@@ -1,4 +1,4 @@
-// SAC transition replay: preallocated float32 ring buffers (DESIGN.md section 5), sampled
+// SAC transition replay: preallocated float32 ring buffers (docs/training.md), sampled
 // uniformly with replacement from a caller-owned Rng, so sampling is part of the run's state.
 #pragma once
 

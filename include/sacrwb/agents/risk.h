@@ -1,4 +1,4 @@
-// Hierarchical experience replay and the risk predictor's trainer (DESIGN.md sections 6-7).
+// Hierarchical experience replay and the risk predictor's trainer (docs/training.md).
 // Sequences are [N, D] left-padded histories with a valid length; risk (outcome 1) and safe
 // (outcome 0) sequences live in separate FIFO buffers and training batches take half from each.
 #pragma once

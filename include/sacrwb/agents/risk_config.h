@@ -1,4 +1,4 @@
-// Risk predictor and hierarchical replay settings (DESIGN.md sections 6 and 7; paper
+// Risk predictor and hierarchical replay settings (docs/training.md; paper
 // sections III-C, III-D), torch-free.
 #pragma once
 

@@ -1,4 +1,4 @@
-// Soft Actor-Critic (Haarnoja et al. 2018) as DESIGN.md section 5 specifies: twin critics with
+// Soft Actor-Critic (Haarnoja et al. 2018) as docs/training.md specifies: twin critics with
 // Polyak-averaged targets, y = r + gamma (1 - terminated)(min Q'(s', a') - alpha log pi(a'|s')),
 // automatic temperature toward the target entropy, batched action selection for all agents.
 #pragma once

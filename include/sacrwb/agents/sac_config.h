@@ -1,4 +1,4 @@
-// Soft Actor-Critic hyper-parameters (DESIGN.md section 5; paper section IV-A), torch-free so
+// Soft Actor-Critic hyper-parameters (docs/training.md; paper section IV-A), torch-free so
 // configs can be read by layers that do not link LibTorch.
 #pragma once
 

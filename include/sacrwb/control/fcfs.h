@@ -1,4 +1,4 @@
-// 'fcfs': the paper's first-come-first-served baseline (section IV-C; DESIGN.md section 9).
+// 'fcfs': the paper's first-come-first-served baseline (section IV-C; docs/baselines.md).
 // Every vehicle holds at the line; its timestamp is the moment it reaches the line at the head
 // of its lane; it enters only when every conflicting vehicle with an earlier timestamp has
 // cleared the shared conflict zone. Ties break on a seeded random draw made at insertion.

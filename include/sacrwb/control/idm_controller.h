@@ -1,4 +1,4 @@
-// 'idm': no intersection control at all (DESIGN.md section 9). Vehicles follow IDM and, inside
+// 'idm': no intersection control at all (docs/baselines.md). Vehicles follow IDM and, inside
 // the box, yield to foes occupying a conflict zone ahead, and nothing more; it shows what
 // happens without coordination and proves that collision detection is live.
 #pragma once

@@ -1,4 +1,4 @@
-// 'signal': a fixed-time four-phase signal with protected left turns (DESIGN.md section 9):
+// 'signal': a fixed-time four-phase signal with protected left turns (docs/baselines.md):
 // N/S straight, N/S left, E/W straight, E/W left, each green -> yellow -> all-red. On yellow a
 // vehicle that can stop comfortably holds; one that cannot goes (the dilemma zone). A vehicle
 // with green still waits while a conflicting vehicle is inside the box short of clearing the

@@ -1,7 +1,7 @@
 // Configuration plumbing: each component's config is a plain struct with in-class defaults
 // that lists its keys once, in visit(Visitor&). Loading TOML, `--set key=value` overrides,
 // range checks, the resolved-config file and the key reference all walk that one list, so a
-// key cannot be documented in one place and forgotten in another (DESIGN.md section 13).
+// key cannot be documented in one place and forgotten in another (docs/architecture.md).
 #pragma once
 
 #include <array>

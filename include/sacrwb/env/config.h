@@ -1,4 +1,4 @@
-// Configuration of the multi-agent environment (DESIGN.md section 4): observation options,
+// Configuration of the multi-agent environment (docs/training.md): observation options,
 // reward weights (paper section IV: lambda = 1, 3, 10) and the episode length.
 #pragma once
 
@@ -23,7 +23,7 @@ struct RewardConfig {
   double lambda_safe = 10.0;
   double acc_max_mps2 = 3.0;       // action a in [-1, 1] means 3 a m/s^2 (paper)
   double conflict_progress = 0.8;  // a foe counts as a conflict until it passed 80% of its path
-  // Outcome credit (issue 9, not in the paper): subtracted from the last transition of a
+  // Outcome credit (not in the paper): subtracted from the last transition of a
   // controlled vehicle that collides (or, in training mode, stops in the box); 0 = the paper.
   double outcome_penalty = 0.0;
 

@@ -1,4 +1,4 @@
-// The multi-agent intersection environment (DESIGN.md section 4) over any sim::Backend. Every
+// The multi-agent intersection environment (docs/training.md) over any sim::Backend. Every
 // vehicle the controller drives becomes an agent at the first decision step after it enters
 // the control zone; all agents share one policy. step() takes one action per agent, advances
 // one decision interval and returns one transition per agent with its reward components.

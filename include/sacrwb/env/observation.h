@@ -1,4 +1,4 @@
-// The 98-float observation of paper section II-C (DESIGN.md section 4):
+// The 98-float observation of paper section II-C (docs/training.md):
 //   [d_inter / 30, v / v_max, U_S (8), U_Q (8), U_G (8 x 10)]
 // over the 8 controlled directions in ego order: ego's movement, the other movement of ego's
 // approach, then the other approaches clockwise from ego's, GS before GL.

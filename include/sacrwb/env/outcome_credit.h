@@ -1,4 +1,4 @@
-// Outcome credit (issue 9, not in the paper): an agent's episode ends at the stop line, before
+// Outcome credit (not in the paper): an agent's episode ends at the stop line, before
 // the box shows whether its entry was safe. With reward.outcome_penalty > 0 each terminal
 // transition is held back until the vehicle's outcome arrives (it leaves the box, collides, or
 // in training mode stops in the box), and a collision subtracts the penalty from its reward,

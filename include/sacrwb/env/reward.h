@@ -1,4 +1,4 @@
-// The reward of paper section II-C with the corrections of DESIGN.md section 4:
+// The reward of paper section II-C with the corrections of docs/training.md:
 //   r = lambda_eff r_eff + lambda_risk r_risk + lambda_safe r_safe
 //   r_eff  = (rank_i - 4.5) acc_i / acc_max, rank by direction waiting time (8 = longest,
 //            ties share the mean rank)

@@ -1,4 +1,4 @@
-// Safety shield at decision time (issue #9): a check between the policy's actions and the
+// Safety shield at decision time: a check between the policy's actions and the
 // backend that replaces unsafe ones. The risk rule picks among candidate accelerations by the
 // risk predictor's collision probability (the predictor runs in the torch layers; this is its
 // pure rule); the kinematic shield needs no learning. Units: m, s, m/s, m/s^2.

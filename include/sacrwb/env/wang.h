@@ -1,6 +1,6 @@
-// The decision rules of the Wang et al. (2025) baseline (paper section IV-C; DESIGN.md
-// section 9) that sit around its learned go/stop choice: the rule-based conflict check, and the
-// arbitration between conflicting vehicles that choose "go" in the same decision step.
+// The decision rules of the Wang et al. (2025) baseline (paper section IV-C;
+// docs/baselines.md) that sit around its learned go/stop choice: the rule-based conflict check, and
+// the arbitration between conflicting vehicles that choose "go" in the same decision step.
 #pragma once
 
 #include <vector>

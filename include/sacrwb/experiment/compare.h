@@ -1,6 +1,6 @@
 // `sacrwb compare` (paper Table II and the dynamic-performance figure): every controller on the
 // same seeds and demand presets, for each layout and IDM preset, on the evaluation protocol of
-// DESIGN.md section 10, with enough episodes that the collision rate rests on at least
+// docs/training.md, with enough episodes that the collision rate rests on at least
 // `min_crossed` vehicles per controller. Result files: docs/results-files.md.
 #pragma once
 

@@ -1,4 +1,4 @@
-// How a training process joins a data-parallel run (DESIGN.md section 12): torchrun's
+// How a training process joins a data-parallel run (docs/distributed.md): torchrun's
 // conventions (RANK, WORLD_SIZE, MASTER_ADDR, MASTER_PORT, LOCAL_RANK) or the same values as
 // flags of `sacrwb train`. Torch-free: the process group itself lives in the experiment layer.
 #pragma once

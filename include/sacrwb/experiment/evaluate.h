@@ -1,4 +1,4 @@
-// `sacrwb eval`: the evaluation protocol of DESIGN.md section 10. A controller runs E episodes
+// `sacrwb eval`: the evaluation protocol of docs/training.md. A controller runs E episodes
 // x `steps` decision steps on each of S seeds (1001.. by default, disjoint from training), in
 // test mode with a deterministic policy; every metric is reported as the mean over seeds with
 // a Student-t 95% interval, and the collision rate also with a Wilson interval from the

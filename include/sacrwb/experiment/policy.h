@@ -22,7 +22,7 @@ std::unique_ptr<control::Controller> load_policy_controller(const std::string& r
 std::uintmax_t export_policy(const std::string& run_dir, const std::string& out_dir);
 
 // Warns on stderr when LibTorch computes on the reference BLAS (about 4x slower than
-// OpenBLAS, DESIGN.md section 13). Returns the BLAS library found, or "".
+// OpenBLAS, docs/architecture.md). Returns the BLAS library found, or "".
 std::string check_blas(bool warn = true);
 
 // One "name: version" line each for LibTorch, the compiler and the BLAS in use, for the
@@ -32,6 +32,6 @@ std::string software_versions();
 }  // namespace sacrwb::experiment
 
 namespace sacrwb::experiment {
-// Sets LibTorch's intra-op threads (DESIGN.md section 13: default 1 per process).
+// Sets LibTorch's intra-op threads (docs/architecture.md: default 1 per process).
 void set_torch_threads(int threads);
 }  // namespace sacrwb::experiment

@@ -1,4 +1,4 @@
-// `sacrwb train`: the training loop of paper Algorithm 1 as corrected by DESIGN.md section 8
+// `sacrwb train`: the training loop of paper Algorithm 1 as corrected by docs/training.md
 // (synchronous learner, bootstrapping at truncation), without the risk predictor for now.
 // Torch-free interface; the loop lives in trainer.cpp.
 #pragma once

@@ -1,4 +1,4 @@
-// The risk predictor of paper section III-C (DESIGN.md section 6): a Transformer over an
+// The risk predictor of paper section III-C (docs/training.md): a Transformer over an
 // agent's last N (state, action) pairs with *biased attention*, an additive recency bias
 // B_ij = beta (j - (N - 1)) on every head's scores, so every query favours recent keys
 // (beta = 0 is standard attention). Padded (missing) history keys are masked with -inf.

@@ -1,4 +1,4 @@
-// LibTorch networks of SAC (DESIGN.md section 5): an MLP, the squashed-Gaussian actor
+// LibTorch networks of SAC (docs/training.md): an MLP, the squashed-Gaussian actor
 // a = tanh(u), u ~ N(mean, std), and twin Q critics. Options structs, Impl + TORCH_MODULE.
 #pragma once
 

@@ -1,4 +1,4 @@
-// Configuration of the built-in simulator (DESIGN.md section 3): layout, vehicles, IDM (paper
+// Configuration of the built-in simulator (docs/simulator.md): layout, vehicles, IDM (paper
 // Table I) and demand. Plain structs with defaults; visit() lists every key for TOML loading,
 // --set overrides and the resolved-config file; validate() checks cross-key constraints.
 #pragma once

@@ -1,4 +1,4 @@
-// Traffic demand (DESIGN.md section 3): Poisson arrivals per movement at the upstream end of
+// Traffic demand (docs/simulator.md): Poisson arrivals per movement at the upstream end of
 // its approach, with constant presets (low 75, medium 150, high 300 veh/h per controlled
 // movement), a linear ramp from low to high, or piecewise-constant flows from a CSV file.
 // Time-varying rates are sampled by thinning, so every profile is an exact Poisson process.

@@ -1,4 +1,4 @@
-// Four-way intersection layout (DESIGN.md section 3): approaches, lanes, movements, paths
+// Four-way intersection layout (docs/simulator.md): approaches, lanes, movements, paths
 // through the box and the conflict zones between them, all computed once from geometry.
 // Right-hand traffic; x east, y north, origin at the centre of the box; metres.
 //

@@ -1,5 +1,5 @@
-// Metrics recorded by the world, identical for every controller and backend (DESIGN.md
-// section 3, definitions table). The recorder accumulates; Metrics is the summary.
+// Metrics recorded by the world, identical for every controller and backend (definitions in
+// docs/simulator.md). The recorder accumulates; Metrics is the summary.
 #pragma once
 
 #include <cstdint>

@@ -1,4 +1,4 @@
-// The progress rules every backend applies to a vehicle after moving it (DESIGN.md section 3,
+// The progress rules every backend applies to a vehicle after moving it (docs/simulator.md,
 // definitions table), so that events and metrics mean the same in the built-in world and in
 // SUMO: control-zone entry, crossing the stop line, reaching and stopping at the line as the
 // head of its lane, occupying and leaving the box.

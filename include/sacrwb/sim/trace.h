@@ -1,4 +1,4 @@
-// `--trace FILE.csv`: every vehicle's state at every decision step (DESIGN.md section 13), the
+// `--trace FILE.csv`: every vehicle's state at every decision step (docs/architecture.md), the
 // data behind the replay page and a way to analyse runs in other tools.
 #pragma once
 

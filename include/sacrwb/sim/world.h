@@ -1,4 +1,4 @@
-// The built-in microscopic simulator (DESIGN.md section 3): one intersection, IDM car-following,
+// The built-in microscopic simulator (docs/simulator.md): one intersection, IDM car-following,
 // hold-at-the-line and in-box yielding, Poisson demand with an insertion backlog, collisions
 // between oriented footprints, and the metrics of the definitions table. One sub-step is a
 // fixed list of named stages:

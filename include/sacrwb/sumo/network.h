@@ -1,4 +1,4 @@
-// The SUMO network of a layout (DESIGN.md section 11), generated with netconvert from plain
+// The SUMO network of a layout (docs/sumo.md), generated with netconvert from plain
 // nodes / edges / connections XML written from the same LayoutConfig the built-in simulator
 // uses: one approach edge and one exit edge per road, lanes as in sim::Layout, one connection
 // per movement, and a square junction shape whose border is the stop lines, so the box has

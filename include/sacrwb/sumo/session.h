@@ -1,4 +1,4 @@
-// One SUMO simulation in this process through libsumo (DESIGN.md section 11), behind an
+// One SUMO simulation in this process through libsumo (docs/sumo.md), behind an
 // interface that does not expose libsumo's headers. libsumo holds one simulation per process:
 // opening a second while one is open is an error. Available only when built with
 // SACRWB_WITH_SUMO; otherwise every constructor throws a clear Error.

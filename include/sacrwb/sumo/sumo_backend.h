@@ -1,4 +1,4 @@
-// The SUMO backend (DESIGN.md section 11): the same scenario as sim::World, simulated by SUMO
+// The SUMO backend (docs/sumo.md): the same scenario as sim::World, simulated by SUMO
 // through libsumo. Arrivals come from the same demand generator and seed, enter under the
 // built-in insertion rule, and drive SUMO's IDM with the scenario's parameters. Every sub-step
 // SUMO's state is mirrored into sim::Vehicle in built-in route coordinates (the path through
