@@ -12,15 +12,20 @@ set(SACRWB_SLOW_TESTS
   Replay.HeadlessChromiumDrawsEveryVehicleAtTheSeekTime)
 list(JOIN SACRWB_SLOW_TESTS ":" SACRWB_SLOW_FILTER)
 
+# Each build tree's tests write their scratch files under it (::testing::TempDir()), so two
+# checkouts testing on one machine never share a file.
+set(SACRWB_TEST_TMPDIR ${CMAKE_BINARY_DIR}/test-tmp/)
+file(MAKE_DIRECTORY ${SACRWB_TEST_TMPDIR})
+
 function(sacrwb_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
-  gtest_discover_tests(${name} TEST_FILTER "-${SACRWB_SLOW_FILTER}"
-                       PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
-  gtest_discover_tests(${name} TEST_FILTER "${SACRWB_SLOW_FILTER}"
-                       PROPERTIES LABELS slow DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} TEST_FILTER "-${SACRWB_SLOW_FILTER}" DISCOVERY_TIMEOUT 60
+                       PROPERTIES LABELS unit ENVIRONMENT "TEST_TMPDIR=${SACRWB_TEST_TMPDIR}")
+  gtest_discover_tests(${name} TEST_FILTER "${SACRWB_SLOW_FILTER}" DISCOVERY_TIMEOUT 60
+                       PROPERTIES LABELS slow ENVIRONMENT "TEST_TMPDIR=${SACRWB_TEST_TMPDIR}")
 endfunction()
 
 sacrwb_test(test_core
