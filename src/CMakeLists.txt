@@ -156,7 +156,7 @@ target_link_libraries(sacrwb PRIVATE sacrwb::cli_lib)
 # Torch-free sources of torch layers skip the precompiled header (cheaper to compile).
 set_source_files_properties(
   experiment/ablate.cpp experiment/blas_check.cpp experiment/compare.cpp experiment/distributed.cpp
-  experiment/evaluate.cpp
+  experiment/evaluate.cpp experiment/learned_controller.cpp
   experiment/replay.cpp experiment/tables.cpp experiment/train_config.cpp
   PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 # c10d's Gloo process group is declared only with USE_C10D_GLOO (Debian's LibTorch has it).
