@@ -37,20 +37,45 @@ std::vector<AimController::Window> AimController::simulate(const sim::TrafficVie
   double last_end = 0;
   for (const auto& z : zones) last_end = std::max(last_end, z.end_m);
   // Replays the simulator's own integration (IDM), optionally behind the current leader
-  // extrapolated at its current speed.
+  // extrapolated at its current speed, and behind every granted vehicle of a movement that
+  // merges into the same exit lane once it is on that lane ahead (the world makes it the
+  // leader then, and its IDM interaction slows this vehicle behind its windows).
   double d = v.d_m, speed = v.speed_mps, t = view.time_s();
   const sim::Leader leader = view.leader(index);
   double gap = behind_leader ? leader.gap_m : sim::kNoLeaderGap_m;
   const double lead_speed = leader.speed_mps;
+  struct MergeLeader {
+    double exit_pos_m, speed_mps, length_m;  // exit_pos_m: front's position past the exit start
+  };
+  std::vector<MergeLeader> merging;
+  if (behind_leader)
+    for (const auto& [id, r] : granted_) {
+      const int k = view.index_of(id);
+      if (merge_headway_s_[v.movement][r.movement] <= 0.0 || k < 0) continue;
+      const sim::ObservedVehicle& u = view.vehicles()[k];
+      merging.push_back(
+          {u.pos_m - view.layout().route(u.movement).exit_start_m, u.speed_mps, u.length_m});
+    }
+  double exit_pos = v.pos_m - view.layout().route(v.movement).exit_start_m;
   while (d < last_end) {
     if (t - view.time_s() > cfg_.max_plan_s) return {};
-    const double a = std::clamp(idm.accel(speed, gap, lead_speed), -c.idm.emergency_decel_mps2,
+    double gap_now = gap, speed_ahead = lead_speed;
+    for (const MergeLeader& u : merging) {
+      const double front = u.exit_pos_m + u.speed_mps * (t - view.time_s());
+      const double g = front - u.length_m - exit_pos;
+      if (front >= 0.0 && front > exit_pos && g < gap_now) {
+        gap_now = g;
+        speed_ahead = u.speed_mps;
+      }
+    }
+    const double a = std::clamp(idm.accel(speed, gap_now, speed_ahead), -c.idm.emergency_decel_mps2,
                                 c.idm.a_max_mps2);
     double v1 = std::min(std::max(speed + a * dt, 0.0), c.world.v_max_mps);
     const double dist = 0.5 * (speed + v1) * dt;
     if (gap < sim::kNoLeaderGap_m) gap += lead_speed * dt - dist;
     const double prev = d;
     d += dist;
+    exit_pos += dist;
     speed = v1;
     t += dt;
     for (std::size_t k = 0; k < zones.size(); ++k) {

@@ -432,10 +432,12 @@ TEST(Aim, TableNeverHoldsOverlappingReservations) {
     }
 }
 
-TEST(Aim, ReservationsNeverOverlapAndVehiclesKeepToThem) {
+// Every controlled vehicle crosses on a grant and occupies each conflict zone only within its
+// reserved window (one sub-step of slack each side); no collision.
+void expect_vehicles_keep_to_their_reservations(const char* layout, const AimConfig& cfg) {
   for (const char* demand : {"medium", "high"}) {
-    sim::World w(scenario(demand), 3);
-    AimController aim;
+    sim::World w(scenario(demand, layout), 3);
+    AimController aim(cfg);
     MixedTraffic src(aim, HumanConfig{});
     Occupancy occ;
     std::map<sim::VehicleId, AimController::Reservation> all_grants;
@@ -449,7 +451,7 @@ TEST(Aim, ReservationsNeverOverlapAndVehiclesKeepToThem) {
       occ.record(w);
       w.clear_events();
     }
-    EXPECT_EQ(entered_without, 0) << demand;
+    EXPECT_EQ(entered_without, 0) << layout << " " << demand;
     int outside = 0;
     for (const auto& [key, span] : occ.span) {
       const auto it = all_grants.find(key.first);
@@ -458,15 +460,29 @@ TEST(Aim, ReservationsNeverOverlapAndVehiclesKeepToThem) {
         if (win.other == key.second &&
             (span.first < win.t_in_s - 0.15 || span.second > win.t_out_s + 0.15)) {
           ++outside;
-          ADD_FAILURE() << demand << " vehicle " << key.first << " zone with "
+          ADD_FAILURE() << layout << " " << demand << " vehicle " << key.first << " zone with "
                         << sim::movement_name(key.second) << " occupied [" << span.first << ", "
                         << span.second << "] reserved [" << win.t_in_s << ", " << win.t_out_s
                         << "]";
           if (outside > 5) return;
         }
     }
-    EXPECT_EQ(w.metrics().collisions, 0) << demand;
+    EXPECT_EQ(w.metrics().collisions, 0) << layout << " " << demand;
   }
+}
+
+TEST(Aim, ReservationsNeverOverlapAndVehiclesKeepToThem) {
+  expect_vehicles_keep_to_their_reservations("dedicated", AimConfig{});
+}
+
+// Without a buffer nothing absorbs a vehicle that is later than its windows. On the shared
+// layout a vehicle of a movement that merges into the same exit lane becomes the leader once it
+// is on that lane, and its IDM interaction slowed the follower by up to half a second behind
+// its windows (collisions at buffer 0 and 0.1): plans now drive behind such granted vehicles.
+TEST(Aim, WithoutABufferVehiclesKeepToTheirReservationsWhereMovementsMerge) {
+  AimConfig cfg;
+  cfg.buffer_s = 0.0;
+  expect_vehicles_keep_to_their_reservations("shared", cfg);
 }
 
 }  // namespace
