@@ -1,6 +1,7 @@
 #include "sacrwb/experiment/compare.h"
 
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -31,13 +32,19 @@ std::vector<std::string> idm_overrides(const std::string& preset) {
 }
 
 struct Scenario {
-  std::string layout, idm;
+  std::string layout, idm, rv_rate;
   std::vector<std::string> overrides() const {
     auto o = idm_overrides(idm);
     o.push_back("layout.layout=" + layout);
+    o.push_back("world.rv_rate=" + rv_rate);
     return o;
   }
 };
+
+// A table heading's or progress line's mixed-traffic part: empty with every vehicle driven.
+std::string rv_text(const std::string& rv_rate) {
+  return rv_rate == "1" ? std::string() : ", rv_rate " + rv_rate;
+}
 
 struct Entry {
   std::string label;                        // table name
@@ -90,6 +97,9 @@ void CompareConfig::visit(config::Visitor& v) {
          "TOML config the rule controllers' scenario starts from (empty: the defaults).");
   v.text("layouts", layouts, "Layouts, comma-separated (dedicated, shared).");
   v.text("idm", idm, "IDM presets, comma-separated: paper (Table I), realistic (s0 = 2 m).");
+  v.text("rv_rates", rv_rates,
+         "Mixed traffic: values of world.rv_rate, comma-separated, each in [0, 1] (the share of "
+         "vehicles the controller drives; the others drive as 'human'), e.g. 0.25,0.5,0.75,1.");
   v.text("demands", demands, "Demand presets or CSV files, comma-separated.");
   v.integer("seeds", seeds, 1, 30, "Evaluation seeds.");
   v.integer("first_seed", first_seed, 0, 1 << 30, "First evaluation seed.");
@@ -124,10 +134,18 @@ void CompareConfig::validate() const {
   for (const auto& p : split_list(idm))
     if (p != "paper" && p != "realistic")
       throw ConfigError("", "compare.idm", "'" + p + "'; allowed: paper, realistic");
+  for (const auto& r : split_list(rv_rates)) {
+    char* end = nullptr;
+    const double x = std::strtod(r.c_str(), &end);
+    if (r.empty() || *end != '\0' || !(x >= 0.0 && x <= 1.0))
+      throw ConfigError("", "compare.rv_rates", "'" + r + "' is not a number in [0, 1]");
+  }
   if (split_list(controllers).empty() && split_list(runs).empty())
     throw ConfigError("", "compare.controllers", "nothing to compare: no controllers and no runs");
-  if (split_list(layouts).empty() || split_list(idm).empty() || split_list(demands).empty())
-    throw ConfigError("", "compare", "layouts, idm and demands each need at least one item");
+  if (split_list(layouts).empty() || split_list(idm).empty() || split_list(demands).empty() ||
+      split_list(rv_rates).empty())
+    throw ConfigError("", "compare",
+                      "layouts, idm, rv_rates and demands each need at least one item");
 }
 
 std::string markdown_table(const std::vector<const EvalReport*>& rows,
@@ -176,7 +194,8 @@ std::vector<CompareRow> run_compare(const CompareOptions& o) {
   for (const auto& r : split_list(c.runs)) entries.push_back(run_entry(r));
   std::vector<Scenario> scenarios;
   for (const auto& l : split_list(c.layouts))
-    for (const auto& p : split_list(c.idm)) scenarios.push_back({l, p});
+    for (const auto& p : split_list(c.idm))
+      for (const auto& rv : split_list(c.rv_rates)) scenarios.push_back({l, p, rv});
 
   // Every (scenario, demand, entry) evaluation, in table order.
   struct Task {
@@ -207,11 +226,12 @@ std::vector<CompareRow> run_compare(const CompareOptions& o) {
     for (const auto& demand : split_list(c.demands))
       for (const auto& e : entries) {
         if (!e.run_dir.empty() && !run_matches(e.run_dir, sc)) continue;
-        tasks.push_back({{sc.layout, sc.idm, demand, e.label, {}}, make_eval(e, sc, demand)});
+        tasks.push_back(
+            {{sc.layout, sc.idm, sc.rv_rate, demand, e.label, {}}, make_eval(e, sc, demand)});
       }
   // The dynamic series: ramp demand, the first scenario on the dedicated layout, paper IDM.
   std::vector<Task> ramp;
-  const Scenario ramp_sc{"dedicated", "paper"};
+  const Scenario ramp_sc{"dedicated", "paper", "1"};
   if (c.ramp)
     for (const auto& e : entries) {
       if (!e.run_dir.empty() && !run_matches(e.run_dir, ramp_sc)) continue;
@@ -219,7 +239,7 @@ std::vector<CompareRow> run_compare(const CompareOptions& o) {
       eo.episodes = c.ramp_episodes;
       eo.min_crossed = 0;
       eo.record_series = true;
-      ramp.push_back({{"dedicated", "paper", "ramp", e.label, {}}, eo});
+      ramp.push_back({{"dedicated", "paper", "1", "ramp", e.label, {}}, eo});
     }
 
   fs::create_directories(o.out_dir);
@@ -236,10 +256,11 @@ std::vector<CompareRow> run_compare(const CompareOptions& o) {
     std::lock_guard<std::mutex> lock(progress_mutex);
     const EvalReport& r = t.row.report;
     progress.update(static_cast<long long>(++done),
-                    t.row.layout + "/" + t.row.idm + "/" + t.row.demand + " " + t.row.controller +
-                        ": CR " + fixed(r.crossed ? 100.0 * r.collisions / r.crossed : 0.0, 3) +
-                        "% AWT " + fixed(r.metric("awt_s").mean, 1) + "s (" +
-                        std::to_string(r.crossed) + " crossed, " + fixed(r.wall_s, 0) + "s)");
+                    t.row.layout + "/" + t.row.idm + rv_text(t.row.rv_rate) + "/" + t.row.demand +
+                        " " + t.row.controller + ": CR " +
+                        fixed(r.crossed ? 100.0 * r.collisions / r.crossed : 0.0, 3) + "% AWT " +
+                        fixed(r.metric("awt_s").mean, 1) + "s (" + std::to_string(r.crossed) +
+                        " crossed, " + fixed(r.wall_s, 0) + "s)");
   };
   std::vector<Task*> all;
   for (auto& t : tasks) all.push_back(&t);
@@ -250,11 +271,12 @@ std::vector<CompareRow> run_compare(const CompareOptions& o) {
 
   {
     CsvWriter csv((fs::path(o.out_dir) / "table.csv").string());
-    std::vector<std::string> header = {"layout", "idm", "demand", "demand_vph", "controller"};
+    std::vector<std::string> header = {"layout", "idm",        "rv_rate",
+                                       "demand", "demand_vph", "controller"};
     for (const auto& col : eval_columns()) header.push_back(col);
     csv.header(header);
     for (const auto& t : tasks) {
-      csv << t.row.layout << t.row.idm << t.row.demand << t.row.report.demand_vph
+      csv << t.row.layout << t.row.idm << t.row.rv_rate << t.row.demand << t.row.report.demand_vph
           << t.row.controller;
       write_eval_columns(csv, t.row.report);
       csv.end_row();
@@ -271,14 +293,15 @@ std::vector<CompareRow> run_compare(const CompareOptions& o) {
       std::vector<const EvalReport*> reports;
       std::vector<std::string> labels;
       while (e < tasks.size() && tasks[e].row.layout == tasks[b].row.layout &&
-             tasks[e].row.idm == tasks[b].row.idm && tasks[e].row.demand == tasks[b].row.demand) {
+             tasks[e].row.idm == tasks[b].row.idm && tasks[e].row.rv_rate == tasks[b].row.rv_rate &&
+             tasks[e].row.demand == tasks[b].row.demand) {
         reports.push_back(&tasks[e].row.report);
         labels.push_back(tasks[e].row.controller);
         ++e;
       }
-      md << "\n### " << tasks[b].row.layout << " layout, " << tasks[b].row.idm << " IDM, "
-         << tasks[b].row.demand << " demand (" << fixed(tasks[b].row.report.demand_vph, 0)
-         << " veh/h)\n\n"
+      md << "\n### " << tasks[b].row.layout << " layout, " << tasks[b].row.idm << " IDM"
+         << rv_text(tasks[b].row.rv_rate) << ", " << tasks[b].row.demand << " demand ("
+         << fixed(tasks[b].row.report.demand_vph, 0) << " veh/h)\n\n"
          << markdown_table(reports, labels);
       b = e;
     }

@@ -249,6 +249,41 @@ TEST(Compare, TableRowsPerScenarioAndRunsOnlyOnTheirOwnLayout) {
   EXPECT_THROW(run_compare(o), ConfigError);
 }
 
+// Mixed traffic is a scenario axis: one table section per rv_rate (fully automated keeps the
+// old heading), and human drivers in the mix change what the controller achieves.
+TEST(Compare, RvRatesAreAScenarioAxis) {
+  const std::string out = fresh_dir("compare_rv");
+  CompareOptions o;
+  o.out_dir = out;
+  o.quiet = true;
+  o.overrides = {"compare.controllers=fcfs", "compare.layouts=dedicated", "compare.idm=paper",
+                 "compare.rv_rates=0.5,1",   "compare.demands=medium",    "compare.seeds=2",
+                 "compare.episodes=1",       "compare.steps=300",         "compare.min_crossed=0",
+                 "compare.ramp=false"};
+  const auto rows = run_compare(o);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].rv_rate, "0.5");
+  EXPECT_EQ(rows[1].rv_rate, "1");
+  // Human drivers stop at the line; fcfs's automated vehicles stop too, but queue differently.
+  EXPECT_NE(rows[0].report.metric("delay_s").mean, rows[1].report.metric("delay_s").mean);
+  const CsvTable table = read_csv(out + "/table.csv");
+  ASSERT_GE(table.column("rv_rate"), 0);
+  EXPECT_EQ(table.rows[0][table.column("rv_rate")], "0.5");
+  std::ifstream md(out + "/table.md");
+  std::stringstream text;
+  text << md.rdbuf();
+  EXPECT_NE(text.str().find("### dedicated layout, paper IDM, rv_rate 0.5, medium demand"),
+            std::string::npos)
+      << text.str();
+  EXPECT_NE(text.str().find("### dedicated layout, paper IDM, medium demand"), std::string::npos);
+
+  for (const char* bad : {"compare.rv_rates=1.5", "compare.rv_rates=half", "compare.rv_rates="}) {
+    CompareOptions b = o;
+    b.overrides.push_back(bad);
+    EXPECT_THROW(run_compare(b), ConfigError) << bad;
+  }
+}
+
 TEST(Train, WangBaselineTrainsResumesAndEvaluates) {
   TrainOptions full;
   full.config_path = tiny_config();

@@ -19,6 +19,7 @@ struct CompareConfig {
   std::string base_config;  // TOML scenario for the rule controllers (empty: defaults)
   std::string layouts = "dedicated,shared";
   std::string idm = "paper,realistic";  // IDM presets (realistic: configs/realistic.toml)
+  std::string rv_rates = "1";  // world.rv_rate values: share of vehicles the controller drives
   std::string demands = "low,medium,high";
   std::int64_t seeds = 3;
   std::int64_t first_seed = 1001;
@@ -42,7 +43,7 @@ struct CompareOptions {
 };
 
 struct CompareRow {
-  std::string layout, idm, demand, controller;
+  std::string layout, idm, rv_rate, demand, controller;
   EvalReport report;
 };
 
