@@ -9,6 +9,7 @@ configure_file(${CMAKE_CURRENT_SOURCE_DIR}/core/version.h.in
 add_library(sacrwb_core
   core/config.cpp
   core/csv.cpp
+  core/files.cpp
   core/progress_meter.cpp
   core/rng.cpp
   core/subprocess.cpp

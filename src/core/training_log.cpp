@@ -8,6 +8,7 @@
 
 #include "sacrwb/core/csv.h"
 #include "sacrwb/core/error.h"
+#include "sacrwb/core/files.h"
 
 namespace sacrwb {
 namespace {
@@ -116,13 +117,7 @@ void truncate_training_log(const std::string& path, std::int64_t episodes) {
     if (ep <= episodes) kept += line + "\n";  // rows are numbered from 1
   }
   in.close();
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw Error(tmp + ": cannot write");
-    out << kept;
-  }
-  std::filesystem::rename(tmp, path);
+  write_text_atomically(path, kept);
 }
 
 }  // namespace sacrwb

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 
 #include "checkpoint.h"
@@ -16,6 +15,7 @@
 #include "sacrwb/agents/sac.h"
 #include "sacrwb/core/bool_buffer.h"
 #include "sacrwb/core/error.h"
+#include "sacrwb/core/files.h"
 #include "sacrwb/core/progress_meter.h"
 #include "sacrwb/core/training_log.h"
 #include "sacrwb/env/environment.h"
@@ -43,16 +43,6 @@ TrainingEnv::TrainingEnv(const TrainConfig& cfg, sim::BackendKind backend)
           }),
       obs_dim(env::kBaseObsDim + (cfg.env.obs.movement_onehot ? 2 : 0)) {
   if (cfg.scenario.world.rv_rate < 1.0) env.set_background(&human);
-}
-
-void write_text_atomically(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw Error(tmp.string() + ": cannot write");
-    out << text;
-  }
-  fs::rename(tmp, path);
 }
 
 namespace {
@@ -103,7 +93,7 @@ RunSetup open_run(const TrainOptions& o) {
         if (fs::exists(run.checkpoint) || fs::exists(run.metrics))
           throw Error(run.dir.string() + " already holds a run; use --resume or another --out");
         fs::create_directories(run.dir);
-        write_text_atomically(config_file, config::to_toml(config::visitor_of(cfg)));
+        write_text_atomically(config_file.string(), config::to_toml(config::visitor_of(cfg)));
       }
     } catch (const std::exception& e) {
       if (run.group) run.group->share_text("config", kRankFailed + std::string(e.what()));

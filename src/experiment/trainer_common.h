@@ -42,8 +42,6 @@ struct RunSetup {
 // (rank 0) or receives it (the other ranks). Throws Error / ConfigError on bad input.
 RunSetup open_run(const TrainOptions& o);
 
-void write_text_atomically(const std::filesystem::path& path, const std::string& text);
-
 TrainSummary train_wang(const RunSetup& run, const TrainOptions& options);
 
 }  // namespace sacrwb::experiment

@@ -432,47 +432,56 @@ TEST(Aim, TableNeverHoldsOverlappingReservations) {
     }
 }
 
-// Every controlled vehicle crosses on a grant and occupies each conflict zone only within its
-// reserved window (one sub-step of slack each side); no collision.
-void expect_vehicles_keep_to_their_reservations(const char* layout, const AimConfig& cfg) {
-  for (const char* demand : {"medium", "high"}) {
-    sim::World w(scenario(demand, layout), 3);
-    AimController aim(cfg);
-    MixedTraffic src(aim, HumanConfig{});
-    Occupancy occ;
-    std::map<sim::VehicleId, AimController::Reservation> all_grants;
-    int entered_without = 0;
-    for (int i = 0; i < 10000; ++i) {
-      w.substep(src);
-      for (const auto& [id, r] : aim.granted()) all_grants.try_emplace(id, r);
-      for (const auto& ev : w.events().crossed)
-        if (ev.movement < sim::kNumControlledMovements && !all_grants.count(ev.id))
-          ++entered_without;
-      occ.record(w);
-      w.clear_events();
-    }
-    EXPECT_EQ(entered_without, 0) << layout << " " << demand;
-    int outside = 0;
-    for (const auto& [key, span] : occ.span) {
-      const auto it = all_grants.find(key.first);
-      if (it == all_grants.end()) continue;
-      for (const auto& win : it->second.windows)
-        if (win.other == key.second &&
-            (span.first < win.t_in_s - 0.15 || span.second > win.t_out_s + 0.15)) {
-          ++outside;
-          ADD_FAILURE() << layout << " " << demand << " vehicle " << key.first << " zone with "
-                        << sim::movement_name(key.second) << " occupied [" << span.first << ", "
-                        << span.second << "] reserved [" << win.t_in_s << ", " << win.t_out_s
-                        << "]";
-          if (outside > 5) return;
-        }
-    }
-    EXPECT_EQ(w.metrics().collisions, 0) << layout << " " << demand;
+// What AIM's vehicles did in one 1000 s episode (seed 3): vehicles that crossed without a grant,
+// zone occupancies outside the reserved window (one sub-step of slack each side; the first is
+// described), and collisions.
+struct ReservationKeeping {
+  int entered_without = 0, outside = 0;
+  std::string first_outside;
+  std::int64_t collisions = 0;
+};
+
+ReservationKeeping run_reservations(const char* layout, const char* demand, const AimConfig& cfg) {
+  sim::World w(scenario(demand, layout), 3);
+  AimController aim(cfg);
+  MixedTraffic src(aim, HumanConfig{});
+  Occupancy occ;
+  std::map<sim::VehicleId, AimController::Reservation> all_grants;
+  ReservationKeeping out;
+  for (int i = 0; i < 10000; ++i) {
+    w.substep(src);
+    for (const auto& [id, r] : aim.granted()) all_grants.try_emplace(id, r);
+    for (const auto& ev : w.events().crossed)
+      if (ev.movement < sim::kNumControlledMovements && !all_grants.count(ev.id))
+        ++out.entered_without;
+    occ.record(w);
+    w.clear_events();
   }
+  for (const auto& [key, span] : occ.span) {
+    const auto it = all_grants.find(key.first);
+    if (it == all_grants.end()) continue;
+    for (const auto& win : it->second.windows)
+      if (win.other == key.second &&
+          (span.first < win.t_in_s - 0.15 || span.second > win.t_out_s + 0.15)) {
+        if (out.outside++ > 0) continue;
+        std::ostringstream m;
+        m << "vehicle " << key.first << " zone with " << sim::movement_name(key.second)
+          << " occupied [" << span.first << ", " << span.second << "] reserved [" << win.t_in_s
+          << ", " << win.t_out_s << "]";
+        out.first_outside = m.str();
+      }
+  }
+  out.collisions = w.metrics().collisions;
+  return out;
 }
 
 TEST(Aim, ReservationsNeverOverlapAndVehiclesKeepToThem) {
-  expect_vehicles_keep_to_their_reservations("dedicated", AimConfig{});
+  for (const char* demand : {"medium", "high"}) {
+    const ReservationKeeping r = run_reservations("dedicated", demand, AimConfig{});
+    EXPECT_EQ(r.entered_without, 0) << demand;
+    EXPECT_EQ(r.outside, 0) << demand << ": " << r.first_outside;
+    EXPECT_EQ(r.collisions, 0) << demand;
+  }
 }
 
 // Without a buffer nothing absorbs a vehicle that is later than its windows. On the shared
@@ -482,7 +491,12 @@ TEST(Aim, ReservationsNeverOverlapAndVehiclesKeepToThem) {
 TEST(Aim, WithoutABufferVehiclesKeepToTheirReservationsWhereMovementsMerge) {
   AimConfig cfg;
   cfg.buffer_s = 0.0;
-  expect_vehicles_keep_to_their_reservations("shared", cfg);
+  for (const char* demand : {"medium", "high"}) {
+    const ReservationKeeping r = run_reservations("shared", demand, cfg);
+    EXPECT_EQ(r.entered_without, 0) << demand;
+    EXPECT_EQ(r.outside, 0) << demand << ": " << r.first_outside;
+    EXPECT_EQ(r.collisions, 0) << demand;
+  }
 }
 
 }  // namespace
