@@ -107,6 +107,7 @@ add_library(sacrwb_control
   control/registry.cpp
   control/runner.cpp
   control/signal.cpp
+  control/zone_guard.cpp
 )
 add_library(sacrwb::control ALIAS sacrwb_control)
 target_link_libraries(sacrwb_control PUBLIC sacrwb::sim)

@@ -123,9 +123,10 @@ std::string rule_controllers_footer() {
   std::string out = "Rule controllers:\n";
   for (const control::RuleControllerEntry& e : control::rule_controllers()) {
     const std::string name = e.name;
-    const std::string section = e.config_section;
+    std::string sections;
+    for (const std::string& s : e.sections()) sections += (sections.empty() ? "[" : " [") + s + "]";
     out += "  " + name + std::string(width + 2 - name.size(), ' ') + e.help +
-           (section.empty() ? "" : " (config: [" + section + "])") + "\n";
+           (sections.empty() ? "" : " (config: " + sections + ")") + "\n";
   }
   return out;
 }

@@ -9,13 +9,9 @@
 namespace sacrwb::control {
 namespace {
 
-constexpr double kTie_s = 1e-6;           // stop times closer than this are simultaneous
-constexpr double kMovingSpeed_mps = 1.0;  // slower foes are stopping or creeping to the line
-// A foe nearer than this to its line is taken to be this far when asking whether it can still
-// stop (sim/stopping.h): the deceleration stays finite. 'signal' floors its own vehicles at
-// 0.01 m. The two floors were written separately, with no stated reason to differ; each is kept
-// so that results stay as they were.
-constexpr double kFoeMinToLine_m = 0.1;
+using human_rule::kFoeMinToLine_m;
+using human_rule::kMovingSpeed_mps;
+using human_rule::kTie_s;
 
 // True when approach `other` is on the right of a driver coming from `ego` (right-hand
 // traffic: the next approach counterclockwise, i.e. the previous one in compass order).
@@ -25,28 +21,35 @@ bool on_right_of(sim::Approach other, sim::Approach ego) {
 
 }  // namespace
 
+HumanController::HumanController(const HumanConfig& cfg) : cfg_(cfg) { cfg_.validate(); }
+
 void HumanController::command(const sim::TrafficView& view, sim::CommandSink& sink) {
+  const double t = view.time_s();
   rules::for_each_lane(view, sink, [&](int head) {
-    return view.vehicles()[head].stopped_at_line_s >= 0 && may_enter(view, head);
+    const sim::ObservedVehicle& v = view.vehicles()[head];
+    if (v.stopped_at_line_s < 0) return false;
+    const DriverTraits traits = this->traits(view, head);
+    if (t - v.stopped_at_line_s < traits.reaction_s - kTie_s) return false;
+    return may_enter(view, head, Judgement{traits});
   });
 }
 
 bool HumanController::within_critical_gap(const sim::ObservedVehicle& u, const sim::ConflictZone& z,
-                                          double b_comfort_mps2) const {
+                                          double b_comfort_mps2, double critical_gap_s) const {
   if (u.crossed || u.speed_mps < kMovingSpeed_mps) return false;
   const bool cannot_stop =
       sim::cannot_stop_before_line(u.speed_mps, -u.d_m, b_comfort_mps2, kFoeMinToLine_m);
   const bool braking = u.acc_mps2 < -cfg_.braking_decel_mps2;
   if (braking && !cannot_stop) return false;
   const double eta = (z.other_begin_m - u.d_m) / u.speed_mps;
-  return eta < cfg_.critical_gap_s;
+  return eta < critical_gap_s;
 }
 
-bool HumanController::has_priority(const sim::TrafficView& view, int foe, int ego_index) {
+int HumanController::priority_without_coin(const sim::TrafficView& view, int foe, int ego_index) {
   const sim::ObservedVehicle& u = view.vehicles()[foe];
   const sim::ObservedVehicle& ego = view.vehicles()[ego_index];
-  if (u.stopped_at_line_s < ego.stopped_at_line_s - kTie_s) return true;
-  if (u.stopped_at_line_s > ego.stopped_at_line_s + kTie_s) return false;
+  if (u.stopped_at_line_s < ego.stopped_at_line_s - kTie_s) return 1;
+  if (u.stopped_at_line_s > ego.stopped_at_line_s + kTie_s) return 0;
   const sim::Movement mu = sim::movement_of(u.movement), me = sim::movement_of(ego.movement);
   // Right-before-left is cyclic when all four approaches tie; a seeded coin decides then.
   int tied_approaches = 0;
@@ -56,26 +59,42 @@ bool HumanController::has_priority(const sim::TrafficView& view, int foe, int eg
       ++tied_approaches;
   }
   if (tied_approaches < sim::kNumApproaches) {
-    if (on_right_of(mu.approach, me.approach)) return true;
-    if (on_right_of(me.approach, mu.approach)) return false;
-    if (mu.turn != me.turn) return mu.turn == sim::Turn::kStraight;
+    if (on_right_of(mu.approach, me.approach)) return 1;
+    if (on_right_of(me.approach, mu.approach)) return 0;
+    if (mu.turn != me.turn) return mu.turn == sim::Turn::kStraight ? 1 : 0;
   }
+  return -1;
+}
+
+bool HumanController::has_priority(const sim::TrafficView& view, int foe, int ego_index) {
+  const int p = priority_without_coin(view, foe, ego_index);
+  if (p >= 0) return p == 1;
   return view.tiebreak(foe) < view.tiebreak(ego_index);
 }
 
 bool HumanController::may_enter(const sim::TrafficView& view, int ego_index) const {
+  return may_enter(view, ego_index, Judgement{traits(view, ego_index)});
+}
+
+bool HumanController::may_enter(const sim::TrafficView& view, int ego_index,
+                                const Judgement& j) const {
   const sim::ObservedVehicle& ego = view.vehicles()[ego_index];
   const sim::Layout& layout = view.layout();
   const double b = view.config().idm.b_comfort_mps2;
   for (const sim::ConflictZone& z : layout.zones(ego.movement)) {
-    if (rules::zone_blocked(view, z)) return false;
+    if (rules::zone_blocked(view, z, j.ignore)) return false;
     const int h = view.lane_head(layout.route(z.other).approach_link);
     if (h < 0) continue;
     const sim::ObservedVehicle& u = view.vehicles()[h];
-    if (u.movement != z.other) continue;
+    if (u.movement != z.other || u.id == j.ignore) continue;
     if (u.stopped_at_line_s >= 0) {
-      if (has_priority(view, h, ego_index)) return false;
-    } else if (within_critical_gap(u, z, b)) {
+      const int p = priority_without_coin(view, h, ego_index);
+      const bool foe_first = p >= 0 ? p == 1
+                             : j.coin_tie == Judgement::CoinTie::kFoeFirst
+                                 ? true
+                                 : view.tiebreak(h) < view.tiebreak(ego_index);
+      if (foe_first) return false;
+    } else if (within_critical_gap(u, z, b, j.traits.critical_gap_s)) {
       return false;
     }
   }

@@ -31,6 +31,11 @@ std::unique_ptr<Controller> make_from(const ControlConfig& cfg) {
   return std::make_unique<C>(cfg.*kSection);
 }
 
+// 'aim' drives behind the safety layer, which predicts the human drivers around it.
+std::unique_ptr<Controller> make_aim(const ControlConfig& cfg) {
+  return std::make_unique<AimController>(cfg.aim, cfg.guard, cfg.human);
+}
+
 }  // namespace
 
 const std::vector<RuleControllerEntry>& rule_controllers() {
@@ -43,12 +48,27 @@ const std::vector<RuleControllerEntry>& rule_controllers() {
        "first come, first served (the paper's baseline): first at the line goes first"},
       {"signal", make_from<SignalController, &ControlConfig::signal>, "signal",
        "fixed-time four-phase signal with protected left turns"},
-      {"aim", make_from<AimController, &ControlConfig::aim>, "aim",
+      {"aim", make_aim, "aim guard",
        "reservation-based FCFS (Dresner & Stone): time windows in the conflict zones"},
       {"allway_stop", make_allway_stop, "",
        "all-way stop: every vehicle stops at its line; first to stop goes first"},
   };
   return table;
+}
+
+std::vector<std::string> RuleControllerEntry::sections() const {
+  std::vector<std::string> out;
+  std::string word;
+  for (const char* c = config_sections;; ++c) {
+    if (*c == ' ' || *c == '\0') {
+      if (!word.empty()) out.push_back(word);
+      word.clear();
+      if (*c == '\0') break;
+    } else {
+      word += *c;
+    }
+  }
+  return out;
 }
 
 const RuleControllerEntry* find_rule_controller(const std::string& name) {

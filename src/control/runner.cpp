@@ -3,6 +3,7 @@
 #include <chrono>
 #include <memory>
 
+#include "sacrwb/control/zone_guard.h"
 #include "sacrwb/sim/trace.h"
 
 namespace sacrwb::control {
@@ -18,6 +19,8 @@ void MixedTraffic::command(const sim::TrafficView& view, sim::CommandSink& sink)
         sink.with(mixed ? sim::CommandSink::Accept::kControlled : sim::CommandSink::Accept::kAll);
     primary_.command(view, mine);
   }
+  // The safety layer runs last, every sub-step, over every controller's commands.
+  if (ZoneGuard* guard = primary_.guard()) guard->apply(view, sink);
 }
 
 EpisodeResult run_episode(sim::Backend& backend, Controller& controller, const HumanConfig& human,

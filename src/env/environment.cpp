@@ -7,18 +7,23 @@
 namespace sacrwb::env {
 namespace {
 
-// Commands for the vehicles outside the agent set, every sub-step; agents keep theirs.
+// Commands for the vehicles outside the agent set, every sub-step; agents keep theirs, unless
+// the last word (the safety layer) changes them.
 class Background final : public sim::CommandSource {
  public:
-  explicit Background(sim::CommandSource* others) : others_(others) {}
+  Background(sim::CommandSource* others, sim::CommandSource* last_word)
+      : others_(others), last_word_(last_word) {}
   void command(const sim::TrafficView& view, sim::CommandSink& sink) override {
-    if (!others_) return;
-    sim::CommandSink uncontrolled = sink.with(sim::CommandSink::Accept::kUncontrolled);
-    others_->command(view, uncontrolled);
+    if (others_) {
+      sim::CommandSink uncontrolled = sink.with(sim::CommandSink::Accept::kUncontrolled);
+      others_->command(view, uncontrolled);
+    }
+    if (last_word_) last_word_->command(view, sink);
   }
 
  private:
   sim::CommandSource* others_;
+  sim::CommandSource* last_word_;
 };
 
 }  // namespace
@@ -87,7 +92,7 @@ const StepResult& Environment::step_commands(const std::vector<sim::Command>& co
   }
   backend_->clear_events();
   backend_->begin_decision_interval();
-  Background background(background_);
+  Background background(background_, last_word_);
   backend_->advance_decision(background);
   ++steps_;
 

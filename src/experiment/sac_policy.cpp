@@ -29,8 +29,10 @@ class SacPolicyController final : public LearnedController {
                 risk_ ? RiskModel([this](const float* x, const bool* valid, std::int64_t n) {
                   return risk_->predict(x, valid, n);
                 })
-                      : RiskModel()) {}
+                      : RiskModel()),
+        guard_(make_kinematic_guard(cfg.env.shield, cfg.control)) {}
   std::string name() const override { return "sac"; }
+  control::ZoneGuard* guard() override { return guard_.get(); }
 
   void command(const sim::TrafficView& view, sim::CommandSink& sink) override {
     const AgentBatch& batch = observe(view, sink);
@@ -43,6 +45,7 @@ class SacPolicyController final : public LearnedController {
     }
     std::vector<sim::VehicleId> ids;
     for (int i : batch.index) ids.push_back(view.vehicles()[i].id);
+    if (guard_) shield_.add_interventions(guard_->take_braked());
     shield_.apply(view, ids, batch.obs.data(), a, history_,
                   view.config().world.decision_interval_s);
     const std::int64_t dim = sac_->obs_dim();
@@ -58,11 +61,18 @@ class SacPolicyController final : public LearnedController {
 
   void begin_episode() override {
     shield_.reset_counts();
+    if (guard_) guard_->reset();
     for (sim::VehicleId id : seen_) history_.forget(id);
     seen_.clear();
   }
   std::vector<std::pair<std::string, double>> episode_metrics() const override {
-    return {{"shield_rate", shield_.rate()}};
+    std::vector<std::pair<std::string, double>> out{{"shield_rate", shield_.rate()}};
+    if (guard_) {
+      const control::ZoneGuard::Counts& c = guard_->counts();
+      out.push_back({"guard_holds", static_cast<double>(c.holds)});
+      out.push_back({"guard_cycle_breaks", static_cast<double>(c.cycle_breaks)});
+    }
+    return out;
   }
 
  private:
@@ -71,6 +81,7 @@ class SacPolicyController final : public LearnedController {
   agents::TrajectoryLog history_;
   std::vector<sim::VehicleId> seen_;
   DecisionShield shield_;
+  std::unique_ptr<control::ZoneGuard> guard_;
 };
 
 }  // namespace

@@ -6,6 +6,14 @@
 
 namespace sacrwb::experiment {
 
+std::unique_ptr<control::ZoneGuard> make_kinematic_guard(const env::ShieldConfig& shield,
+                                                         const control::ControlConfig& control) {
+  if (!shield.uses_kinematic()) return nullptr;
+  return std::make_unique<control::ZoneGuard>(
+      control::ZoneGuard::Reservations{shield.margin_s, shield.horizon_s}, control.guard,
+      control.human);
+}
+
 DecisionShield::DecisionShield(const env::ShieldConfig& cfg, double acc_max_mps2, RiskModel risk)
     : cfg_(cfg), acc_max_mps2_(acc_max_mps2), risk_(std::move(risk)) {
   cfg_.validate();
@@ -13,7 +21,6 @@ DecisionShield::DecisionShield(const env::ShieldConfig& cfg, double acc_max_mps2
     throw Error("shield.mode = \"" + std::string(env::to_string(cfg_.mode)) +
                 "\" needs the run's risk predictor (variant full or no-bias, and a full "
                 "checkpoint: an exported policy has none)");
-  if (cfg_.uses_kinematic()) kinematic_.emplace(cfg_, acc_max_mps2);
 }
 
 void DecisionShield::apply(const sim::TrafficView& view, const std::vector<sim::VehicleId>& ids,
@@ -74,15 +81,6 @@ void DecisionShield::apply(const sim::TrafficView& view, const std::vector<sim::
     commands_[k] = sim::Command::accel(acc[k]);
     recorded_[k] = changed_[k] ? static_cast<float>(acc[k] / acc_max_mps2_)
                                : std::clamp(actions[k], -1.0f, 1.0f);
-  }
-  if (kinematic_) {
-    const std::vector<env::ShieldAction> act = kinematic_->apply(view, ids, acc, interval_s);
-    for (std::size_t k = 0; k < n; ++k) {
-      if (!act[k].changed) continue;
-      commands_[k] = act[k].command;
-      recorded_[k] = static_cast<float>(act[k].acc_mps2 / acc_max_mps2_);
-      changed_[k] = 1;
-    }
   }
   decisions_ += static_cast<std::int64_t>(n);
   for (char c : changed_) interventions_ += c;

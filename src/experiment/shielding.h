@@ -1,14 +1,17 @@
 // The shield between a SAC policy's actions and the vehicles, shared by training and
 // evaluation: the risk rule on the predictor's probabilities for candidate actions (one batched
-// forward pass for every agent and candidate), then the kinematic rule (env/shield.h).
+// forward pass for every agent and candidate). The kinematic rule is the safety layer
+// (control/zone_guard.h), which the runner applies every sub-step: make_kinematic_guard.
 #pragma once
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <vector>
 
 #include "sacrwb/agents/risk.h"
+#include "sacrwb/control/zone_guard.h"
 #include "sacrwb/core/bool_buffer.h"
 #include "sacrwb/env/shield.h"
 
@@ -18,6 +21,11 @@ namespace sacrwb::experiment {
 // stub in tests.
 using RiskModel =
     std::function<std::vector<float>(const float* x, const bool* valid, std::int64_t n)>;
+
+// The safety layer for the kinematic modes (shield.mode kinematic or both), nullptr otherwise:
+// reservations widened by shield.margin_s, plans up to shield.horizon_s.
+std::unique_ptr<control::ZoneGuard> make_kinematic_guard(const env::ShieldConfig& shield,
+                                                         const control::ControlConfig& control);
 
 class DecisionShield {
  public:
@@ -46,13 +54,14 @@ class DecisionShield {
     return decisions_ ? static_cast<double>(interventions_) / static_cast<double>(decisions_) : 0.0;
   }
   void reset_counts() { decisions_ = interventions_ = 0; }
+  // Interventions of the safety layer between decisions (the kinematic rule).
+  void add_interventions(std::int64_t n) { interventions_ += n; }
 
  private:
   env::ShieldConfig cfg_;
   double acc_max_mps2_;
   RiskModel risk_;
   bool risk_ready_ = true;
-  std::optional<env::KinematicShield> kinematic_;
   std::vector<sim::Command> commands_;
   std::vector<float> recorded_;
   std::vector<char> changed_;

@@ -30,6 +30,22 @@
 namespace sacrwb::experiment {
 namespace fs = std::filesystem;
 
+namespace {
+
+// The safety layer as the environment's last word in every sub-step.
+class GuardSource final : public sim::CommandSource {
+ public:
+  explicit GuardSource(control::ZoneGuard& guard) : guard_(guard) {}
+  void command(const sim::TrafficView& view, sim::CommandSink& sink) override {
+    guard_.apply(view, sink);
+  }
+
+ private:
+  control::ZoneGuard& guard_;
+};
+
+}  // namespace
+
 TrainingEnv::TrainingEnv(const TrainConfig& cfg, sim::BackendKind backend)
     : layout(std::make_shared<const sim::Layout>(cfg.scenario.layout)),
       profile(std::make_shared<const sim::DemandProfile>(
@@ -43,6 +59,16 @@ TrainingEnv::TrainingEnv(const TrainConfig& cfg, sim::BackendKind backend)
           }),
       obs_dim(env::kBaseObsDim + (cfg.env.obs.movement_onehot ? 2 : 0)) {
   if (cfg.scenario.world.rv_rate < 1.0) env.set_background(&human);
+  guard = make_kinematic_guard(cfg.env.shield, cfg.control);
+  if (guard) {
+    guard_source = std::make_unique<GuardSource>(*guard);
+    env.set_last_word(guard_source.get());
+  }
+}
+
+void TrainingEnv::reset(std::uint64_t seed) {
+  if (guard) guard->reset();
+  env.reset(seed);
 }
 
 namespace {
@@ -282,7 +308,7 @@ class SacTraining {
 
   // One episode; returns this rank's sums (world metrics included).
   EpisodeTotals run_episode(std::int64_t ep) {
-    env_.reset(derive_seed(seed_, 10000 + static_cast<std::uint64_t>(ep)));
+    training_.reset(derive_seed(seed_, 10000 + static_cast<std::uint64_t>(ep)));
     shield_.reset_counts();
     EpisodeTotals t;
     while (!env_.done()) {
@@ -349,6 +375,7 @@ class SacTraining {
   const env::StepResult& step_world() {
     if (!shield_.active()) return env_.step(actions_);
     shield_.set_risk_ready(risk_trained_);
+    if (training_.guard) shield_.add_interventions(training_.guard->take_braked());
     shield_.apply(env_.backend(), env_.agent_ids(), env_.observations().data(), actions_,
                   risk_ ? risk_->log() : no_history_, cfg_.scenario.world.decision_interval_s);
     return env_.step_commands(shield_.commands(), shield_.recorded());

@@ -9,6 +9,7 @@
 
 #include "process_group.h"
 #include "sacrwb/control/human.h"
+#include "sacrwb/control/zone_guard.h"
 #include "sacrwb/core/training_log.h"
 #include "sacrwb/env/environment.h"
 #include "sacrwb/experiment/train.h"
@@ -21,9 +22,14 @@ namespace sacrwb::experiment {
 // profile, seeded per episode, with 'human' driving the vehicles the learner does not.
 struct TrainingEnv {
   TrainingEnv(const TrainConfig& cfg, sim::BackendKind backend);
+  // Starts an episode: the environment's next world, and the safety layer's empty table.
+  void reset(std::uint64_t seed);
   std::shared_ptr<const sim::Layout> layout;
   std::shared_ptr<const sim::DemandProfile> profile;
   control::HumanController human;
+  // The kinematic shield modes' safety layer, applied last in every sub-step; null otherwise.
+  std::unique_ptr<control::ZoneGuard> guard;
+  std::unique_ptr<sim::CommandSource> guard_source;
   env::Environment env;
   int obs_dim;
 };

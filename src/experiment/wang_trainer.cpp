@@ -70,7 +70,7 @@ TrainSummary train_wang(const RunSetup& run, const TrainOptions& o) {
   for (std::int64_t ep = first_episode; ep < cfg.train.episodes; ++ep) {
     const double ep_start = wall_now();
     const std::int64_t ep_steps0 = env_steps;
-    env.reset(derive_seed(seed, 10000 + static_cast<std::uint64_t>(ep)));
+    training.reset(derive_seed(seed, 10000 + static_cast<std::uint64_t>(ep)));
     double reward_sum = 0, loss_sum = 0;
     std::int64_t transitions = 0, outcomes = 0, conflicts = 0, updates = 0;
     while (!env.done()) {

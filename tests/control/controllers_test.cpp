@@ -211,9 +211,9 @@ TEST(RuleControllers, ConfigSectionsAreThoseOfControlConfig) {
     sections.insert(k.key.substr(0, k.key.find('.')));
   std::set<std::string> named;
   for (const RuleControllerEntry& e : rule_controllers())
-    if (*e.config_section) {
-      EXPECT_TRUE(sections.count(e.config_section)) << e.name << " reads " << e.config_section;
-      named.insert(e.config_section);
+    for (const std::string& section : e.sections()) {
+      EXPECT_TRUE(sections.count(section)) << e.name << " reads " << section;
+      named.insert(section);
     }
   EXPECT_EQ(named, sections) << "a section of ControlConfig that no controller reads";
 }

@@ -78,82 +78,15 @@ TEST(ShieldConfigTest, LoadsModesAndRejectsUnknownOnes) {
       ConfigError);
   EXPECT_THROW(config::parse_enum("shield.mode", "sometimes", kShieldModes), ConfigError);
   bad.margin_s = -1.0;  // set in code: caught at the API boundary
-  EXPECT_THROW(KinematicShield(bad, kAccMax_mps2), ConfigError);
+  EXPECT_THROW(bad.validate(), ConfigError);
 }
 
-// ---- Kinematic shield --------------------------------------------------------------------
+// ---- Scenes ------------------------------------------------------------------------------
 
 sim::ScenarioConfig empty_scenario() {
   sim::ScenarioConfig cfg;
   cfg.demand.profile = "none";
   return cfg;
-}
-
-ShieldConfig kinematic() {
-  ShieldConfig cfg;
-  cfg.mode = ShieldMode::kKinematic;
-  return cfg;
-}
-
-// The controller's agents as the environment forms them: driven vehicles in the control zone.
-std::vector<sim::VehicleId> agents_of(const sim::TrafficView& view) {
-  std::vector<sim::VehicleId> out;
-  for (const sim::ObservedVehicle& v : view.vehicles())
-    if (v.rl && v.in_control_zone(view.config().layout.control_distance_m)) out.push_back(v.id);
-  std::sort(out.begin(), out.end());
-  return out;
-}
-
-struct DriveResult {
-  int collisions = 0;
-  int crossed = 0;
-  int interventions = 0;
-  int changed_while_stoppable = 0;  // holds of agents that would not have committed
-};
-
-// Ground truth for "commits", from the simulator itself: on a copy of the world, drive the
-// proposals for one interval; could the vehicle then still stop before its line?
-bool stoppable_after_proposals(const sim::World& world, const std::vector<sim::VehicleId>& agents,
-                               const std::vector<double>& proposed, sim::VehicleId id) {
-  sim::World probe = world;
-  sim::CommandSink sink = probe.command_sink();
-  for (std::size_t k = 0; k < agents.size(); ++k)
-    sink.set(probe.index_of(agents[k]), sim::Command::accel(proposed[k]));
-  sim::HeldCommands held;
-  probe.advance_decision(held);
-  const sim::ObservedVehicle& v = probe.vehicles()[probe.index_of(id)];
-  const double stop_m = v.speed_mps * v.speed_mps / (2.0 * probe.config().idm.b_comfort_mps2);
-  return !v.crossed && stop_m + units::kHoldJamGap_m <= -v.d_m;
-}
-
-// Every agent proposes full throttle at every decision; the shield (if any) may replace it.
-DriveResult drive_full_throttle(sim::World& world, const KinematicShield* shield, int decisions) {
-  DriveResult run;
-  sim::HeldCommands held;
-  const double interval = world.config().world.decision_interval_s;
-  for (int step = 0; step < decisions; ++step) {
-    const std::vector<sim::VehicleId> agents = agents_of(world);
-    const std::vector<double> proposed(agents.size(), kFullThrottle_mps2);
-    std::vector<ShieldAction> actions;
-    if (shield) {
-      actions = shield->apply(world, agents, proposed, interval);
-    } else {
-      for (double a : proposed) actions.push_back({sim::Command::accel(a), a, false});
-    }
-    for (std::size_t k = 0; k < agents.size(); ++k) {
-      if (!actions[k].changed) continue;
-      ++run.interventions;
-      if (stoppable_after_proposals(world, agents, proposed, agents[k]))
-        ++run.changed_while_stoppable;
-    }
-    sim::CommandSink sink = world.command_sink();
-    for (std::size_t k = 0; k < agents.size(); ++k)
-      sink.set(world.index_of(agents[k]), actions[k].command);
-    world.advance_decision(held);
-  }
-  run.collisions = static_cast<int>(world.events().collisions.size());
-  run.crossed = static_cast<int>(world.events().crossed.size());
-  return run;
 }
 
 // South and West straight at 8 m/s, placed so that at full throttle they reach the middle of
@@ -165,106 +98,6 @@ void spawn_conflicting_pair(sim::World& world) {
   constexpr double kSouthStart_m = -28.0, kSpeed_mps = 8.0;
   world.spawn({kSouthStraight, kSouthStart_m, kSpeed_mps});
   world.spawn({kWestStraight, kSouthStart_m + west_ahead_m, kSpeed_mps});
-}
-
-constexpr int kDecisions = 30;
-
-TEST(KinematicShield, ScriptedPairCollidesWithoutShield) {
-  sim::World world(empty_scenario(), 1);
-  spawn_conflicting_pair(world);
-  const DriveResult run = drive_full_throttle(world, nullptr, kDecisions);
-  EXPECT_GE(run.collisions, 1) << "the scripted pair is no real conflict";
-}
-
-TEST(KinematicShield, ScriptedPairHoldsOneAndBothCrossSafely) {
-  // Also without in-box yielding, the simulator's own last line of defence.
-  for (const bool in_box_yielding : {true, false}) {
-    sim::ScenarioConfig sc = empty_scenario();
-    sc.world.in_box_yielding = in_box_yielding;
-    sim::World world(sc, 1);
-    spawn_conflicting_pair(world);
-    const KinematicShield shield(kinematic(), kAccMax_mps2);
-    const DriveResult run = drive_full_throttle(world, &shield, kDecisions);
-    SCOPED_TRACE(in_box_yielding ? "with in-box yielding" : "without in-box yielding");
-    EXPECT_EQ(run.collisions, 0);
-    EXPECT_GE(run.interventions, 1);
-    EXPECT_EQ(run.changed_while_stoppable, 0);
-    EXPECT_EQ(run.crossed, 2);
-  }
-}
-
-TEST(KinematicShield, LoneAgentIsNeverChanged) {
-  const KinematicShield shield(kinematic(), kAccMax_mps2);
-  for (const double d_m : {-29.0, -15.0, -8.0, -0.5})
-    for (const double speed : {0.0, 5.0, 10.0}) {
-      sim::World world(empty_scenario(), 1);
-      const sim::VehicleId id = world.spawn({kSouthStraight, d_m, speed});
-      for (const double acc : {kFullThrottle_mps2, 0.0, -kAccMax_mps2}) {
-        const auto actions = shield.apply(world, {id}, {acc}, 1.0);
-        ASSERT_EQ(actions.size(), 1u);
-        EXPECT_FALSE(actions[0].changed) << "d " << d_m << " v " << speed << " a " << acc;
-        EXPECT_EQ(actions[0].command.kind, sim::Command::Kind::kAccel);
-        EXPECT_DOUBLE_EQ(actions[0].command.acc_mps2, acc);
-        EXPECT_DOUBLE_EQ(actions[0].acc_mps2, acc);
-      }
-    }
-}
-
-TEST(KinematicShield, HoldsAgentWhileFoeOccupiesSharedZone) {
-  const KinematicShield shield(kinematic(), kAccMax_mps2);
-  for (const double foe_speed : {0.0, 2.0}) {
-    sim::World world(empty_scenario(), 1);
-    const sim::ConflictZone* z = world.layout().zone(kSouthStraight, kWestStraight);
-    ASSERT_NE(z, nullptr);
-    const sim::VehicleId ego = world.spawn({kSouthStraight, -0.5, 0.0});
-    world.spawn({kWestStraight, 0.5 * (z->other_begin_m + z->other_end_m), foe_speed, false});
-    const auto actions = shield.apply(world, {ego}, {kFullThrottle_mps2}, 1.0);
-    EXPECT_TRUE(actions[0].changed) << "foe speed " << foe_speed;
-    EXPECT_EQ(actions[0].command.kind, sim::Command::Kind::kHold);
-    EXPECT_DOUBLE_EQ(actions[0].acc_mps2, 0.0);  // already standing at the line
-  }
-}
-
-TEST(KinematicShield, AgentThatCannotStopAnyMoreIsLeftAlone) {
-  sim::World world(empty_scenario(), 1);
-  const sim::ConflictZone* z = world.layout().zone(kSouthStraight, kWestStraight);
-  // 3 m out at 10 m/s needs 10 m at b = 5 m/s^2: a hold would only stop it inside the box.
-  const sim::VehicleId ego = world.spawn({kSouthStraight, -3.0, 10.0});
-  world.spawn({kWestStraight, 0.5 * (z->other_begin_m + z->other_end_m), 0.0, false});
-  const KinematicShield shield(kinematic(), kAccMax_mps2);
-  const auto actions = shield.apply(world, {ego}, {kFullThrottle_mps2}, 1.0);
-  EXPECT_FALSE(actions[0].changed);
-  EXPECT_EQ(actions[0].command.kind, sim::Command::Kind::kAccel);
-}
-
-TEST(KinematicShield, HeldAgentRecordsDecelerationToTheLine) {
-  sim::World world(empty_scenario(), 1);
-  const sim::ConflictZone* z = world.layout().zone(kSouthStraight, kWestStraight);
-  const sim::VehicleId ego = world.spawn({kSouthStraight, -10.5, 5.0});
-  world.spawn({kWestStraight, 0.5 * (z->other_begin_m + z->other_end_m), 0.0, false});
-  const KinematicShield shield(kinematic(), kAccMax_mps2);
-  const auto actions = shield.apply(world, {ego}, {kFullThrottle_mps2}, 1.0);
-  ASSERT_TRUE(actions[0].changed);
-  // v^2 / (2 (10.5 m - 0.5 m jam gap)) = 25 / 20.
-  EXPECT_NEAR(actions[0].acc_mps2, -1.25, 1e-12);
-}
-
-TEST(KinematicShield, OnlyOneOfTwoAgentsStoppedAtTheirLinesGoes) {
-  sim::World world(empty_scenario(), 1);
-  const sim::VehicleId south = world.spawn({kSouthStraight, -0.5, 0.0});
-  const sim::VehicleId west = world.spawn({kWestStraight, -0.5, 0.0});
-  const KinematicShield shield(kinematic(), kAccMax_mps2);
-  const auto actions =
-      shield.apply(world, {south, west}, {kFullThrottle_mps2, kFullThrottle_mps2}, 1.0);
-  const int changed = static_cast<int>(actions[0].changed) + static_cast<int>(actions[1].changed);
-  EXPECT_EQ(changed, 1);
-  EXPECT_FALSE(actions[0].changed);  // equal distance: the lower id goes first
-  EXPECT_EQ(actions[1].command.kind, sim::Command::Kind::kHold);
-
-  const DriveResult run = drive_full_throttle(world, &shield, kDecisions);
-  EXPECT_EQ(run.collisions, 0);
-  EXPECT_EQ(run.crossed, 2);
-  EXPECT_EQ(run.changed_while_stoppable, 0);
 }
 
 // ---- Outcome credit ----------------------------------------------------------------------

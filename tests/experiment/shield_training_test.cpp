@@ -193,9 +193,19 @@ TEST(ShieldTraining, BothHoldsOneOfAScriptedConflictingPair) {
       return std::vector<float>(static_cast<std::size_t>(n), 0.0f);
     };
     DecisionShield shield(cfg, 3.0, never_risky);
+    // The kinematic rule is the safety layer, the last word in every sub-step.
+    const std::unique_ptr<control::ZoneGuard> guard =
+        make_kinematic_guard(cfg, control::ControlConfig{});
+    ASSERT_EQ(guard != nullptr, shielded);
+    struct LastWord final : sim::CommandSource {
+      control::ZoneGuard* guard;
+      void command(const sim::TrafficView& view, sim::CommandSink& sink) override {
+        if (guard) guard->apply(view, sink);
+      }
+    } last_word;
+    last_word.guard = guard.get();
     agents::TrajectoryLog log(10, 98);
     const std::vector<float> obs(2 * 98, 0.0f);
-    sim::HeldCommands held;
     int crossed = 0;
     for (int step = 0; step < 30; ++step) {
       std::vector<sim::VehicleId> ids;
@@ -204,13 +214,14 @@ TEST(ShieldTraining, BothHoldsOneOfAScriptedConflictingPair) {
       std::vector<float> full(ids.size(), 1.0f);
       sim::CommandSink sink = world.command_sink();
       if (shielded) {
+        shield.add_interventions(guard->take_braked());
         shield.apply(world, ids, obs.data(), full, log, 1.0);
         for (std::size_t k = 0; k < ids.size(); ++k)
           sink.set(world.index_of(ids[k]), shield.commands()[k]);
       } else {
         for (sim::VehicleId id : ids) sink.set(world.index_of(id), sim::Command::accel(3.0));
       }
-      world.advance_decision(held);
+      world.advance_decision(last_word);
       crossed = static_cast<int>(world.events().crossed.size());
     }
     const auto collisions = world.events().collisions.size();

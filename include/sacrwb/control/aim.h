@@ -3,52 +3,49 @@
 // at every decision step, for the time windows its planned trajectory (IDM from its current
 // speed toward v_max, behind its leader as that leader moves now: TrafficView::leader) spends
 // in each of its conflict zones, widened by a safety buffer. A request that overlaps no granted
-// window of a conflicting movement is granted and the vehicle drives through on it; a rejected
-// one holds toward the line and asks again. Granted windows of one zone never overlap, and
-// movements that merge into one exit lane are kept IDM's desired headway apart.
+// window of a conflicting movement, and that no human driver may cut into, is granted and the
+// vehicle drives through on it; a rejected one holds toward the line and asks again. The
+// reservation table is the safety layer's (control/zone_guard.h), which also keeps the
+// vehicles clear of human drivers every sub-step.
 #pragma once
 
-#include <array>
-#include <unordered_map>
-#include <vector>
-
 #include "sacrwb/control/controller.h"
+#include "sacrwb/control/zone_guard.h"
 
 namespace sacrwb::control {
 
 class AimController final : public Controller {
  public:
-  struct Window {
-    sim::MovementId other;   // the zone shared with this movement
-    double t_in_s, t_out_s;  // front enters / leaves its interval of the zone
-  };
-  struct Reservation {
-    sim::VehicleId id;
-    sim::MovementId movement;
-    std::vector<Window> windows;
-  };
+  using Window = ZoneGuard::Window;
+  using Reservation = ZoneGuard::Reservation;
 
-  explicit AimController(const AimConfig& cfg = {}) : cfg_(cfg) {}
+  explicit AimController(const AimConfig& cfg = {}, const GuardConfig& guard = {},
+                         const HumanConfig& human = {})
+      : cfg_(cfg), guard_({cfg.buffer_s, cfg.max_plan_s}, guard, human) {}
   std::string name() const override { return "aim"; }
   void command(const sim::TrafficView& view, sim::CommandSink& sink) override;
+  ZoneGuard* guard() override { return &guard_; }
+  // A new episode: vehicle ids start again, so the table starts empty.
+  void begin_episode() override { guard_.reset(); }
+  std::vector<std::pair<std::string, double>> episode_metrics() const override;
 
-  // The windows vehicle `index` would occupy if it drove on from now (exposed for tests).
-  std::vector<Window> plan(const sim::TrafficView& view, int index) const;
-  // True when the windows (widened by the buffer) overlap no granted window of a foe.
-  bool fits(sim::MovementId m, const std::vector<Window>& windows) const;
-  // Grants the request when it fits; the reservation table's only way in.
-  bool try_grant(sim::VehicleId id, sim::MovementId m, std::vector<Window> windows);
-  const std::unordered_map<sim::VehicleId, Reservation>& granted() const { return granted_; }
+  // The reservation table and planner (exposed for tests).
+  std::vector<ZoneGuard::Window> plan(const sim::TrafficView& view, int index) const {
+    return guard_.plan(view, index).windows;
+  }
+  bool fits(sim::MovementId m, const std::vector<ZoneGuard::Window>& windows) const {
+    return guard_.fits(m, windows);
+  }
+  bool try_grant(sim::VehicleId id, sim::MovementId m, std::vector<ZoneGuard::Window> windows) {
+    return guard_.try_grant(id, m, std::move(windows));
+  }
+  const std::map<sim::VehicleId, ZoneGuard::Reservation>& granted() const {
+    return guard_.granted();
+  }
 
  private:
-  std::vector<Window> simulate(const sim::TrafficView& view, int index, bool behind_leader) const;
-  // Extra separation between movements that merge into one exit lane, s: the follower must
-  // keep IDM's desired gap (s0 + v T) behind the leader after the merge, or it brakes inside
-  // the box, behind its reserved windows. Set from the layout on the first command.
-  std::array<std::array<double, sim::kNumMovements>, sim::kNumMovements> merge_headway_s_{};
-  bool merge_headway_set_ = false;
   AimConfig cfg_;
-  std::unordered_map<sim::VehicleId, Reservation> granted_;
+  ZoneGuard guard_;
 };
 
 }  // namespace sacrwb::control

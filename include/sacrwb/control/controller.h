@@ -15,12 +15,38 @@
 
 namespace sacrwb::control {
 
-// Gap-acceptance parameters of the 'human' controller.
+class ZoneGuard;
+
+// Human drivers: all alike (today's model and the paper's tables), or each with its own
+// critical gap and reaction time drawn from bounded distributions.
+enum class DriverMix : std::uint8_t { kIdentical, kHeterogeneous };
+inline constexpr config::EnumNames<DriverMix, 2> kDriverMixes{
+    {{DriverMix::kIdentical, "identical"}, {DriverMix::kHeterogeneous, "heterogeneous"}}};
+
+// One driver's parameters of the human rule.
+struct DriverTraits {
+  double critical_gap_s;  // a moving foe due at the shared zone sooner blocks entry
+  double reaction_s;      // time stopped at the line before it may go
+};
+
+// Gap-acceptance parameters of the 'human' controller. Heterogeneous drivers draw each trait
+// from a symmetric triangular distribution on [min, max] (mode at the midpoint: the mean of
+// the default critical gap range is the identical drivers' 3.0 s).
 struct HumanConfig {
-  double critical_gap_s = 3.0;      // a moving foe arriving at the shared zone sooner blocks entry
+  double critical_gap_s = 3.0;      // identical drivers' critical gap
   double braking_decel_mps2 = 0.5;  // a foe decelerating harder is taken to be stopping
+  DriverMix drivers = DriverMix::kIdentical;
+  double critical_gap_min_s = 2.0, critical_gap_max_s = 4.0;  // heterogeneous
+  double reaction_min_s = 0.5, reaction_max_s = 1.5;          // heterogeneous; identical: 0
 
   void visit(config::Visitor& v);
+  void validate() const;
+  // The traits that make a driver enter soonest (smallest gap and reaction time) and latest.
+  DriverTraits most_aggressive() const;
+  DriverTraits most_cautious() const;
+  // The traits of the driver whose seeded coin is `tiebreak` (a hash of the coin gives the
+  // draws, so they add none to a backend's random stream).
+  DriverTraits traits(double tiebreak) const;
 };
 
 // Fixed-time signal: four phases (N/S straight, N/S left, E/W straight, E/W left). Default
@@ -46,8 +72,19 @@ struct AimConfig {
   void visit(config::Visitor& v);
 };
 
+// The safety layer around human drivers (control/zone_guard.h), shared by every controller that
+// drives behind it. Its buffer covers what a human driver's predicted occupancy cannot: a
+// driver inside the box slows down behind a leader or yields to a foe.
+struct GuardConfig {
+  double human_buffer_s = 1.0;
+
+  void visit(config::Visitor& v);
+  void validate() const;
+};
+
 struct ControlConfig {
   HumanConfig human;
+  GuardConfig guard;
   SignalConfig signal;
   AimConfig aim;
   void visit(config::Visitor& v);
@@ -62,17 +99,22 @@ class Controller : public sim::CommandSource {
   // backend's metrics in `eval`; counted from the last begin_episode().
   virtual void begin_episode() {}
   virtual std::vector<std::pair<std::string, double>> episode_metrics() const { return {}; }
+  // The safety layer this controller drives behind (control/zone_guard.h), run last in every
+  // sub-step by the runner; nullptr: none.
+  virtual ZoneGuard* guard() { return nullptr; }
 };
 
 // ---- Registry of rule controllers --------------------------------------------------------
 
-// One registered rule controller: the name `--controller` takes, how to make it, the section of
-// ControlConfig it reads, and one line for help texts.
+// One registered rule controller: the name `--controller` takes, how to make it, the sections
+// of ControlConfig it reads, and one line for help texts.
 struct RuleControllerEntry {
   const char* name;
   std::unique_ptr<Controller> (*make)(const ControlConfig& cfg);
-  const char* config_section;  // "human", "signal", "aim", ...; "" when it reads none
+  const char* config_sections;  // "human", "aim guard", ... (space-separated); "" when none
   const char* help;
+  // config_sections split at the spaces.
+  std::vector<std::string> sections() const;
 };
 
 // Every rule controller, in the order help texts and error messages list them.
@@ -96,7 +138,9 @@ void for_each_lane(const sim::TrafficView& view, sim::CommandSink& sink, Decide&
 
 // True while a foe vehicle of a conflicting movement occupies its side of the zone shared
 // with movement m, or is inside the box and has not yet cleared it.
-bool zone_blocked(const sim::TrafficView& view, const sim::ConflictZone& z);
+// `ignore`: a vehicle to leave out (kNoVehicle: none).
+bool zone_blocked(const sim::TrafficView& view, const sim::ConflictZone& z,
+                  sim::VehicleId ignore = sim::kNoVehicle);
 
 }  // namespace rules
 

@@ -43,8 +43,8 @@ inline const char* to_string(ShieldMode m) { return config::name_of(m, kShieldMo
 struct ShieldConfig {
   ShieldMode mode = ShieldMode::kOff;
   double risk_threshold = 0.7;  // tau: an action with collision probability P > tau is replaced
-  double margin_s = 1.0;        // added on both sides of every predicted zone occupancy
-  double horizon_s = 15.0;      // how far ahead zone occupancy is predicted
+  double margin_s = 1.0;        // kinematic: buffer on both sides of every reserved window
+  double horizon_s = 15.0;      // kinematic: a plan must clear its zones within this
 
   void visit(config::Visitor& v);
   void validate() const;  // ranges and choices, for values set in code

@@ -68,6 +68,9 @@ class Environment {
 
   // Drives the vehicles the controller does not drive (rv_rate < 1), every sub-step.
   void set_background(sim::CommandSource* others) { background_ = others; }
+  // Runs last in every sub-step over every vehicle's command (the safety layer of the
+  // kinematic shield modes); nullptr: none.
+  void set_last_word(sim::CommandSource* last) { last_word_ = last; }
 
   sim::Backend& backend() { return *backend_; }
   const EnvConfig& config() const { return cfg_; }
@@ -81,6 +84,7 @@ class Environment {
   std::unique_ptr<sim::Backend> backend_;
   std::unique_ptr<ObservationBuilder> builder_;
   sim::CommandSource* background_ = nullptr;
+  sim::CommandSource* last_word_ = nullptr;
   std::int64_t steps_ = 0;
 
   std::vector<sim::VehicleId> agents_;

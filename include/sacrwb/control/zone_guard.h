@@ -1,0 +1,119 @@
+// The one safety layer between controllers and the vehicles they drive: who may occupy which
+// conflict zone when (docs/safety.md). It runs last in every simulation sub-step, after every
+// controller and the 'human' model have written their commands, so no controlled vehicle's
+// passage bypasses it:
+//  - Controlled vehicles hold reservations: the time windows their planned trajectory spends in
+//    each conflict zone. Windows of conflicting controlled movements never overlap (widened by
+//    a buffer; movements merging into one exit lane also keep IDM's desired headway).
+//  - Human drivers hold none. A controlled vehicle may pass its last point of stopping before
+//    the line only if no human driver may enter one of its zones before it clears it, under
+//    the human rule (control/human.h) with the most aggressive parameters the drivers'
+//    distribution allows; any tie only the seeded coin would break counts as "the human may
+//    go". Otherwise it is braked to a stop before the line.
+//  - A reservation granted early (an intersection manager asking ahead) is re-checked against
+//    the human drivers every sub-step until the vehicle commits, and withdrawn if it fails.
+//  - Wait-for cycles at the line (a controlled vehicle held for a human driver who is waiting
+//    for it, by a tie the coin broke) are detected from what is observable and broken: once
+//    the human has stood at its line longer than any driver's reaction time while its rule,
+//    with the controlled vehicle ignored, would let even the most cautious driver go.
+// The layer's whole state is a copyable struct (snapshot/restore).
+// Units: m, s, m/s, m/s^2.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <map>
+#include <vector>
+
+#include "sacrwb/control/controller.h"
+
+namespace sacrwb::control {
+
+class ZoneGuard {
+ public:
+  // Set by the controller that drives behind the layer ('aim': its own section).
+  struct Reservations {
+    double buffer_s = 0.0;     // added on both sides of every reserved window
+    double max_plan_s = 60.0;  // a plan that does not clear its zones within this is not granted
+  };
+  struct Window {
+    sim::MovementId other;   // the zone shared with this movement
+    double t_in_s, t_out_s;  // front enters / leaves its interval of the zone
+  };
+  struct Reservation {
+    sim::MovementId movement;
+    std::vector<Window> windows;
+    bool committed = false;  // past its last point of stopping: never withdrawn
+  };
+  // One sample per sub-step of a planned trajectory, from now.
+  struct Sample {
+    double t_s, d_m, v_mps, a_mps2;
+  };
+  struct Plan {
+    std::vector<Sample> fast, slow;  // free road; behind the leader and merging grants
+    std::vector<Window> windows;     // entry on the fast track, exit on the slow one
+    bool empty() const { return windows.empty() && fast.empty(); }
+  };
+  struct Counts {
+    std::int64_t grants = 0, withdrawn = 0, holds = 0, cycle_breaks = 0, forced = 0;
+  };
+  struct State {
+    std::map<sim::VehicleId, Reservation> granted;  // ordered: deterministic iteration
+    // Controlled vehicle -> the human drivers found waiting for it (ignored by its requests).
+    std::map<sim::VehicleId, std::vector<sim::VehicleId>> waited_for;
+    // Controlled vehicle -> human drivers that blocked its last request.
+    std::map<sim::VehicleId, std::vector<sim::VehicleId>> blocked_by;
+    std::vector<sim::VehicleId> braked;  // distinct vehicles braked since take_braked()
+    Counts counts;
+  };
+
+  ZoneGuard(const Reservations& reservations, const GuardConfig& cfg, const HumanConfig& human);
+
+  // Runs last in a sub-step: withdraws, grants, holds and breaks cycles (see above). Writes
+  // only commands of controlled vehicles.
+  void apply(const sim::TrafficView& view, sim::CommandSink& sink);
+
+  // Asks for a reservation for the controlled vehicle at `index` driving on from now; grants
+  // it when it fits every controlled reservation and no human driver may take a zone first.
+  bool request(const sim::TrafficView& view, int index);
+
+  // The planned trajectory of vehicle `index` and its windows (empty when longer than
+  // max_plan_s).
+  Plan plan(const sim::TrafficView& view, int index) const;
+  // True when the windows (widened by the buffer) overlap no reservation of a foe.
+  bool fits(sim::MovementId m, const std::vector<Window>& windows) const;
+  // Grants without checking humans (tests, the controlled-only table).
+  bool try_grant(sim::VehicleId id, sim::MovementId m, std::vector<Window> windows);
+  // The human drivers that may enter a zone of vehicle `index` before it clears it on `p`;
+  // empty when there are none.
+  std::vector<sim::VehicleId> humans_in_the_way(const sim::TrafficView& view, int index,
+                                                const Plan& p) const;
+
+  const std::map<sim::VehicleId, Reservation>& granted() const { return s_.granted; }
+  bool is_granted(sim::VehicleId id) const { return s_.granted.count(id) > 0; }
+  const Counts& counts() const { return s_.counts; }
+  // How many distinct controlled vehicles the layer braked since the last call (a shield's
+  // interventions over a decision interval).
+  std::int64_t take_braked();
+  void reset_counts() { s_.counts = {}; }
+
+  // Forgets every reservation (a new episode: vehicle ids start again).
+  void reset() { s_ = State{}; }
+  State snapshot() const { return s_; }
+  void restore(const State& s) { s_ = s; }
+
+ private:
+  std::vector<Sample> simulate(const sim::TrafficView& view, int index, bool behind_leader) const;
+  void set_merge_headways(const sim::TrafficView& view);
+  void forget_finished(const sim::TrafficView& view);
+  void break_cycles(const sim::TrafficView& view);
+
+  Reservations res_;
+  GuardConfig cfg_;
+  HumanConfig human_;
+  std::array<std::array<double, sim::kNumMovements>, sim::kNumMovements> merge_headway_s_{};
+  bool merge_headway_set_ = false;
+  State s_;
+};
+
+}  // namespace sacrwb::control

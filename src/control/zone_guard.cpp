@@ -1,0 +1,473 @@
+#include "sacrwb/control/zone_guard.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <string>
+
+#include "sacrwb/control/human.h"
+#include "sacrwb/core/error.h"
+#include "sacrwb/core/units.h"
+#include "sacrwb/sim/idm.h"
+#include "sacrwb/sim/stopping.h"
+
+namespace sacrwb::control {
+namespace {
+
+constexpr double kNever = std::numeric_limits<double>::infinity();
+// A vehicle the layer holds stops this far before its line: the hold's own jam gap.
+constexpr double kStopMargin_m = units::kHoldJamGap_m;
+// Room below which a braking deceleration is taken with this much room, so it stays finite.
+constexpr double kMinBrakeRoom_m = 1e-3;
+// A human driver standing at its line this much longer than any driver's reaction time, whose
+// rule would let it go but for one controlled vehicle, is waiting for that vehicle.
+constexpr double kCycleWait_s = 1.0;
+
+sim::IdmParams idm_params(const sim::ScenarioConfig& c) {
+  return {c.idm.a_max_mps2, c.idm.time_headway_s, c.idm.b_comfort_mps2, c.idm.s0_m,
+          c.world.v_max_mps};
+}
+
+// One ballistic sub-step as the simulator integrates it; returns the distance driven.
+double integrate(double& speed, double a, double dt, double v_max) {
+  const double v0 = speed;
+  double v1 = v0 + a * dt;
+  if (v1 <= 0.0) {
+    speed = 0.0;
+    return a < 0 ? v0 * v0 / (-2.0 * a) : 0.0;
+  }
+  v1 = std::min(v1, v_max);
+  speed = v1;
+  return 0.5 * (v0 + v1) * dt;
+}
+
+// A vehicle at speed_mps and box coordinate d_m can still stop kStopMargin_m before its line
+// braking at b_mps2.
+bool can_stop(double speed_mps, double d_m, double b_mps2) {
+  return sim::stopping_distance_m(speed_mps, b_mps2) <= std::max(0.0, -d_m - kStopMargin_m);
+}
+
+struct Occupancy {
+  double enter_s, leave_s;  // absolute times; leave_s may be kNever
+};
+
+bool overlaps(double t_in, double t_out, const Occupancy& o, double buffer_s) {
+  return t_in - buffer_s < o.leave_s && o.enter_s - buffer_s < t_out;
+}
+
+// Where a human driver that is moving on (past its line, or released, or unable to stop) may
+// be: at constant speed, or speeding up as IDM does on a free road; standing inside the box,
+// for as long as can be seen. nullopt when it is past the zone.
+std::optional<Occupancy> moving_occupancy(const sim::ObservedVehicle& h, double begin_m,
+                                          double end_m, double now_s, const sim::IdmParams& idm,
+                                          double dt, double max_plan_s) {
+  if (h.d_m >= end_m) return std::nullopt;
+  // Standing: it may stay as long as can be seen (a released driver may not have started).
+  if (h.speed_mps < units::kStoppedSpeed_mps) {
+    if (h.d_m >= begin_m) return Occupancy{now_s, kNever};
+  }
+  std::optional<Occupancy> out;
+  if (h.speed_mps >= units::kStoppedSpeed_mps)
+    out = Occupancy{now_s + std::max(0.0, (begin_m - h.d_m) / h.speed_mps),
+                    now_s + (end_m - h.d_m) / h.speed_mps};
+  double d = h.d_m, speed = h.speed_mps, t = 0.0, enter = d >= begin_m ? 0.0 : -1.0;
+  while (d < end_m && t < max_plan_s) {
+    const double a = sim::idm_free(idm, speed);
+    d += integrate(speed, a, dt, idm.v0_mps);
+    t += dt;
+    if (enter < 0 && d >= begin_m) enter = t;
+  }
+  if (enter >= 0) {
+    const double leave = d >= end_m && h.speed_mps >= units::kStoppedSpeed_mps ? now_s + t : kNever;
+    const Occupancy free_road{now_s + enter, leave};
+    if (!out) return free_road;
+    out->enter_s = std::min(out->enter_s, free_road.enter_s);
+    out->leave_s = std::max(out->leave_s, free_road.leave_s);
+  }
+  return out;
+}
+
+bool contains(const std::vector<sim::VehicleId>& ids, sim::VehicleId id) {
+  return std::find(ids.begin(), ids.end(), id) != ids.end();
+}
+
+}  // namespace
+
+ZoneGuard::ZoneGuard(const Reservations& reservations, const GuardConfig& cfg,
+                     const HumanConfig& human)
+    : res_(reservations), cfg_(cfg), human_(human) {
+  human_.validate();
+  cfg_.validate();
+  if (!(res_.buffer_s >= 0.0))
+    throw Error("ZoneGuard: buffer_s must be >= 0, got " + std::to_string(res_.buffer_s));
+  if (!(res_.max_plan_s > 0.0))
+    throw Error("ZoneGuard: max_plan_s must be > 0, got " + std::to_string(res_.max_plan_s));
+}
+
+void ZoneGuard::set_merge_headways(const sim::TrafficView& view) {
+  if (merge_headway_set_) return;
+  const sim::ScenarioConfig& c = view.config();
+  const double headway_s = c.idm.time_headway_s + c.idm.s0_m / c.world.v_max_mps;
+  for (int a = 0; a < sim::kNumMovements; ++a)
+    for (int b = 0; b < sim::kNumMovements; ++b)
+      merge_headway_s_[a][b] =
+          a != b && view.layout().route(a).exit_link == view.layout().route(b).exit_link ? headway_s
+                                                                                         : 0.0;
+  merge_headway_set_ = true;
+}
+
+std::vector<ZoneGuard::Sample> ZoneGuard::simulate(const sim::TrafficView& view, int index,
+                                                   bool behind_leader) const {
+  const sim::ScenarioConfig& c = view.config();
+  const sim::ObservedVehicle& v = view.vehicles()[index];
+  const sim::IdmModel idm(idm_params(c));
+  const double dt = c.world.dt_s;
+  double last_end = 0;
+  for (const auto& z : view.layout().zones(v.movement)) last_end = std::max(last_end, z.end_m);
+  // Replays the simulator's own integration (IDM), optionally behind the current leader
+  // extrapolated at its current speed, and behind every granted vehicle of a movement that
+  // merges into the same exit lane once it is on that lane ahead (the world makes it the
+  // leader then, and its IDM interaction slows this vehicle behind its windows).
+  double d = v.d_m, speed = v.speed_mps, t = view.time_s();
+  const sim::Leader leader = view.leader(index);
+  double gap = behind_leader ? leader.gap_m : sim::kNoLeaderGap_m;
+  const double lead_speed = leader.speed_mps;
+  struct MergeLeader {
+    double exit_pos_m, speed_mps, length_m;  // exit_pos_m: front's position past the exit start
+  };
+  std::vector<MergeLeader> merging;
+  if (behind_leader)
+    for (const auto& [id, r] : s_.granted) {
+      const int k = view.index_of(id);
+      if (merge_headway_s_[v.movement][r.movement] <= 0.0 || k < 0) continue;
+      const sim::ObservedVehicle& u = view.vehicles()[k];
+      merging.push_back(
+          {u.pos_m - view.layout().route(u.movement).exit_start_m, u.speed_mps, u.length_m});
+    }
+  double exit_pos = v.pos_m - view.layout().route(v.movement).exit_start_m;
+  std::vector<Sample> out{{t, d, speed, v.acc_mps2}};
+  while (d < last_end) {
+    if (t - view.time_s() > res_.max_plan_s) return {};
+    double gap_now = gap, speed_ahead = lead_speed;
+    for (const MergeLeader& u : merging) {
+      const double front = u.exit_pos_m + u.speed_mps * (t - view.time_s());
+      const double g = front - u.length_m - exit_pos;
+      if (front >= 0.0 && front > exit_pos && g < gap_now) {
+        gap_now = g;
+        speed_ahead = u.speed_mps;
+      }
+    }
+    const double a = std::clamp(idm.accel(speed, gap_now, speed_ahead), -c.idm.emergency_decel_mps2,
+                                c.idm.a_max_mps2);
+    double v1 = std::min(std::max(speed + a * dt, 0.0), c.world.v_max_mps);
+    const double dist = 0.5 * (speed + v1) * dt;
+    if (gap < sim::kNoLeaderGap_m) gap += lead_speed * dt - dist;
+    d += dist;
+    exit_pos += dist;
+    const double applied = (v1 - speed) / dt;
+    speed = v1;
+    t += dt;
+    out.push_back({t, d, speed, applied});
+  }
+  return out;
+}
+
+ZoneGuard::Plan ZoneGuard::plan(const sim::TrafficView& view, int index) const {
+  // Earliest entry: free road. Latest exit: behind the leader as if it kept its current speed
+  // (a granted leader never slows down: it drives free on its own reservation).
+  Plan p;
+  p.fast = simulate(view, index, false);
+  p.slow = simulate(view, index, true);
+  if (p.fast.empty() || p.slow.empty()) return {};
+  const auto& zones = view.layout().zones(view.vehicles()[index].movement);
+  const double now = view.time_s();
+  auto first_reach = [](const std::vector<Sample>& track, double at_m) {
+    for (std::size_t k = 1; k < track.size(); ++k)
+      if (track[k - 1].d_m < at_m && track[k].d_m >= at_m) return track[k].t_s;
+    return -1.0;
+  };
+  for (const auto& z : zones) {
+    double t_in = first_reach(p.fast, z.begin_m), t_out = first_reach(p.slow, z.end_m);
+    if (t_in < 0) t_in = now;  // already inside at the start
+    if (t_out < 0) t_out = p.slow.back().t_s;
+    p.windows.push_back({z.other, t_in, t_out});
+  }
+  return p;
+}
+
+bool ZoneGuard::fits(sim::MovementId m, const std::vector<Window>& windows) const {
+  for (const auto& [id, r] : s_.granted) {
+    for (const Window& w : windows) {
+      if (w.other != r.movement) continue;
+      const double buffer = res_.buffer_s + merge_headway_s_[m][r.movement];
+      for (const Window& g : r.windows)
+        if (g.other == m && w.t_in_s - buffer < g.t_out_s && g.t_in_s - buffer < w.t_out_s)
+          return false;
+    }
+  }
+  return true;
+}
+
+bool ZoneGuard::try_grant(sim::VehicleId id, sim::MovementId m, std::vector<Window> windows) {
+  if (windows.empty() || !fits(m, windows)) return false;
+  s_.granted[id] = {m, std::move(windows), false};
+  ++s_.counts.grants;
+  return true;
+}
+
+std::vector<sim::VehicleId> ZoneGuard::humans_in_the_way(const sim::TrafficView& view, int index,
+                                                         const Plan& p) const {
+  std::vector<sim::VehicleId> out;
+  const auto& vs = view.vehicles();
+  const sim::ObservedVehicle& c = vs[index];
+  const sim::ScenarioConfig& sc = view.config();
+  const sim::IdmParams idm = idm_params(sc);
+  const double b = sc.idm.b_comfort_mps2, dt = sc.world.dt_s, now = view.time_s();
+  const double control = sc.layout.control_distance_m;
+  const DriverTraits bold = human_.most_aggressive();
+  const auto waived_it = s_.waited_for.find(c.id);
+  const auto& zones = view.layout().zones(c.movement);
+
+  // Whether the human driver at `hi` is kept from going at a sample of c's plan by c itself,
+  // by the human rule (control/human.cpp): c inside the box short of clearing the zone; c
+  // stopped at its line earlier, or first by a rule that needs no coin; c moving, not braking
+  // (or unable to stop), and due at the zone within the boldest driver's critical gap.
+  auto gated = [&](const Sample& s, const sim::ConflictZone& z, int hi) {
+    if (s.d_m >= 0.0) return s.d_m < z.end_m;
+    if (c.stopped_at_line_s >= 0.0) {
+      if (vs[hi].stopped_at_line_s < 0.0) return true;  // it will stop later than c did
+      return HumanController::priority_without_coin(view, index, hi) == 1;
+    }
+    if (s.v_mps < human_rule::kMovingSpeed_mps) return false;
+    const bool cannot_stop =
+        sim::cannot_stop_before_line(s.v_mps, -s.d_m, b, human_rule::kFoeMinToLine_m);
+    const bool braking = s.a_mps2 < -human_.braking_decel_mps2;
+    if (braking && !cannot_stop) return false;
+    return (z.begin_m - s.d_m) / s.v_mps < bold.critical_gap_s;
+  };
+
+  // A human driver ahead on c's own path, not yet out of the box, may stop there (yielding, or
+  // behind its own leader) and hold c behind its windows.
+  const sim::Leader lead = view.leader(index);
+  if (const int li = view.index_of(lead.id); li >= 0 && !vs[li].rl && !vs[li].left_box)
+    out.push_back(lead.id);
+
+  for (std::size_t k = 0; k < zones.size(); ++k) {
+    const sim::ConflictZone& z = zones[k];
+    const Window& w = p.windows[k];
+    // A driver merging into c's exit lane just ahead of it slows c behind its windows, as a
+    // controlled one would: the same headway applies.
+    const double buffer_s = cfg_.human_buffer_s + merge_headway_s_[c.movement][z.other];
+    for (int hi = 0; hi < static_cast<int>(vs.size()); ++hi) {
+      const sim::ObservedVehicle& h = vs[hi];
+      if (h.rl || h.movement != z.other || h.d_m >= z.other_end_m || contains(out, h.id)) continue;
+      if (waived_it != s_.waited_for.end() && contains(waived_it->second, h.id)) continue;
+      const bool released =
+          h.in_control_zone(control) && h.command.kind == sim::Command::Kind::kFree;
+      const bool committed = !h.crossed && sim::cannot_stop_before_line(
+                                               h.speed_mps, -h.d_m, b, human_rule::kFoeMinToLine_m);
+      if (h.crossed || released || committed) {
+        const auto occ =
+            moving_occupancy(h, z.other_begin_m, z.other_end_m, now, idm, dt, res_.max_plan_s);
+        if (occ && overlaps(w.t_in_s, w.t_out_s, *occ, buffer_s)) out.push_back(h.id);
+        continue;
+      }
+      // Held before its line: it goes no sooner than it stands there for the shortest reaction
+      // time, and it needs at least the time to reach the zone from a standstill at a_max.
+      const bool at_line = h.stopped_at_line_s >= 0.0;
+      const double earliest_go =
+          at_line ? std::max(now, h.stopped_at_line_s + bold.reaction_s)
+                  : now + std::max(0.0, -h.d_m - sc.world.at_line_m) / sc.world.v_max_mps +
+                        bold.reaction_s;
+      const double from_m = at_line ? h.d_m : 0.0;
+      const double travel_s =
+          std::sqrt(2.0 * std::max(0.0, z.other_begin_m - from_m) / idm.a_max_mps2);
+      const double latest_harmless_go = w.t_out_s + buffer_s - travel_s;
+      if (earliest_go >= latest_harmless_go) continue;
+      bool free_to_go = false;
+      for (const auto* track : {&p.fast, &p.slow}) {
+        for (const Sample& s : *track) {
+          if (s.t_s < earliest_go - 1e-9) continue;
+          // Once c has cleared the zone (on this track) a driver going is no conflict of c's.
+          if (s.t_s >= latest_harmless_go || s.d_m >= z.end_m) break;
+          if (!gated(s, z, hi)) {
+            free_to_go = true;
+            break;
+          }
+        }
+        if (free_to_go) break;
+      }
+      if (free_to_go) out.push_back(h.id);
+    }
+  }
+  return out;
+}
+
+bool ZoneGuard::request(const sim::TrafficView& view, int index) {
+  set_merge_headways(view);
+  const sim::ObservedVehicle& v = view.vehicles()[index];
+  Plan p = plan(view, index);
+  if (p.windows.empty() || !fits(v.movement, p.windows)) return false;
+  std::vector<sim::VehicleId> in_way = humans_in_the_way(view, index, p);
+  if (!in_way.empty()) {
+    s_.blocked_by[v.id] = std::move(in_way);
+    return false;
+  }
+  s_.blocked_by.erase(v.id);
+  const double b = view.config().idm.b_comfort_mps2;
+  s_.granted[v.id] = {v.movement, std::move(p.windows), !can_stop(v.speed_mps, v.d_m, b)};
+  ++s_.counts.grants;
+  return true;
+}
+
+void ZoneGuard::forget_finished(const sim::TrafficView& view) {
+  const double t = view.time_s();
+  for (auto it = s_.granted.begin(); it != s_.granted.end();) {
+    double last = -1;
+    for (const Window& w : it->second.windows) last = std::max(last, w.t_out_s);
+    if (view.index_of(it->first) < 0 || last + res_.buffer_s < t)
+      it = s_.granted.erase(it);
+    else
+      ++it;
+  }
+  for (auto* table : {&s_.waited_for, &s_.blocked_by})
+    for (auto it = table->begin(); it != table->end();) {
+      const int i = view.index_of(it->first);
+      if (i < 0 || view.vehicles()[i].crossed)
+        it = table->erase(it);
+      else
+        ++it;
+    }
+}
+
+void ZoneGuard::break_cycles(const sim::TrafficView& view) {
+  const auto& vs = view.vehicles();
+  const double now = view.time_s();
+  // One at a time: a vehicle let go for a waiting human crosses before the next is.
+  if (!s_.waited_for.empty()) return;
+  const HumanController rule(human_);
+  const DriverTraits cautious = human_.most_cautious();
+  for (const auto& [cid, humans] : s_.blocked_by) {
+    const int ci = view.index_of(cid);
+    if (ci < 0) continue;
+    const sim::ObservedVehicle& c = vs[ci];
+    if (c.stopped_at_line_s < 0 || c.speed_mps >= units::kStoppedSpeed_mps) continue;
+    if (c.stopped_for_s < kCycleWait_s) continue;
+    std::vector<sim::VehicleId> waiting;
+    for (sim::VehicleId hid : humans) {
+      const int hi = view.index_of(hid);
+      if (hi < 0) continue;
+      const sim::ObservedVehicle& h = vs[hi];
+      // Held by its own rule this sub-step (the 'human' model has run) and standing.
+      const bool standing = h.command.kind == sim::Command::Kind::kHold &&
+                            h.stopped_at_line_s >= 0 && !h.crossed &&
+                            h.speed_mps < units::kStoppedSpeed_mps &&
+                            now - h.stopped_at_line_s >= cautious.reaction_s + kCycleWait_s;
+      if (!standing) break;
+      // With c left out, even the most cautious driver would go (ties with anyone else that
+      // only the coin breaks count against it): c is what it waits for.
+      HumanController::Judgement j{cautious, cid, HumanController::Judgement::CoinTie::kFoeFirst};
+      if (!rule.may_enter(view, hi, j)) break;
+      waiting.push_back(hid);
+    }
+    if (waiting.size() != humans.size() || waiting.empty()) continue;
+    s_.waited_for[cid] = std::move(waiting);
+    ++s_.counts.cycle_breaks;
+    return;
+  }
+}
+
+std::int64_t ZoneGuard::take_braked() {
+  const auto n = static_cast<std::int64_t>(s_.braked.size());
+  s_.braked.clear();
+  return n;
+}
+
+void ZoneGuard::apply(const sim::TrafficView& view, sim::CommandSink& sink) {
+  set_merge_headways(view);
+  forget_finished(view);
+  break_cycles(view);
+  const sim::ScenarioConfig& sc = view.config();
+  const double control = sc.layout.control_distance_m;
+  const double b = sc.idm.b_comfort_mps2, dt = sc.world.dt_s;
+  const sim::IdmModel idm(idm_params(sc));
+  const auto& vs = view.vehicles();
+  bool humans = false;
+  for (const auto& v : vs) humans = humans || !v.rl;
+  sim::CommandSink mine = sink.with(sim::CommandSink::Accept::kControlled);
+  // The fastest the vehicle may go this sub-step under its command (the world applies no
+  // more: a leader only lowers it).
+  auto upper_accel = [&](const sim::ObservedVehicle& v) {
+    double a = sim::idm_free(idm.p, v.speed_mps);
+    if (v.command.kind == sim::Command::Kind::kHold)
+      a = std::max(-b, idm.accel(v.speed_mps, -v.d_m, 0.0, units::kHoldJamGap_m));
+    else if (v.command.kind == sim::Command::Kind::kAccel)
+      a = std::min(a, v.command.acc_mps2);
+    return std::clamp(a, -sc.idm.emergency_decel_mps2, sc.idm.a_max_mps2);
+  };
+  auto commits_next_step = [&](const sim::ObservedVehicle& v, double a) {
+    double speed = v.speed_mps;
+    const double d1 = v.d_m + integrate(speed, a, dt, sc.world.v_max_mps);
+    return d1 >= 0.0 || !can_stop(speed, d1, b);
+  };
+  // Brakes to a stop before the line: the hold when it does that, else the constant
+  // deceleration that stops the front kStopMargin_m before the line.
+  auto brake = [&](int i) {
+    const sim::ObservedVehicle& v = vs[i];
+    if (!contains(s_.braked, v.id)) s_.braked.push_back(v.id);
+    const double hold_a = std::max(-b, idm.accel(v.speed_mps, -v.d_m, 0.0, units::kHoldJamGap_m));
+    if (!commits_next_step(v,
+                           std::clamp(hold_a, -sc.idm.emergency_decel_mps2, sc.idm.a_max_mps2))) {
+      mine.set(i, sim::Command::hold());
+      return;
+    }
+    const double room = std::max(-v.d_m - kStopMargin_m, kMinBrakeRoom_m);
+    mine.set(i, sim::Command::accel(-sim::stopping_decel_mps2(v.speed_mps, room, kMinBrakeRoom_m)));
+  };
+
+  for (int i = 0; i < static_cast<int>(vs.size()); ++i) {
+    const sim::ObservedVehicle& v = vs[i];
+    if (!v.rl || v.crossed || !v.in_control_zone(control) ||
+        v.movement >= sim::kNumControlledMovements)
+      continue;
+    auto it = s_.granted.find(v.id);
+    if (it != s_.granted.end()) {
+      Reservation& r = it->second;
+      if (!r.committed && !can_stop(v.speed_mps, v.d_m, b)) r.committed = true;
+      if (!r.committed && humans) {
+        const Plan p = plan(view, i);
+        std::vector<sim::VehicleId> in_way =
+            p.windows.empty() ? std::vector<sim::VehicleId>{} : humans_in_the_way(view, i, p);
+        if (!in_way.empty()) {
+          s_.granted.erase(it);
+          s_.blocked_by[v.id] = std::move(in_way);
+          ++s_.counts.withdrawn;
+          brake(i);
+          continue;
+        }
+      }
+      mine.set(i, sim::Command::reserved_pass());
+      continue;
+    }
+    if (!commits_next_step(v, upper_accel(v))) continue;
+    const bool head = view.lane_head(view.layout().route(v.movement).approach_link) == i;
+    if (head && request(view, i)) {
+      mine.set(i, sim::Command::reserved_pass());
+      continue;
+    }
+    if (!can_stop(v.speed_mps, v.d_m, b)) {
+      // Past its last point of stopping without a reservation (placed there, or the layer
+      // started late): it goes on, and its plan is a reservation the others respect.
+      const Plan p = plan(view, i);
+      s_.granted[v.id] = {v.movement, p.windows, true};
+      ++s_.counts.forced;
+      mine.set(i, sim::Command::reserved_pass());
+      continue;
+    }
+    brake(i);
+    ++s_.counts.holds;
+  }
+}
+
+}  // namespace sacrwb::control
