@@ -43,6 +43,11 @@ int run_eval(EvalArgs& a) {
     row.push_back({"cr_wilson_hi_pct", r.cr_wilson_hi_pct});
     row.push_back({"pooled_collisions", static_cast<double>(r.collisions)});
     row.push_back({"pooled_crossed", static_cast<double>(r.crossed)});
+    row.push_back({"pooled_arrived", static_cast<double>(r.by_movement.total_arrived())});
+    row.push_back({"pooled_service", r.by_movement.service()});
+    row.push_back({"pooled_min_movement_service", r.by_movement.min_movement_service()});
+    row.push_back({"long_wait_episodes", static_cast<double>(r.long_wait_episodes)});
+    row.push_back({"pooled_longest_wait_s", r.longest_wait_s});
     row.push_back({"seeds", static_cast<double>(r.seeds)});
     row.push_back({"episodes", static_cast<double>(r.episodes)});
     row.push_back({"steps", static_cast<double>(r.steps)});
@@ -66,6 +71,11 @@ int run_eval(EvalArgs& a) {
             << format_number(r.crossed ? 100.0 * r.collisions / r.crossed : 0.0)
             << "% (Wilson 95%: " << format_number(r.cr_wilson_lo_pct) << " to "
             << format_number(r.cr_wilson_hi_pct) << "%)\n";
+  const sim::MovementId worst = r.by_movement.worst_movement();
+  std::cout << "service, pooled: " << r.by_movement.total_crossed() << " / "
+            << r.by_movement.total_arrived() << " = " << format_number(r.by_movement.service())
+            << "; min_movement_service " << format_number(r.by_movement.min_movement_service())
+            << (worst >= 0 ? " (" + sim::movement_name(worst) + ")" : std::string()) << "\n";
   return kExitOk;
 }
 

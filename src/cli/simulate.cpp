@@ -1,4 +1,5 @@
-// `sacrwb simulate`: one controller on the built-in simulator, metrics as a table or JSON;
+// `sacrwb simulate`: one controller on the built-in simulator, metrics as a table or JSON (the
+// JSON adds the per-movement arrived_* and crossed_* counts);
 // `sacrwb config`: the documented list of every configuration key.
 #include <algorithm>
 #include <iostream>
@@ -97,12 +98,16 @@ int run_simulate(const SimulateArgs& a) {
     row.push_back({"steps", static_cast<double>(a.steps)});
     row.push_back({"seed", static_cast<double>(a.seed)});
     row.push_back({"wall_s", r.wall_s});
-    if (a.format == "json")  // one object per line, one line per controller
-      std::cout << to_json(row, {{"controller", name},
-                                 {"demand", cfg.scenario.demand.profile},
-                                 {"backend", junction.empty() ? a.backend : "sumo"},
-                                 {"layout", layout}})
+    if (a.format == "json") {  // one object per line, one line per controller
+      Row json = row;
+      const auto per_movement = r.metrics.movement_items();
+      json.insert(json.end(), per_movement.begin(), per_movement.end());
+      std::cout << to_json(json, {{"controller", name},
+                                  {"demand", cfg.scenario.demand.profile},
+                                  {"backend", junction.empty() ? a.backend : "sumo"},
+                                  {"layout", layout}})
                 << "\n";
+    }
     rows.push_back(std::move(row));
   }
   if (a.format == "table") {

@@ -156,9 +156,9 @@ std::string markdown_table(const std::vector<const EvalReport*>& rows,
   for (const EvalReport* r : rows) shielded |= shield_rate_of(*r) > 0;
   std::string md = "| " + label_column +
                    " | AQL (veh) | AWT (s) | CR (%) [Wilson 95%] | delay (s) | throughput (veh/h) "
-                   "| crossed |" +
-                   (shielded ? " shield (%) |\n|---|---|---|---|---|---|---|---|\n"
-                             : "\n|---|---|---|---|---|---|---|\n");
+                   "| crossed | min service |" +
+                   (shielded ? " shield (%) |\n|---|---|---|---|---|---|---|---|---|\n"
+                             : "\n|---|---|---|---|---|---|---|---|\n");
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const EvalReport& r = *rows[i];
     auto pm = [&](const char* key, int d) {
@@ -169,7 +169,8 @@ std::string markdown_table(const std::vector<const EvalReport*>& rows,
     md += "| " + labels[i] + " | " + pm("aql_veh", 3) + " | " + pm("awt_s", 2) + " | " +
           fixed(cr, 3) + " [" + fixed(r.cr_wilson_lo_pct, 3) + ", " + fixed(r.cr_wilson_hi_pct, 3) +
           "] | " + pm("delay_s", 2) + " | " + pm("throughput_vph", 0) + " | " +
-          std::to_string(r.crossed) + " |" +
+          std::to_string(r.crossed) + " | " + fixed(r.by_movement.min_movement_service(), 3) +
+          " |" +
           (shielded ? (shield_rate_of(r) < 0 ? std::string(" - |")
                                              : " " + fixed(100.0 * shield_rate_of(r), 1) + " |")
                     : "") +
@@ -287,7 +288,9 @@ std::vector<CompareRow> run_compare(const CompareOptions& o) {
     md << "Evaluation: " << c.seeds << " seeds from " << c.first_seed << ", " << c.steps
        << " decision steps per episode, episodes added until at least " << c.min_crossed
        << " vehicles crossed; mean ± Student-t 95% half-width across seeds, collision rate with "
-          "the Wilson 95% interval of the pooled counts.\n";
+          "the Wilson 95% interval of the pooled counts. Delay counts the vehicles still "
+          "waiting at the end too; min service is the smallest crossed / arrived over the "
+          "controlled movements, from the counts pooled over every episode.\n";
     for (std::size_t b = 0; b < tasks.size();) {
       std::size_t e = b;
       std::vector<const EvalReport*> reports;

@@ -1,9 +1,13 @@
 #include "sacrwb/experiment/evaluate.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <iomanip>
+#include <iostream>
 #include <map>
+#include <sstream>
 
 #include "sacrwb/control/runner.h"
 #include "sacrwb/core/error.h"
@@ -41,6 +45,20 @@ std::pair<double, double> wilson95(std::int64_t k, std::int64_t n) {
   const double centre = (p + z2 / (2.0 * n)) / (1.0 + z2 / n);
   const double half = z * std::sqrt(p * (1 - p) / n + z2 / (4.0 * n * n)) / (1.0 + z2 / n);
   return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+}
+
+std::string long_wait_warning(const EvalReport& r) {
+  if (r.long_wait_episodes == 0) return "";
+  std::ostringstream w;
+  const sim::MovementId worst = r.by_movement.worst_movement();
+  w << "warning: eval " << r.controller << ", " << r.layout << " layout, " << r.demand
+    << " demand: " << r.long_wait_episodes << " of " << r.seeds * r.episodes
+    << " episodes ended with vehicles not yet across the stop line " << sim::kLongWait_s
+    << " s after their arrival (" << r.long_waits << " such vehicles in all, the longest "
+    << std::fixed << std::setprecision(0) << r.longest_wait_s << " s); pooled min_movement_service "
+    << std::setprecision(3) << r.by_movement.min_movement_service();
+  if (worst >= 0) w << " (" << sim::movement_name(worst) << ")";
+  return w.str();
 }
 
 const MetricSummary& EvalReport::metric(const std::string& key) const {
@@ -130,6 +148,7 @@ EvalReport evaluate(const EvalOptions& o) {
 
   std::vector<std::string> keys;
   std::vector<std::vector<double>> sums(static_cast<std::size_t>(o.seeds));  // [seed][metric]
+  std::vector<sim::MovementCounts> seed_counts(static_cast<std::size_t>(o.seeds));
   const auto start = std::chrono::steady_clock::now();
   auto add = [&](std::int64_t s,
                  const std::pair<sim::Metrics, std::vector<std::pair<std::string, double>>>& r) {
@@ -143,6 +162,15 @@ EvalReport evaluate(const EvalOptions& o) {
     for (std::size_t i = 0; i < items.size(); ++i) row[i] += items[i].second;
     rep.collisions += m.collisions;
     rep.crossed += m.crossed;
+    rep.collisions_controlled += m.collisions_controlled;
+    rep.collisions_human += m.collisions_human;
+    seed_counts[static_cast<std::size_t>(s)] += m.by_movement;
+    rep.by_movement += m.by_movement;
+    if (m.long_waits > 0) {
+      ++rep.long_wait_episodes;
+      rep.long_waits += m.long_waits;
+    }
+    rep.longest_wait_s = std::max(rep.longest_wait_s, m.longest_wait_s);
   };
   // The first `episodes` per seed, then one more per seed per round while crossings are short.
   for (std::int64_t s = 0; s < o.seeds; ++s)
@@ -153,9 +181,15 @@ EvalReport evaluate(const EvalOptions& o) {
     ++episodes_run;
   }
   rep.episodes = episodes_run;
+  // Each seed's mean over its episodes; the service ratios from its pooled counts instead.
   std::vector<std::vector<double>> per_seed;
-  for (auto& row : sums) {
+  for (std::size_t s = 0; s < sums.size(); ++s) {
+    auto& row = sums[s];
     for (double& v : row) v /= static_cast<double>(episodes_run);
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+      if (keys[i] == "service") row[i] = seed_counts[s].service();
+      if (keys[i] == "min_movement_service") row[i] = seed_counts[s].min_movement_service();
+    }
     per_seed.push_back(row);
   }
   if (o.record_series) {
@@ -177,6 +211,12 @@ EvalReport evaluate(const EvalOptions& o) {
   const auto [lo, hi] = wilson95(rep.collisions, rep.crossed);
   rep.cr_wilson_lo_pct = 100.0 * lo;
   rep.cr_wilson_hi_pct = 100.0 * hi;
+  if (rep.long_wait_episodes > 0) {
+    // The overrides tell apart the cells of a `compare` (layout, IDM preset, rv_rate).
+    std::string cell;
+    for (const auto& set : o.overrides) cell += (cell.empty() ? " [" : ", ") + set;
+    std::cerr << long_wait_warning(rep) << (cell.empty() ? "" : cell + "]") << "\n";
+  }
   return rep;
 }
 

@@ -23,9 +23,32 @@ std::vector<std::string> split_list(const std::string& text) {
 }
 
 std::vector<std::string> eval_columns() {
-  return {"seeds",     "episodes",       "crossed",         "collisions", "cr_pct",     "cr_lo_pct",
-          "cr_hi_pct", "awt_s",          "awt_ci95",        "delay_s",    "delay_ci95", "aql_veh",
-          "aql_ci95",  "throughput_vph", "throughput_ci95", "shield_rate"};
+  return {"seeds",
+          "episodes",
+          "crossed",
+          "collisions",
+          "collisions_controlled",
+          "collisions_human",
+          "cr_pct",
+          "cr_lo_pct",
+          "cr_hi_pct",
+          "awt_s",
+          "awt_ci95",
+          "delay_s",
+          "delay_ci95",
+          "delay_crossed_s",
+          "delay_crossed_ci95",
+          "delay_human_s",
+          "delay_human_ci95",
+          "delay_controlled_s",
+          "delay_controlled_ci95",
+          "aql_veh",
+          "aql_ci95",
+          "throughput_vph",
+          "throughput_ci95",
+          "service",
+          "min_movement_service",
+          "shield_rate"};
 }
 
 double shield_rate_of(const EvalReport& r) {
@@ -37,12 +60,17 @@ double shield_rate_of(const EvalReport& r) {
 void write_eval_columns(CsvWriter& out, const EvalReport& r) {
   const double cr = r.crossed ? 100.0 * r.collisions / r.crossed : 0.0;
   out << static_cast<long long>(r.seeds) << static_cast<long long>(r.episodes)
-      << static_cast<long long>(r.crossed) << static_cast<long long>(r.collisions) << cr
-      << r.cr_wilson_lo_pct << r.cr_wilson_hi_pct;
-  for (const char* key : {"awt_s", "delay_s", "aql_veh", "throughput_vph"}) {
+      << static_cast<long long>(r.crossed) << static_cast<long long>(r.collisions)
+      << static_cast<long long>(r.collisions_controlled)
+      << static_cast<long long>(r.collisions_human) << cr << r.cr_wilson_lo_pct
+      << r.cr_wilson_hi_pct;
+  for (const char* key : {"awt_s", "delay_s", "delay_crossed_s", "delay_human_s",
+                          "delay_controlled_s", "aql_veh", "throughput_vph"}) {
     const MetricSummary& m = r.metric(key);
     out << m.mean << m.ci95;
   }
+  // Pooled over every episode: the ratio of the summed counts.
+  out << r.by_movement.service() << r.by_movement.min_movement_service();
   const double shield = shield_rate_of(r);
   if (shield >= 0)
     out << shield;

@@ -14,7 +14,7 @@ namespace sacrwb::experiment {
 // "a, b,c" -> {"a", "b", "c"}; empty items are dropped.
 std::vector<std::string> split_list(const std::string& text);
 
-// crossed .. throughput_ci95, in the order of docs/results-files.md.
+// seeds .. shield_rate, in the order of docs/results-files.md.
 std::vector<std::string> eval_columns();
 void write_eval_columns(CsvWriter& out, const EvalReport& r);
 // The fraction of decisions a learned policy's shield changed, or -1 without a shield.

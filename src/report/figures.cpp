@@ -27,6 +27,14 @@ namespace {
 // About the paper's figure proportions; large enough to read in the HTML report.
 constexpr int kFigureWidthPx = 800;
 constexpr int kFigureHeightPx = 500;
+// One panel of a figure of several (the delay-collision trade-off): a figure grows by panels,
+// up to kMaxPanelColumns across, so each stays as legible as a single figure's half.
+constexpr int kPanelWidthPx = 440;
+constexpr int kPanelHeightPx = 380;
+constexpr int kMaxPanelColumns = 3;
+// Point shapes (gnuplot pt) told apart in black and white, assigned by scenario index.
+const int kPointTypes[] = {7, 5, 9, 11, 13, 15};
+constexpr std::size_t kPointTypeCount = sizeof(kPointTypes) / sizeof(kPointTypes[0]);
 // Per-episode training values are noisy; the paper's curves are smoothed over about 10.
 constexpr int kMovingAverageEpisodes = 10;
 // Opacity of the 95% interval bands: light enough to see overlapping variants.
@@ -176,6 +184,9 @@ struct Figure {
   std::string setup;  // gnuplot settings after the common ones (labels, ranges, key)
   std::string plot;   // the plot command, reading the variable `data`
   std::string data;   // NAME.dat
+  int width_px = kFigureWidthPx, height_px = kFigureHeightPx;
+  // A multiplot cannot be `replot`ted: the SVG then runs `plot` again.
+  bool multiplot = false;
 };
 
 // One data block per series, separated by two blank lines (gnuplot's `index`).
@@ -210,20 +221,19 @@ std::string script(const std::string& name, const fs::path& root,
   for (const auto& p : inputs) s << " " << p.lexically_relative(root).string();
   s << " (see docs/results-files.md); edit and rerun with `gnuplot " << name << ".gp`.\n"
     << "data = " << gp_string(name + ".dat") << "\n"
-    << "set terminal pngcairo size " << kFigureWidthPx << "," << kFigureHeightPx
+    << "set terminal pngcairo size " << f.width_px << "," << f.height_px
     << " noenhanced font 'sans,10' background '#ffffff'\n"
     << "set output " << gp_string(name + ".png") << "\n"
-    << "set title " << gp_string(f.title) << "\n"
+    << (f.multiplot ? "" : "set title " + gp_string(f.title) + "\n")
     << "set grid lc rgb '#dddddd'\n"
     << "set border lc rgb '#444444'\n"
     << "set datafile missing 'NaN'\n"
     << "set key opaque box lc rgb '#cccccc' samplen 3\n"  // a legend never hides behind data
     << f.setup << f.plot << "\n"
-    << "set terminal svg size " << kFigureWidthPx << "," << kFigureHeightPx
+    << "set terminal svg size " << f.width_px << "," << f.height_px
     << " noenhanced font 'sans,10' background '#ffffff'\n"
     << "set output " << gp_string(name + ".svg") << "\n"
-    << "replot\n"
-    << "unset output\n";
+    << (f.multiplot ? f.plot + "\n" : std::string("replot\n")) << "unset output\n";
   return s.str();
 }
 
@@ -415,6 +425,93 @@ Figure versus_demand(const std::vector<fs::path>& inputs, const std::string& tit
   return f;
 }
 
+// The headline trade-off of a compare table: delay (vehicles still waiting included) against
+// the collision rate, one panel per (demand, rv_rate), one colour per controller and one point
+// shape per (layout, IDM preset); bars: the Wilson 95% interval of the collision rate and the
+// Student-t 95% half-width of the delay. A controller that is fast because it collides, or
+// safe because it lets vehicles wait, shows at once.
+Figure delay_vs_collisions(const std::vector<fs::path>& inputs) {
+  const CsvTable t = read_csv(inputs.front().string());
+  const auto layout = text_column(t, "layout"), idm = text_column(t, "idm");
+  const auto rv = text_column(t, "rv_rate"), demand = text_column(t, "demand");
+  const auto controller = text_column(t, "controller");
+  const auto demand_vph = numeric_column(t, "demand_vph");
+  const auto cr = numeric_column(t, "cr_pct"), cr_lo = numeric_column(t, "cr_lo_pct"),
+             cr_hi = numeric_column(t, "cr_hi_pct");
+  const auto delay = numeric_column(t, "delay_s"), delay_ci = numeric_column(t, "delay_ci95");
+  // Panels, controllers and scenarios in table order.
+  auto first_seen = [](std::vector<std::string>& order, const std::string& v) {
+    const auto it = std::find(order.begin(), order.end(), v);
+    if (it != order.end()) return static_cast<std::size_t>(it - order.begin());
+    order.push_back(v);
+    return order.size() - 1;
+  };
+  std::vector<std::string> panels, controllers, scenarios;
+  std::vector<std::size_t> panel_of, controller_of, scenario_of;
+  std::vector<std::string> panel_title;
+  for (std::size_t r = 0; r < t.rows.size(); ++r) {
+    const std::size_t p = first_seen(panels, demand[r] + "\n" + rv[r]);
+    if (p == panel_title.size())
+      panel_title.push_back(demand[r] + " demand (" + number(std::round(demand_vph[r])) +
+                            " veh/h)" + (rv[r] == "1" ? "" : ", rv_rate " + rv[r]));
+    panel_of.push_back(p);
+    controller_of.push_back(first_seen(controllers, controller[r]));
+    scenario_of.push_back(first_seen(scenarios, layout[r] + " layout, " + idm[r] + " IDM"));
+  }
+  const int columns = static_cast<int>(std::min<std::size_t>(panels.size(), kMaxPanelColumns));
+  const int rows = static_cast<int>((panels.size() + columns - 1) / columns);
+  Figure f;
+  f.title = "Delay (waiting vehicles included) against collision rate";
+  f.multiplot = true;
+  f.width_px = std::max(kFigureWidthPx, columns * kPanelWidthPx);
+  f.height_px = std::max(kFigureHeightPx, rows * kPanelHeightPx);
+  // Both quantities are >= 0; the headroom above the points keeps the key off them.
+  f.setup = axis_labels("collision rate (%)", "delay (s)") +
+            "set key top right font ',8'\nset xrange [0:*]\nset yrange [0:*]\n"
+            "set offsets 0, graph 0.08, graph 0.3, 0\n";
+  DataWriter d;
+  std::size_t block = 0;
+  std::vector<bool> titled(controllers.size(), false);
+  f.plot = "set multiplot layout " + std::to_string(rows) + "," + std::to_string(columns) +
+           " title " + gp_string(f.title) + "\n";
+  for (std::size_t p = 0; p < panels.size(); ++p) {
+    std::vector<std::string> parts;
+    for (std::size_t r = 0; r < t.rows.size(); ++r) {
+      if (panel_of[r] != p) continue;
+      const double w = std::isfinite(delay_ci[r]) ? delay_ci[r] : 0.0;
+      d.block(panel_title[p] + ", " + controller[r] + ", " + scenarios[scenario_of[r]] +
+                  ": cr_pct, delay_s, cr_lo_pct, cr_hi_pct, delay low, delay high",
+              {{cr[r]}, {delay[r]}, {cr_lo[r]}, {cr_hi[r]}, {delay[r] - w}, {delay[r] + w}});
+      // The first panel's key names the controllers (colour) and, with several, the scenarios
+      // (shape); a controller missing from it gets a key entry there.
+      const bool named = p == 0 && !titled[controller_of[r]];
+      if (named) titled[controller_of[r]] = true;
+      parts.push_back(
+          "data index " + std::to_string(block++) + " using 1:2:3:4:5:6 with xyerrorbars lc rgb " +
+          gp_string(colour(controller_of[r])) + " pt " +
+          std::to_string(kPointTypes[scenario_of[r] % kPointTypeCount]) + " ps 1.2 lw 1.5 " +
+          (named ? "title " + gp_string(controller[r]) : "notitle"));
+    }
+    if (p == 0)
+      for (std::size_t c = 0; c < controllers.size(); ++c)
+        if (!titled[c])
+          parts.push_back("keyentry with points lc rgb " + gp_string(colour(c)) + " pt " +
+                          std::to_string(kPointTypes[0]) + " title " + gp_string(controllers[c]));
+    if (p == 0 && scenarios.size() > 1)
+      for (std::size_t k = 0; k < scenarios.size(); ++k)
+        parts.push_back("keyentry with points lc rgb '#444444' pt " +
+                        std::to_string(kPointTypes[k % kPointTypeCount]) + " title " +
+                        gp_string(scenarios[k]));
+    f.plot += (p == 0 ? "" : "unset key\n") + std::string("set title ") +
+              gp_string(panel_title[p]) + "\nplot ";
+    for (std::size_t i = 0; i < parts.size(); ++i) f.plot += (i ? ", \\\n     " : "") + parts[i];
+    f.plot += "\n";
+  }
+  f.plot += "unset multiplot\nset key top right font ',8'";
+  f.data = d.str();
+  return f;
+}
+
 // A bound from the Student-t half-width column KEY_ci95 (absent: no bar).
 std::function<double(const CsvTable&, std::size_t, bool)> ci95_bound(const std::string& key,
                                                                      const std::string& ci) {
@@ -520,6 +617,18 @@ const std::vector<FigureSpec>& figure_specs() {
                                           "efficiency reward per transition (-)", "bottom right",
                                           [](const std::string& v) { return v; });
                  }});
+    // A compare table.csv written since delay_s counts waiting vehicles (it has
+    // delay_crossed_s; an older table's delay_s meant what that column means now).
+    s.push_back({"delay_vs_collisions",
+                 [](const fs::path& d) -> std::vector<fs::path> {
+                   if (!is_file(d / "table.csv")) return {};
+                   const CsvTable t = read_csv((d / "table.csv").string());
+                   if (t.column("controller") < 0 || t.column("delay_crossed_s") < 0 ||
+                       t.rows.empty())
+                     return {};
+                   return {d / "table.csv"};
+                 },
+                 [](const fs::path&, const auto& in) { return delay_vs_collisions(in); }});
     s.push_back({"ramp_awt", [](const fs::path& d) { return csv_files_in(d / "ramp"); },
                  [](const fs::path&, const auto& in) {
                    return ramp_figure(in, "awt_s", "Average waiting time under rising demand",

@@ -109,6 +109,9 @@ VehicleId World::spawn(const SpawnSpec& spec) {
   s_.vehicles.push_back(v);
   add_to_link(v.link, v.id);
   ++s_.metrics.inserted;
+  // A vehicle placed past the line never arrives at it: it counts in neither arrived nor
+  // crossed.
+  if (spec.d_m < 0) s_.metrics.record_arrival(v.movement, v.scheduled_s);
   return v.id;
 }
 
@@ -134,11 +137,13 @@ std::uint64_t World::state_hash() const {
 }
 
 Metrics World::metrics() const {
-  std::int64_t backlog = 0;
-  for (const auto& q : s_.backlog) backlog += static_cast<std::int64_t>(q.size());
-  return summarize(s_.metrics, s_.vehicles,
-                   static_cast<int>(layout_->controlled_approach_links().size()), backlog,
-                   s_.time_s);
+  std::vector<double> backlog_scheduled_s;
+  for (const auto& q : s_.backlog)
+    for (const Pending& p : q) backlog_scheduled_s.push_back(p.scheduled_s);
+  return summarize(s_.metrics,
+                   {s_.vehicles, backlog_scheduled_s,
+                    static_cast<int>(layout_->controlled_approach_links().size()), s_.time_s},
+                   cfg_);
 }
 
 }  // namespace sacrwb::sim

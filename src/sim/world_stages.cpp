@@ -30,8 +30,10 @@ void World::stage_insert() {
   auto& arrivals = arrivals_scratch_;
   arrivals.clear();
   s_.demand.generate(s_.time_s, arrivals);
-  for (const auto& a : arrivals)
+  for (const auto& a : arrivals) {
     s_.backlog[layout_->route(a.movement).approach_link].push_back({a.time_s, a.movement});
+    s_.metrics.record_arrival(a.movement, a.time_s);
+  }
 
   const int approach_links = kNumApproaches * layout_->lanes_per_road();
   for (int link = 0; link < approach_links; ++link) {
@@ -269,7 +271,7 @@ void World::record_collision(int ia, int ib, bool in_box) {
   s_.events.collisions.push_back(
       {s_.time_s, a.id, b.id, a.movement, b.movement, (pa + pb) * 0.5, in_box});
   collided_[ia] = collided_[ib] = 1;
-  if (s_.time_s > s_.metrics.window_start_s) ++s_.metrics.collisions;
+  s_.metrics.record_collision(s_.time_s, a.rl, b.rl);
 }
 
 // ---- advance: crossings, box entry/exit, link transitions, exits and removals.

@@ -68,11 +68,13 @@ void SumoBackend::begin_decision_interval() {
 }
 
 sim::Metrics SumoBackend::metrics() const {
-  std::int64_t backlog = 0;
-  for (const auto& q : backlog_) backlog += static_cast<std::int64_t>(q.size());
-  return sim::summarize(metrics_, vehicles_,
-                        static_cast<int>(layout_.controlled_approach_links().size()), backlog,
-                        time_s_);
+  std::vector<double> backlog_scheduled_s;
+  for (const auto& q : backlog_)
+    for (const Pending& p : q) backlog_scheduled_s.push_back(p.scheduled_s);
+  return sim::summarize(metrics_,
+                        {vehicles_, backlog_scheduled_s,
+                         static_cast<int>(layout_.controlled_approach_links().size()), time_s_},
+                        cfg_);
 }
 
 // Arrivals join their lane's backlog; the first enters when the lane start has the jam
@@ -80,9 +82,11 @@ sim::Metrics SumoBackend::metrics() const {
 void SumoBackend::insert() {
   arrivals_.clear();
   demand_.generate(time_s_, arrivals_);
-  for (const auto& a : arrivals_)
+  for (const auto& a : arrivals_) {
     backlog_[static_cast<std::size_t>(layout_.route(a.movement).approach_link)].push_back(
         {a.time_s, a.movement});
+    metrics_.record_arrival(a.movement, a.time_s);
+  }
   for (int link = 0; link < static_cast<int>(backlog_.size()); ++link) {
     auto& queue = backlog_[static_cast<std::size_t>(link)];
     if (queue.empty()) continue;
@@ -136,6 +140,7 @@ sim::VehicleId SumoBackend::spawn(const sim::SpawnSpec& spec) {
   const double pos = r.box_entry_m + spec.d_m;
   if (spec.d_m >= 0 || pos < cfg_.layout.vehicle_length_m)
     throw Error("spawn: the SUMO backend places vehicles on their approach only");
+  metrics_.record_arrival(spec.movement, time_s_);
   return add_vehicle(spec.movement, pos, std::clamp(spec.speed_mps, 0.0, cfg_.world.v_max_mps),
                      time_s_);
 }
@@ -203,7 +208,7 @@ void SumoBackend::read_state() {
     const sim::Vec2 pb = layout_.pose(b.movement, b.pos_m).p;
     events_.collisions.push_back(
         {t, a.id, b.id, a.movement, b.movement, (pa + pb) * 0.5, a.in_box || b.in_box});
-    if (in_window) ++metrics_.collisions;
+    metrics_.record_collision(t, a.rl, b.rl);
     remove_event(ia, sim::RemovalReason::kCollision);
     remove_event(ib, sim::RemovalReason::kCollision);
   }

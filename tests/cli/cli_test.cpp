@@ -109,10 +109,55 @@ TEST(Cli, ConfigFileErrorNamesFileAndLine) {
 TEST(Cli, JsonHasTheMetricKeys) {
   const Result r = run("simulate --controller fcfs --demand low --steps 200 --format json");
   ASSERT_EQ(r.code, 0) << r.out;
+  for (const char* key : {"awt_s",
+                          "delay_s",
+                          "delay_crossed_s",
+                          "delay_human_s",
+                          "delay_controlled_s",
+                          "aql_veh",
+                          "collision_rate_pct",
+                          "collisions",
+                          "collisions_controlled",
+                          "collisions_human",
+                          "crossed",
+                          "arrived",
+                          "service",
+                          "min_movement_service",
+                          "inserted",
+                          "exited",
+                          "removed",
+                          "present",
+                          "still_waiting",
+                          "long_waits",
+                          "longest_wait_s",
+                          "backlog",
+                          "throughput_vph",
+                          "min_pet_s",
+                          "steps",
+                          "seed",
+                          "deadlock_breaks",
+                          "vehicle_seconds",
+                          "wall_s",
+                          "arrived_s_gs",
+                          "crossed_s_gs",
+                          "arrived_w_gl",
+                          "crossed_e_gr"})
+    EXPECT_NE(r.out.find(std::string("\"") + key + "\":"), std::string::npos) << key;
+  // The new delay keys follow delay_s, the service keys crossed: items() keeps its order.
+  EXPECT_LT(r.out.find("\"delay_s\":"), r.out.find("\"delay_crossed_s\":"));
+  EXPECT_LT(r.out.find("\"crossed\":"), r.out.find("\"min_movement_service\":"));
+}
+
+TEST(Cli, EvalJsonHasTheMetricKeysAndThePooledService) {
+  const Result r =
+      run("eval --controller fcfs --demand low --seeds 2 --episodes 1 --steps 120 --format json");
+  ASSERT_EQ(r.code, 0) << r.out;
   for (const char* key :
-       {"awt_s", "delay_s", "aql_veh", "collision_rate_pct", "collisions", "crossed", "inserted",
-        "exited", "removed", "present", "still_waiting", "backlog", "throughput_vph", "min_pet_s",
-        "steps", "seed", "deadlock_breaks", "vehicle_seconds", "wall_s"})
+       {"delay_s", "delay_s_ci95", "delay_crossed_s", "delay_human_s", "delay_controlled_s",
+        "collisions_controlled", "collisions_human", "service", "min_movement_service",
+        "min_movement_service_ci95", "long_waits", "longest_wait_s", "pooled_crossed",
+        "pooled_arrived", "pooled_service", "pooled_min_movement_service", "long_wait_episodes",
+        "pooled_longest_wait_s"})
     EXPECT_NE(r.out.find(std::string("\"") + key + "\":"), std::string::npos) << key;
 }
 

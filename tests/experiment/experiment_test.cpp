@@ -158,6 +158,69 @@ TEST(Eval, IntervalsAndProtocol) {
   EXPECT_TRUE(has_awt);
 }
 
+// Service ratios pool a seed's episodes before the ratio: with one seed the reported mean is
+// exactly the ratio of the pooled counts (a mean of per-episode ratios would differ).
+TEST(Eval, ServicePoolsCountsOverEpisodesAndFreeFlowIsNearlyFullyServed) {
+  EvalOptions o;
+  o.controller = "fcfs";
+  o.demand = "low";
+  o.seeds = 1;
+  o.episodes = 3;
+  o.steps = 400;
+  const EvalReport r = evaluate(o);
+  ASSERT_GT(r.by_movement.total_arrived(), 100);
+  EXPECT_DOUBLE_EQ(r.metric("service").mean, r.by_movement.service());
+  EXPECT_DOUBLE_EQ(r.metric("min_movement_service").mean, r.by_movement.min_movement_service());
+  // Vehicles still approaching at each episode's end are not yet served, but nearly all are.
+  EXPECT_LT(r.by_movement.service(), 1.0);
+  EXPECT_GT(r.by_movement.service(), 0.9);
+  EXPECT_GT(r.by_movement.min_movement_service(), 0.8);
+  EXPECT_EQ(r.long_wait_episodes, 0);
+  EXPECT_EQ(long_wait_warning(r), "");
+  EXPECT_EQ(r.collisions_controlled + r.collisions_human, r.collisions);
+
+  // Two seeds: the mean over seeds of each seed's pooled ratio, still within [0, 1].
+  o.seeds = 2;
+  const EvalReport two = evaluate(o);
+  const MetricSummary& mms = two.metric("min_movement_service");
+  EXPECT_GE(mms.mean, 0.0);
+  EXPECT_LE(mms.mean, 1.0);
+  EXPECT_GE(two.by_movement.total_arrived(), r.by_movement.total_arrived());
+}
+
+// More demand than a lane can take in: every episode ends with a backlog waiting for minutes,
+// and the evaluation says so once, on stderr, with the count and the longest wait.
+TEST(Eval, WarnsOnceWhenEpisodesEndWithLongWaits) {
+  EvalOptions o;
+  o.controller = "fcfs";
+  o.demand = "high";
+  o.overrides = {"demand.scale=4"};
+  o.seeds = 1;
+  o.episodes = 2;
+  o.steps = 300;
+  ::testing::internal::CaptureStderr();
+  const EvalReport r = evaluate(o);
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  EXPECT_EQ(r.long_wait_episodes, 2);
+  EXPECT_GT(r.long_waits, 0);
+  EXPECT_GT(r.longest_wait_s, sim::kLongWait_s);
+  EXPECT_LT(r.by_movement.service(), 0.9);
+  const std::string warning = long_wait_warning(r);
+  EXPECT_NE(warning.find("2 of 2 episodes"), std::string::npos) << warning;
+  EXPECT_NE(warning.find(std::to_string(r.long_waits) + " such vehicles"), std::string::npos)
+      << warning;
+  std::size_t count = 0;
+  for (auto at = err.find("warning: eval"); at != std::string::npos;
+       at = err.find("warning: eval", at + 1))
+    ++count;
+  EXPECT_EQ(count, 1u) << err;
+  EXPECT_NE(err.find(warning + " [demand.scale=4]"), std::string::npos) << err;
+  // The backlog counts in delay_s (from each vehicle's scheduled arrival), in neither split.
+  EXPECT_GT(r.metric("delay_s").mean, 60.0);
+  EXPECT_NE(r.metric("delay_s").mean, r.metric("delay_controlled_s").mean);
+  EXPECT_EQ(r.metric("delay_human_s").mean, 0.0);
+}
+
 TEST(Eval, MinCrossedAddsRoundsAndSeriesFollowsTheRamp) {
   EvalOptions o;
   o.controller = "fcfs";
@@ -266,9 +329,27 @@ TEST(Compare, RvRatesAreAScenarioAxis) {
   EXPECT_EQ(rows[1].rv_rate, "1");
   // Human drivers stop at the line; fcfs's automated vehicles stop too, but queue differently.
   EXPECT_NE(rows[0].report.metric("delay_s").mean, rows[1].report.metric("delay_s").mean);
+  // Only the mixed scenario has human drivers to measure.
+  EXPECT_GT(rows[0].report.metric("delay_human_s").mean, 0.0);
+  EXPECT_EQ(rows[1].report.metric("delay_human_s").mean, 0.0);
   const CsvTable table = read_csv(out + "/table.csv");
   ASSERT_GE(table.column("rv_rate"), 0);
   EXPECT_EQ(table.rows[0][table.column("rv_rate")], "0.5");
+  for (const char* col :
+       {"delay_s", "delay_crossed_s", "delay_human_s", "delay_controlled_s", "min_movement_service",
+        "service", "collisions_controlled", "collisions_human"})
+    ASSERT_GE(table.column(col), 0) << col;
+  for (std::size_t r = 0; r < table.rows.size(); ++r) {
+    EXPECT_EQ(parse_csv_number(table, r, table.column("collisions_controlled")) +
+                  parse_csv_number(table, r, table.column("collisions_human")),
+              parse_csv_number(table, r, table.column("collisions")))
+        << r;
+    // table.csv holds 10 significant digits.
+    EXPECT_NEAR(parse_csv_number(table, r, table.column("min_movement_service")),
+                rows[r].report.by_movement.min_movement_service(), 1e-8);
+    EXPECT_NEAR(parse_csv_number(table, r, table.column("delay_crossed_s")),
+                rows[r].report.metric("delay_crossed_s").mean, 1e-6);
+  }
   std::ifstream md(out + "/table.md");
   std::stringstream text;
   text << md.rdbuf();

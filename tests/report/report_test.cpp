@@ -25,7 +25,26 @@ using Names = std::vector<std::string>;
 
 const Names kRunFigures = {"training_conflict", "training_reward", "attention_raw",
                            "attention_biased",  "attention_bias",  "sensitivity"};
-const Names kCompareFigures = {"ramp_awt", "ramp_aql"};
+const Names kCompareFigures = {"delay_vs_collisions", "ramp_awt", "ramp_aql"};
+
+// A compare table.csv as `compare` writes it: two scenarios (layouts), full and mixed traffic.
+std::string compare_table_csv() {
+  return "layout,idm,rv_rate,demand,demand_vph,controller,seeds,episodes,crossed,collisions,"
+         "collisions_controlled,collisions_human,cr_pct,cr_lo_pct,cr_hi_pct,awt_s,awt_ci95,"
+         "delay_s,delay_ci95,delay_crossed_s,delay_crossed_ci95,delay_human_s,delay_human_ci95,"
+         "delay_controlled_s,delay_controlled_ci95,aql_veh,aql_ci95,throughput_vph,"
+         "throughput_ci95,service,min_movement_service,shield_rate\n"
+         "dedicated,paper,1,medium,150,fcfs,2,2,400,5,5,0,1.25,0.5,2.9,7.5,0.4,9.1,0.5,8.2,0.4,"
+         "0,0,9.1,0.5,0.8,0.05,1190,12,0.97,0.93,\n"
+         "dedicated,paper,1,medium,150,aim,2,2,410,0,0,0,0,0,0.93,3.25,0.2,4.4,0.3,4.1,0.2,0,0,"
+         "4.4,0.3,0.3,0.02,1201,11,0.99,0.98,\n"
+         "dedicated,paper,0.5,medium,150,fcfs,2,2,380,6,4,2,1.58,0.7,3.4,8.5,0.6,11.2,0.9,9.9,"
+         "0.7,12.5,1.1,10.1,0.8,0.9,0.06,1150,14,0.95,0.9,\n"
+         "shared,paper,1,medium,150,fcfs,2,2,300,9,9,0,3,1.6,5.6,12.5,1.2,25.4,3.1,14.2,1.5,0,0,"
+         "25.4,3.1,1.4,0.1,900,20,0.8,0.55,\n"
+         "dedicated,paper,0.5,medium,150,signal,2,2,350,0,0,0,0,0,1.1,20.1,1.5,28.3,2.2,21.7,1.6,"
+         "30.2,2.5,26.4,2.0,2.1,0.2,1050,15,0.88,0.7,\n";
+}
 const Names kAblationFigures = {"training_conflict",
                                 "training_reward",
                                 "ablation_reward_eff",
@@ -137,13 +156,7 @@ class ReportTest : public ::testing::Test {
 
     const fs::path cmp = root_ / "compare";
     write(cmp / "config.toml", "[compare]\nseeds = 2\n");
-    write(cmp / "table.csv",
-          "layout,idm,demand,demand_vph,controller,seeds,episodes,crossed,collisions,cr_pct,"
-          "cr_lo_pct,cr_hi_pct,awt_s,awt_ci95,delay_s,delay_ci95,aql_veh,aql_ci95,"
-          "throughput_vph,throughput_ci95\n"
-          "dedicated,paper,medium,150,fcfs,2,2,400,5,1.25,0.5,2.9,7.5,0.4,9.1,0.5,0.8,0.05,"
-          "1190,12\n"
-          "dedicated,paper,medium,150,aim,2,2,410,0,0,0,0.93,3.25,0.2,4.4,0.3,0.3,0.02,1201,11\n");
+    write(cmp / "table.csv", compare_table_csv());
     write(cmp / "ramp" / "fcfs.csv", ramp_csv(0.2));
     write(cmp / "ramp" / "aim.csv", ramp_csv(0.1));
 
@@ -209,6 +222,19 @@ TEST_F(ReportTest, FiguresForEveryKindAreValidPngAndSvg) {
   const auto cmp = make_figures((root_ / "compare").string());
   EXPECT_EQ(cmp, kCompareFigures);
   expect_valid_figures(root_ / "compare", kCompareFigures);
+  // The headline: one panel per (demand, rv_rate), controllers by colour, layouts by shape.
+  const std::string trade = slurp(root_ / "compare" / "figures" / "delay_vs_collisions.gp");
+  EXPECT_NE(trade.find("set multiplot layout 1,2"), std::string::npos) << trade;
+  EXPECT_NE(trade.find("'medium demand (150 veh/h), rv_rate 0.5'"), std::string::npos);
+  EXPECT_NE(trade.find("title 'aim'"), std::string::npos);
+  // signal appears only in the second panel; the first panel's key still names it.
+  EXPECT_NE(trade.find("keyentry with points lc rgb '#009E73' pt 7 title 'signal'"),
+            std::string::npos)
+      << trade;
+  EXPECT_NE(trade.find("'shared layout, paper IDM'"), std::string::npos);
+  EXPECT_NE(trade.find("collision rate (%)"), std::string::npos);
+  const std::string trade_data = slurp(root_ / "compare" / "figures" / "delay_vs_collisions.dat");
+  EXPECT_NE(trade_data.find("\n3 25.4 1.6 5.6 22.3 28.5\n"), std::string::npos) << trade_data;
 
   const auto abl = make_figures((root_ / "ablation").string());
   EXPECT_EQ(abl, kAblationFigures);
@@ -248,6 +274,20 @@ TEST_F(ReportTest, MissingInputsSkipExactlyTheirFigures) {
                             "ablation_vs_demand_cr"};
   EXPECT_EQ(available_figures(abl.string()), table_only);
   EXPECT_TRUE(available_figures((root_ / "other-empty").string()).empty());
+
+  // A compare table alone makes the headline, unless it predates delay_crossed_s: its delay_s
+  // then counted only the vehicles that left the box.
+  const fs::path cmp = root_ / "compare-table-only";
+  write(cmp / "table.csv", compare_table_csv());
+  EXPECT_EQ(available_figures(cmp.string()), Names{"delay_vs_collisions"});
+  const fs::path old = root_ / "compare-old-table";
+  write(old / "table.csv",
+        "layout,idm,demand,demand_vph,controller,seeds,episodes,crossed,collisions,cr_pct,"
+        "cr_lo_pct,cr_hi_pct,awt_s,awt_ci95,delay_s,delay_ci95,aql_veh,aql_ci95,"
+        "throughput_vph,throughput_ci95\n"
+        "dedicated,paper,medium,150,fcfs,2,2,400,5,1.25,0.5,2.9,7.5,0.4,9.1,0.5,0.8,0.05,"
+        "1190,12\n");
+  EXPECT_TRUE(available_figures(old.string()).empty());
 
   // A run that has only begun: metrics.csv holds the header and no episode yet.
   const fs::path started = root_ / "started-run";

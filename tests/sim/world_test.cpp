@@ -2,8 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <functional>
+#include <utility>
 
 #include "sacrwb/core/units.h"
 
@@ -87,17 +89,21 @@ TEST(World, AccelCommandIsCappedByLeader) {
   EXPECT_EQ(w.metrics().collisions, 0);
 }
 
-TEST(World, ForcedCrossingIsOneCollisionEvent) {
-  ScenarioConfig cfg = empty_scenario();
-  cfg.world.in_box_yielding = false;
-  World w(cfg, 1);
+// S-GS and W-GS timed to meet in the box with yielding off; `rl` says who drives each.
+std::pair<VehicleId, VehicleId> spawn_forced_crossing(World& w, bool s_rl, bool w_rl) {
   const double h = w.layout().box_half_size_m();
   // S-GS runs along x = +5.25 and W-GS along y = -5.25: they meet where S-GS is h - 5.25 into
   // the box and W-GS h + 5.25. Time both to arrive together at 10 m/s.
   const double d_w = -10.0;
   const double d_s = d_w - ((h + 5.25) - (h - 5.25));
-  const VehicleId s = w.spawn({kSGS, d_s, 10.0});
-  const VehicleId wv = w.spawn({kWGS, d_w, 10.0});
+  return {w.spawn({kSGS, d_s, 10.0, s_rl}), w.spawn({kWGS, d_w, 10.0, w_rl})};
+}
+
+TEST(World, ForcedCrossingIsOneCollisionEvent) {
+  ScenarioConfig cfg = empty_scenario();
+  cfg.world.in_box_yielding = false;
+  World w(cfg, 1);
+  const auto [s, wv] = spawn_forced_crossing(w, true, true);
   Uniform go(Command::free());
   int events = 0;
   for (int i = 0; i < 100; ++i) {
@@ -112,8 +118,48 @@ TEST(World, ForcedCrossingIsOneCollisionEvent) {
   }
   EXPECT_EQ(events, 1);
   EXPECT_EQ(w.metrics().collisions, 1);
+  EXPECT_EQ(w.metrics().collisions_controlled, 1);
+  EXPECT_EQ(w.metrics().collisions_human, 0);
   EXPECT_EQ(w.metrics().removed, 2);
   EXPECT_EQ(w.metrics().present, 0);
+}
+
+// A collision is the controller's when it drove at least one of the two vehicles.
+TEST(World, CollisionsSplitByWhoDrove) {
+  ScenarioConfig cfg = empty_scenario();
+  cfg.world.in_box_yielding = false;
+  Uniform go(Command::free());
+  struct Case {
+    bool s_rl, w_rl;
+    std::int64_t controlled, human;
+  };
+  for (const Case& c : {Case{false, false, 0, 1}, Case{true, false, 1, 0}, Case{false, true, 1, 0},
+                        Case{true, true, 1, 0}}) {
+    World w(cfg, 1);
+    spawn_forced_crossing(w, c.s_rl, c.w_rl);
+    run(w, go, 10.0);
+    const Metrics m = w.metrics();
+    EXPECT_EQ(m.collisions, 1) << c.s_rl << c.w_rl;
+    EXPECT_EQ(m.collisions_controlled, c.controlled) << c.s_rl << c.w_rl;
+    EXPECT_EQ(m.collisions_human, c.human) << c.s_rl << c.w_rl;
+  }
+}
+
+// Mixed traffic under heavy uncontrolled demand: both kinds collide, the split adds up, and
+// both kinds' delays are measured.
+TEST(World, MixedTrafficSplitsCollisionsAndDelays) {
+  ScenarioConfig cfg;
+  cfg.demand.profile = "high";
+  cfg.world.rv_rate = 0.5;
+  World w(cfg, 3);
+  Uniform go(Command::free());
+  run(w, go, 400.0);
+  const Metrics m = w.metrics();
+  EXPECT_GT(m.collisions_controlled, 0);
+  EXPECT_GT(m.collisions_human, 0);
+  EXPECT_EQ(m.collisions_controlled + m.collisions_human, m.collisions);
+  EXPECT_GT(m.delay_human_s, 0.0);
+  EXPECT_GT(m.delay_controlled_s, 0.0);
 }
 
 TEST(World, ConservationEverySubstep) {
@@ -247,6 +293,196 @@ TEST(World, BacklogDelayCountsFromScheduledArrival) {
   EXPECT_GT(m.backlog, 0);
   EXPECT_GT(m.still_waiting, 0);
   EXPECT_EQ(m.crossed, 0);
+  // Nobody left the box, yet everybody is delayed: the held vehicles and the backlog count.
+  EXPECT_EQ(m.delay_crossed_s, 0.0);
+  EXPECT_GT(m.delay_s, 60.0);
+  EXPECT_EQ(m.arrived, m.present + m.backlog);
+  EXPECT_EQ(m.service, 0.0);
+  EXPECT_EQ(m.min_movement_service, 0.0);
+  // Backlogged vehicles waited about as long as the run: the longest wait is near 300 s.
+  EXPECT_GT(m.long_waits, 0);
+  EXPECT_GT(m.longest_wait_s, 250.0);
+  EXPECT_LE(m.longest_wait_s, 300.0 + 1e-6);
+}
+
+// Per movement, every arrival of the window is crossed, before the line, in the backlog or
+// removed before crossing; with no warm-up every crossing is a crossing of the cohort.
+TEST(World, PerMovementArrivalsAreConservedEverySubstep) {
+  ScenarioConfig cfg;
+  cfg.demand.profile = "high";
+  World w(cfg, 3);
+  Uniform go(Command::free());  // uncontrolled: some are removed in collisions
+  std::array<std::int64_t, kNumMovements> removed_before_line{};
+  for (int i = 0; i < 6000; ++i) {
+    w.substep(go);
+    for (const auto& r : w.events().removed)
+      if (!r.crossed) ++removed_before_line[r.movement];
+    w.clear_events();
+    if (i % 50 != 0) continue;
+    const Metrics m = w.metrics();
+    std::array<std::int64_t, kNumMovements> waiting{};
+    for (const auto& v : w.vehicle_records())
+      if (!v.crossed) ++waiting[v.movement];
+    for (const auto& q : w.snapshot().backlog)
+      for (const auto& p : q) ++waiting[p.movement];
+    std::int64_t crossed = 0;
+    for (MovementId mv = 0; mv < kNumMovements; ++mv) {
+      ASSERT_EQ(m.by_movement.arrived[mv],
+                m.by_movement.crossed[mv] + waiting[mv] + removed_before_line[mv])
+          << movement_name(mv) << " at step " << i;
+      crossed += m.by_movement.crossed[mv];
+    }
+    ASSERT_EQ(crossed, m.crossed) << "step " << i;
+    ASSERT_EQ(m.arrived, m.by_movement.total_arrived());
+  }
+  const Metrics m = w.metrics();
+  std::int64_t lost = 0;
+  for (auto n : removed_before_line) lost += n;
+  EXPECT_GT(m.removed, 0);  // collisions happened (in the box: lost stays 0 here)
+  EXPECT_EQ(lost, 0);
+  EXPECT_GT(m.arrived, 300);
+  EXPECT_LT(m.service, 1.0);
+}
+
+// A rear-end collision before the line: both vehicles arrived and neither is ever served.
+TEST(World, VehiclesRemovedBeforeTheLineStayUnserved) {
+  World w(empty_scenario(), 1);
+  const double v_max = w.config().world.v_max_mps;
+  w.spawn({kSGS, -20.0, 0.0});
+  w.spawn({kSGS, -26.0, v_max});  // 1.5 m behind its leader's rear at the speed limit
+  Uniform hold(Command::hold());
+  std::int64_t removed_before_line = 0;
+  for (int i = 0; i < 50; ++i) {
+    w.substep(hold);
+    for (const auto& r : w.events().removed) removed_before_line += !r.crossed;
+    w.clear_events();
+  }
+  const Metrics m = w.metrics();
+  EXPECT_EQ(m.collisions, 1);
+  EXPECT_EQ(removed_before_line, 2);
+  EXPECT_EQ(m.by_movement.arrived[kSGS], 2);
+  EXPECT_EQ(m.by_movement.crossed[kSGS], 0);
+  EXPECT_EQ(m.min_movement_service, 0.0);
+}
+
+// With a warm-up, arrivals and crossings count the same cohort (scheduled at or after the
+// window start): no movement can cross more than arrived, while `crossed` also counts the
+// warm-up's vehicles that cross in the window.
+TEST(World, WarmupCohortNeverCrossesMoreThanArrived) {
+  ScenarioConfig cfg;
+  cfg.demand.profile = "high";
+  cfg.world.warmup_s = 120.0;
+  World w(cfg, 8);
+  Uniform go(Command::free());
+  run(w, go, 120.0);
+  EXPECT_EQ(w.metrics().arrived, 0);
+  run(w, go, 300.0);
+  const Metrics m = w.metrics();
+  EXPECT_GT(m.arrived, 100);
+  for (MovementId mv = 0; mv < kNumMovements; ++mv)
+    EXPECT_LE(m.by_movement.crossed[mv], m.by_movement.arrived[mv]) << movement_name(mv);
+  EXPECT_LT(m.by_movement.total_crossed(), m.crossed);
+  EXPECT_LE(m.service, 1.0);
+}
+
+// Gives every vehicle of one movement a hold and every other vehicle nothing: that movement
+// is starved while the others flow.
+class Starve final : public CommandSource {
+ public:
+  explicit Starve(MovementId m) : m_(m) {}
+  void command(const TrafficView& view, CommandSink& sink) override {
+    for (int i = 0; i < static_cast<int>(view.vehicles().size()); ++i)
+      sink.set(i, view.vehicles()[i].movement == m_ ? Command::hold() : Command::free());
+  }
+
+ private:
+  MovementId m_;
+};
+
+TEST(World, StarvedMovementShowsInServiceAndWaitingInclusiveDelay) {
+  World w(empty_scenario(), 1);
+  Starve starve(kSGS);
+  // Three S-GS and three N-GS vehicles (parallel movements, no conflict), 25 m apart.
+  for (int k = 0; k < 3; ++k) {
+    w.spawn({kSGS, -40.0 - 25.0 * k, 10.0});
+    w.spawn({kNGS, -40.0 - 25.0 * k, 10.0});
+  }
+  run(w, starve, 130.0);
+  const Metrics m = w.metrics();
+  EXPECT_EQ(m.by_movement.arrived[kSGS], 3);
+  EXPECT_EQ(m.by_movement.crossed[kSGS], 0);
+  EXPECT_EQ(m.by_movement.arrived[kNGS], 3);
+  EXPECT_EQ(m.by_movement.crossed[kNGS], 3);
+  EXPECT_EQ(m.arrived, 6);
+  EXPECT_DOUBLE_EQ(m.service, 0.5);
+  EXPECT_EQ(m.min_movement_service, 0.0);
+  EXPECT_EQ(m.by_movement.worst_movement(), kSGS);
+  // The crossed ones were barely delayed; the held ones have waited nearly the whole run.
+  EXPECT_LT(m.delay_crossed_s, 5.0);
+  EXPECT_GT(m.delay_s, m.delay_crossed_s + 50.0);
+  EXPECT_DOUBLE_EQ(m.delay_controlled_s, m.delay_s);  // every spawned vehicle is controlled
+  EXPECT_EQ(m.delay_human_s, 0.0);
+  EXPECT_EQ(m.long_waits, 3);
+  EXPECT_NEAR(m.longest_wait_s, 130.0, 0.05);
+}
+
+TEST(World, FreeFlowIsFullyServedAndItsDelaysAgree) {
+  World w(empty_scenario(), 1);
+  Uniform go(Command::free());
+  // A vehicle every 4 s on each of two parallel movements, at the speed limit.
+  const double v_max = w.config().world.v_max_mps;
+  for (int k = 0; k < 20; ++k) {
+    w.spawn({kSGS, -80.0, v_max});
+    w.spawn({kNGS, -80.0, v_max});
+    run(w, go, 4.0);
+  }
+  run(w, go, 40.0);
+  const Metrics m = w.metrics();
+  EXPECT_EQ(m.arrived, 40);
+  EXPECT_EQ(m.crossed, 40);
+  EXPECT_EQ(m.service, 1.0);
+  EXPECT_EQ(m.min_movement_service, 1.0);
+  EXPECT_EQ(m.present, 0);
+  EXPECT_EQ(m.long_waits, 0);
+  EXPECT_DOUBLE_EQ(m.delay_s, m.delay_crossed_s);  // everybody left the box
+}
+
+// Before any arrival there is nothing to serve: service and the movement minimum are 1.
+TEST(World, NoArrivalsMeansFullService) {
+  World w(empty_scenario(), 1);
+  Uniform go(Command::free());
+  w.spawn({kSGS, 5.0, 10.0});  // placed past the line: never arrives at it
+  run(w, go, 5.0);
+  const Metrics m = w.metrics();
+  EXPECT_EQ(m.arrived, 0);
+  EXPECT_EQ(m.by_movement.total_crossed(), 0);
+  EXPECT_EQ(m.service, 1.0);
+  EXPECT_EQ(m.min_movement_service, 1.0);
+  EXPECT_EQ(m.by_movement.worst_movement(), -1);
+}
+
+// Pooling sums the counts, then takes the ratio: one bad episode of one vehicle does not
+// weigh as much as a good episode of many.
+TEST(MovementCounts, PoolingSumsCountsNotRatios) {
+  MovementCounts a, b;
+  a.arrived[kSGS] = 1;  // starved: 0 of 1
+  b.arrived[kSGS] = 9;
+  b.crossed[kSGS] = 9;
+  b.arrived[kWGS] = 4;
+  b.crossed[kWGS] = 3;
+  EXPECT_EQ(a.min_movement_service(), 0.0);
+  EXPECT_DOUBLE_EQ(b.min_movement_service(), 0.75);
+  MovementCounts pooled = a;
+  pooled += b;
+  EXPECT_DOUBLE_EQ(pooled.min_movement_service(), 0.75);  // W-GS 3/4 below S-GS 9/10
+  EXPECT_EQ(pooled.worst_movement(), kWGS);
+  EXPECT_DOUBLE_EQ(pooled.service(), 12.0 / 14.0);
+  // Uncontrolled movements (right turns) count in service, not in the movement minimum.
+  const MovementId right = movement_id(Approach::kSouth, Turn::kRight);
+  ASSERT_GE(right, kNumControlledMovements);
+  pooled.arrived[right] = 6;
+  EXPECT_DOUBLE_EQ(pooled.service(), 12.0 / 20.0);
+  EXPECT_DOUBLE_EQ(pooled.min_movement_service(), 0.75);
 }
 
 TEST(World, WarmupExcludesEarlyEvents) {

@@ -258,6 +258,16 @@ TEST(SumoBackend, AgreesWithTheBuiltInSimulatorOnArrivalsAndWaiting) {
     m[b] = control::run_episode(*backend, *human, cc.human, o).metrics;
   }
   EXPECT_EQ(m[0].inserted, m[1].inserted);
+  // The same arrival streams: the same arrivals per movement, and the same report keys.
+  EXPECT_EQ(m[0].by_movement.arrived, m[1].by_movement.arrived);
+  EXPECT_GT(m[0].arrived, 0);
+  const auto keys = [](const sim::Metrics& x) {
+    std::vector<std::string> k;
+    for (const auto& item : x.items()) k.push_back(item.first);
+    return k;
+  };
+  EXPECT_EQ(keys(m[0]), keys(m[1]));
+  EXPECT_NEAR(m[1].service, m[0].service, 0.05);
   EXPECT_NEAR(static_cast<double>(m[1].crossed), static_cast<double>(m[0].crossed),
               0.05 * static_cast<double>(m[0].crossed));
   EXPECT_NEAR(m[1].awt_s, m[0].awt_s, 0.2 * m[0].awt_s);  // the cross-check's tolerance

@@ -51,7 +51,8 @@ struct CompareRow {
 // rows in table order.
 std::vector<CompareRow> run_compare(const CompareOptions& options);
 
-// The Markdown table of one scenario's rows (paper Table II plus delay, throughput, intervals).
+// The Markdown table of one scenario's rows (paper Table II plus delay, throughput, intervals
+// and the pooled min_movement_service).
 std::string markdown_table(const std::vector<const EvalReport*>& rows,
                            const std::vector<std::string>& labels,
                            const std::string& label_column = "controller");

@@ -2,7 +2,9 @@
 // x `steps` decision steps on each of S seeds (1001.. by default, disjoint from training), in
 // test mode with a deterministic policy; every metric is reported as the mean over seeds with
 // a Student-t 95% interval, and the collision rate also with a Wilson interval from the
-// pooled counts.
+// pooled counts. Service ratios pool their counts over a seed's episodes before the ratio
+// (never a mean of ratios), and over every episode for the pooled figures. Warns on stderr
+// once per evaluation when episodes ended with vehicles waiting past sim::kLongWait_s.
 #pragma once
 
 #include <cstdint>
@@ -11,6 +13,7 @@
 #include <vector>
 
 #include "sacrwb/sim/config.h"
+#include "sacrwb/sim/metrics.h"
 
 namespace sacrwb::experiment {
 
@@ -52,8 +55,14 @@ struct MetricSummary {
 struct EvalReport {
   std::string controller, demand, layout;
   std::vector<MetricSummary> metrics;
-  std::int64_t collisions = 0, crossed = 0;  // pooled
+  std::int64_t collisions = 0, crossed = 0;                      // pooled
+  std::int64_t collisions_controlled = 0, collisions_human = 0;  // pooled
   double cr_wilson_lo_pct = 0, cr_wilson_hi_pct = 0;
+  sim::MovementCounts by_movement;  // pooled over every episode of every seed
+  // Episodes that ended with a long wait (sim::kLongWait_s), the vehicles waiting so at those
+  // ends in all, and the longest wait at any episode's end, s.
+  std::int64_t long_wait_episodes = 0, long_waits = 0;
+  double longest_wait_s = 0;
   double wall_s = 0;
   std::int64_t seeds = 0, episodes = 0, steps = 0;            // episodes per seed
   double demand_vph = 0;                                      // mean arrival rate over the episode
@@ -62,6 +71,9 @@ struct EvalReport {
 };
 
 EvalReport evaluate(const EvalOptions& options);
+
+// The line evaluate() writes to stderr when episodes ended with long waits ("" when none did).
+std::string long_wait_warning(const EvalReport& report);
 
 // Student t quantile for a two-sided 95% interval with `dof` degrees of freedom.
 double student_t95(std::int64_t dof);

@@ -12,14 +12,21 @@
 
 namespace sacrwb::sim {
 
+// Time to drive from the start of the route to route position `route_pos_m` at the speed
+// limit: the free-flow time of the part of the route a vehicle still on it has driven.
+inline double free_flow_time_s(double route_pos_m, const ScenarioConfig& sc) {
+  return route_pos_m / sc.world.v_max_mps;
+}
+
 // Time to drive from the start of the route until the rear leaves the box at the speed limit:
 // what delay is measured against.
 inline double free_flow_time_s(const Route& r, const ScenarioConfig& sc) {
-  return (r.exit_start_m + sc.layout.vehicle_length_m) / sc.world.v_max_mps;
+  return free_flow_time_s(r.exit_start_m + sc.layout.vehicle_length_m, sc);
 }
 
 // `heads_lane()` says whether v is the first vehicle on its approach link (asked only when it
-// matters); sums count only `in_window`.
+// matters); sums count only `in_window`, the per-movement crossings only the window's cohort
+// (MovementCounts).
 template <class HeadsLane>
 void record_progress(Vehicle& v, const Route& r, double t, bool in_window, const ScenarioConfig& sc,
                      HeadsLane&& heads_lane, StepEvents& events, MetricsRecorder& m) {
@@ -37,6 +44,7 @@ void record_progress(Vehicle& v, const Route& r, double t, bool in_window, const
         ++m.crossed;
         m.waiting_sum_s += v.waiting_s;
       }
+      if (v.scheduled_s >= m.window_start_s) ++m.by_movement.crossed[v.movement];
     } else if (v.d_m >= -at_line_m && heads_lane()) {
       if (v.line_reached_s < 0) v.line_reached_s = t;
       if (v.stopped_at_line_s < 0 && v.speed_mps < units::kStoppedSpeed_mps)
@@ -48,8 +56,11 @@ void record_progress(Vehicle& v, const Route& r, double t, bool in_window, const
     v.left_box = true;
     events.left_box.push_back({t, v.id, v.movement});
     if (in_window) {
+      const double delay_s = (t - v.scheduled_s) - free_flow_time_s(r, sc);
       ++m.left_box;
-      m.delay_sum_s += (t - v.scheduled_s) - free_flow_time_s(r, sc);
+      m.delay_sum_s += delay_s;
+      ++(v.rl ? m.left_box_controlled : m.left_box_human);
+      (v.rl ? m.delay_sum_controlled_s : m.delay_sum_human_s) += delay_s;
     }
   }
 }
