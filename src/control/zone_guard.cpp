@@ -348,6 +348,25 @@ void ZoneGuard::break_cycles(const sim::TrafficView& view) {
   if (!s_.waited_for.empty()) return;
   const HumanController rule(human_);
   const DriverTraits cautious = human_.most_cautious();
+  const double control = view.config().layout.control_distance_m;
+  // Standing at its line, held by its own rule this sub-step (the 'human' model has run), for
+  // longer than any driver's reaction time.
+  auto standing = [&](const sim::ObservedVehicle& h) {
+    return h.command.kind == sim::Command::Kind::kHold && h.stopped_at_line_s >= 0 && !h.crossed &&
+           h.speed_mps < units::kStoppedSpeed_mps &&
+           now - h.stopped_at_line_s >= cautious.reaction_s + kCycleWait_s;
+  };
+  // Nothing moves: the box is empty and every lane head in the control zone stands. Human
+  // drivers alone always have one who may go (stop times, right before left, the coin), so
+  // a standstill like this one is the held controlled vehicles' doing.
+  bool frozen = true;
+  for (const auto& v : vs)
+    if (v.crossed && !v.left_box) frozen = false;
+  for (int link : view.layout().controlled_approach_links()) {
+    const int h = view.lane_head(link);
+    if (h >= 0 && vs[h].in_control_zone(control) && vs[h].speed_mps >= units::kStoppedSpeed_mps)
+      frozen = false;
+  }
   for (const auto& [cid, humans] : s_.blocked_by) {
     const int ci = view.index_of(cid);
     if (ci < 0) continue;
@@ -357,18 +376,12 @@ void ZoneGuard::break_cycles(const sim::TrafficView& view) {
     std::vector<sim::VehicleId> waiting;
     for (sim::VehicleId hid : humans) {
       const int hi = view.index_of(hid);
-      if (hi < 0) continue;
-      const sim::ObservedVehicle& h = vs[hi];
-      // Held by its own rule this sub-step (the 'human' model has run) and standing.
-      const bool standing = h.command.kind == sim::Command::Kind::kHold &&
-                            h.stopped_at_line_s >= 0 && !h.crossed &&
-                            h.speed_mps < units::kStoppedSpeed_mps &&
-                            now - h.stopped_at_line_s >= cautious.reaction_s + kCycleWait_s;
-      if (!standing) break;
+      if (hi < 0 || !standing(vs[hi])) break;
       // With c left out, even the most cautious driver would go (ties with anyone else that
-      // only the coin breaks count against it): c is what it waits for.
+      // only the coin breaks count against it): c is what it waits for. In a standstill, c
+      // is what they all wait for, directly or through one another.
       HumanController::Judgement j{cautious, cid, HumanController::Judgement::CoinTie::kFoeFirst};
-      if (!rule.may_enter(view, hi, j)) break;
+      if (!frozen && !rule.may_enter(view, hi, j)) break;
       waiting.push_back(hid);
     }
     if (waiting.size() != humans.size() || waiting.empty()) continue;
@@ -428,10 +441,14 @@ void ZoneGuard::apply(const sim::TrafficView& view, sim::CommandSink& sink) {
 
   for (int i = 0; i < static_cast<int>(vs.size()); ++i) {
     const sim::ObservedVehicle& v = vs[i];
-    if (!v.rl || v.crossed || !v.in_control_zone(control) ||
-        v.movement >= sim::kNumControlledMovements)
-      continue;
+    if (!v.rl || v.movement >= sim::kNumControlledMovements) continue;
     auto it = s_.granted.find(v.id);
+    if (v.crossed) {
+      // Through the box on its reservation, whatever its controller says now.
+      if (it != s_.granted.end()) mine.set(i, sim::Command::reserved_pass());
+      continue;
+    }
+    if (!v.in_control_zone(control)) continue;
     if (it != s_.granted.end()) {
       Reservation& r = it->second;
       if (!r.committed && !can_stop(v.speed_mps, v.d_m, b)) r.committed = true;
