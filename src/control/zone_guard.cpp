@@ -23,6 +23,8 @@ constexpr double kMinBrakeRoom_m = 1e-3;
 // A human driver standing at its line this much longer than any driver's reaction time, whose
 // rule would let it go but for one controlled vehicle, is waiting for that vehicle.
 constexpr double kCycleWait_s = 1.0;
+// A human driver whose stopping distance at b comes within this of its line is taken to go on.
+constexpr double kCommitSlack_m = 0.05;
 
 sim::IdmParams idm_params(const sim::ScenarioConfig& c) {
   return {c.idm.a_max_mps2, c.idm.time_headway_s, c.idm.b_comfort_mps2, c.idm.s0_m,
@@ -265,8 +267,10 @@ std::vector<sim::VehicleId> ZoneGuard::humans_in_the_way(const sim::TrafficView&
       if (waived_it != s_.waited_for.end() && contains(waived_it->second, h.id)) continue;
       const bool released =
           h.in_control_zone(control) && h.command.kind == sim::Command::Kind::kFree;
-      const bool committed = !h.crossed && sim::cannot_stop_before_line(
-                                               h.speed_mps, -h.d_m, b, human_rule::kFoeMinToLine_m);
+      // A driver held again after it set off may be too close to stop (the hold brakes at
+      // no more than b): it goes on. Exact distance here, no floor.
+      const bool committed =
+          !h.crossed && sim::stopping_distance_m(h.speed_mps, b) + kCommitSlack_m > -h.d_m;
       if (h.crossed || released || committed) {
         const auto occ =
             moving_occupancy(h, z.other_begin_m, z.other_end_m, now, idm, dt, res_.max_plan_s);
