@@ -149,16 +149,17 @@ void CompareConfig::validate() const {
 }
 
 std::string markdown_table(const std::vector<const EvalReport*>& rows,
-                           const std::vector<std::string>& labels,
-                           const std::string& label_column) {
+                           const std::vector<std::string>& labels, const std::string& label_column,
+                           bool by_driver) {
   // The shield's intervention rate, where any row has a shield that acted.
   bool shielded = false;
   for (const EvalReport* r : rows) shielded |= shield_rate_of(*r) > 0;
   std::string md = "| " + label_column +
                    " | AQL (veh) | AWT (s) | CR (%) [Wilson 95%] | delay (s) | throughput (veh/h) "
                    "| crossed | min service |" +
-                   (shielded ? " shield (%) |\n|---|---|---|---|---|---|---|---|---|\n"
-                             : "\n|---|---|---|---|---|---|---|---|\n");
+                   (by_driver ? " delay human / controlled (s) |" : "") +
+                   (shielded ? " shield (%) |" : "") + "\n|---|---|---|---|---|---|---|---|" +
+                   (by_driver ? "---|" : "") + (shielded ? "---|" : "") + "\n";
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const EvalReport& r = *rows[i];
     auto pm = [&](const char* key, int d) {
@@ -171,6 +172,9 @@ std::string markdown_table(const std::vector<const EvalReport*>& rows,
           "] | " + pm("delay_s", 2) + " | " + pm("throughput_vph", 0) + " | " +
           std::to_string(r.crossed) + " | " + fixed(r.by_movement.min_movement_service(), 3) +
           " |" +
+          (by_driver ? " " + fixed(r.metric("delay_human_s").mean, 1) + " / " +
+                           fixed(r.metric("delay_controlled_s").mean, 1) + " |"
+                     : "") +
           (shielded ? (shield_rate_of(r) < 0 ? std::string(" - |")
                                              : " " + fixed(100.0 * shield_rate_of(r), 1) + " |")
                     : "") +
@@ -305,7 +309,7 @@ std::vector<CompareRow> run_compare(const CompareOptions& o) {
       md << "\n### " << tasks[b].row.layout << " layout, " << tasks[b].row.idm << " IDM"
          << rv_text(tasks[b].row.rv_rate) << ", " << tasks[b].row.demand << " demand ("
          << fixed(tasks[b].row.report.demand_vph, 0) << " veh/h)\n\n"
-         << markdown_table(reports, labels);
+         << markdown_table(reports, labels, "controller", tasks[b].row.rv_rate != "1");
       b = e;
     }
   }

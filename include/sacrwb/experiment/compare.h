@@ -52,9 +52,10 @@ struct CompareRow {
 std::vector<CompareRow> run_compare(const CompareOptions& options);
 
 // The Markdown table of one scenario's rows (paper Table II plus delay, throughput, intervals
-// and the pooled min_movement_service).
+// and the pooled min_movement_service); `by_driver` adds the delay of human-driven and of
+// controlled vehicles (mixed traffic).
 std::string markdown_table(const std::vector<const EvalReport*>& rows,
                            const std::vector<std::string>& labels,
-                           const std::string& label_column = "controller");
+                           const std::string& label_column = "controller", bool by_driver = false);
 
 }  // namespace sacrwb::experiment

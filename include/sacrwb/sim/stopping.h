@@ -1,6 +1,6 @@
 // The point of no return before a stop line: whether a vehicle can still stop there braking at
 // a given constant deceleration. One rule for the controllers that hold vehicles at the line
-// ('human', 'signal') and for the kinematic shield (env/shield.h). Units: m, s, m/s, m/s^2.
+// ('human', 'signal') and for the safety layer (control/zone_guard.h). Units: m, s, m/s, m/s^2.
 #pragma once
 
 #include <algorithm>
