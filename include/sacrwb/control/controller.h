@@ -74,9 +74,12 @@ struct AimConfig {
 
 // The safety layer around human drivers (control/zone_guard.h), shared by every controller that
 // drives behind it. Its buffer covers what a human driver's predicted occupancy cannot: a
-// driver inside the box slows down behind a leader or yields to a foe.
+// driver inside the box slows down behind a leader or yields to a foe. Default from a sweep at
+// high demand (configs/mixed.toml cells, 3 seeds x 8 episodes): 0.25 and 0.5 s both had no
+// collision; 0.5 s is the wider margin, and 1 s cost the shielded SAC-RWB 3 % throughput at
+// rv_rate 0.25 (1397 against 1435 veh/h).
 struct GuardConfig {
-  double human_buffer_s = 1.0;
+  double human_buffer_s = 0.5;
 
   void visit(config::Visitor& v);
   void validate() const;
