@@ -94,13 +94,18 @@ SceneResult run_scene(sim::World& w, Controller& c, const HumanConfig& human, in
   return r;
 }
 
-TEST(ZoneGuard, TwoControlledVehiclesAtFullThrottleCrossOneAfterTheOther) {
-  sim::World w(empty_scenario(), 1);
+// South and West straight at 8 m/s, placed so that at full throttle they reach the middle of
+// their shared zone together.
+void spawn_conflicting_pair(sim::World& w) {
   const sim::ConflictZone& z = *w.layout().zone(kSouthStraight, kWestStraight);
-  // Placed so that at full throttle they reach the middle of their shared zone together.
   const double west_ahead_m = 0.5 * (z.other_begin_m + z.other_end_m) - 0.5 * (z.begin_m + z.end_m);
   w.spawn({kSouthStraight, -28.0, 8.0});
   w.spawn({kWestStraight, -28.0 + west_ahead_m, 8.0});
+}
+
+TEST(ZoneGuard, TwoControlledVehiclesAtFullThrottleCrossOneAfterTheOther) {
+  sim::World w(empty_scenario(), 1);
+  spawn_conflicting_pair(w);
   FullThrottle c;
   const SceneResult r = run_scene(w, c, HumanConfig{}, 300);
   EXPECT_EQ(r.collisions_controlled, 0);
@@ -111,10 +116,7 @@ TEST(ZoneGuard, TwoControlledVehiclesAtFullThrottleCrossOneAfterTheOther) {
 
 TEST(ZoneGuard, WithoutTheLayerTheScriptedPairCollides) {
   sim::World w(empty_scenario(), 1);
-  const sim::ConflictZone& z = *w.layout().zone(kSouthStraight, kWestStraight);
-  const double west_ahead_m = 0.5 * (z.other_begin_m + z.other_end_m) - 0.5 * (z.begin_m + z.end_m);
-  w.spawn({kSouthStraight, -28.0, 8.0});
-  w.spawn({kWestStraight, -28.0 + west_ahead_m, 8.0});
+  spawn_conflicting_pair(w);
   sim::HeldCommands held;
   sim::CommandSink sink = w.command_sink();
   for (int i = 0; i < 2; ++i) sink.set(i, sim::Command::accel(3.0));
