@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # The README's first command: sets up the machine, builds, and runs the main job into out/:
-#   1. the shipped SAC-RWB and Wang models against the rule baselines at medium demand
-#      (configs/main.toml) -> out/compare/table.md
+#   1. the shipped SAC-RWB and Wang models against the rule baselines at medium demand, with
+#      every vehicle controlled and with half of them human drivers (configs/main.toml)
+#      -> out/compare/table.md
 #   2. a quick SAC-RWB training run (configs/quick.toml) and its risk-predictor analyses
 #      -> out/quick/
 #   3. out/report.html (tables, figures, configs; with the committed results/ablation and
 #      results/shield) and out/replay.html (an animated episode of the shipped model)
-# and prints the comparison table. 6.5 minutes from a fresh clone on 2 cores (build included)
+# and prints the comparison table. 8.5 minutes from a fresh clone on 2 cores (build included)
 # once the packages are installed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
