@@ -31,12 +31,13 @@ void HumanConfig::visit(config::Visitor& v) {
 void HumanConfig::validate() const {
   config::check_ranges([this](config::Visitor& v) { const_cast<HumanConfig*>(this)->visit(v); });
   if (critical_gap_min_s > critical_gap_max_s)
-    throw ConfigError("control.human", "critical_gap_min_s",
-                      "must not exceed critical_gap_max_s (" + std::to_string(critical_gap_max_s) +
-                          "), got " + std::to_string(critical_gap_min_s));
+    throw ConfigError("", "human.critical_gap_min_s",
+                      "must not exceed human.critical_gap_max_s (" +
+                          std::to_string(critical_gap_max_s) + "), got " +
+                          std::to_string(critical_gap_min_s));
   if (reaction_min_s > reaction_max_s)
-    throw ConfigError("control.human", "reaction_min_s",
-                      "must not exceed reaction_max_s (" + std::to_string(reaction_max_s) +
+    throw ConfigError("", "human.reaction_min_s",
+                      "must not exceed human.reaction_max_s (" + std::to_string(reaction_max_s) +
                           "), got " + std::to_string(reaction_min_s));
 }
 
