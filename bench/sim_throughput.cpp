@@ -1,5 +1,6 @@
 // Built-in simulator throughput: simulated vehicle-seconds per wall second for one 1000-step
-// episode (0.1 s sub-steps) per demand preset and rule controller.
+// episode (0.1 s sub-steps) per demand preset and rule controller; 'aim' also with half the
+// vehicles human drivers (the safety layer's cost around them).
 //   build/bench/sim_throughput --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
 
@@ -13,9 +14,11 @@ namespace {
 
 using namespace sacrwb;
 
-void BM_Episode(benchmark::State& state, const char* controller, const char* demand) {
+void BM_Episode(benchmark::State& state, const char* controller, const char* demand,
+                double rv_rate = 1.0) {
   sim::ScenarioConfig cfg;
   cfg.demand.profile = demand;
+  cfg.world.rv_rate = rv_rate;
   auto layout = std::make_shared<const sim::Layout>(cfg.layout);
   auto profile =
       std::make_shared<const sim::DemandProfile>(sim::DemandProfile::from_config(cfg.demand));
@@ -42,6 +45,9 @@ BENCHMARK_CAPTURE(BM_Episode, idm_high, "idm", "high")->Unit(benchmark::kMillise
 BENCHMARK_CAPTURE(BM_Episode, fcfs_low, "fcfs", "low")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Episode, fcfs_medium, "fcfs", "medium")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Episode, fcfs_high, "fcfs", "high")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Episode, aim_medium, "aim", "medium")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Episode, aim_medium_rv05, "aim", "medium", 0.5)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Episode, human_medium, "human", "medium")->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
