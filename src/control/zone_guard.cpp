@@ -25,6 +25,8 @@ constexpr double kMinBrakeRoom_m = 1e-3;
 constexpr double kCycleWait_s = 1.0;
 // A human driver whose stopping distance at b comes within this of its line is taken to go on.
 constexpr double kCommitSlack_m = 0.05;
+// Plan samples this close to a driver's earliest start count as at it (sums of sub-steps).
+constexpr double kSampleTie_s = 1e-9;
 
 sim::IdmParams idm_params(const sim::ScenarioConfig& c) {
   return {c.idm.a_max_mps2, c.idm.time_headway_s, c.idm.b_comfort_mps2, c.idm.s0_m,
@@ -98,7 +100,7 @@ bool contains(const std::vector<sim::VehicleId>& ids, sim::VehicleId id) {
 
 ZoneGuard::ZoneGuard(const Reservations& reservations, const GuardConfig& cfg,
                      const HumanConfig& human)
-    : res_(reservations), cfg_(cfg), human_(human) {
+    : res_(reservations), cfg_(cfg), human_(human), rule_(human) {
   human_.validate();
   cfg_.validate();
   if (!(res_.buffer_s >= 0.0))
@@ -292,7 +294,7 @@ std::vector<sim::VehicleId> ZoneGuard::humans_in_the_way(const sim::TrafficView&
       bool free_to_go = false;
       for (const auto* track : {&p.fast, &p.slow}) {
         for (const Sample& s : *track) {
-          if (s.t_s < earliest_go - 1e-9) continue;
+          if (s.t_s < earliest_go - kSampleTie_s) continue;
           // Once c has cleared the zone (on this track) a driver going is no conflict of c's.
           if (s.t_s >= latest_harmless_go || s.d_m >= z.end_m) break;
           if (!gated(s, z, hi)) {
@@ -350,7 +352,6 @@ void ZoneGuard::break_cycles(const sim::TrafficView& view) {
   const double now = view.time_s();
   // One at a time: a vehicle let go for a waiting human crosses before the next is.
   if (!s_.waited_for.empty()) return;
-  const HumanController rule(human_);
   const DriverTraits cautious = human_.most_cautious();
   const double control = view.config().layout.control_distance_m;
   // Standing at its line, held by its own rule this sub-step (the 'human' model has run), for
@@ -385,7 +386,7 @@ void ZoneGuard::break_cycles(const sim::TrafficView& view) {
       // only the coin breaks count against it): c is what it waits for. In a standstill, c
       // is what they all wait for, directly or through one another.
       HumanController::Judgement j{cautious, cid, HumanController::Judgement::CoinTie::kFoeFirst};
-      if (!frozen && !rule.may_enter(view, hi, j)) break;
+      if (!frozen && !rule_.may_enter(view, hi, j)) break;
       waiting.push_back(hid);
     }
     if (waiting.size() != humans.size() || waiting.empty()) continue;

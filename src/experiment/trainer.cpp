@@ -30,22 +30,6 @@
 namespace sacrwb::experiment {
 namespace fs = std::filesystem;
 
-namespace {
-
-// The safety layer as the environment's last word in every sub-step.
-class GuardSource final : public sim::CommandSource {
- public:
-  explicit GuardSource(control::ZoneGuard& guard) : guard_(guard) {}
-  void command(const sim::TrafficView& view, sim::CommandSink& sink) override {
-    guard_.apply(view, sink);
-  }
-
- private:
-  control::ZoneGuard& guard_;
-};
-
-}  // namespace
-
 TrainingEnv::TrainingEnv(const TrainConfig& cfg, sim::BackendKind backend)
     : layout(std::make_shared<const sim::Layout>(cfg.scenario.layout)),
       profile(std::make_shared<const sim::DemandProfile>(
@@ -60,10 +44,7 @@ TrainingEnv::TrainingEnv(const TrainConfig& cfg, sim::BackendKind backend)
       obs_dim(env::kBaseObsDim + (cfg.env.obs.movement_onehot ? 2 : 0)) {
   if (cfg.scenario.world.rv_rate < 1.0) env.set_background(&human);
   guard = make_kinematic_guard(cfg.env.shield, cfg.control);
-  if (guard) {
-    guard_source = std::make_unique<GuardSource>(*guard);
-    env.set_last_word(guard_source.get());
-  }
+  if (guard) env.set_last_word(guard.get());
 }
 
 void TrainingEnv::reset(std::uint64_t seed) {

@@ -29,7 +29,6 @@ struct TrainingEnv {
   control::HumanController human;
   // The kinematic shield modes' safety layer, applied last in every sub-step; null otherwise.
   std::unique_ptr<control::ZoneGuard> guard;
-  std::unique_ptr<sim::CommandSource> guard_source;
   env::Environment env;
   int obs_dim;
 };

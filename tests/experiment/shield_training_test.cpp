@@ -197,13 +197,8 @@ TEST(ShieldTraining, BothHoldsOneOfAScriptedConflictingPair) {
     const std::unique_ptr<control::ZoneGuard> guard =
         make_kinematic_guard(cfg, control::ControlConfig{});
     ASSERT_EQ(guard != nullptr, shielded);
-    struct LastWord final : sim::CommandSource {
-      control::ZoneGuard* guard;
-      void command(const sim::TrafficView& view, sim::CommandSink& sink) override {
-        if (guard) guard->apply(view, sink);
-      }
-    } last_word;
-    last_word.guard = guard.get();
+    sim::HeldCommands held;
+    sim::CommandSource& last_word = guard ? static_cast<sim::CommandSource&>(*guard) : held;
     agents::TrajectoryLog log(10, 98);
     const std::vector<float> obs(2 * 98, 0.0f);
     int crossed = 0;

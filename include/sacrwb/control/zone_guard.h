@@ -26,10 +26,11 @@
 #include <vector>
 
 #include "sacrwb/control/controller.h"
+#include "sacrwb/control/human.h"
 
 namespace sacrwb::control {
 
-class ZoneGuard {
+class ZoneGuard final : public sim::CommandSource {
  public:
   // Set by the controller that drives behind the layer ('aim': its own section).
   struct Reservations {
@@ -72,6 +73,8 @@ class ZoneGuard {
   // Runs last in a sub-step: withdraws, grants, holds and breaks cycles (see above). Writes
   // only commands of controlled vehicles.
   void apply(const sim::TrafficView& view, sim::CommandSink& sink);
+  // The same, as a command source (the environment's last word in training).
+  void command(const sim::TrafficView& view, sim::CommandSink& sink) override { apply(view, sink); }
 
   // Asks for a reservation for the controlled vehicle at `index` driving on from now; grants
   // it when it fits every controlled reservation and no human driver may take a zone first.
@@ -111,6 +114,7 @@ class ZoneGuard {
   Reservations res_;
   GuardConfig cfg_;
   HumanConfig human_;
+  HumanController rule_;  // the human rule, for the cycle breaker's "would it go" question
   std::array<std::array<double, sim::kNumMovements>, sim::kNumMovements> merge_headway_s_{};
   bool merge_headway_set_ = false;
   State s_;
