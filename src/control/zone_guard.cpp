@@ -327,6 +327,21 @@ bool ZoneGuard::request(const sim::TrafficView& view, int index) {
   return true;
 }
 
+int ZoneGuard::ask_ahead(const sim::TrafficView& view) {
+  const double control = view.config().layout.control_distance_m;
+  int granted = 0;
+  for (int link : view.layout().controlled_approach_links()) {
+    const int h = view.lane_head(link);
+    if (h < 0) continue;
+    const sim::ObservedVehicle& v = view.vehicles()[h];
+    if (!v.rl || v.movement >= sim::kNumControlledMovements || !v.in_control_zone(control) ||
+        is_granted(v.id))
+      continue;
+    granted += request(view, h) ? 1 : 0;
+  }
+  return granted;
+}
+
 void ZoneGuard::forget_finished(const sim::TrafficView& view) {
   const double t = view.time_s();
   for (auto it = s_.granted.begin(); it != s_.granted.end();) {

@@ -45,20 +45,24 @@ void Environment::reset(std::uint64_t seed) {
 
 void Environment::observe() {
   const sim::TrafficView& view = *backend_;
+  if (ask_) ask_(view);
   summary_ = builder_->summarize(view);
   const TrafficSummary& s = summary_;
   const double control = view.config().layout.control_distance_m;
   agents_.clear();
   ranks_.clear();
   conflicts_.clear();
+  pos_m_.clear();
   for (const sim::ObservedVehicle& v : view.vehicles())
     if (v.rl && v.movement < kDirections && v.in_control_zone(control)) agents_.push_back(v.id);
   std::sort(agents_.begin(), agents_.end());
   const int dim = builder_->dim();
   obs_.assign(agents_.size() * dim, 0.0f);
   for (std::size_t k = 0; k < agents_.size(); ++k) {
-    const sim::ObservedVehicle& v = view.vehicles()[view.index_of(agents_[k])];
-    builder_->write(s, v, obs_.data() + k * dim);
+    const int index = view.index_of(agents_[k]);
+    const sim::ObservedVehicle& v = view.vehicles()[index];
+    builder_->write(s, view, index, granted_, obs_.data() + k * dim);
+    pos_m_.push_back(v.pos_m);
     ranks_.push_back(waiting_rank(s.mean_wait_s, v.movement));
     conflicts_.push_back(conflict_flag(view.layout(), s, v.movement));
     controlled_.insert(v.id);
@@ -100,6 +104,7 @@ const StepResult& Environment::step_commands(const std::vector<sim::Command>& co
   const std::vector<sim::VehicleId> prev_agents = agents_;
   const std::vector<double> prev_ranks = ranks_;
   const std::vector<char> prev_conflicts = conflicts_;
+  const std::vector<double> prev_pos = pos_m_;
   const sim::StepEvents& ev = backend_->events();
   const double interval = backend_->config().world.decision_interval_s;
 
@@ -116,9 +121,10 @@ const StepResult& Environment::step_commands(const std::vector<sim::Command>& co
     const sim::VehicleId id = prev_agents[k];
     Transition t{id, static_cast<int>(k), -1, recorded[k], 0.0, {}, true};
     const int idx = backend_->index_of(id);
-    double acc_integral = 0;
+    double acc_integral = 0, driven_m = 0;
     if (idx >= 0) {
       acc_integral = backend_->vehicle_records()[idx].acc_integral;
+      driven_m = backend_->vehicles()[idx].pos_m - prev_pos[k];
       const auto it = std::lower_bound(agents_.begin(), agents_.end(), id);
       if (it != agents_.end() && *it == id) {
         t.next_row = static_cast<int>(it - agents_.begin());
@@ -130,6 +136,7 @@ const StepResult& Environment::step_commands(const std::vector<sim::Command>& co
     }
     t.acc_mps2 = acc_integral / interval;
     t.parts = reward_parts(cfg_.reward, prev_ranks[k], prev_conflicts[k] != 0, t.acc_mps2);
+    t.parts.progress = driven_m / (backend_->config().world.v_max_mps * interval);
     result_.transitions.push_back(t);
   }
   return result_;

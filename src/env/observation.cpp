@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace sacrwb::env {
 
@@ -12,6 +13,11 @@ void ObsConfig::visit(config::Visitor& v) {
          "An occupied U_G block shows max(v / v_max, this), so a stopped car stays visible.");
   v.flag("movement_onehot", movement_onehot,
          "Append 2 floats (GS, GL) for the ego movement (observation grows to 100).");
+  v.flag("manager_features", manager_features,
+         "Append the learned manager's 53 floats: the ego's grant, progress through the box, "
+         "lane head flag and time to its first conflict zone; for each other direction the "
+         "nearest vehicle that has not cleared the zone it shares with the ego (distance, "
+         "speed, time to the zone, human-driven, granted).");
 }
 
 void RewardConfig::visit(config::Visitor& v) {
@@ -26,6 +32,12 @@ void RewardConfig::visit(config::Visitor& v) {
          "Outcome credit (not in the paper): subtracted from the last transition of a "
          "controlled vehicle that collides, or stops in the box in training; its terminal "
          "transition waits for the outcome. 0 = the paper.");
+  v.real("lambda_progress", lambda_progress, 0.0, 1e3,
+         "Weight of the progress reward: distance driven over the interval / (v_max interval) "
+         "(not in the paper; 0 = the paper).");
+  v.real("lambda_override", lambda_override, 0.0, 1e3,
+         "Weight of the override penalty: -1 when the safety layer braked the agent against "
+         "its proposal during the interval (not in the paper; 0 = the paper).");
 }
 
 void EnvConfig::visit(config::Visitor& v) {
@@ -86,6 +98,74 @@ TrafficSummary ObservationBuilder::summarize(const sim::TrafficView& view) const
   for (int m = 0; m < kDirections; ++m)
     s.mean_wait_s[m] = s.in_zone[m] ? wait_sum[m] / s.in_zone[m] : 0.0;
   return s;
+}
+
+int obs_dim(const ObsConfig& obs) {
+  return kBaseObsDim + (obs.movement_onehot ? 2 : 0) +
+         (obs.manager_features ? kManagerFeatures : 0);
+}
+
+void ObservationBuilder::write(const TrafficSummary& s, const sim::TrafficView& view, int index,
+                               const GrantLookup& granted, float* out) const {
+  const sim::ObservedVehicle& ego = view.vehicles()[index];
+  write(s, ego, out);
+  if (!cfg_.manager_features) return;
+  write_manager(view, index, granted, out + kBaseObsDim + (cfg_.movement_onehot ? 2 : 0));
+}
+
+void ObservationBuilder::write_manager(const sim::TrafficView& view, int index,
+                                       const GrantLookup& granted, float* out) const {
+  const auto& vs = view.vehicles();
+  const sim::ObservedVehicle& ego = vs[index];
+  const sim::Layout& layout = view.layout();
+  auto is_granted = [&](sim::VehicleId id) { return granted && granted(id) ? 1.0f : 0.0f; };
+  auto clip01 = [](double x) { return static_cast<float>(std::clamp(x, 0.0, 1.0)); };
+  auto time_to = [&](double dist_m, double speed_mps) {
+    return clip01(dist_m / std::max(speed_mps, kManagerMinSpeed_mps) / kManagerTimeNorm_s);
+  };
+  const auto& zones = layout.zones(ego.movement);
+  double first_zone_m = std::numeric_limits<double>::infinity();
+  for (const sim::ConflictZone& z : zones) first_zone_m = std::min(first_zone_m, z.begin_m);
+  float* p = out;
+  *p++ = is_granted(ego.id);
+  *p++ = ego.d_m > 0 ? clip01(ego.d_m / layout.route(ego.movement).box_length_m) : 0.0f;
+  *p++ = view.lane_head(layout.route(ego.movement).approach_link) == index ? 1.0f : 0.0f;
+  *p++ = zones.empty() ? 0.0f : time_to(std::max(0.0, first_zone_m - ego.d_m), ego.speed_mps);
+  const auto order = direction_order(ego.movement);
+  for (int i = 1; i < kDirections; ++i) {
+    float* f = p + (i - 1) * kManagerPerDirection;
+    std::fill(f, f + kManagerPerDirection, 0.0f);
+    const sim::ConflictZone* zone = nullptr;
+    for (const sim::ConflictZone& z : zones)
+      if (z.other == order[i]) {
+        zone = &z;
+        break;
+      }
+    if (!zone) continue;
+    f[0] = 1.0f;
+    // The foe nearest to the shared zone among those in the control zone or the box that have
+    // not cleared it.
+    int nearest = -1;
+    double nearest_m = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < static_cast<int>(vs.size()); ++k) {
+      const sim::ObservedVehicle& u = vs[k];
+      if (u.movement != order[i] || u.d_m < -control_distance_m_ || u.d_m >= zone->other_end_m)
+        continue;
+      const double dist = std::max(0.0, zone->other_begin_m - u.d_m);
+      if (dist < nearest_m) {
+        nearest_m = dist;
+        nearest = k;
+      }
+    }
+    if (nearest < 0) continue;
+    const sim::ObservedVehicle& u = vs[nearest];
+    f[1] = 1.0f;
+    f[2] = clip01(nearest_m / control_distance_m_);
+    f[3] = clip01(u.speed_mps / v_max_mps_);
+    f[4] = time_to(nearest_m, u.speed_mps);
+    f[5] = u.rl ? 0.0f : 1.0f;
+    f[6] = is_granted(u.id);
+  }
 }
 
 void ObservationBuilder::write(const TrafficSummary& s, const sim::ObservedVehicle& ego,

@@ -26,7 +26,7 @@ std::unique_ptr<agents::RiskPredictor> load_predictor(const std::string& run_dir
   load_archive(in, (dir / kCheckpointFile).string());
   torch::serialize::InputArchive risk_in;
   if (!in.try_read("risk", risk_in)) throw Error(run_dir + ": checkpoint has no risk predictor");
-  const int dim = env::kBaseObsDim + (cfg.env.obs.movement_onehot ? 2 : 0);
+  const int dim = env::obs_dim(cfg.env.obs);
   auto p = std::make_unique<agents::RiskPredictor>(cfg.risk_for_variant(), dim, 0);
   p->load(risk_in);
   if (p->replay().risk().size() == 0)

@@ -36,7 +36,7 @@ std::unique_ptr<agents::Dqn> load_q_network(torch::serialize::InputArchive& in,
                                             const std::string& run_dir, const TrainConfig& cfg) {
   agents::DqnConfig dc = cfg.dqn;
   dc.replay_capacity = 1000;
-  const int wdim = env::kBaseObsDim + (cfg.env.obs.movement_onehot ? 2 : 0);
+  const int wdim = env::obs_dim(cfg.env.obs);
   auto dqn = std::make_unique<agents::Dqn>(wdim, 2, dc, 0);
   torch::serialize::InputArchive dqn_in;
   if (!in.try_read("dqn", dqn_in)) throw Error(run_dir + ": checkpoint has no Q-network");
@@ -50,7 +50,7 @@ std::unique_ptr<agents::Sac> load_actor(torch::serialize::InputArchive& in,
                                         const std::string& run_dir, const TrainConfig& cfg) {
   agents::SacConfig sc = cfg.sac;
   sc.replay_capacity = 1000;
-  const int dim = env::kBaseObsDim + (cfg.env.obs.movement_onehot ? 2 : 0);
+  const int dim = env::obs_dim(cfg.env.obs);
   auto sac = std::make_unique<agents::Sac>(dim, sc, 0);
   torch::serialize::InputArchive sac_in;
   if (!in.try_read("sac", sac_in)) throw Error(run_dir + ": checkpoint has no SAC policy");

@@ -3,7 +3,7 @@
 namespace sacrwb::experiment {
 
 void collect_agents(const sim::TrafficView& view, const env::ObservationBuilder& builder,
-                    sim::CommandSink& sink, AgentBatch& out) {
+                    sim::CommandSink& sink, AgentBatch& out, const env::GrantLookup& granted) {
   const double control = view.config().layout.control_distance_m;
   const int dim = builder.dim();
   out.summary = builder.summarize(view);
@@ -20,15 +20,16 @@ void collect_agents(const sim::TrafficView& view, const env::ObservationBuilder&
     out.index.push_back(i);
     out.movement.push_back(vs[i].movement);
     out.obs.resize(out.index.size() * dim);
-    builder.write(out.summary, vs[i], out.obs.data() + (out.index.size() - 1) * dim);
+    builder.write(out.summary, view, i, granted, out.obs.data() + (out.index.size() - 1) * dim);
   }
 }
 
-const AgentBatch& LearnedController::observe(const sim::TrafficView& view, sim::CommandSink& sink) {
+const AgentBatch& LearnedController::observe(const sim::TrafficView& view, sim::CommandSink& sink,
+                                             const env::GrantLookup& granted) {
   if (!builder_)
     builder_ = std::make_unique<env::ObservationBuilder>(cfg_.env.obs, cfg_.env.reward,
                                                          view.config(), view.layout());
-  collect_agents(view, *builder_, sink, batch_);
+  collect_agents(view, *builder_, sink, batch_, granted);
   return batch_;
 }
 

@@ -24,9 +24,9 @@ struct AgentBatch {
 };
 
 // Fills `out` with the controlled vehicles in the zone; right turns (uncontrolled) are told
-// to drive on.
+// to drive on. `granted` feeds the manager features (empty: no vehicle holds a reservation).
 void collect_agents(const sim::TrafficView& view, const env::ObservationBuilder& builder,
-                    sim::CommandSink& sink, AgentBatch& out);
+                    sim::CommandSink& sink, AgentBatch& out, const env::GrantLookup& granted = {});
 
 // A learned policy acting once per decision step on the observations of its agents.
 class LearnedController : public control::Controller {
@@ -36,7 +36,8 @@ class LearnedController : public control::Controller {
 
  protected:
   // Builds this step's agent batch (the builder is made on first use, from the view's layout).
-  const AgentBatch& observe(const sim::TrafficView& view, sim::CommandSink& sink);
+  const AgentBatch& observe(const sim::TrafficView& view, sim::CommandSink& sink,
+                            const env::GrantLookup& granted = {});
   TrainConfig cfg_;
 
  private:

@@ -84,20 +84,72 @@ class SacPolicyController final : public LearnedController {
   std::unique_ptr<control::ZoneGuard> guard_;
 };
 
+// The learned intersection manager (algorithm safe-sac, docs/manager.md): before each decision
+// it asks the safety layer for reservations for every controlled lane head (as 'aim' does);
+// the policy then picks every agent's acceleration, which the layer overrides where a
+// reservation or a hold decides. manager.policy = fixed drives full acceleration instead.
+class ManagerController final : public LearnedController {
+ public:
+  // `sac` is null for the fixed policy.
+  ManagerController(std::unique_ptr<agents::Sac> sac, const TrainConfig& cfg)
+      : LearnedController(cfg),
+        sac_(std::move(sac)),
+        guard_({cfg.manager.buffer_s, cfg.manager.max_plan_s}, cfg.control.guard,
+               cfg.control.human) {}
+  std::string name() const override { return sac_ ? "safe-sac" : "safe-sac-fixed"; }
+  control::ZoneGuard* guard() override { return &guard_; }
+
+  void command(const sim::TrafficView& view, sim::CommandSink& sink) override {
+    overrides_ += guard_.take_braked();  // during the interval that ends now
+    guard_.ask_ahead(view);
+    const AgentBatch& batch =
+        observe(view, sink, [this](sim::VehicleId id) { return guard_.is_granted(id); });
+    const std::int64_t n = static_cast<std::int64_t>(batch.index.size());
+    decisions_ += n;
+    const double acc_max = cfg_.env.reward.acc_max_mps2;
+    const std::vector<float> a =
+        sac_ ? sac_->act(batch.obs.data(), n, true) : std::vector<float>(n, 1.0f);
+    for (std::int64_t k = 0; k < n; ++k)
+      sink.set(batch.index[k], sim::Command::accel(acc_max * a[k]));
+  }
+
+  void begin_episode() override {
+    guard_.reset();
+    decisions_ = overrides_ = 0;
+  }
+  std::vector<std::pair<std::string, double>> episode_metrics() const override {
+    const control::ZoneGuard::Counts& c = guard_.counts();
+    return {{"shield_rate", decisions_ ? static_cast<double>(overrides_) / decisions_ : 0.0},
+            {"guard_grants", static_cast<double>(c.grants)},
+            {"guard_holds", static_cast<double>(c.holds)},
+            {"guard_withdrawn", static_cast<double>(c.withdrawn)},
+            {"guard_cycle_breaks", static_cast<double>(c.cycle_breaks)}};
+  }
+
+ private:
+  std::unique_ptr<agents::Sac> sac_;
+  control::ZoneGuard guard_;
+  std::int64_t decisions_ = 0, overrides_ = 0;  // agent decisions; of them braked by the layer
+};
+
 }  // namespace
 
 std::unique_ptr<control::Controller> load_policy_controller(const std::string& run_dir,
                                                             const TrainConfig& cfg) {
+  if (cfg.algorithm == Algorithm::kSafeSac && cfg.manager.policy == ManagerPolicy::kFixed)
+    return std::make_unique<ManagerController>(nullptr, cfg);
   torch::serialize::InputArchive in;
   load_archive(in, (std::filesystem::path(run_dir) / kCheckpointFile).string());
   if (cfg.algorithm == Algorithm::kWang)
     return make_wang_controller(load_q_network(in, run_dir, cfg), cfg);
+  if (cfg.algorithm == Algorithm::kSafeSac)
+    return std::make_unique<ManagerController>(load_actor(in, run_dir, cfg), cfg);
   // The risk shield needs the run's predictor, which only a full checkpoint holds.
   std::unique_ptr<agents::RiskPredictor> risk;
   if (cfg.env.shield.uses_risk() && cfg.uses_risk()) {
     agents::RiskConfig rc = cfg.risk_for_variant();
     rc.buffer_size = 64;  // the smallest: evaluation never trains it
-    const int dim = env::kBaseObsDim + (cfg.env.obs.movement_onehot ? 2 : 0);
+    const int dim = env::obs_dim(cfg.env.obs);
     risk = std::make_unique<agents::RiskPredictor>(rc, dim, 0);
     torch::serialize::InputArchive risk_in;
     if (!in.try_read("risk", risk_in))

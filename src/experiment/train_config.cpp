@@ -1,6 +1,9 @@
 #include "sacrwb/experiment/train_config.h"
 
+#include <cstdlib>
+
 #include "sacrwb/core/error.h"
+#include "tables.h"
 
 namespace sacrwb::experiment {
 
@@ -12,6 +15,39 @@ void TrainLoopConfig::visit(config::Visitor& v) {
   v.flag("save_replay", save_replay,
          "Checkpoints hold the filled part of the replay, so --resume continues exactly.");
   v.integer("threads", threads, 1, 256, "LibTorch intra-op threads (the CLI's --threads).");
+}
+
+void ManagerConfig::visit(config::Visitor& v) {
+  v.choice("policy", policy, kManagerPolicies,
+           "learned = the trained policy; fixed = full acceleration behind the same safety layer "
+           "and requests (the ablation of what learning adds).");
+  v.real("buffer_s", buffer_s, 0.0, 10.0,
+         "Reservation buffer on both sides of every reserved window, s (aim's default).");
+  v.real("max_plan_s", max_plan_s, 5.0, 300.0,
+         "A plan that does not clear its zones within this time is not granted, s.");
+}
+
+void CurriculumConfig::visit(config::Visitor& v) {
+  v.text("rv_rates", rv_rates,
+         "Training only: each episode draws one world.rv_rate from this comma-separated list "
+         "(each in [0, 1]); empty: the scenario's.");
+  v.text("demands", demands,
+         "Training only: each episode draws one demand.profile from this comma-separated list "
+         "(low, medium, high, ramp or a flow CSV); empty: the scenario's.");
+  v.text("drivers", drivers,
+         "Training only: each episode draws one human.drivers from this comma-separated list "
+         "(identical, heterogeneous); empty: the scenario's.");
+}
+
+void CurriculumConfig::validate() const {
+  for (const auto& r : split_list(rv_rates)) {
+    char* end = nullptr;
+    const double x = std::strtod(r.c_str(), &end);
+    if (r.empty() || *end != '\0' || !(x >= 0.0 && x <= 1.0))
+      throw ConfigError("", "curriculum.rv_rates", "'" + r + "' is not a number in [0, 1]");
+  }
+  for (const auto& d : split_list(drivers))
+    (void)config::parse_enum("curriculum.drivers", d, control::kDriverMixes);
 }
 
 void TrainConfig::visit(config::Visitor& v) {
@@ -30,6 +66,11 @@ void TrainConfig::visit(config::Visitor& v) {
   v.section("sac", sac, "Soft Actor-Critic (paper section IV-A).");
   v.section("risk", risk, "Risk predictor with biased attention and hierarchical replay.");
   v.section("dqn", dqn, "Double DQN of the wang baseline.");
+  v.section("manager", manager,
+            "The learned manager (algorithm safe-sac, docs/manager.md): its safety layer and "
+            "policy.");
+  v.section("curriculum", curriculum,
+            "Training over a mix of scenarios, drawn per episode (not in the paper).");
   v.section("train", train, "The training loop.");
   v.begin_section("episode", "Episode length.");
   v.integer("steps", env.episode_steps, 1, 100000000,
@@ -47,6 +88,16 @@ void TrainConfig::validate() const {
                       "'" + shield + "' is for algorithm = \"sac\"; wang uses \"off\"");
   if (algorithm == Algorithm::kWang && env.reward.outcome_penalty > 0)
     throw ConfigError("", "reward.outcome_penalty", "is for algorithm = \"sac\"; wang uses 0");
+  curriculum.validate();
+  if (algorithm == Algorithm::kWang && curriculum.active())
+    throw ConfigError("", "curriculum", "is for the SAC algorithms; wang trains on one scenario");
+  if (algorithm == Algorithm::kSafeSac && env.shield.active())
+    throw ConfigError("", "shield.mode",
+                      "'" + shield +
+                          "': safe-sac always drives behind the safety layer (its [manager] "
+                          "section); use off");
+  if (algorithm != Algorithm::kSafeSac && manager.policy != ManagerPolicy::kLearned)
+    throw ConfigError("", "manager.policy", "'fixed' is for algorithm = \"safe-sac\"");
   if (env.shield.uses_risk() && !uses_risk())
     throw ConfigError("", "shield.mode",
                       "'" + shield + "' needs the risk predictor; variant '" + to_string(variant) +

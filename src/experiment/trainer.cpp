@@ -3,6 +3,7 @@
 // observation -> actor -> actions (behind the shield, when one is on) -> step the world ->
 // score each agent's history with the risk predictor (r_risk = -P) -> store one transition per
 // agent -> train the predictor and update SAC at their configured rates.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -17,6 +18,7 @@
 #include "sacrwb/core/error.h"
 #include "sacrwb/core/files.h"
 #include "sacrwb/core/progress_meter.h"
+#include "sacrwb/core/rng.h"
 #include "sacrwb/core/training_log.h"
 #include "sacrwb/env/environment.h"
 #include "sacrwb/env/outcome_credit.h"
@@ -25,29 +27,83 @@
 #include "sacrwb/sim/world.h"
 #include "sacrwb/sumo/backends.h"
 #include "shielding.h"
+#include "tables.h"
 #include "trainer_common.h"
 
 namespace sacrwb::experiment {
 namespace fs = std::filesystem;
+namespace {
+// The random stream of an episode's seed that draws its curriculum scenario.
+constexpr std::uint64_t kCurriculumStream = 9001;
+}  // namespace
 
 TrainingEnv::TrainingEnv(const TrainConfig& cfg, sim::BackendKind backend)
     : layout(std::make_shared<const sim::Layout>(cfg.scenario.layout)),
-      profile(std::make_shared<const sim::DemandProfile>(
-          sim::DemandProfile::from_config(cfg.scenario.demand))),
       human(cfg.control.human),
       env(cfg.env,
-          [scenario = cfg.scenario, l = layout, p = profile,
-           backend](std::uint64_t s) -> std::unique_ptr<sim::Backend> {
-            if (backend == sim::BackendKind::kSumo) return sumo::make_backend(backend, scenario, s);
-            return std::make_unique<sim::World>(scenario, l, p, s);
+          [this, backend](std::uint64_t s) -> std::unique_ptr<sim::Backend> {
+            if (backend == sim::BackendKind::kSumo)
+              return sumo::make_backend(backend, scenario_, s);
+            return std::make_unique<sim::World>(scenario_, layout, profile_, s);
           }),
-      obs_dim(env::kBaseObsDim + (cfg.env.obs.movement_onehot ? 2 : 0)) {
-  if (cfg.scenario.world.rv_rate < 1.0) env.set_background(&human);
-  guard = make_kinematic_guard(cfg.env.shield, cfg.control);
-  if (guard) env.set_last_word(guard.get());
+      obs_dim(env::obs_dim(cfg.env.obs)),
+      cfg_(cfg),
+      scenario_(cfg.scenario),
+      human_cfg_(cfg.control.human) {
+  if (backend == sim::BackendKind::kSumo && cfg.curriculum.active())
+    throw ConfigError("", "curriculum",
+                      "is for the built-in simulator; SUMO trains on one scenario");
+  profile_ = profile_of(scenario_.demand);
+  // The human model drives nobody at rv_rate 1; the curriculum may lower the rate.
+  if (cfg.scenario.world.rv_rate < 1.0 || cfg.curriculum.active()) env.set_background(&human);
+  build_guard();
+  if (cfg.algorithm == Algorithm::kSafeSac)
+    env.set_manager([this](const sim::TrafficView& view) { guard->ask_ahead(view); },
+                    [this](sim::VehicleId id) { return guard->is_granted(id); });
+}
+
+std::shared_ptr<const sim::DemandProfile> TrainingEnv::profile_of(const sim::DemandConfig& demand) {
+  auto& p = profiles_[demand.profile];
+  if (!p) p = std::make_shared<const sim::DemandProfile>(sim::DemandProfile::from_config(demand));
+  return p;
+}
+
+void TrainingEnv::build_guard() {
+  if (cfg_.algorithm == Algorithm::kSafeSac)
+    guard = std::make_unique<control::ZoneGuard>(
+        control::ZoneGuard::Reservations{cfg_.manager.buffer_s, cfg_.manager.max_plan_s},
+        cfg_.control.guard, cfg_.control.human);
+  else
+    guard = make_kinematic_guard(cfg_.env.shield, cfg_.control);
+  env.set_last_word(guard.get());
 }
 
 void TrainingEnv::reset(std::uint64_t seed) {
+  if (cfg_.curriculum.active()) {
+    // Its own stream of the episode's seed: the world's draws stay those of a plain run.
+    Rng draw(seed, kCurriculumStream);
+    auto pick = [&draw](const std::string& list) {
+      const std::vector<std::string> items = split_list(list);
+      if (items.empty()) return std::string();
+      const auto k = static_cast<std::size_t>(draw.uniform() * static_cast<double>(items.size()));
+      return items[std::min(k, items.size() - 1)];
+    };
+    const CurriculumConfig& c = cfg_.curriculum;
+    if (const std::string rv = pick(c.rv_rates); !rv.empty())
+      scenario_.world.rv_rate = std::strtod(rv.c_str(), nullptr);
+    if (const std::string d = pick(c.demands); !d.empty()) scenario_.demand.profile = d;
+    profile_ = profile_of(scenario_.demand);
+    if (const std::string dm = pick(c.drivers); !dm.empty()) {
+      const control::DriverMix mix =
+          config::parse_enum("curriculum.drivers", dm, control::kDriverMixes);
+      if (mix != human_cfg_.drivers) {
+        human_cfg_.drivers = mix;
+        cfg_.control.human = human_cfg_;
+        human = control::HumanController(human_cfg_);
+        build_guard();
+      }
+    }
+  }
   if (guard) guard->reset();
   env.reset(seed);
 }
@@ -226,7 +282,8 @@ class SacTraining {
         shield_(cfg_.env.shield, cfg_.env.reward.acc_max_mps2, risk_model()),
         no_history_(risk_cfg_.history, dim_),
         outcome_credit_(cfg_.env.reward.outcome_penalty),
-        reward_cfg_(cfg_.env.reward) {
+        reward_cfg_(cfg_.env.reward),
+        manager_(cfg_.algorithm == Algorithm::kSafeSac) {
     if (!risk_) reward_cfg_.lambda_risk = 0.0;
   }
 
@@ -296,6 +353,7 @@ class SacTraining {
       choose_actions();
       const env::StepResult& r = step_world();
       ++env_steps_;
+      if (manager_) take_overrides(r, t);
       if (risk_) score_risk(r);
       store_transitions(r, t);
       record_outcomes(r, t);
@@ -362,6 +420,18 @@ class SacTraining {
     return env_.step_commands(shield_.commands(), shield_.recorded());
   }
 
+  // The learned manager: the agents the safety layer braked against their proposal during the
+  // interval (their transitions get r_override = -1), counted as the shield rate.
+  void take_overrides(const env::StepResult& r, EpisodeTotals& t) {
+    overridden_.assign(training_.guard->braked().begin(), training_.guard->braked().end());
+    std::sort(overridden_.begin(), overridden_.end());
+    t.shield_decisions += static_cast<double>(r.transitions.size());
+    t.shield_interventions += static_cast<double>(training_.guard->take_braked());
+  }
+  bool overridden(sim::VehicleId id) const {
+    return std::binary_search(overridden_.begin(), overridden_.end(), id);
+  }
+
   // Each agent's history now ends with (s_t, a_t); one batched pass gives P for r_risk = -P.
   void score_risk(const env::StepResult& r) {
     const std::int64_t hist = risk_cfg_.history;
@@ -382,6 +452,7 @@ class SacTraining {
     for (std::size_t k = 0; k < r.transitions.size(); ++k) {
       env::Transition tr = r.transitions[k];
       if (risk_) tr.parts.risk = -risk_p_[k];
+      if (manager_ && overridden(tr.id)) tr.parts.override_ = -1.0;
       const double reward = tr.parts.total(reward_cfg_);
       const float* obs = r.prev_obs.data() + tr.obs_row * dim_;
       if (outcome_credit_.active() && tr.terminated)
@@ -467,8 +538,10 @@ class SacTraining {
     t.aql_veh = m.aql_veh;
     t.crossed = static_cast<double>(m.crossed);
     t.collisions = static_cast<double>(m.collisions);
-    t.shield_decisions = static_cast<double>(shield_.decisions());
-    t.shield_interventions = static_cast<double>(shield_.interventions());
+    if (!manager_) {
+      t.shield_decisions = static_cast<double>(shield_.decisions());
+      t.shield_interventions = static_cast<double>(shield_.interventions());
+    }
   }
 
   RunSetup& run_;
@@ -486,6 +559,8 @@ class SacTraining {
   bool risk_trained_ = false;  // the risk rule waits for the predictor's first training round
   env::OutcomeCredit outcome_credit_;
   env::RewardConfig reward_cfg_;
+  const bool manager_;                      // safe-sac: the layer's overrides are penalised
+  std::vector<sim::VehicleId> overridden_;  // this step's, sorted
   std::int64_t first_episode_ = 0, env_steps_ = 0;
   double credit_ = 0.0, wall_before_ = 0.0;
   // Per-step buffers, kept to avoid reallocation.
@@ -499,6 +574,10 @@ TrainSummary train(const TrainOptions& o) {
   RunSetup run = open_run(o);
   set_torch_threads(static_cast<int>(run.cfg.train.threads));
   check_blas();
+  if (run.cfg.algorithm == Algorithm::kSafeSac && run.cfg.manager.policy == ManagerPolicy::kFixed)
+    throw ConfigError("", "manager.policy",
+                      "'fixed' has nothing to train; evaluate it with `sacrwb eval --run RUN "
+                      "--set manager.policy=fixed`");
   if (run.cfg.algorithm == Algorithm::kWang) {
     if (run.group)
       throw Error("distributed training supports algorithm = \"sac\"; run wang in one process");

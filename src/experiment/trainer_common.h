@@ -3,6 +3,7 @@
 #pragma once
 
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -18,19 +19,36 @@
 
 namespace sacrwb::experiment {
 
-// The training environment of a config: built-in worlds sharing one layout and demand
-// profile, seeded per episode, with 'human' driving the vehicles the learner does not.
+// The training environment of a config: built-in worlds sharing one layout, seeded per
+// episode, with 'human' driving the vehicles the learner does not. With a curriculum, each
+// episode draws its rv rate, demand and driver mix (from its seed); for safe-sac the safety
+// layer asks ahead for reservations before every decision and the observation sees its grants.
 struct TrainingEnv {
   TrainingEnv(const TrainConfig& cfg, sim::BackendKind backend);
-  // Starts an episode: the environment's next world, and the safety layer's empty table.
+  // Starts an episode: the curriculum's draw, the environment's next world, and the safety
+  // layer's empty table.
   void reset(std::uint64_t seed);
+  // The scenario of the current episode (the curriculum's draw applied).
+  const sim::ScenarioConfig& scenario() const { return scenario_; }
+  const control::HumanConfig& human_config() const { return human_cfg_; }
+
   std::shared_ptr<const sim::Layout> layout;
-  std::shared_ptr<const sim::DemandProfile> profile;
   control::HumanController human;
-  // The kinematic shield modes' safety layer, applied last in every sub-step; null otherwise.
+  // The safety layer applied last in every sub-step (safe-sac, or the kinematic shield
+  // modes); null otherwise.
   std::unique_ptr<control::ZoneGuard> guard;
   env::Environment env;
   int obs_dim;
+
+ private:
+  std::shared_ptr<const sim::DemandProfile> profile_of(const sim::DemandConfig& demand);
+  void build_guard();
+
+  TrainConfig cfg_;
+  sim::ScenarioConfig scenario_;
+  control::HumanConfig human_cfg_;
+  std::map<std::string, std::shared_ptr<const sim::DemandProfile>> profiles_;
+  std::shared_ptr<const sim::DemandProfile> profile_;
 };
 
 // A training process's place in its run: the resolved config (rank 0 reads or checks it and

@@ -270,3 +270,107 @@ TEST(Wang, ArbitrationLetsTheLongestWaitingGo) {
 
 }  // namespace
 }  // namespace sacrwb::env
+
+namespace sacrwb::env {
+namespace {
+
+// The learned manager's features of a hand-built scene, number by number (observation.h).
+TEST(Observation, ManagerFeaturesOfAHandBuiltScene) {
+  sim::ScenarioConfig cfg;
+  cfg.demand.profile = "none";
+  sim::World w(cfg, 1);
+  const auto sgs = movement_id(Approach::kSouth, Turn::kStraight);
+  const auto wgs = movement_id(Approach::kWest, Turn::kStraight);
+  const auto ngl = movement_id(Approach::kNorth, Turn::kLeft);
+  const auto egs = movement_id(Approach::kEast, Turn::kStraight);
+  const auto ngs = movement_id(Approach::kNorth, Turn::kStraight);
+  const sim::VehicleId ego = w.spawn({sgs, -20.0, 5.0, true});
+  const sim::VehicleId west_human = w.spawn({wgs, -10.0, 8.0, false});
+  w.spawn({wgs, -26.0, 8.0, true});                                   // behind it: not the nearest
+  const sim::VehicleId north_left = w.spawn({ngl, -5.0, 0.0, true});  // granted, standing
+  w.spawn({ngs, -3.0, 6.0, true});  // opposite straight: shares no zone with the ego
+  const sim::Layout& layout = w.layout();
+  auto zone_with = [&](sim::MovementId other) -> const sim::ConflictZone* {
+    for (const auto& z : layout.zones(sgs))
+      if (z.other == other) return &z;
+    return nullptr;
+  };
+  ASSERT_NE(zone_with(wgs), nullptr);
+  ASSERT_NE(zone_with(ngl), nullptr);
+  ASSERT_EQ(zone_with(ngs), nullptr);
+  // East straight: one vehicle past the zone it shares with the ego, so none counts.
+  ASSERT_NE(zone_with(egs), nullptr);
+  const double east_d = zone_with(egs)->other_end_m + 1.0;
+  const sim::VehicleId east_id = w.spawn({egs, east_d, 10.0, true});
+
+  ObsConfig obs;
+  obs.manager_features = true;
+  const ObservationBuilder b(obs, RewardConfig{}, cfg, layout);
+  ASSERT_EQ(b.dim(), kBaseObsDim + kManagerFeatures);
+  ASSERT_EQ(kManagerFeatures, 53);
+  const GrantLookup granted = [&](sim::VehicleId id) { return id == ego || id == north_left; };
+  std::vector<float> out(b.dim(), -1.0f);
+  const int ei = w.index_of(ego);
+  b.write(b.summarize(w), w, ei, granted, out.data());
+  const float* f = out.data() + kBaseObsDim;
+
+  double first_zone = 1e9;
+  for (const auto& z : layout.zones(sgs)) first_zone = std::min(first_zone, z.begin_m);
+  EXPECT_FLOAT_EQ(f[0], 1.0f);  // granted
+  EXPECT_FLOAT_EQ(f[1], 0.0f);  // before the line: no progress through the box
+  EXPECT_FLOAT_EQ(f[2], 1.0f);  // alone on its lane: the head
+  EXPECT_FLOAT_EQ(f[3], static_cast<float>(std::min(1.0, (first_zone + 20.0) / 5.0 / 10.0)));
+
+  const auto order = ObservationBuilder::direction_order(sgs);
+  auto block = [&](sim::MovementId m) {
+    for (int i = 1; i < kDirections; ++i)
+      if (order[i] == m) return f + kManagerEgo + (i - 1) * kManagerPerDirection;
+    return static_cast<const float*>(nullptr);
+  };
+  // West straight: the human 10 m before its line is nearer its zone than the one behind.
+  const float* west = block(wgs);
+  const double west_m = zone_with(wgs)->other_begin_m + 10.0;
+  EXPECT_FLOAT_EQ(west[0], 1.0f);
+  EXPECT_FLOAT_EQ(west[1], 1.0f);
+  EXPECT_FLOAT_EQ(west[2], static_cast<float>(std::min(1.0, west_m / 30.0)));
+  EXPECT_FLOAT_EQ(west[3], 0.8f);
+  EXPECT_FLOAT_EQ(west[4], static_cast<float>(std::min(1.0, west_m / 8.0 / 10.0)));
+  EXPECT_FLOAT_EQ(west[5], 1.0f);  // human-driven
+  EXPECT_FLOAT_EQ(west[6], 0.0f);
+  (void)west_human;
+  // North left: standing, so its time uses the 0.5 m/s floor; granted, controlled.
+  const float* north = block(ngl);
+  const double north_m = zone_with(ngl)->other_begin_m + 5.0;
+  EXPECT_FLOAT_EQ(north[0], 1.0f);
+  EXPECT_FLOAT_EQ(north[1], 1.0f);
+  EXPECT_FLOAT_EQ(north[2], static_cast<float>(std::min(1.0, north_m / 30.0)));
+  EXPECT_FLOAT_EQ(north[3], 0.0f);
+  EXPECT_FLOAT_EQ(north[4], static_cast<float>(std::min(1.0, north_m / 0.5 / 10.0)));
+  EXPECT_FLOAT_EQ(north[5], 0.0f);
+  EXPECT_FLOAT_EQ(north[6], 1.0f);
+  // East straight conflicts but its only vehicle has cleared the zone; north straight and the
+  // ego's own approach share no zone: all 0 but the conflict flag.
+  const float* east = block(egs);
+  EXPECT_FLOAT_EQ(east[0], 1.0f);
+  for (int k = 1; k < kManagerPerDirection; ++k) EXPECT_FLOAT_EQ(east[k], 0.0f) << k;
+  for (sim::MovementId m : {ngs, movement_id(Approach::kSouth, Turn::kLeft)}) {
+    const float* none = block(m);
+    if (zone_with(m)) continue;  // (S-GL shares no zone with S-GS on this layout)
+    for (int k = 0; k < kManagerPerDirection; ++k) EXPECT_FLOAT_EQ(none[k], 0.0f) << k;
+  }
+  // Without the lookup nobody is granted; the base 98 floats are those of the plain builder.
+  std::vector<float> plain(kBaseObsDim);
+  ObservationBuilder(ObsConfig{}, RewardConfig{}, cfg, layout)
+      .write(b.summarize(w), w.vehicles()[ei], plain.data());
+  EXPECT_EQ(std::vector<float>(out.begin(), out.begin() + kBaseObsDim), plain);
+  b.write(b.summarize(w), w, ei, GrantLookup{}, out.data());
+  EXPECT_FLOAT_EQ(f[0], 0.0f);
+  EXPECT_FLOAT_EQ(block(ngl)[6], 0.0f);
+  // The east vehicle inside the box: its progress through it, and no longer a lane head.
+  b.write(b.summarize(w), w, w.index_of(east_id), granted, out.data());
+  EXPECT_FLOAT_EQ(f[1], static_cast<float>(std::min(1.0, east_d / layout.route(egs).box_length_m)));
+  EXPECT_FLOAT_EQ(f[2], 0.0f);
+}
+
+}  // namespace
+}  // namespace sacrwb::env

@@ -79,6 +79,9 @@ class ZoneGuard final : public sim::CommandSource {
   // Asks for a reservation for the controlled vehicle at `index` driving on from now; grants
   // it when it fits every controlled reservation and no human driver may take a zone first.
   bool request(const sim::TrafficView& view, int index);
+  // An intersection manager asking ahead: requests a reservation for every controlled lane
+  // head in the control zone that holds none. Returns how many were granted.
+  int ask_ahead(const sim::TrafficView& view);
 
   // The planned trajectory of vehicle `index` and its windows (empty when longer than
   // max_plan_s).
@@ -98,6 +101,8 @@ class ZoneGuard final : public sim::CommandSource {
   // How many distinct controlled vehicles the layer braked since the last call (a shield's
   // interventions over a decision interval).
   std::int64_t take_braked();
+  // The vehicles braked since the last take_braked().
+  const std::vector<sim::VehicleId>& braked() const { return s_.braked; }
   void reset_counts() { s_.counts = {}; }
 
   // Forgets every reservation (a new episode: vehicle ids start again).

@@ -13,6 +13,8 @@ struct ObsConfig {
   double waiting_norm_s = 300.0;  // T_max of U_S (paper)
   double occupancy_floor = 0.05;  // an occupied block shows at least this (DESIGN deviation 1)
   bool movement_onehot = false;   // append (GS, GL) of the ego movement
+  // Append the intersection manager's features (observation.h: kManagerFeatures floats).
+  bool manager_features = false;
 
   void visit(config::Visitor& v);
 };
@@ -26,6 +28,11 @@ struct RewardConfig {
   // Outcome credit (not in the paper): subtracted from the last transition of a
   // controlled vehicle that collides (or, in training mode, stops in the box); 0 = the paper.
   double outcome_penalty = 0.0;
+  // The learned manager's terms (not in the paper; 0 = the paper): progress rewards the
+  // distance driven over the interval, v / v_max on average; override is -1 when the safety
+  // layer braked the agent during the interval against its proposal.
+  double lambda_progress = 0.0;
+  double lambda_override = 0.0;
 
   void visit(config::Visitor& v);
 };

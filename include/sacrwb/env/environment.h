@@ -71,6 +71,13 @@ class Environment {
   // Runs last in every sub-step over every vehicle's command (the safety layer of the
   // kinematic shield modes); nullptr: none.
   void set_last_word(sim::CommandSource* last) { last_word_ = last; }
+  // The learned manager: `ask` runs on the world at every decision step (at reset too), before
+  // the agents are observed (the manager asking ahead for reservations); `granted` tells the
+  // observation which vehicles hold one. Either may be empty.
+  void set_manager(std::function<void(const sim::TrafficView&)> ask, GrantLookup granted) {
+    ask_ = std::move(ask);
+    granted_ = std::move(granted);
+  }
 
   sim::Backend& backend() { return *backend_; }
   const EnvConfig& config() const { return cfg_; }
@@ -91,6 +98,9 @@ class Environment {
   std::vector<float> obs_;
   std::vector<double> ranks_;    // per agent, read at s_t
   std::vector<char> conflicts_;  // per agent, read at s_t
+  std::vector<double> pos_m_;    // per agent, route position at s_t (the progress reward)
+  std::function<void(const sim::TrafficView&)> ask_;
+  GrantLookup granted_;
   TrafficSummary summary_;
   std::unordered_set<sim::VehicleId> controlled_;  // were agents, outcome pending
   StepResult result_;

@@ -5,6 +5,9 @@
 //   r_safe = -acc_i / acc_max if a conflicting vehicle is in the box short of 80% of its path,
 //            else +acc_i / acc_max
 //   r_risk = -P(collision) from the risk predictor (0 without one)
+// and, for the learned manager (weights 0 in the paper's configs):
+//   r_progress = distance driven over the interval / (v_max interval)
+//   r_override = -1 when the safety layer braked the agent against its proposal
 // acc_i is the acceleration actually applied, averaged over the decision interval; the rank
 // and the conflict flag are read at s_t, the observation the action was chosen on.
 #pragma once
@@ -19,8 +22,10 @@ namespace sacrwb::env {
 
 struct RewardParts {
   double eff = 0, risk = 0, safe = 0;
+  double progress = 0, override_ = 0;  // the learned manager's terms (config.h)
   double total(const RewardConfig& c) const {
-    return c.lambda_eff * eff + c.lambda_risk * risk + c.lambda_safe * safe;
+    return c.lambda_eff * eff + c.lambda_risk * risk + c.lambda_safe * safe +
+           c.lambda_progress * progress + c.lambda_override * override_;
   }
 };
 

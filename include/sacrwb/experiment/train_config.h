@@ -22,11 +22,41 @@ inline constexpr config::EnumNames<Variant, 3> kVariants{
     {{Variant::kFull, "full"}, {Variant::kNoBias, "no-bias"}, {Variant::kNoRisk, "no-risk"}}};
 inline const char* to_string(Variant v) { return config::name_of(v, kVariants); }
 
-// The learner: SAC-RWB, or the Wang et al. go/stop DQN baseline.
-enum class Algorithm : std::uint8_t { kSac, kWang };
-inline constexpr config::EnumNames<Algorithm, 2> kAlgorithms{
-    {{Algorithm::kSac, "sac"}, {Algorithm::kWang, "wang"}}};
+// The learner: SAC-RWB, the Wang et al. go/stop DQN baseline, or the learned intersection
+// manager (docs/manager.md): SAC behind the safety layer, which asks ahead for reservations.
+enum class Algorithm : std::uint8_t { kSac, kWang, kSafeSac };
+inline constexpr config::EnumNames<Algorithm, 3> kAlgorithms{
+    {{Algorithm::kSac, "sac"}, {Algorithm::kWang, "wang"}, {Algorithm::kSafeSac, "safe-sac"}}};
 inline const char* to_string(Algorithm a) { return config::name_of(a, kAlgorithms); }
+
+// The learned manager (algorithm safe-sac): its safety layer's reservations, and which policy
+// drives behind it. `fixed` keeps the layer and the manager's requests and replaces the learned
+// policy by full acceleration: the ablation of what learning adds.
+enum class ManagerPolicy : std::uint8_t { kLearned, kFixed };
+inline constexpr config::EnumNames<ManagerPolicy, 2> kManagerPolicies{
+    {{ManagerPolicy::kLearned, "learned"}, {ManagerPolicy::kFixed, "fixed"}}};
+inline const char* to_string(ManagerPolicy p) { return config::name_of(p, kManagerPolicies); }
+
+struct ManagerConfig {
+  ManagerPolicy policy = ManagerPolicy::kLearned;
+  double buffer_s = 0.5;     // reservation buffer on both sides of every window (aim's default)
+  double max_plan_s = 60.0;  // a plan that does not clear its zones within this is not granted
+
+  void visit(config::Visitor& v);
+};
+
+// Training over a mix of scenarios: each episode draws one value of every non-empty list
+// (uniformly, from the run's seed and the episode), which replaces the scenario's key for
+// that episode. Empty lists keep the scenario as configured.
+struct CurriculumConfig {
+  std::string rv_rates;  // world.rv_rate values, e.g. "0.25,0.5,0.75,1"
+  std::string demands;   // demand.profile values, e.g. "low,medium,high"
+  std::string drivers;   // human.drivers values, e.g. "identical,heterogeneous"
+
+  void visit(config::Visitor& v);
+  void validate() const;
+  bool active() const { return !rv_rates.empty() || !demands.empty() || !drivers.empty(); }
+};
 
 struct TrainLoopConfig {
   std::int64_t episodes = 500;         // paper
@@ -47,9 +77,13 @@ struct TrainConfig {
   agents::SacConfig sac;
   agents::RiskConfig risk;
   agents::DqnConfig dqn;
+  ManagerConfig manager;
+  CurriculumConfig curriculum;
   TrainLoopConfig train;
 
   bool uses_risk() const { return variant != Variant::kNoRisk; }
+  // SAC-RWB and the learned manager share the SAC training loop.
+  bool sac_family() const { return algorithm != Algorithm::kWang; }
   // The predictor's settings with the variant applied (no-bias: beta = 0).
   agents::RiskConfig risk_for_variant() const;
 

@@ -1,0 +1,192 @@
+// The learned intersection manager (algorithm safe-sac, docs/manager.md): it trains over the
+// curriculum and resumes bit for bit; manager.policy = fixed is the safety layer driven at full
+// acceleration; and no test-mode episode has a collision involving a controlled vehicle.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "sacrwb/control/runner.h"
+#include "sacrwb/control/zone_guard.h"
+#include "sacrwb/core/config.h"
+#include "sacrwb/core/csv.h"
+#include "sacrwb/core/error.h"
+#include "sacrwb/experiment/evaluate.h"
+#include "sacrwb/experiment/policy.h"
+#include "sacrwb/experiment/train.h"
+#include "sacrwb/experiment/train_config.h"
+#include "sacrwb/sim/world.h"
+
+namespace sacrwb::experiment {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string manager_config() {
+  const std::string path = ::testing::TempDir() + "manager.toml";
+  std::ofstream(path) << "algorithm = \"safe-sac\"\nvariant = \"no-risk\"\n"
+                         "[obs]\nmanager_features = true\n"
+                         "[reward]\nlambda_eff = 0\nlambda_risk = 0\nlambda_safe = 0\n"
+                         "lambda_progress = 1\nlambda_override = 0.5\n"
+                         "[curriculum]\nrv_rates = \"0.25,0.5,0.75,1\"\n"
+                         "demands = \"medium,high\"\ndrivers = \"identical,heterogeneous\"\n"
+                         "[episode]\nsteps = 60\n"
+                         "[train]\nepisodes = 4\ncheckpoint_every = 2\n"
+                         "[sac]\nhidden = 32\nbatch = 32\nreplay_capacity = 20000\n"
+                         "warmup_steps = 40\nupdates_per_step = 1.0\n";
+  return path;
+}
+
+std::string fresh_dir(const std::string& name) {
+  const std::string dir = ::testing::TempDir() + name;
+  fs::remove_all(dir);
+  return dir;
+}
+
+std::vector<std::string> rows_without_wall_clock(const std::string& dir) {
+  const CsvTable t = read_csv(dir + "/metrics.csv");
+  std::vector<std::string> rows;
+  for (const auto& r : t.rows) {
+    std::string s;
+    for (std::size_t c = 0; c < r.size(); ++c)
+      if (t.header[c] != "wall_s" && t.header[c] != "steps_per_s") s += r[c] + ",";
+    rows.push_back(s);
+  }
+  return rows;
+}
+
+std::string trained_run(const std::string& name, std::int64_t episodes) {
+  TrainOptions o;
+  o.config_path = manager_config();
+  o.out_dir = fresh_dir(name);
+  o.quiet = true;
+  o.overrides = {"train.episodes=" + std::to_string(episodes)};
+  train(o);
+  return o.out_dir;
+}
+
+TEST(Manager, TrainsOverTheCurriculumAndResumesBitIdentically) {
+  const std::string full = trained_run("manager_full", 4);
+  const std::string part = trained_run("manager_part", 2);
+  TrainOptions resume;
+  resume.out_dir = part;
+  resume.resume = true;
+  resume.quiet = true;
+  resume.overrides = {"train.episodes=4"};
+  train(resume);
+  const std::vector<std::string> rows = rows_without_wall_clock(full);
+  ASSERT_EQ(rows.size(), 4u);
+  EXPECT_EQ(rows, rows_without_wall_clock(part));
+  // The layer overrode some proposals, and the run saw traffic.
+  const CsvTable t = read_csv(full + "/metrics.csv");
+  double overrides = 0, crossed = 0;
+  for (const auto& r : t.rows) {
+    overrides += std::stod(r[t.column("shield_rate")]);
+    crossed += std::stod(r[t.column("crossed")]);
+  }
+  EXPECT_GT(overrides, 0.0);
+  EXPECT_GT(crossed, 20.0);
+}
+
+TEST(Manager, ConfigErrorsNameTheKey) {
+  for (const char* bad :
+       {"curriculum.rv_rates=1.5", "curriculum.drivers=bold", "shield.mode=kinematic"}) {
+    try {
+      (void)load_train_config(manager_config(), {bad});
+      FAIL() << bad;
+    } catch (const ConfigError& e) {
+      const std::string key = std::string(bad).substr(0, std::string(bad).find('='));
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_THROW((void)load_train_config("", {"manager.policy=fixed"}), ConfigError);
+  TrainOptions fixed;
+  fixed.config_path = manager_config();
+  fixed.out_dir = fresh_dir("manager_fixed_train");
+  fixed.quiet = true;
+  fixed.overrides = {"manager.policy=fixed"};
+  EXPECT_THROW(train(fixed), ConfigError);
+}
+
+// What manager.policy = fixed must be: the manager's requests and the safety layer, with every
+// controlled vehicle in the zone told to accelerate at acc_max.
+class FullAccelerationBehindTheLayer final : public control::Controller {
+ public:
+  explicit FullAccelerationBehindTheLayer(const TrainConfig& cfg)
+      : acc_max_(cfg.env.reward.acc_max_mps2),
+        guard_({cfg.manager.buffer_s, cfg.manager.max_plan_s}, cfg.control.guard,
+               cfg.control.human) {}
+  std::string name() const override { return "full-acceleration"; }
+  bool every_substep() const override { return false; }
+  void command(const sim::TrafficView& view, sim::CommandSink& sink) override {
+    guard_.ask_ahead(view);
+    const double control = view.config().layout.control_distance_m;
+    for (int i = 0; i < static_cast<int>(view.vehicles().size()); ++i) {
+      const sim::ObservedVehicle& v = view.vehicles()[i];
+      if (!v.in_control_zone(control)) continue;
+      sink.set(i, v.movement < sim::kNumControlledMovements ? sim::Command::accel(acc_max_)
+                                                            : sim::Command::free());
+    }
+  }
+  control::ZoneGuard* guard() override { return &guard_; }
+  void begin_episode() override { guard_.reset(); }
+
+ private:
+  double acc_max_;
+  control::ZoneGuard guard_;
+};
+
+TEST(Manager, FixedPolicyIsTheSafetyLayerAtFullAcceleration) {
+  // The fixed policy needs no checkpoint: a run directory with its config is enough.
+  const std::string dir = fresh_dir("manager_fixed");
+  fs::create_directories(dir);
+  TrainConfig cfg = load_train_config(manager_config(), {"manager.policy=fixed"});
+  std::ofstream(dir + "/config.toml") << config::to_toml(config::visitor_of(cfg));
+  for (const char* drivers : {"identical", "heterogeneous"}) {
+    TrainConfig c = cfg;
+    c.control.human.drivers = config::parse_enum("human.drivers", drivers, control::kDriverMixes);
+    c.scenario.world.rv_rate = 0.5;
+    c.scenario.demand.profile = "high";
+    auto fixed = load_policy_controller(dir, c);
+    FullAccelerationBehindTheLayer reference(c);
+    control::EpisodeOptions eo;
+    eo.decision_steps = 300;
+    sim::World a(c.scenario, 11), b(c.scenario, 11);
+    fixed->begin_episode();
+    reference.begin_episode();
+    const sim::Metrics ma = control::run_episode(a, *fixed, c.control.human, eo).metrics;
+    const sim::Metrics mb = control::run_episode(b, reference, c.control.human, eo).metrics;
+    EXPECT_GT(ma.crossed, 100) << drivers;
+    EXPECT_EQ(ma.crossed, mb.crossed) << drivers;
+    EXPECT_EQ(ma.collisions, mb.collisions) << drivers;
+    EXPECT_DOUBLE_EQ(ma.delay_s, mb.delay_s) << drivers;
+    EXPECT_DOUBLE_EQ(ma.awt_s, mb.awt_s) << drivers;
+    EXPECT_EQ(a.vehicles().size(), b.vehicles().size()) << drivers;
+    for (std::size_t k = 0; k < a.vehicles().size() && k < b.vehicles().size(); ++k)
+      EXPECT_DOUBLE_EQ(a.vehicles()[k].pos_m, b.vehicles()[k].pos_m) << drivers << " " << k;
+  }
+}
+
+TEST(Manager, TestModeEpisodesHaveNoCollisionInvolvingAControlledVehicle) {
+  // A barely trained policy proposes nearly anything: the layer must keep every one safe.
+  const std::string run = trained_run("manager_safety", 2);
+  std::int64_t crossed = 0;
+  for (const char* drivers : {"identical", "heterogeneous"})
+    for (const char* rv : {"0.25", "0.5", "0.75", "1"})
+      for (const char* demand : {"medium", "high"}) {
+        EvalOptions o;
+        o.run_dir = run;
+        o.demand = demand;
+        o.overrides = {std::string("world.rv_rate=") + rv, std::string("human.drivers=") + drivers};
+        o.seeds = 4;
+        o.episodes = 1;
+        o.steps = 400;
+        const EvalReport r = evaluate(o);
+        EXPECT_EQ(r.collisions_controlled, 0) << drivers << " rv " << rv << " " << demand;
+        crossed += r.crossed;
+      }
+  EXPECT_GT(crossed, 6000);
+}
+
+}  // namespace
+}  // namespace sacrwb::experiment
