@@ -53,6 +53,9 @@ void Environment::observe() {
   ranks_.clear();
   conflicts_.clear();
   pos_m_.clear();
+  near_box_.clear();
+  for (const sim::ObservedVehicle& v : view.vehicles())
+    if (v.d_m >= -control && !v.left_box) near_box_.push_back({v.id, v.pos_m});
   for (const sim::ObservedVehicle& v : view.vehicles())
     if (v.rl && v.movement < kDirections && v.in_control_zone(control)) agents_.push_back(v.id);
   std::sort(agents_.begin(), agents_.end());
@@ -105,6 +108,18 @@ const StepResult& Environment::step_commands(const std::vector<sim::Command>& co
   const std::vector<double> prev_ranks = ranks_;
   const std::vector<char> prev_conflicts = conflicts_;
   const std::vector<double> prev_pos = pos_m_;
+  const double free_flow_m =
+      backend_->config().world.v_max_mps * backend_->config().world.decision_interval_s;
+  // r_social: over the vehicles near the box at s_t that are still in the world.
+  double social = 0.0;
+  int counted = 0;
+  for (const auto& [id, pos] : near_box_) {
+    const int i = backend_->index_of(id);
+    if (i < 0) continue;
+    social += lost_time_reward(backend_->vehicles()[i].pos_m - pos, free_flow_m);
+    ++counted;
+  }
+  if (counted > 0) social /= counted;
   const sim::StepEvents& ev = backend_->events();
   const double interval = backend_->config().world.decision_interval_s;
 
@@ -136,7 +151,8 @@ const StepResult& Environment::step_commands(const std::vector<sim::Command>& co
     }
     t.acc_mps2 = acc_integral / interval;
     t.parts = reward_parts(cfg_.reward, prev_ranks[k], prev_conflicts[k] != 0, t.acc_mps2);
-    t.parts.progress = driven_m / (backend_->config().world.v_max_mps * interval);
+    t.parts.delay = lost_time_reward(driven_m, free_flow_m);
+    t.parts.social = social;
     result_.transitions.push_back(t);
   }
   return result_;

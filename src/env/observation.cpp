@@ -32,9 +32,12 @@ void RewardConfig::visit(config::Visitor& v) {
          "Outcome credit (not in the paper): subtracted from the last transition of a "
          "controlled vehicle that collides, or stops in the box in training; its terminal "
          "transition waits for the outcome. 0 = the paper.");
-  v.real("lambda_progress", lambda_progress, 0.0, 1e3,
-         "Weight of the progress reward: distance driven over the interval / (v_max interval) "
-         "(not in the paper; 0 = the paper).");
+  v.real("lambda_delay", lambda_delay, 0.0, 1e3,
+         "Weight of the delay reward: distance driven over the interval / (v_max interval) - 1, "
+         "the share of the interval lost against free flow (not in the paper; 0 = the paper).");
+  v.real("lambda_social", lambda_social, 0.0, 1e3,
+         "Weight of the social reward: the delay reward averaged over every vehicle in the "
+         "control zone or the box, human drivers included (not in the paper; 0 = the paper).");
   v.real("lambda_override", lambda_override, 0.0, 1e3,
          "Weight of the override penalty: -1 when the safety layer braked the agent against "
          "its proposal during the interval (not in the paper; 0 = the paper).");

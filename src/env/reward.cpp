@@ -1,5 +1,7 @@
 #include "sacrwb/env/reward.h"
 
+#include <algorithm>
+
 namespace sacrwb::env {
 
 double waiting_rank(const std::array<double, kDirections>& waits, int dir) {
@@ -26,6 +28,10 @@ RewardParts reward_parts(const RewardConfig& c, double rank, bool conflict, doub
   r.eff = (rank - 0.5 * (kDirections + 1)) * u;
   r.safe = conflict ? -u : u;
   return r;
+}
+
+double lost_time_reward(double driven_m, double free_flow_m) {
+  return std::clamp(driven_m / free_flow_m, 0.0, 1.0) - 1.0;
 }
 
 }  // namespace sacrwb::env

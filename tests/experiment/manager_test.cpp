@@ -27,7 +27,7 @@ std::string manager_config() {
   std::ofstream(path) << "algorithm = \"safe-sac\"\nvariant = \"no-risk\"\n"
                          "[obs]\nmanager_features = true\n"
                          "[reward]\nlambda_eff = 0\nlambda_risk = 0\nlambda_safe = 0\n"
-                         "lambda_progress = 1\nlambda_override = 0.5\n"
+                         "lambda_delay = 1\nlambda_social = 1\nlambda_override = 0.5\n"
                          "[curriculum]\nrv_rates = \"0.25,0.5,0.75,1\"\n"
                          "demands = \"medium,high\"\ndrivers = \"identical,heterogeneous\"\n"
                          "[episode]\nsteps = 60\n"

@@ -28,10 +28,11 @@ struct RewardConfig {
   // Outcome credit (not in the paper): subtracted from the last transition of a
   // controlled vehicle that collides (or, in training mode, stops in the box); 0 = the paper.
   double outcome_penalty = 0.0;
-  // The learned manager's terms (not in the paper; 0 = the paper): progress rewards the
-  // distance driven over the interval, v / v_max on average; override is -1 when the safety
-  // layer braked the agent during the interval against its proposal.
-  double lambda_progress = 0.0;
+  // The learned manager's terms (not in the paper; 0 = the paper; reward.h): the agent's own
+  // time lost against free flow over the interval, the same averaged over every vehicle near
+  // the box (human drivers included), and -1 when the safety layer braked it.
+  double lambda_delay = 0.0;
+  double lambda_social = 0.0;
   double lambda_override = 0.0;
 
   void visit(config::Visitor& v);

@@ -98,7 +98,9 @@ class Environment {
   std::vector<float> obs_;
   std::vector<double> ranks_;    // per agent, read at s_t
   std::vector<char> conflicts_;  // per agent, read at s_t
-  std::vector<double> pos_m_;    // per agent, route position at s_t (the progress reward)
+  std::vector<double> pos_m_;    // per agent, route position at s_t (r_delay)
+  // Every vehicle in the control zone or the box at s_t and its route position (r_social).
+  std::vector<std::pair<sim::VehicleId, double>> near_box_;
   std::function<void(const sim::TrafficView&)> ask_;
   GrantLookup granted_;
   TrafficSummary summary_;

@@ -6,7 +6,11 @@
 //            else +acc_i / acc_max
 //   r_risk = -P(collision) from the risk predictor (0 without one)
 // and, for the learned manager (weights 0 in the paper's configs):
-//   r_progress = distance driven over the interval / (v_max interval)
+//   r_delay    = distance driven over the interval / (v_max interval) - 1, in [-1, 0]: the
+//                share of the interval lost against free flow (its sum is minus the delay
+//                accrued in the zone, in intervals)
+//   r_social   = the mean r_delay over every vehicle in the control zone or the box at s_t,
+//                human drivers included (the same for every agent of a step)
 //   r_override = -1 when the safety layer braked the agent against its proposal
 // acc_i is the acceleration actually applied, averaged over the decision interval; the rank
 // and the conflict flag are read at s_t, the observation the action was chosen on.
@@ -22,10 +26,10 @@ namespace sacrwb::env {
 
 struct RewardParts {
   double eff = 0, risk = 0, safe = 0;
-  double progress = 0, override_ = 0;  // the learned manager's terms (config.h)
+  double delay = 0, social = 0, override_ = 0;  // the learned manager's terms (config.h)
   double total(const RewardConfig& c) const {
     return c.lambda_eff * eff + c.lambda_risk * risk + c.lambda_safe * safe +
-           c.lambda_progress * progress + c.lambda_override * override_;
+           c.lambda_delay * delay + c.lambda_social * social + c.lambda_override * override_;
   }
 };
 
@@ -37,5 +41,9 @@ bool conflict_flag(const sim::Layout& layout, const TrafficSummary& s, sim::Move
 
 // r_eff and r_safe for an applied acceleration; r_risk is left at 0.
 RewardParts reward_parts(const RewardConfig& c, double rank, bool conflict, double acc_mps2);
+
+// r_delay of a vehicle that drove `driven_m` over an interval where free flow drives
+// `free_flow_m`.
+double lost_time_reward(double driven_m, double free_flow_m);
 
 }  // namespace sacrwb::env
