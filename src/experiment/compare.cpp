@@ -93,6 +93,9 @@ void CompareConfig::visit(config::Visitor& v) {
          "Trained runs as label=RUN_DIR, comma-separated; each is evaluated on the layout and "
          "IDM preset it was trained on. label=RUN_DIR@key=value@... overrides keys of the "
          "evaluation only (e.g. @shield.mode=kinematic).");
+  v.flag("transfer", transfer,
+         "Evaluate the trained runs on every layout and IDM preset of the grid, not only the "
+         "ones they were trained on (transfer without retraining).");
   v.text("base_config", base_config,
          "TOML config the rule controllers' scenario starts from (empty: the defaults).");
   v.text("layouts", layouts, "Layouts, comma-separated (dedicated, shared).");
@@ -230,7 +233,7 @@ std::vector<CompareRow> run_compare(const CompareOptions& o) {
   for (const auto& sc : scenarios)
     for (const auto& demand : split_list(c.demands))
       for (const auto& e : entries) {
-        if (!e.run_dir.empty() && !run_matches(e.run_dir, sc)) continue;
+        if (!e.run_dir.empty() && !c.transfer && !run_matches(e.run_dir, sc)) continue;
         tasks.push_back(
             {{sc.layout, sc.idm, sc.rv_rate, demand, e.label, {}}, make_eval(e, sc, demand)});
       }

@@ -11,6 +11,7 @@
 #include "sacrwb/core/config.h"
 #include "sacrwb/core/csv.h"
 #include "sacrwb/core/error.h"
+#include "sacrwb/experiment/compare.h"
 #include "sacrwb/experiment/evaluate.h"
 #include "sacrwb/experiment/policy.h"
 #include "sacrwb/experiment/train.h"
@@ -108,6 +109,15 @@ TEST(Manager, ConfigErrorsNameTheKey) {
   EXPECT_THROW(train(fixed), ConfigError);
 }
 
+// A run directory of the fixed policy: its config alone (no checkpoint needed).
+std::string fixed_run(const std::string& name) {
+  const std::string dir = fresh_dir(name);
+  fs::create_directories(dir);
+  TrainConfig cfg = load_train_config(manager_config(), {"manager.policy=fixed"});
+  std::ofstream(dir + "/config.toml") << config::to_toml(config::visitor_of(cfg));
+  return dir;
+}
+
 // What manager.policy = fixed must be: the manager's requests and the safety layer, with every
 // controlled vehicle in the zone told to accelerate at acc_max.
 class FullAccelerationBehindTheLayer final : public control::Controller {
@@ -137,11 +147,8 @@ class FullAccelerationBehindTheLayer final : public control::Controller {
 };
 
 TEST(Manager, FixedPolicyIsTheSafetyLayerAtFullAcceleration) {
-  // The fixed policy needs no checkpoint: a run directory with its config is enough.
-  const std::string dir = fresh_dir("manager_fixed");
-  fs::create_directories(dir);
-  TrainConfig cfg = load_train_config(manager_config(), {"manager.policy=fixed"});
-  std::ofstream(dir + "/config.toml") << config::to_toml(config::visitor_of(cfg));
+  const std::string dir = fixed_run("manager_fixed");
+  const TrainConfig cfg = load_train_config(dir + "/config.toml", {});
   for (const char* drivers : {"identical", "heterogeneous"}) {
     TrainConfig c = cfg;
     c.control.human.drivers = config::parse_enum("human.drivers", drivers, control::kDriverMixes);
@@ -165,6 +172,29 @@ TEST(Manager, FixedPolicyIsTheSafetyLayerAtFullAcceleration) {
     for (std::size_t k = 0; k < a.vehicles().size() && k < b.vehicles().size(); ++k)
       EXPECT_DOUBLE_EQ(a.vehicles()[k].pos_m, b.vehicles()[k].pos_m) << drivers << " " << k;
   }
+}
+
+TEST(Manager, CompareRunsTheAblationOnItsOwnLayoutOrEverywhereWithTransfer) {
+  const std::string run = fixed_run("manager_compare_run");
+  CompareOptions o;
+  o.out_dir = fresh_dir("manager_compare");
+  o.quiet = true;
+  o.overrides = {
+      "compare.controllers=aim", "compare.runs=fixed=" + run, "compare.layouts=dedicated,shared",
+      "compare.idm=paper",       "compare.rv_rates=0.5",      "compare.demands=medium",
+      "compare.seeds=1",         "compare.episodes=1",        "compare.steps=200",
+      "compare.min_crossed=0",   "compare.ramp=false"};
+  const auto own = run_compare(o);
+  ASSERT_EQ(own.size(), 3u);  // aim on both layouts, the run on its own (dedicated)
+  CompareOptions t = o;
+  t.overrides.push_back("compare.transfer=true");
+  const auto all = run_compare(t);
+  ASSERT_EQ(all.size(), 4u);
+  EXPECT_EQ(all[3].layout, "shared");
+  EXPECT_EQ(all[3].controller, "fixed");
+  EXPECT_EQ(all[3].report.layout, "shared");
+  EXPECT_GT(all[3].report.crossed, 50);
+  EXPECT_EQ(all[3].report.collisions_controlled, 0);
 }
 
 TEST(Manager, TestModeEpisodesHaveNoCollisionInvolvingAControlledVehicle) {

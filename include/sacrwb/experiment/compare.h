@@ -16,6 +16,7 @@ namespace sacrwb::experiment {
 struct CompareConfig {
   std::string controllers = "idm,human,fcfs,signal,aim";  // rule controllers
   std::string runs;         // trained runs as "label=RUN_DIR,...", each evaluated on its own layout
+  bool transfer = false;    // evaluate the runs on every layout and IDM preset too
   std::string base_config;  // TOML scenario for the rule controllers (empty: defaults)
   std::string layouts = "dedicated,shared";
   std::string idm = "paper,realistic";  // IDM presets (realistic: configs/realistic.toml)
