@@ -1,10 +1,12 @@
 // The trained SAC policy as a controller, behind the run's shield, and the policy loader that
 // `eval`, `compare` and `replay` use for every learned algorithm.
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include "checkpoint.h"
 #include "learned_controller.h"
+#include "manager_drive.h"
 #include "sacrwb/agents/dqn.h"
 #include "sacrwb/agents/risk.h"
 #include "sacrwb/agents/sac.h"
@@ -95,11 +97,27 @@ class ManagerController final : public LearnedController {
       : LearnedController(cfg),
         sac_(std::move(sac)),
         guard_({cfg.manager.buffer_s, cfg.manager.max_plan_s}, cfg.control.guard,
-               cfg.control.human) {}
+               cfg.control.human),
+        drive_(cfg.env.reward.acc_max_mps2),
+        blend_(sac_ && cfg.manager.action == ManagerAction::kHoldToFull) {}
   std::string name() const override { return sac_ ? "safe-sac" : "safe-sac-fixed"; }
   control::ZoneGuard* guard() override { return &guard_; }
+  // The blend follows the vehicle every sub-step; the policy still decides once per interval.
+  bool every_substep() const override { return blend_; }
 
   void command(const sim::TrafficView& view, sim::CommandSink& sink) override {
+    if (blend_) {
+      const double dt = view.config().world.dt_s;
+      const double interval = view.config().world.decision_interval_s;
+      if (std::fmod(view.time_s() + 0.5 * dt, interval) < dt) decide(view, sink);
+      drive_.command(view, sink);
+      return;
+    }
+    decide(view, sink);
+  }
+
+ private:
+  void decide(const sim::TrafficView& view, sim::CommandSink& sink) {
     overrides_ += guard_.take_braked();  // during the interval that ends now
     guard_.ask_ahead(view);
     const AgentBatch& batch =
@@ -109,12 +127,20 @@ class ManagerController final : public LearnedController {
     const double acc_max = cfg_.env.reward.acc_max_mps2;
     const std::vector<float> a =
         sac_ ? sac_->act(batch.obs.data(), n, true) : std::vector<float>(n, 1.0f);
+    if (blend_) {
+      std::vector<sim::VehicleId> ids;
+      for (int i : batch.index) ids.push_back(view.vehicles()[i].id);
+      drive_.set(ids, a);
+      return;
+    }
     for (std::int64_t k = 0; k < n; ++k)
       sink.set(batch.index[k], sim::Command::accel(acc_max * a[k]));
   }
 
+ public:
   void begin_episode() override {
     guard_.reset();
+    drive_.clear();
     decisions_ = overrides_ = 0;
   }
   std::vector<std::pair<std::string, double>> episode_metrics() const override {
@@ -129,6 +155,8 @@ class ManagerController final : public LearnedController {
  private:
   std::unique_ptr<agents::Sac> sac_;
   control::ZoneGuard guard_;
+  ManagerDrive drive_;
+  const bool blend_;  // the learned policy with manager.action = hold-to-full
   std::int64_t decisions_ = 0, overrides_ = 0;  // agent decisions; of them braked by the layer
 };
 

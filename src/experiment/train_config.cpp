@@ -21,6 +21,10 @@ void ManagerConfig::visit(config::Visitor& v) {
   v.choice("policy", policy, kManagerPolicies,
            "learned = the trained policy; fixed = full acceleration behind the same safety layer "
            "and requests (the ablation of what learning adds).");
+  v.choice("action", action, kManagerActions,
+           "What the action a in [-1, 1] commands: acceleration = acc_max a; hold-to-full = a "
+           "blend, every sub-step, from the hold toward the stop line (a = -1, aim's approach) "
+           "to full acceleration (a = 1).");
   v.real("buffer_s", buffer_s, 0.0, 10.0,
          "Reservation buffer on both sides of every reserved window, s (aim's default).");
   v.real("max_plan_s", max_plan_s, 5.0, 300.0,

@@ -68,6 +68,21 @@ std::shared_ptr<const sim::DemandProfile> TrainingEnv::profile_of(const sim::Dem
   return p;
 }
 
+namespace {
+// Two command sources in turn, every sub-step.
+class Both final : public sim::CommandSource {
+ public:
+  Both(sim::CommandSource* first, sim::CommandSource* second) : first_(first), second_(second) {}
+  void command(const sim::TrafficView& view, sim::CommandSink& sink) override {
+    first_->command(view, sink);
+    second_->command(view, sink);
+  }
+
+ private:
+  sim::CommandSource *first_, *second_;
+};
+}  // namespace
+
 void TrainingEnv::build_guard() {
   if (cfg_.algorithm == Algorithm::kSafeSac)
     guard = std::make_unique<control::ZoneGuard>(
@@ -75,7 +90,13 @@ void TrainingEnv::build_guard() {
         cfg_.control.guard, cfg_.control.human);
   else
     guard = make_kinematic_guard(cfg_.env.shield, cfg_.control);
-  env.set_last_word(guard.get());
+  if (cfg_.algorithm == Algorithm::kSafeSac && cfg_.manager.action == ManagerAction::kHoldToFull) {
+    if (!drive) drive = std::make_unique<ManagerDrive>(cfg_.env.reward.acc_max_mps2);
+    last_word_ = std::make_unique<Both>(drive.get(), guard.get());
+    env.set_last_word(last_word_.get());
+  } else {
+    env.set_last_word(guard.get());
+  }
 }
 
 void TrainingEnv::reset(std::uint64_t seed) {
@@ -105,6 +126,7 @@ void TrainingEnv::reset(std::uint64_t seed) {
     }
   }
   if (guard) guard->reset();
+  if (drive) drive->clear();
   env.reset(seed);
 }
 
@@ -412,6 +434,7 @@ class SacTraining {
   }
 
   const env::StepResult& step_world() {
+    if (training_.drive) training_.drive->set(env_.agent_ids(), actions_);
     if (!shield_.active()) return env_.step(actions_);
     shield_.set_risk_ready(risk_trained_);
     if (training_.guard) shield_.add_interventions(training_.guard->take_braked());

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "manager_drive.h"
 #include "process_group.h"
 #include "sacrwb/control/human.h"
 #include "sacrwb/control/zone_guard.h"
@@ -37,6 +38,9 @@ struct TrainingEnv {
   // The safety layer applied last in every sub-step (safe-sac, or the kinematic shield
   // modes); null otherwise.
   std::unique_ptr<control::ZoneGuard> guard;
+  // safe-sac with manager.action = hold-to-full: the blend of the agents' actions, every
+  // sub-step before the layer; null otherwise.
+  std::unique_ptr<ManagerDrive> drive;
   env::Environment env;
   int obs_dim;
 
@@ -49,6 +53,7 @@ struct TrainingEnv {
   control::HumanConfig human_cfg_;
   std::map<std::string, std::shared_ptr<const sim::DemandProfile>> profiles_;
   std::shared_ptr<const sim::DemandProfile> profile_;
+  std::unique_ptr<sim::CommandSource> last_word_;  // the drive, then the layer
 };
 
 // A training process's place in its run: the resolved config (rank 0 reads or checks it and

@@ -5,7 +5,9 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 
+#include "manager_drive.h"
 #include "sacrwb/control/runner.h"
 #include "sacrwb/control/zone_guard.h"
 #include "sacrwb/core/config.h"
@@ -195,6 +197,53 @@ TEST(Manager, CompareRunsTheAblationOnItsOwnLayoutOrEverywhereWithTransfer) {
   EXPECT_EQ(all[3].report.layout, "shared");
   EXPECT_GT(all[3].report.crossed, 50);
   EXPECT_EQ(all[3].report.collisions_controlled, 0);
+}
+
+// Every sub-step, the same command to every vehicle.
+class Always final : public sim::CommandSource {
+ public:
+  explicit Always(std::function<sim::Command(const sim::TrafficView&, int)> f) : f_(std::move(f)) {}
+  void command(const sim::TrafficView& view, sim::CommandSink& sink) override {
+    for (int i = 0; i < static_cast<int>(view.vehicles().size()); ++i) sink.set(i, f_(view, i));
+  }
+
+ private:
+  std::function<sim::Command(const sim::TrafficView&, int)> f_;
+};
+
+TEST(Manager, HoldToFullBlendsTheHoldAtTheLineAndFullAcceleration) {
+  sim::ScenarioConfig cfg;
+  cfg.demand.profile = "none";
+  auto run = [&](const std::function<sim::Command(const sim::TrafficView&, int)>& f) {
+    sim::World w(cfg, 1);
+    w.spawn({sim::movement_id(sim::Approach::kSouth, sim::Turn::kStraight), -28.0, 9.0, true});
+    Always src(f);
+    std::vector<std::pair<double, double>> track;
+    for (int k = 0; k < 200; ++k) {
+      w.substep(src);
+      track.push_back({w.vehicles()[0].pos_m, w.vehicles()[0].speed_mps});
+    }
+    return track;
+  };
+  const double acc_max = 3.0;
+  // a = -1: exactly the world's hold (the vehicle stops before the line); a = 1: acc_max.
+  const auto hold = run([](const sim::TrafficView&, int) { return sim::Command::hold(); });
+  const auto low = run(
+      [&](const sim::TrafficView& v, int i) { return ManagerDrive::blend(v, i, 0.0, acc_max); });
+  EXPECT_EQ(hold, low);
+  EXPECT_LT(hold.back().second, 0.1);
+  const auto full = run([&](const sim::TrafficView&, int) { return sim::Command::accel(acc_max); });
+  const auto high = run(
+      [&](const sim::TrafficView& v, int i) { return ManagerDrive::blend(v, i, 1.0, acc_max); });
+  EXPECT_EQ(full, high);
+  // Half way: between the two, every sub-step.
+  const auto mid = run(
+      [&](const sim::TrafficView& v, int i) { return ManagerDrive::blend(v, i, 0.5, acc_max); });
+  for (std::size_t k = 0; k < mid.size(); ++k) {
+    EXPECT_GE(mid[k].first, hold[k].first - 1e-9) << k;
+    EXPECT_LE(mid[k].first, full[k].first + 1e-9) << k;
+  }
+  EXPECT_GT(mid.back().first, hold.back().first + 1.0);
 }
 
 TEST(Manager, TestModeEpisodesHaveNoCollisionInvolvingAControlledVehicle) {

@@ -37,8 +37,16 @@ inline constexpr config::EnumNames<ManagerPolicy, 2> kManagerPolicies{
     {{ManagerPolicy::kLearned, "learned"}, {ManagerPolicy::kFixed, "fixed"}}};
 inline const char* to_string(ManagerPolicy p) { return config::name_of(p, kManagerPolicies); }
 
+// What the learned manager's action a in [-1, 1] means: an acceleration (3a m/s^2, as
+// SAC-RWB's), or a blend, re-evaluated every sub-step, from the hold toward the stop line
+// (a = -1, 'aim's approach without a reservation) to full acceleration (a = 1).
+enum class ManagerAction : std::uint8_t { kAcceleration, kHoldToFull };
+inline constexpr config::EnumNames<ManagerAction, 2> kManagerActions{
+    {{ManagerAction::kAcceleration, "acceleration"}, {ManagerAction::kHoldToFull, "hold-to-full"}}};
+
 struct ManagerConfig {
   ManagerPolicy policy = ManagerPolicy::kLearned;
+  ManagerAction action = ManagerAction::kHoldToFull;
   double buffer_s = 0.5;     // reservation buffer on both sides of every window (aim's default)
   double max_plan_s = 60.0;  // a plan that does not clear its zones within this is not granted
 
