@@ -59,8 +59,9 @@ void TrainConfig::visit(config::Visitor& v) {
            "SAC-RWB variant (paper Table III): full = biased risk predictor, no-bias = "
            "standard attention (beta = 0), no-risk = no predictor (lambda_risk = 0).");
   v.choice("algorithm", algorithm, kAlgorithms,
-           "Learner: sac (SAC-RWB, see variant) or wang (Wang et al. 2025 go/stop DQN with a "
-           "rule-based conflict check and arbitration).");
+           "Learner: sac (SAC-RWB, see variant), wang (Wang et al. 2025 go/stop DQN with a "
+           "rule-based conflict check and arbitration) or safe-sac (the learned intersection "
+           "manager: SAC behind the safety layer, docs/manager.md).");
   scenario.visit(v);
   control.visit(v);
   v.section("obs", env.obs, "Observation (paper section II-C).");
