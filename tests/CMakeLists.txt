@@ -41,6 +41,8 @@ target_precompile_headers(test_agents REUSE_FROM sacrwb_nn)
 sacrwb_test(test_experiment SOURCES experiment/experiment_test.cpp
   experiment/shield_training_test.cpp experiment/manager_test.cpp LIBS sacrwb::experiment)
 target_include_directories(test_experiment PRIVATE ${PROJECT_SOURCE_DIR}/src/experiment)
+# Manager.ShippedModelUsesTheDefaultScenarioAndDrivesSafely reads models/safe-sac.
+target_compile_definitions(test_experiment PRIVATE SACRWB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 sacrwb_test(test_control SOURCES control/controllers_test.cpp control/zone_guard_test.cpp LIBS sacrwb::control)
 # AllwayStop.IsShownVerbatimInTheHowTo compares the how-to with the compiled example.
 target_compile_definitions(test_control PRIVATE SACRWB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -267,5 +267,32 @@ TEST(Manager, TestModeEpisodesHaveNoCollisionInvolvingAControlledVehicle) {
   EXPECT_GT(crossed, 6000);
 }
 
+// The shipped model: its scenario keys are the tool's defaults (so `eval --run models/safe-sac
+// --demand D --set world.rv_rate=R` compares like with like), and a short mixed episode of it
+// has no collision involving a controlled vehicle.
+TEST(Manager, ShippedModelUsesTheDefaultScenarioAndDrivesSafely) {
+  const std::string dir = std::string(SACRWB_SOURCE_DIR) + "/models/safe-sac";
+  TrainConfig shipped = load_train_config(dir + "/config.toml", {});
+  EXPECT_EQ(shipped.algorithm, Algorithm::kSafeSac);
+  TrainConfig defaults;
+  auto scenario = [](TrainConfig& c) {
+    return config::to_toml([&c](config::Visitor& v) {
+      c.scenario.visit(v);
+      v.section("human", c.control.human, "");
+    });
+  };
+  EXPECT_EQ(scenario(shipped), scenario(defaults));
+  EvalOptions o;
+  o.run_dir = dir;
+  o.demand = "high";
+  o.overrides = {"world.rv_rate=0.5"};
+  o.seeds = 2;
+  o.episodes = 1;
+  o.steps = 600;
+  const EvalReport r = evaluate(o);
+  EXPECT_GT(r.crossed, 500);
+  EXPECT_EQ(r.collisions, 0);
+}
+
 }  // namespace
 }  // namespace sacrwb::experiment
