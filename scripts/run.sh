@@ -5,8 +5,8 @@
 #      -> out/compare/table.md
 #   2. a quick SAC-RWB training run (configs/quick.toml) and its risk-predictor analyses
 #      -> out/quick/
-#   3. out/report.html (tables, figures, configs; with the committed results/ablation and
-#      results/shield) and out/replay.html (an animated episode of the shipped model)
+#   3. out/report.html (tables, figures, configs; with the committed results/ablation,
+#      results/shield and results/manager) and out/replay.html (an animated episode of the shipped model)
 # and prints the comparison table. 8.5 minutes from a fresh clone on 2 cores (build included)
 # once the packages are installed.
 set -euo pipefail
@@ -21,9 +21,9 @@ mkdir -p "$out"
 "$sacrwb" train --config configs/quick.toml --out "$out/quick" --seed 1
 "$sacrwb" analyze attention --run "$out/quick"
 "$sacrwb" analyze sensitivity --run "$out/quick"
-# The committed ablation and shield study (results/) join the report as they are.
-"$sacrwb" report "$out/compare" "$out/quick" models/sac-rwb-medium results/ablation \
-  results/shield --no-save-figures --out "$out/report.html"
+# The committed ablation, shield and manager studies (results/) join the report as they are.
+"$sacrwb" report "$out/compare" "$out/quick" models/sac-rwb-medium models/safe-sac \
+  results/ablation results/shield results/manager --no-save-figures --out "$out/report.html"
 "$sacrwb" replay --run models/sac-rwb-medium --seed 1 --steps 600 --out "$out/replay.html"
 echo
 cat "$out/compare/table.md"
