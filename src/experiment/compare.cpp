@@ -137,12 +137,7 @@ void CompareConfig::validate() const {
   for (const auto& p : split_list(idm))
     if (p != "paper" && p != "realistic")
       throw ConfigError("", "compare.idm", "'" + p + "'; allowed: paper, realistic");
-  for (const auto& r : split_list(rv_rates)) {
-    char* end = nullptr;
-    const double x = std::strtod(r.c_str(), &end);
-    if (r.empty() || *end != '\0' || !(x >= 0.0 && x <= 1.0))
-      throw ConfigError("", "compare.rv_rates", "'" + r + "' is not a number in [0, 1]");
-  }
+  check_rv_rates(rv_rates, "compare.rv_rates");
   if (split_list(controllers).empty() && split_list(runs).empty())
     throw ConfigError("", "compare.controllers", "nothing to compare: no controllers and no runs");
   if (split_list(layouts).empty() || split_list(idm).empty() || split_list(demands).empty() ||

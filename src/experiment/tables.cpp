@@ -2,9 +2,12 @@
 
 #include <atomic>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <mutex>
 #include <thread>
+
+#include "sacrwb/core/error.h"
 
 namespace sacrwb::experiment {
 
@@ -20,6 +23,15 @@ std::vector<std::string> split_list(const std::string& text) {
     b = e + 1;
   }
   return out;
+}
+
+void check_rv_rates(const std::string& list, const std::string& key) {
+  for (const auto& r : split_list(list)) {
+    char* end = nullptr;
+    const double x = std::strtod(r.c_str(), &end);
+    if (r.empty() || *end != '\0' || !(x >= 0.0 && x <= 1.0))
+      throw ConfigError("", key, "'" + r + "' is not a number in [0, 1]");
+  }
 }
 
 std::vector<std::string> eval_columns() {

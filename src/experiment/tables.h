@@ -13,6 +13,9 @@ namespace sacrwb::experiment {
 
 // "a, b,c" -> {"a", "b", "c"}; empty items are dropped.
 std::vector<std::string> split_list(const std::string& text);
+// Throws ConfigError naming `key` unless every item of the comma list is a number in [0, 1]
+// (values of world.rv_rate).
+void check_rv_rates(const std::string& list, const std::string& key);
 
 // seeds .. shield_rate, in the order of docs/results-files.md.
 std::vector<std::string> eval_columns();

@@ -1,7 +1,5 @@
 #include "sacrwb/experiment/train_config.h"
 
-#include <cstdlib>
-
 #include "sacrwb/core/error.h"
 #include "tables.h"
 
@@ -44,12 +42,7 @@ void CurriculumConfig::visit(config::Visitor& v) {
 }
 
 void CurriculumConfig::validate() const {
-  for (const auto& r : split_list(rv_rates)) {
-    char* end = nullptr;
-    const double x = std::strtod(r.c_str(), &end);
-    if (r.empty() || *end != '\0' || !(x >= 0.0 && x <= 1.0))
-      throw ConfigError("", "curriculum.rv_rates", "'" + r + "' is not a number in [0, 1]");
-  }
+  check_rv_rates(rv_rates, "curriculum.rv_rates");
   for (const auto& d : split_list(drivers))
     (void)config::parse_enum("curriculum.drivers", d, control::kDriverMixes);
 }

@@ -4,6 +4,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "run_dirs.h"
 #include "sacrwb/core/csv.h"
 #include "sacrwb/core/error.h"
 #include "sacrwb/experiment/compare.h"
@@ -16,6 +17,8 @@ namespace sacrwb::experiment {
 namespace {
 
 namespace fs = std::filesystem;
+using test_runs::deterministic_rows;
+using test_runs::fresh_dir;
 
 std::string tiny_config() {
   const std::string path = ::testing::TempDir() + "tiny.toml";
@@ -24,25 +27,6 @@ std::string tiny_config() {
                          "[sac]\nhidden = 32\nbatch = 32\nreplay_capacity = 20000\n"
                          "warmup_steps = 40\nupdates_per_step = 1.0\n";
   return path;
-}
-
-std::string fresh_dir(const std::string& name) {
-  const std::string dir = ::testing::TempDir() + name;
-  fs::remove_all(dir);
-  return dir;
-}
-
-// Rows of metrics.csv without the wall-clock columns.
-std::vector<std::string> deterministic_rows(const std::string& dir) {
-  const CsvTable t = read_csv(dir + "/metrics.csv");
-  std::vector<std::string> rows;
-  for (const auto& r : t.rows) {
-    std::string s;
-    for (std::size_t c = 0; c < r.size(); ++c)
-      if (t.header[c] != "wall_s" && t.header[c] != "steps_per_s") s += r[c] + ",";
-    rows.push_back(s);
-  }
-  return rows;
 }
 
 TEST(Train, WritesConfigMetricsAndCheckpoint) {

@@ -8,6 +8,7 @@
 #include <functional>
 
 #include "manager_drive.h"
+#include "run_dirs.h"
 #include "sacrwb/control/runner.h"
 #include "sacrwb/control/zone_guard.h"
 #include "sacrwb/core/config.h"
@@ -24,6 +25,8 @@ namespace sacrwb::experiment {
 namespace {
 
 namespace fs = std::filesystem;
+using test_runs::deterministic_rows;
+using test_runs::fresh_dir;
 
 std::string manager_config() {
   const std::string path = ::testing::TempDir() + "manager.toml";
@@ -38,24 +41,6 @@ std::string manager_config() {
                          "[sac]\nhidden = 32\nbatch = 32\nreplay_capacity = 20000\n"
                          "warmup_steps = 40\nupdates_per_step = 1.0\n";
   return path;
-}
-
-std::string fresh_dir(const std::string& name) {
-  const std::string dir = ::testing::TempDir() + name;
-  fs::remove_all(dir);
-  return dir;
-}
-
-std::vector<std::string> rows_without_wall_clock(const std::string& dir) {
-  const CsvTable t = read_csv(dir + "/metrics.csv");
-  std::vector<std::string> rows;
-  for (const auto& r : t.rows) {
-    std::string s;
-    for (std::size_t c = 0; c < r.size(); ++c)
-      if (t.header[c] != "wall_s" && t.header[c] != "steps_per_s") s += r[c] + ",";
-    rows.push_back(s);
-  }
-  return rows;
 }
 
 std::string trained_run(const std::string& name, std::int64_t episodes) {
@@ -77,9 +62,9 @@ TEST(Manager, TrainsOverTheCurriculumAndResumesBitIdentically) {
   resume.quiet = true;
   resume.overrides = {"train.episodes=4"};
   train(resume);
-  const std::vector<std::string> rows = rows_without_wall_clock(full);
+  const std::vector<std::string> rows = deterministic_rows(full);
   ASSERT_EQ(rows.size(), 4u);
-  EXPECT_EQ(rows, rows_without_wall_clock(part));
+  EXPECT_EQ(rows, deterministic_rows(part));
   // The layer overrode some proposals, and the run saw traffic.
   const CsvTable t = read_csv(full + "/metrics.csv");
   double overrides = 0, crossed = 0;
