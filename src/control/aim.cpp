@@ -1,7 +1,6 @@
 #include "sacrwb/control/aim.h"
 
 #include <algorithm>
-#include <cmath>
 
 namespace sacrwb::control {
 
@@ -15,8 +14,7 @@ void AimConfig::visit(config::Visitor& v) {
 void AimController::command(const sim::TrafficView& view, sim::CommandSink& sink) {
   const double t = view.time_s();
   const double dt = view.config().world.dt_s;
-  const double interval = view.config().world.decision_interval_s;
-  const bool decision_due = std::fmod(t + 0.5 * dt, interval) < dt;
+  const bool decision_due = rules::decision_due(view);
   // Granted vehicles are driven on their reservation by the guard, which runs after this.
   rules::for_each_lane(view, sink, [&](int head) {
     const sim::ObservedVehicle& v = view.vehicles()[head];

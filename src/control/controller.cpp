@@ -1,5 +1,6 @@
 #include "sacrwb/control/controller.h"
 
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <string>
@@ -103,6 +104,11 @@ void ControlConfig::visit(config::Visitor& v) {
 }
 
 namespace rules {
+
+bool decision_due(const sim::TrafficView& view) {
+  const double dt = view.config().world.dt_s;
+  return std::fmod(view.time_s() + 0.5 * dt, view.config().world.decision_interval_s) < dt;
+}
 
 bool zone_blocked(const sim::TrafficView& view, const sim::ConflictZone& z, sim::VehicleId ignore) {
   const auto& vehicles = view.vehicles();

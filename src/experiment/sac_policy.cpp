@@ -1,7 +1,6 @@
 // The trained SAC policy as a controller, behind the run's shield, and the policy loader that
 // `eval`, `compare` and `replay` use for every learned algorithm.
 #include <algorithm>
-#include <cmath>
 #include <filesystem>
 
 #include "checkpoint.h"
@@ -107,9 +106,7 @@ class ManagerController final : public LearnedController {
 
   void command(const sim::TrafficView& view, sim::CommandSink& sink) override {
     if (blend_) {
-      const double dt = view.config().world.dt_s;
-      const double interval = view.config().world.decision_interval_s;
-      if (std::fmod(view.time_s() + 0.5 * dt, interval) < dt) decide(view, sink);
+      if (control::rules::decision_due(view)) decide(view, sink);
       drive_.command(view, sink);
       return;
     }

@@ -174,6 +174,10 @@ RunSetup open_run(const TrainOptions& o) {
           throw Error(run.checkpoint.string() + ": no checkpoint to resume from");
       } else {
         cfg = load_train_config(o.config_path, o.overrides);
+        if (cfg.algorithm == Algorithm::kSafeSac && cfg.manager.policy == ManagerPolicy::kFixed)
+          throw ConfigError("", "manager.policy",
+                            "'fixed' has nothing to train; evaluate it with `sacrwb eval --run "
+                            "RUN --set manager.policy=fixed`");
         if (o.seed) cfg.train.seed = *o.seed;
         if (fs::exists(run.checkpoint) || fs::exists(run.metrics))
           throw Error(run.dir.string() + " already holds a run; use --resume or another --out");
@@ -597,10 +601,6 @@ TrainSummary train(const TrainOptions& o) {
   RunSetup run = open_run(o);
   set_torch_threads(static_cast<int>(run.cfg.train.threads));
   check_blas();
-  if (run.cfg.algorithm == Algorithm::kSafeSac && run.cfg.manager.policy == ManagerPolicy::kFixed)
-    throw ConfigError("", "manager.policy",
-                      "'fixed' has nothing to train; evaluate it with `sacrwb eval --run RUN "
-                      "--set manager.policy=fixed`");
   if (run.cfg.algorithm == Algorithm::kWang) {
     if (run.group)
       throw Error("distributed training supports algorithm = \"sac\"; run wang in one process");

@@ -139,6 +139,10 @@ namespace rules {
 template <class Decide>
 void for_each_lane(const sim::TrafficView& view, sim::CommandSink& sink, Decide&& decide);
 
+// True in the first sub-step of a decision interval: when a controller that runs every
+// sub-step but decides once per interval ('aim's requests, the learned manager) decides.
+bool decision_due(const sim::TrafficView& view);
+
 // True while a foe vehicle of a conflicting movement occupies its side of the zone shared
 // with movement m, or is inside the box and has not yet cleared it.
 // `ignore`: a vehicle to leave out (kNoVehicle: none).
