@@ -116,6 +116,7 @@ add_library(sacrwb_experiment
   experiment/ablate.cpp
   experiment/analyze.cpp
   experiment/blas_check.cpp
+  experiment/branching.cpp
   experiment/checkpoint.cpp
   experiment/compare.cpp
   experiment/distributed.cpp

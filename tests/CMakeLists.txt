@@ -39,7 +39,8 @@ sacrwb_test(test_env SOURCES env/env_test.cpp env/shield_test.cpp LIBS sacrwb::e
 sacrwb_test(test_agents SOURCES agents/sac_test.cpp agents/risk_test.cpp LIBS sacrwb::agents)
 target_precompile_headers(test_agents REUSE_FROM sacrwb_nn)
 sacrwb_test(test_experiment SOURCES experiment/experiment_test.cpp
-  experiment/shield_training_test.cpp experiment/manager_test.cpp LIBS sacrwb::experiment)
+  experiment/shield_training_test.cpp experiment/manager_test.cpp
+  experiment/counterfactual_test.cpp LIBS sacrwb::experiment)
 target_include_directories(test_experiment PRIVATE ${PROJECT_SOURCE_DIR}/src/experiment)
 # Manager.ShippedModelUsesTheDefaultScenarioAndDrivesSafely reads models/safe-sac.
 target_compile_definitions(test_experiment PRIVATE SACRWB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -35,6 +35,28 @@ void RiskConfig::visit(config::Visitor& v) {
   v.flag("braking_augmentation", braking_augmentation,
          "For each risk sequence also store a copy ending in full braking, labelled safe.");
   v.real("holdout", holdout, 0.0, 0.5, "Share of sequences held out to measure accuracy.");
+  v.choice("labels", labels, kRiskLabels,
+           "observed: label what the policy did (paper); counterfactual: branch the simulation "
+           "and label each candidate action with its outcome (built-in simulator).");
+  v.choice("input", input, kRiskInputs,
+           "paper: the policy's observation; extended: plus the nearest vehicle of each "
+           "conflicting movement (distance, speed, time to the shared zone).");
+  v.integer("candidates", candidates, 2, 21,
+            "Counterfactual labels: candidate actions, evenly spaced over [-3, 3] m/s^2.");
+  v.real("branch_every", branch_every, 1.0, 1e6,
+         "Counterfactual labels: mean decision steps between branched decision points.");
+  v.real("conflict_weight", conflict_weight, 1.0, 1e3,
+         "Counterfactual labels: weight of an ego with an active conflicting foe.");
+  v.integer("branch_horizon", branch_horizon, 1, 1000,
+            "Counterfactual labels: decisions a branch runs at most; no outcome by then = safe.");
+}
+
+std::vector<float> RiskConfig::candidate_actions() const {
+  std::vector<float> a;
+  for (std::int64_t k = 0; k < candidates; ++k)
+    a.push_back(static_cast<float>(-1.0 + 2.0 * static_cast<double>(k) /
+                                              static_cast<double>(candidates - 1)));
+  return a;
 }
 
 // ---- SequenceBuffer ----------------------------------------------------------------------

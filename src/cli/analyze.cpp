@@ -1,4 +1,4 @@
-// `sacrwb analyze attention|sensitivity --run RUN_DIR`.
+// `sacrwb analyze attention|sensitivity|risk-eval --run RUN_DIR`.
 #include "sacrwb/experiment/analyze.h"
 
 #include <cstdio>
@@ -7,6 +7,7 @@
 
 #include "commands.h"
 #include "output.h"
+#include "sacrwb/core/error.h"
 
 namespace sacrwb::cli {
 
@@ -15,6 +16,8 @@ Runner add_analyze(CLI::App& app) {
     std::string run;
     std::int64_t sample = -1;
     std::int64_t points = 13;
+    experiment::RiskEvalOptions eval;
+    std::string format = "table";
   };
   auto a = std::make_shared<Args>();
   CLI::App* sub = app.add_subcommand("analyze", "Inspect a trained run's risk predictor");
@@ -26,7 +29,52 @@ Runner add_analyze(CLI::App& app) {
   CLI::App* sens = sub->add_subcommand("sensitivity", "Risk as the last action sweeps -3..3 m/s^2");
   sens->add_option("--run", a->run, "Run directory")->required();
   sens->add_option("--points", a->points, "Points of the sweep")->capture_default_str();
-  return [a, att] {
+  CLI::App* ev = sub->add_subcommand(
+      "risk-eval",
+      "Ground truth for the predictor: branch held-out decision points over every candidate "
+      "action and score P against the simulated outcomes (docs/risk-eval.md)");
+  ev->add_option("--run", a->run, "Run directory")->required();
+  ev->add_option("--episodes", a->eval.episodes, "Held-out episodes")->capture_default_str();
+  ev->add_option("--steps", a->eval.steps, "Decision steps per episode (0: the run's)")
+      ->capture_default_str();
+  ev->add_option("--seed", a->eval.seed, "Held-out seeds derive from this")->capture_default_str();
+  ev->add_option("--branch-every", a->eval.branch_every,
+                 "Mean decision steps between branched situations")
+      ->capture_default_str();
+  ev->add_option("--points", a->eval.points, "Points of the sensitivity sweep")
+      ->capture_default_str();
+  ev->add_option("--out", a->eval.out_dir, "Output directory (default: RUN/analysis)");
+  ev->add_option("--format", a->format, "table | json")->capture_default_str();
+  return [a, att, ev] {
+    if (ev->parsed()) {
+      if (a->format != "table" && a->format != "json")
+        throw ConfigError("", "",
+                          "--format: '" + a->format + "' is not allowed; allowed: table, json");
+      const auto r = experiment::analyze_risk_eval(a->run, a->eval);
+      if (a->format == "json") {
+        std::cout << to_json({{"auc", r.auc},
+                              {"safe_ranked_lower", r.safe_ranked_lower},
+                              {"ece", r.ece},
+                              {"decisive_situations", static_cast<double>(r.decisive_situations)}},
+                             {})
+                  << "\n";
+        return kExitOk;
+      }
+      std::cout << "settings: " << r.episodes << " held-out episodes (seed " << a->eval.seed
+                << ", " << (a->eval.steps ? std::to_string(a->eval.steps) : std::string("run's"))
+                << " steps), a branch every " << format_number(a->eval.branch_every)
+                << " decision steps, " << r.candidates
+                << " candidate actions, no post-hoc calibration\n";
+      print_table(std::cout, {"value"},
+                  {{{"auc", r.auc},
+                    {"safe_ranked_lower", r.safe_ranked_lower},
+                    {"ece", r.ece},
+                    {"decisive_situations", static_cast<double>(r.decisive_situations)},
+                    {"branched_situations", static_cast<double>(r.situations)}}});
+      std::cout << "wrote " << r.json_path << ", " << r.reliability_path << " and "
+                << r.sensitivity_path << "\n";
+      return kExitOk;
+    }
     if (att->parsed()) {
       const auto r = experiment::analyze_attention(a->run, a->sample);
       std::cout << "risk sequence " << r.sample << " (" << r.valid_steps

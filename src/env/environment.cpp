@@ -31,12 +31,61 @@ class Background final : public sim::CommandSource {
 Environment::Environment(const EnvConfig& cfg, BackendFactory factory)
     : cfg_(cfg), factory_(std::move(factory)) {}
 
+void Environment::set_risk_observation(const ObsConfig& risk_obs) {
+  if (env::obs_dim(risk_obs) == env::obs_dim(cfg_.obs)) {
+    risk_obs_cfg_.reset();  // the same states: the observation itself
+  } else {
+    risk_obs_cfg_ = risk_obs;
+  }
+  risk_builder_.reset();
+}
+
+sim::World& Environment::world(const char* what) const {
+  auto* w = dynamic_cast<sim::World*>(backend_.get());
+  if (!w)
+    throw Error(std::string("Environment::") + what +
+                ": only the built-in simulator can branch (SUMO cannot copy its state)");
+  return *w;
+}
+
+Environment::Snapshot Environment::snapshot() const {
+  return Snapshot{world("snapshot").snapshot(),
+                  steps_,
+                  agents_,
+                  obs_,
+                  risk_obs_,
+                  ranks_,
+                  conflicts_,
+                  pos_m_,
+                  near_box_,
+                  summary_,
+                  controlled_};
+}
+
+void Environment::restore(const Snapshot& s) {
+  world("restore").restore(s.world);
+  steps_ = s.steps;
+  agents_ = s.agents;
+  obs_ = s.obs;
+  risk_obs_ = s.risk_obs;
+  ranks_ = s.ranks;
+  conflicts_ = s.conflicts;
+  pos_m_ = s.pos_m;
+  near_box_ = s.near_box;
+  summary_ = s.summary;
+  controlled_ = s.controlled;
+}
+
 void Environment::reset(std::uint64_t seed) {
   builder_.reset();
+  risk_builder_.reset();
   backend_.reset();  // before the next one: SUMO holds one simulation per process
   backend_ = factory_(seed);
   builder_ = std::make_unique<ObservationBuilder>(cfg_.obs, cfg_.reward, backend_->config(),
                                                   backend_->layout());
+  if (risk_obs_cfg_)
+    risk_builder_ = std::make_unique<ObservationBuilder>(*risk_obs_cfg_, cfg_.reward,
+                                                         backend_->config(), backend_->layout());
   steps_ = 0;
   controlled_.clear();
   backend_->clear_events();
@@ -61,10 +110,13 @@ void Environment::observe() {
   std::sort(agents_.begin(), agents_.end());
   const int dim = builder_->dim();
   obs_.assign(agents_.size() * dim, 0.0f);
+  if (risk_builder_) risk_obs_.assign(agents_.size() * risk_builder_->dim(), 0.0f);
   for (std::size_t k = 0; k < agents_.size(); ++k) {
     const int index = view.index_of(agents_[k]);
     const sim::ObservedVehicle& v = view.vehicles()[index];
     builder_->write(s, view, index, granted_, obs_.data() + k * dim);
+    if (risk_builder_)
+      risk_builder_->write(s, view, index, granted_, risk_obs_.data() + k * risk_builder_->dim());
     pos_m_.push_back(v.pos_m);
     ranks_.push_back(waiting_rank(s.mean_wait_s, v.movement));
     conflicts_.push_back(conflict_flag(view.layout(), s, v.movement));
@@ -104,6 +156,7 @@ const StepResult& Environment::step_commands(const std::vector<sim::Command>& co
   ++steps_;
 
   result_.prev_obs.swap(obs_);
+  result_.prev_risk_obs.swap(risk_obs_);
   const std::vector<sim::VehicleId> prev_agents = agents_;
   const std::vector<double> prev_ranks = ranks_;
   const std::vector<char> prev_conflicts = conflicts_;

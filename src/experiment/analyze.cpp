@@ -1,11 +1,19 @@
 #include "sacrwb/experiment/analyze.h"
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <numeric>
+#include <sstream>
 #include <fstream>
 #include <limits>
 
+#include "branching.h"
 #include "checkpoint.h"
 #include "sacrwb/agents/risk.h"
+#include "sacrwb/agents/sac.h"
+#include "sacrwb/core/files.h"
+#include "sacrwb/core/progress_meter.h"
 #include "sacrwb/core/bool_buffer.h"
 #include "sacrwb/core/error.h"
 #include "sacrwb/env/observation.h"
@@ -26,8 +34,7 @@ std::unique_ptr<agents::RiskPredictor> load_predictor(const std::string& run_dir
   load_archive(in, (dir / kCheckpointFile).string());
   torch::serialize::InputArchive risk_in;
   if (!in.try_read("risk", risk_in)) throw Error(run_dir + ": checkpoint has no risk predictor");
-  const int dim = env::obs_dim(cfg.env.obs);
-  auto p = std::make_unique<agents::RiskPredictor>(cfg.risk_for_variant(), dim, 0);
+  auto p = std::make_unique<agents::RiskPredictor>(cfg.risk_for_variant(), cfg.risk_state_dim(), 0);
   p->load(risk_in);
   if (p->replay().risk().size() == 0)
     throw Error(run_dir +
@@ -149,6 +156,242 @@ SensitivityReport analyze_sensitivity(const std::string& run_dir, std::int64_t p
     r.curve.push_back({acc, p_sweep[k]});
     out << acc << ',' << p_sweep[k] << '\n';
   }
+  return r;
+}
+
+// ---- Ground-truth evaluation ----------------------------------------------------------------
+
+double roc_auc(const std::vector<float>& p, const std::vector<char>& y) {
+  if (p.size() != y.size()) throw Error("roc_auc: " + std::to_string(p.size()) + " scores for " +
+                                        std::to_string(y.size()) + " labels");
+  std::vector<std::size_t> order(p.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&p](std::size_t a, std::size_t b) { return p[a] < p[b]; });
+  // Mann-Whitney: the positives' mean rank, tied scores sharing their mean rank.
+  double positive_ranks = 0.0;
+  std::int64_t positives = 0;
+  for (std::size_t i = 0; i < order.size();) {
+    std::size_t j = i;
+    while (j < order.size() && p[order[j]] == p[order[i]]) ++j;
+    const double mean_rank = 0.5 * static_cast<double>(i + 1 + j);  // ranks i+1 .. j
+    for (std::size_t k = i; k < j; ++k)
+      if (y[order[k]]) {
+        positive_ranks += mean_rank;
+        ++positives;
+      }
+    i = j;
+  }
+  const auto negatives = static_cast<std::int64_t>(p.size()) - positives;
+  if (positives == 0 || negatives == 0) return std::nan("");
+  const double n1 = static_cast<double>(positives);
+  return (positive_ranks - n1 * (n1 + 1.0) / 2.0) / (n1 * static_cast<double>(negatives));
+}
+
+Reliability reliability(const std::vector<float>& p, const std::vector<char>& y, int bins) {
+  if (p.size() != y.size() || bins < 1)
+    throw Error("reliability: " + std::to_string(p.size()) + " scores for " +
+                std::to_string(y.size()) + " labels in " + std::to_string(bins) + " bins");
+  Reliability r;
+  r.bins.resize(static_cast<std::size_t>(bins));
+  std::vector<double> sum_p(bins, 0.0), sum_y(bins, 0.0);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const int b = std::clamp(static_cast<int>(std::floor(p[i] * bins)), 0, bins - 1);
+    ++r.bins[b].count;
+    sum_p[b] += p[i];
+    sum_y[b] += y[i] ? 1.0 : 0.0;
+  }
+  for (int b = 0; b < bins; ++b) {
+    ReliabilityBin& bin = r.bins[b];
+    bin.lo = static_cast<double>(b) / bins;
+    bin.hi = static_cast<double>(b + 1) / bins;
+    if (bin.count == 0) continue;
+    bin.mean_p = sum_p[b] / static_cast<double>(bin.count);
+    bin.collision_share = sum_y[b] / static_cast<double>(bin.count);
+    r.ece += static_cast<double>(bin.count) / static_cast<double>(p.size()) *
+             std::fabs(bin.mean_p - bin.collision_share);
+  }
+  return r;
+}
+
+namespace {
+
+// One branched decision point: the window of each candidate, its P and its outcome.
+struct Situation {
+  std::vector<float> windows;  // candidates x N x D
+  BoolBuffer valid;            // candidates x N
+  std::vector<float> p;
+  std::vector<char> collision;
+  bool decisive() const {
+    const auto hits = std::count(collision.begin(), collision.end(), 1);
+    return hits > 0 && hits < static_cast<std::ptrdiff_t>(collision.size());
+  }
+};
+
+double percentile(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(pos));
+  const std::size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+std::string json_number(double v) {
+  if (!std::isfinite(v)) return "null";
+  std::ostringstream os;
+  os.precision(6);
+  os << v;
+  return os.str();
+}
+
+}  // namespace
+
+RiskEvalReport analyze_risk_eval(const std::string& run_dir, const RiskEvalOptions& o) {
+  const fs::path dir(run_dir);
+  if (!fs::exists(dir / kConfigFile))
+    throw ConfigError("", "", "--run: " + run_dir + " is not a run directory (no config.toml)");
+  if (o.episodes < 1) throw ConfigError("", "", "--episodes: must be at least 1");
+  if (o.steps < 0) throw ConfigError("", "", "--steps: must be at least 0 (0: the run's length)");
+  if (o.branch_every < 1.0) throw ConfigError("", "", "--branch-every: must be at least 1");
+  if (o.points < 2) throw ConfigError("", "", "--points: must be at least 2");
+  TrainConfig cfg = load_train_config((dir / kConfigFile).string(), {});
+  if (!cfg.uses_risk()) throw Error(run_dir + ": variant no-risk has no risk predictor");
+  if (cfg.algorithm != Algorithm::kSac)
+    throw Error(run_dir + ": risk-eval is for algorithm = \"sac\" runs (SAC-RWB)");
+  // The labels' world: a stop in the box ends the vehicle as a collision (paper IV).
+  cfg.scenario.world.mode = sim::WorldMode::kTraining;
+  if (o.steps > 0) cfg.env.episode_steps = o.steps;
+  // No decision shield: the predictor is judged on the policy it was trained with.
+  cfg.env.shield.mode = env::ShieldMode::kOff;
+
+  torch::serialize::InputArchive in;
+  load_archive(in, (dir / kCheckpointFile).string());
+  std::unique_ptr<agents::Sac> sac = load_actor(in, run_dir, cfg);
+  agents::RiskConfig rc = cfg.risk_for_variant();
+  rc.buffer_size = 64;  // never trained here
+  agents::RiskPredictor predictor(rc, cfg.risk_state_dim(), 0);
+  torch::serialize::InputArchive risk_in;
+  if (!in.try_read("risk", risk_in)) throw Error(run_dir + ": checkpoint has no risk predictor");
+  predictor.load_model(risk_in);
+
+  TrainingEnv main(cfg, sim::BackendKind::kBuiltin), branch(cfg, sim::BackendKind::kBuiltin);
+  agents::TrajectoryLog log(rc.history, cfg.risk_state_dim());
+  const std::vector<float> candidates = rc.candidate_actions();
+  const BranchPolicy policy = [&sac](const float* obs, int n) { return sac->act(obs, n, true); };
+  const std::int64_t hist = rc.history, d = predictor.dim(), sd = d - 1;
+  const auto nc = static_cast<std::int64_t>(candidates.size());
+  Rng pick(o.seed, 31);
+  std::vector<Situation> decisive;
+  RiskEvalReport r;
+  r.episodes = o.episodes;
+  r.candidates = nc;
+  ProgressMeter progress("risk-eval", o.episodes, true);
+  for (std::int64_t ep = 0; ep < o.episodes; ++ep) {
+    const std::uint64_t seed = derive_seed(o.seed, 30000 + static_cast<std::uint64_t>(ep));
+    main.reset(seed);
+    branch.reset(seed);
+    log.clear();
+    while (!main.env.done()) {
+      const int n = main.env.num_agents();
+      const std::vector<float> actions =
+          n > 0 ? policy(main.env.observations().data(), n) : std::vector<float>();
+      const int k = main.env.steps() + rc.branch_horizon <= cfg.env.episode_steps
+                        ? pick_branch_agent(main.env.conflict_flags(), o.branch_every,
+                                            rc.conflict_weight, pick)
+                        : -1;
+      if (k >= 0) {
+        const TrainingEnv::Snapshot from = main.snapshot();
+        Situation s;
+        s.windows.resize(static_cast<std::size_t>(nc * hist * d));
+        s.valid.resize(static_cast<std::size_t>(nc * hist));
+        const sim::VehicleId ego = main.env.agent_ids()[k];
+        const float* state = main.env.risk_observations().data() + k * sd;
+        for (std::int64_t c = 0; c < nc; ++c) {
+          const BranchOutcome out =
+              run_branch(branch, from, k, candidates[c], actions, policy, rc.branch_horizon);
+          s.collision.push_back(out.collision ? 1 : 0);
+          log.window_with(ego, state, candidates[c], s.windows.data() + c * hist * d,
+                          s.valid.data() + c * hist);
+        }
+        ++r.situations;
+        if (s.decisive()) {
+          s.p = predictor.predict(s.windows.data(), s.valid.data(), nc);
+          decisive.push_back(std::move(s));
+        }
+      }
+      const env::StepResult& step = main.step(actions);
+      for (const env::Transition& t : step.transitions)
+        log.append(t.id, main.env.prev_risk_row(step, t.obs_row), t.action);
+      for (const env::Outcome& out : step.outcomes) log.forget(out.id);
+    }
+    progress.update(ep + 1, std::to_string(decisive.size()) + " decisive of " +
+                                std::to_string(r.situations) + " branched situations");
+  }
+  progress.finish(std::to_string(decisive.size()) + " decisive situations");
+
+  std::vector<float> all_p;
+  std::vector<char> all_y;
+  std::int64_t safe_lowest = 0;
+  for (const Situation& s : decisive) {
+    all_p.insert(all_p.end(), s.p.begin(), s.p.end());
+    all_y.insert(all_y.end(), s.collision.begin(), s.collision.end());
+    const auto lowest = std::min_element(s.p.begin(), s.p.end()) - s.p.begin();
+    safe_lowest += s.collision[lowest] ? 0 : 1;
+  }
+  r.decisive_situations = static_cast<std::int64_t>(decisive.size());
+  r.auc = roc_auc(all_p, all_y);
+  const Reliability rel = reliability(all_p, all_y, 10);
+  r.bins = rel.bins;
+  r.ece = decisive.empty() ? std::nan("") : rel.ece;
+  r.safe_ranked_lower = decisive.empty() ? std::nan("")
+                                         : static_cast<double>(safe_lowest) /
+                                               static_cast<double>(decisive.size());
+
+  // The sensitivity sweep of every decisive situation: its last action from -1 to 1.
+  const double acc_max = cfg.env.reward.acc_max_mps2;
+  std::vector<std::vector<double>> sweep(static_cast<std::size_t>(o.points));
+  for (const Situation& s : decisive) {
+    std::vector<float> x(static_cast<std::size_t>(o.points * hist * d));
+    BoolBuffer valid(static_cast<std::size_t>(o.points * hist));
+    for (std::int64_t k = 0; k < o.points; ++k) {
+      std::copy_n(s.windows.data(), hist * d, x.data() + k * hist * d);
+      std::copy_n(s.valid.data(), hist, valid.data() + k * hist);
+      x[k * hist * d + (hist - 1) * d + sd] =
+          static_cast<float>(-1.0 + 2.0 * static_cast<double>(k) / static_cast<double>(o.points - 1));
+    }
+    const std::vector<float> p = predictor.predict(x.data(), valid.data(), o.points);
+    for (std::int64_t k = 0; k < o.points; ++k) sweep[k].push_back(p[k]);
+  }
+  if (!decisive.empty())
+    for (std::int64_t k = 0; k < o.points; ++k) {
+      const std::vector<double>& v = sweep[k];
+      const double mean = std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+      r.sensitivity.push_back(
+          {acc_max * (-1.0 + 2.0 * static_cast<double>(k) / static_cast<double>(o.points - 1)),
+           mean, percentile(v, 0.1), percentile(v, 0.9)});
+    }
+
+  const fs::path out_dir = o.out_dir.empty() ? dir / "analysis" : fs::path(o.out_dir);
+  fs::create_directories(out_dir);
+  r.json_path = (out_dir / "risk_eval.json").string();
+  write_text_atomically(r.json_path, "{\"auc\": " + json_number(r.auc) +
+                                         ", \"safe_ranked_lower\": " +
+                                         json_number(r.safe_ranked_lower) +
+                                         ", \"ece\": " + json_number(r.ece) +
+                                         ", \"decisive_situations\": " +
+                                         std::to_string(r.decisive_situations) + "}\n");
+  std::ostringstream rel_csv;
+  rel_csv << "bin_lo,bin_hi,count,mean_p,collision_share\n";
+  for (const ReliabilityBin& b : r.bins)
+    rel_csv << b.lo << ',' << b.hi << ',' << b.count << ',' << b.mean_p << ','
+            << b.collision_share << '\n';
+  r.reliability_path = (out_dir / "risk_eval_reliability.csv").string();
+  write_text_atomically(r.reliability_path, rel_csv.str());
+  std::ostringstream sens_csv;
+  sens_csv << "acc_mps2,mean_risk,p10_risk,p90_risk\n";
+  for (const auto& row : r.sensitivity)
+    sens_csv << row[0] << ',' << row[1] << ',' << row[2] << ',' << row[3] << '\n';
+  r.sensitivity_path = (out_dir / "risk_eval_sensitivity.csv").string();
+  write_text_atomically(r.sensitivity_path, sens_csv.str());
   return r;
 }
 

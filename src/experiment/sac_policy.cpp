@@ -25,7 +25,7 @@ class SacPolicyController final : public LearnedController {
       : LearnedController(cfg),
         sac_(std::move(sac)),
         risk_(std::move(risk)),
-        history_(cfg.risk.history, sac_->obs_dim()),
+        history_(cfg.risk.history, cfg.risk_state_dim()),
         shield_(cfg.env.shield, cfg.env.reward.acc_max_mps2,
                 risk_ ? RiskModel([this](const float* x, const bool* valid, std::int64_t n) {
                   return risk_->predict(x, valid, n);
@@ -47,12 +47,12 @@ class SacPolicyController final : public LearnedController {
     std::vector<sim::VehicleId> ids;
     for (int i : batch.index) ids.push_back(view.vehicles()[i].id);
     if (guard_) shield_.add_interventions(guard_->take_braked());
-    shield_.apply(view, ids, batch.obs.data(), a, history_,
-                  view.config().world.decision_interval_s);
-    const std::int64_t dim = sac_->obs_dim();
+    const float* states = risk_states(view, batch);
+    shield_.apply(view, ids, states, a, history_, view.config().world.decision_interval_s);
+    const std::int64_t dim = history_.dim() - 1;
     for (std::int64_t k = 0; k < n; ++k) {
       sink.set(batch.index[k], shield_.commands()[k]);
-      if (risk_) history_.append(ids[k], batch.obs.data() + k * dim, shield_.recorded()[k]);
+      if (risk_) history_.append(ids[k], states + k * dim, shield_.recorded()[k]);
     }
     // Agents are in the zone until they cross: histories of the others are complete.
     for (sim::VehicleId id : seen_)
@@ -77,8 +77,24 @@ class SacPolicyController final : public LearnedController {
   }
 
  private:
+  // The predictor's states of the batch: the observations themselves (risk.input = paper) or
+  // those with the conflicting movements' nearest vehicles (extended).
+  const float* risk_states(const sim::TrafficView& view, const AgentBatch& batch) {
+    const int dim = cfg_.risk_state_dim();
+    if (dim == sac_->obs_dim()) return batch.obs.data();
+    if (!risk_builder_)
+      risk_builder_ = std::make_unique<env::ObservationBuilder>(
+          cfg_.risk_observation(), cfg_.env.reward, view.config(), view.layout());
+    risk_obs_.assign(batch.index.size() * static_cast<std::size_t>(dim), 0.0f);
+    for (std::size_t k = 0; k < batch.index.size(); ++k)
+      risk_builder_->write(batch.summary, view, batch.index[k], {}, risk_obs_.data() + k * dim);
+    return risk_obs_.data();
+  }
+
   std::unique_ptr<agents::Sac> sac_;
   std::unique_ptr<agents::RiskPredictor> risk_;
+  std::unique_ptr<env::ObservationBuilder> risk_builder_;
+  std::vector<float> risk_obs_;
   agents::TrajectoryLog history_;
   std::vector<sim::VehicleId> seen_;
   DecisionShield shield_;
@@ -174,8 +190,7 @@ std::unique_ptr<control::Controller> load_policy_controller(const std::string& r
   if (cfg.env.shield.uses_risk() && cfg.uses_risk()) {
     agents::RiskConfig rc = cfg.risk_for_variant();
     rc.buffer_size = 64;  // the smallest: evaluation never trains it
-    const int dim = env::obs_dim(cfg.env.obs);
-    risk = std::make_unique<agents::RiskPredictor>(rc, dim, 0);
+    risk = std::make_unique<agents::RiskPredictor>(rc, cfg.risk_state_dim(), 0);
     torch::serialize::InputArchive risk_in;
     if (!in.try_read("risk", risk_in))
       throw Error(run_dir + ": shield.mode = \"" + env::to_string(cfg.env.shield.mode) +

@@ -1,6 +1,7 @@
 #include "sacrwb/experiment/train_config.h"
 
 #include "sacrwb/core/error.h"
+#include "sacrwb/env/observation.h"
 #include "tables.h"
 
 namespace sacrwb::experiment {
@@ -96,6 +97,14 @@ void TrainConfig::validate() const {
                           "section); use off");
   if (algorithm != Algorithm::kSafeSac && manager.policy != ManagerPolicy::kLearned)
     throw ConfigError("", "manager.policy", "'fixed' is for algorithm = \"safe-sac\"");
+  if (risk.labels == agents::RiskLabels::kCounterfactual && !uses_risk())
+    throw ConfigError("", "risk.labels",
+                      "'counterfactual' labels the risk predictor's data; variant '" +
+                          std::string(to_string(variant)) + "' has none");
+  if (risk.labels == agents::RiskLabels::kCounterfactual && risk.braking_augmentation)
+    throw ConfigError("", "risk.braking_augmentation",
+                      "is a heuristic for observed labels; counterfactual labels try braking "
+                      "in the simulator");
   if (env.shield.uses_risk() && !uses_risk())
     throw ConfigError("", "shield.mode",
                       "'" + shield + "' needs the risk predictor; variant '" + to_string(variant) +
@@ -107,6 +116,14 @@ agents::RiskConfig TrainConfig::risk_for_variant() const {
   if (variant == Variant::kNoBias) r.beta = 0.0;
   return r;
 }
+
+env::ObsConfig TrainConfig::risk_observation() const {
+  env::ObsConfig o = env.obs;
+  if (risk.input == agents::RiskInput::kExtended) o.manager_features = true;
+  return o;
+}
+
+int TrainConfig::risk_state_dim() const { return env::obs_dim(risk_observation()); }
 
 TrainConfig load_train_config(const std::string& path, const std::vector<std::string>& overrides) {
   TrainConfig cfg;

@@ -3,6 +3,8 @@
 // observation -> actor -> actions (behind the shield, when one is on) -> step the world ->
 // score each agent's history with the risk predictor (r_risk = -P) -> store one transition per
 // agent -> train the predictor and update SAC at their configured rates.
+#include <ATen/CPUGeneratorImpl.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -27,6 +29,7 @@
 #include "sacrwb/sim/world.h"
 #include "sacrwb/sumo/backends.h"
 #include "shielding.h"
+#include "branching.h"
 #include "tables.h"
 #include "trainer_common.h"
 
@@ -53,6 +56,12 @@ TrainingEnv::TrainingEnv(const TrainConfig& cfg, sim::BackendKind backend)
   if (backend == sim::BackendKind::kSumo && cfg.curriculum.active())
     throw ConfigError("", "curriculum",
                       "is for the built-in simulator; SUMO trains on one scenario");
+  if (backend == sim::BackendKind::kSumo && cfg.uses_risk() &&
+      cfg.risk.labels == agents::RiskLabels::kCounterfactual)
+    throw ConfigError("", "risk.labels",
+                      "'counterfactual' branches the built-in simulator; a SUMO world cannot be "
+                      "copied (use observed)");
+  env.set_risk_observation(cfg.risk_observation());
   profile_ = profile_of(scenario_.demand);
   // The human model drives nobody at rv_rate 1; the curriculum may lower the rate.
   if (cfg.scenario.world.rv_rate < 1.0 || cfg.curriculum.active()) env.set_background(&human);
@@ -128,6 +137,19 @@ void TrainingEnv::reset(std::uint64_t seed) {
   if (guard) guard->reset();
   if (drive) drive->clear();
   env.reset(seed);
+}
+
+TrainingEnv::Snapshot TrainingEnv::snapshot() const {
+  Snapshot s{env.snapshot(), std::nullopt, std::nullopt};
+  if (guard) s.guard = guard->snapshot();
+  if (drive) s.drive = *drive;
+  return s;
+}
+
+void TrainingEnv::restore(const Snapshot& s) {
+  env.restore(s.env);
+  if (guard && s.guard) guard->restore(*s.guard);
+  if (drive && s.drive) *drive = *s.drive;
 }
 
 namespace {
@@ -301,16 +323,23 @@ class SacTraining {
         sac_(dim_, cfg_.sac, seed_),
         explore_(seed_, 3),
         risk_cfg_(cfg_.risk_for_variant()),
-        risk_(cfg_.uses_risk() ? std::make_unique<agents::RiskPredictor>(risk_cfg_, dim_, seed_)
-                               : nullptr),
+        risk_dim_(cfg_.risk_state_dim()),
+        risk_(cfg_.uses_risk()
+                  ? std::make_unique<agents::RiskPredictor>(risk_cfg_, risk_dim_, seed_)
+                  : nullptr),
         // Off by default (the paper): the shield between policy and vehicles, and the outcome
         // credit that holds terminal transitions until the box shows what they led to.
         shield_(cfg_.env.shield, cfg_.env.reward.acc_max_mps2, risk_model()),
-        no_history_(risk_cfg_.history, dim_),
+        no_history_(risk_cfg_.history, risk_dim_),
         outcome_credit_(cfg_.env.reward.outcome_penalty),
         reward_cfg_(cfg_.env.reward),
-        manager_(cfg_.algorithm == Algorithm::kSafeSac) {
+        manager_(cfg_.algorithm == Algorithm::kSafeSac),
+        branch_rng_(seed_, 23) {
     if (!risk_) reward_cfg_.lambda_risk = 0.0;
+    if (risk_ && risk_cfg_.labels == agents::RiskLabels::kCounterfactual) {
+      branch_ = std::make_unique<TrainingEnv>(cfg_, o.backend);
+      candidates_ = risk_cfg_.candidate_actions();
+    }
   }
 
   std::int64_t first_episode() const { return first_episode_; }
@@ -344,6 +373,11 @@ class SacTraining {
     credit_ = state.data_ptr<double>()[0];
     wall_before_ = state.data_ptr<double>()[1];
     explore_ = agents::rng_from_tensor(rng);
+    if (torch::Tensor branch_rng; in.try_read("branch_rng", branch_rng))
+      branch_rng_ = agents::rng_from_tensor(branch_rng);
+    // The predictor's dropout draws from LibTorch's global generator.
+    if (torch::Tensor torch_rng; in.try_read("torch_rng", torch_rng))
+      at::Generator(at::detail::getDefaultCPUGenerator()).set_state(torch_rng);
     risk_trained_ = risk_ && risk_->replay().ready();
     torch::Tensor ranks;
     const std::int64_t saved_world =
@@ -372,11 +406,14 @@ class SacTraining {
 
   // One episode; returns this rank's sums (world metrics included).
   EpisodeTotals run_episode(std::int64_t ep) {
-    training_.reset(derive_seed(seed_, 10000 + static_cast<std::uint64_t>(ep)));
+    const std::uint64_t episode_seed = derive_seed(seed_, 10000 + static_cast<std::uint64_t>(ep));
+    training_.reset(episode_seed);
+    if (branch_) branch_->reset(episode_seed);
     shield_.reset_counts();
     EpisodeTotals t;
     while (!env_.done()) {
       choose_actions();
+      if (branch_) label_counterfactuals();
       const env::StepResult& r = step_world();
       ++env_steps_;
       if (manager_) take_overrides(r, t);
@@ -404,6 +441,8 @@ class SacTraining {
     out.write("counters", torch::tensor({episodes_done, env_steps_}, torch::kInt64));
     out.write("state", torch::tensor({credit_, wall}, torch::kFloat64));
     out.write("explore_rng", agents::rng_to_tensor(explore_));
+    out.write("branch_rng", agents::rng_to_tensor(branch_rng_));
+    out.write("torch_rng", at::detail::getDefaultCPUGenerator().get_state());
     out.write("ranks", torch::tensor({static_cast<std::int64_t>(run_.rank),
                                       static_cast<std::int64_t>(run_.world)},
                                      torch::kInt64));
@@ -442,7 +481,7 @@ class SacTraining {
     if (!shield_.active()) return env_.step(actions_);
     shield_.set_risk_ready(risk_trained_);
     if (training_.guard) shield_.add_interventions(training_.guard->take_braked());
-    shield_.apply(env_.backend(), env_.agent_ids(), env_.observations().data(), actions_,
+    shield_.apply(env_.backend(), env_.agent_ids(), env_.risk_observations().data(), actions_,
                   risk_ ? risk_->log() : no_history_, cfg_.scenario.world.decision_interval_s);
     return env_.step_commands(shield_.commands(), shield_.recorded());
   }
@@ -467,7 +506,7 @@ class SacTraining {
     valid_.resize(nt * hist);
     for (std::size_t k = 0; k < nt; ++k) {
       const env::Transition& t = r.transitions[k];
-      risk_->log().append(t.id, r.prev_obs.data() + t.obs_row * dim_, t.action);
+      risk_->log().append(t.id, env_.prev_risk_row(r, t.obs_row), t.action);
       risk_->log().window(t.id, windows_.data() + k * hist * risk_->dim(),
                           valid_.data() + k * hist);
     }
@@ -508,9 +547,38 @@ class SacTraining {
     for (const env::Outcome& out : r.outcomes) {
       t.outcomes += 1;
       t.conflicts += out.collision ? 1 : 0;
-      if (risk_)
+      if (risk_ && branch_)
+        risk_->log().forget(out.id);  // its labels came from the branches
+      else if (risk_)
         risk_->log().finish(out.id, out.collision, risk_cfg_.windows == agents::RiskWindows::kAll,
                             risk_cfg_.braking_augmentation, risk_->replay(), risk_->rng());
+    }
+  }
+
+  // Counterfactual labels: at a sampled decision point, every candidate action of one agent is
+  // tried in a branch of the world (branching.h) and its window, ending in (s_t, candidate), is
+  // labelled with the outcome. Branches need the horizon before the episode's end.
+  void label_counterfactuals() {
+    if (env_.steps() + risk_cfg_.branch_horizon > cfg_.env.episode_steps) return;
+    const int k = pick_branch_agent(env_.conflict_flags(), risk_cfg_.branch_every,
+                                    risk_cfg_.conflict_weight, branch_rng_);
+    if (k < 0) return;
+    const TrainingEnv::Snapshot from = training_.snapshot();
+    const BranchPolicy policy = [this](const float* obs, int n) {
+      return sac_.act(obs, n, true);
+    };
+    const sim::VehicleId ego = env_.agent_ids()[k];
+    const float* state = env_.risk_observations().data() + k * risk_dim_;
+    const std::int64_t hist = risk_cfg_.history;
+    windows_.resize(hist * risk_->dim());
+    valid_.resize(hist);
+    for (float c : candidates_) {
+      const BranchOutcome o =
+          run_branch(*branch_, from, k, c, actions_, policy, risk_cfg_.branch_horizon);
+      risk_->log().window_with(ego, state, c, windows_.data(), valid_.data());
+      std::int64_t valid_len = 0;
+      for (std::int64_t i = 0; i < hist; ++i) valid_len += valid_.data()[i] ? 1 : 0;
+      risk_->replay().add(windows_.data(), valid_len, o.collision, risk_->rng());
     }
   }
 
@@ -580,6 +648,7 @@ class SacTraining {
   agents::Sac sac_;
   Rng explore_;  // warm-up actions
   const agents::RiskConfig risk_cfg_;
+  const int risk_dim_;  // the predictor's state per step (risk.input)
   std::unique_ptr<agents::RiskPredictor> risk_;
   DecisionShield shield_;
   const agents::TrajectoryLog no_history_;
@@ -588,6 +657,10 @@ class SacTraining {
   env::RewardConfig reward_cfg_;
   const bool manager_;                      // safe-sac: the layer's overrides are penalised
   std::vector<sim::VehicleId> overridden_;  // this step's, sorted
+  // Counterfactual labels: a second environment the branches run in, and its candidates.
+  std::unique_ptr<TrainingEnv> branch_;
+  std::vector<float> candidates_;
+  Rng branch_rng_;
   std::int64_t first_episode_ = 0, env_steps_ = 0;
   double credit_ = 0.0, wall_before_ = 0.0;
   // Per-step buffers, kept to avoid reallocation.

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,24 @@ struct TrainingEnv {
   // The scenario of the current episode (the curriculum's draw applied).
   const sim::ScenarioConfig& scenario() const { return scenario_; }
   const control::HumanConfig& human_config() const { return human_cfg_; }
+
+  // One decision with these actions of the current agents (the manager's blend set first), no
+  // decision shield.
+  const env::StepResult& step(const std::vector<float>& actions) {
+    if (drive) drive->set(env.agent_ids(), actions);
+    return env.step(actions);
+  }
+
+  // The state a branch copies: the environment with its world, the safety layer's table and the
+  // manager's blend. The human model keeps no state of its own.
+  struct Snapshot {
+    env::Environment::Snapshot env;
+    std::optional<control::ZoneGuard::State> guard;
+    std::optional<ManagerDrive> drive;
+  };
+  Snapshot snapshot() const;
+  // Needs reset() with the seed of the snapshot's episode (the same curriculum draw).
+  void restore(const Snapshot& s);
 
   std::shared_ptr<const sim::Layout> layout;
   control::HumanController human;

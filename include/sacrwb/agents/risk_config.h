@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "sacrwb/core/config.h"
 
@@ -14,6 +15,20 @@ namespace sacrwb::agents {
 enum class RiskWindows : std::uint8_t { kAll, kLast };
 inline constexpr config::EnumNames<RiskWindows, 2> kRiskWindows{
     {{RiskWindows::kAll, "all"}, {RiskWindows::kLast, "last"}}};
+
+// Where the predictor's labels come from: what the policy did and led to (the paper), or
+// branches of the simulation that try each candidate action at sampled decision points
+// (docs/training.md, "Counterfactual labels"; built-in simulator only).
+enum class RiskLabels : std::uint8_t { kObserved, kCounterfactual };
+inline constexpr config::EnumNames<RiskLabels, 2> kRiskLabels{
+    {{RiskLabels::kObserved, "observed"}, {RiskLabels::kCounterfactual, "counterfactual"}}};
+
+// What each step of the predictor's history holds besides the action: the policy's
+// observation (the paper) or that plus the nearest vehicle of each conflicting movement
+// (the manager features of include/sacrwb/env/observation.h).
+enum class RiskInput : std::uint8_t { kPaper, kExtended };
+inline constexpr config::EnumNames<RiskInput, 2> kRiskInputs{
+    {{RiskInput::kPaper, "paper"}, {RiskInput::kExtended, "extended"}}};
 
 struct RiskConfig {
   std::int64_t history = 10;  // N: the agent's most recent (state, action) pairs
@@ -31,6 +46,19 @@ struct RiskConfig {
   RiskWindows windows = RiskWindows::kAll;
   bool braking_augmentation = false;  // reference code: risk copy with full braking, labelled safe
   double holdout = 0.1;               // share of sequences kept aside to measure accuracy
+  RiskLabels labels = RiskLabels::kObserved;
+  RiskInput input = RiskInput::kPaper;
+  // Counterfactual labels: a decision point is branched with probability 1 / branch_every per
+  // decision step; its ego is drawn with weight conflict_weight when a conflicting foe is
+  // active (else 1); each of `candidates` actions evenly spaced over [-1, 1] is held for one
+  // decision, then the policy drives for at most branch_horizon decisions.
+  std::int64_t candidates = 5;
+  double branch_every = 4.0;
+  double conflict_weight = 4.0;
+  std::int64_t branch_horizon = 20;
+
+  // The candidate actions in [-1, 1], lowest first.
+  std::vector<float> candidate_actions() const;
 
   void visit(config::Visitor& v);
 };

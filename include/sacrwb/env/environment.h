@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <unordered_set>
 #include <vector>
 
@@ -17,6 +18,7 @@
 #include "sacrwb/env/observation.h"
 #include "sacrwb/env/reward.h"
 #include "sacrwb/sim/backend.h"
+#include "sacrwb/sim/world.h"
 
 namespace sacrwb::env {
 
@@ -37,6 +39,9 @@ struct Outcome {
 
 struct StepResult {
   std::vector<float> prev_obs;  // the observations the actions were chosen on (n x dim)
+  // The risk predictor's states at the same instant (n x risk_dim), when they differ from
+  // prev_obs (Environment::set_risk_observation); empty otherwise.
+  std::vector<float> prev_risk_obs;
   std::vector<Transition> transitions;
   std::vector<Outcome> outcomes;
   bool truncated = false;
@@ -79,17 +84,53 @@ class Environment {
     granted_ = std::move(granted);
   }
 
+  // The risk predictor sees `risk_obs` (a superset of the observation: manager features on)
+  // instead of the observation; set before reset.
+  void set_risk_observation(const ObsConfig& risk_obs);
+  int risk_dim() const { return risk_builder_ ? risk_builder_->dim() : obs_dim(); }
+  // num_agents x risk_dim: the risk predictor's states of the current agents.
+  const std::vector<float>& risk_observations() const { return risk_builder_ ? risk_obs_ : obs_; }
+  // Row `row` of a step's risk states.
+  const float* prev_risk_row(const StepResult& r, int row) const {
+    const std::vector<float>& m = risk_builder_ ? r.prev_risk_obs : r.prev_obs;
+    return m.data() + static_cast<std::size_t>(row) * risk_dim();
+  }
+  // Per current agent: a foe of a conflicting movement is inside the box (the conflict flag of
+  // the reward).
+  const std::vector<char>& conflict_flags() const { return conflicts_; }
+
+  // Everything an episode has changed, for branching (built-in simulator only: SUMO cannot
+  // copy its state). restore() needs an environment reset on the same scenario.
+  struct Snapshot {
+    sim::World::Snapshot world;
+    std::int64_t steps = 0;
+    std::vector<sim::VehicleId> agents;
+    std::vector<float> obs, risk_obs;
+    std::vector<double> ranks;
+    std::vector<char> conflicts;
+    std::vector<double> pos_m;
+    std::vector<std::pair<sim::VehicleId, double>> near_box;
+    TrafficSummary summary;
+    std::unordered_set<sim::VehicleId> controlled;
+  };
+  Snapshot snapshot() const;
+  void restore(const Snapshot& snap);
+
   sim::Backend& backend() { return *backend_; }
   const EnvConfig& config() const { return cfg_; }
   const ObservationBuilder& builder() const { return *builder_; }
 
  private:
   void observe();
+  sim::World& world(const char* what) const;
 
   EnvConfig cfg_;
   BackendFactory factory_;
   std::unique_ptr<sim::Backend> backend_;
   std::unique_ptr<ObservationBuilder> builder_;
+  std::optional<ObsConfig> risk_obs_cfg_;
+  std::unique_ptr<ObservationBuilder> risk_builder_;
+  std::vector<float> risk_obs_;  // num_agents x risk_dim, when risk_builder_ is set
   sim::CommandSource* background_ = nullptr;
   sim::CommandSource* last_word_ = nullptr;
   std::int64_t steps_ = 0;

@@ -2,6 +2,7 @@
 // the attention maps of one stored sequence and the risk as the last action is swept.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <utility>
@@ -30,5 +31,49 @@ struct SensitivityReport {
 // still at least 15 m before the line (any, if none is), sweeps its last action from -3 to
 // +3 m/s^2 and writes RUN/analysis/sensitivity.csv.
 SensitivityReport analyze_sensitivity(const std::string& run_dir, std::int64_t points = 13);
+
+// ---- Ground-truth evaluation of the predictor (docs/risk-eval.md) ----------------------------
+
+// ROC AUC of scores p against labels y (1 = collision): the probability that a random positive
+// scores above a random negative, ties counting half. NaN when either class is empty.
+double roc_auc(const std::vector<float>& p, const std::vector<char>& y);
+
+struct ReliabilityBin {
+  double lo = 0, hi = 0;  // [lo, hi), the last bin closed
+  std::int64_t count = 0;
+  double mean_p = 0, collision_share = 0;  // 0 when empty
+};
+// `bins` equal-width bins of [0, 1] and the expected calibration error over them:
+// sum over bins of count / n * |mean_p - collision_share|.
+struct Reliability {
+  std::vector<ReliabilityBin> bins;
+  double ece = 0;
+};
+Reliability reliability(const std::vector<float>& p, const std::vector<char>& y, int bins = 10);
+
+struct RiskEvalOptions {
+  std::int64_t episodes = 4;  // held-out episodes
+  std::int64_t steps = 0;     // decision steps per episode (0: the run's episode length)
+  std::uint64_t seed = 7001;  // held-out seeds derive from this (training uses the run's seed)
+  double branch_every = 1.0;  // mean decision steps between branched situations
+  std::int64_t points = 13;   // of the sensitivity sweep
+  std::string out_dir;        // empty: RUN/analysis
+};
+
+struct RiskEvalReport {
+  // The decisive situations: at least one candidate collides and at least one does not.
+  double auc = 0, safe_ranked_lower = 0, ece = 0;
+  std::int64_t decisive_situations = 0, situations = 0, episodes = 0, candidates = 0;
+  std::vector<ReliabilityBin> bins;
+  // Over the decisive situations, the last action swept: (acc m/s^2, mean, 10th, 90th pct).
+  std::vector<std::array<double, 4>> sensitivity;
+  std::string reliability_path, sensitivity_path, json_path;
+};
+
+// Runs the run's policy (deterministic, no shield) on held-out seeds in the training world (a
+// stop in the box counts as a collision, as in the labels), branches sampled decision points
+// over the run's risk.candidates and scores each (history, candidate) with the predictor.
+// Writes OUT/risk_eval.json, risk_eval_reliability.csv and risk_eval_sensitivity.csv.
+RiskEvalReport analyze_risk_eval(const std::string& run_dir, const RiskEvalOptions& o);
 
 }  // namespace sacrwb::experiment

@@ -94,6 +94,9 @@ struct TrainConfig {
   bool sac_family() const { return algorithm != Algorithm::kWang; }
   // The predictor's settings with the variant applied (no-bias: beta = 0).
   agents::RiskConfig risk_for_variant() const;
+  // What each step of the risk predictor's history observes (risk.input), and its length.
+  env::ObsConfig risk_observation() const;
+  int risk_state_dim() const;
 
   void visit(config::Visitor& v);
   void validate() const;

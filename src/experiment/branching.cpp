@@ -1,0 +1,50 @@
+#include "branching.h"
+
+#include "sacrwb/core/error.h"
+
+namespace sacrwb::experiment {
+
+BranchOutcome run_branch(TrainingEnv& branch, const TrainingEnv::Snapshot& from, int agent,
+                         float action, const std::vector<float>& chosen,
+                         const BranchPolicy& policy, std::int64_t horizon) {
+  const auto& agents = from.env.agents;
+  if (agent < 0 || agent >= static_cast<int>(agents.size()) || chosen.size() != agents.size())
+    throw Error("run_branch: agent " + std::to_string(agent) + " of " +
+                std::to_string(agents.size()) + ", " + std::to_string(chosen.size()) +
+                " chosen actions");
+  branch.restore(from);
+  const sim::VehicleId ego = agents[agent];
+  std::vector<float> actions = chosen;
+  actions[agent] = action;
+  BranchOutcome out;
+  while (out.decisions < horizon && !branch.env.done()) {
+    if (out.decisions > 0)
+      actions = branch.env.num_agents() > 0
+                    ? policy(branch.env.observations().data(), branch.env.num_agents())
+                    : std::vector<float>();
+    const env::StepResult& r = branch.step(actions);
+    ++out.decisions;
+    for (const env::Outcome& o : r.outcomes)
+      if (o.id == ego) {
+        out.collision = o.collision;
+        out.known = true;
+        return out;
+      }
+  }
+  return out;
+}
+
+int pick_branch_agent(const std::vector<char>& conflict_flags, double every,
+                      double conflict_weight, Rng& rng) {
+  if (conflict_flags.empty() || rng.uniform() * every >= 1.0) return -1;
+  double total = 0.0;
+  for (char c : conflict_flags) total += c ? conflict_weight : 1.0;
+  double u = rng.uniform() * total;
+  for (std::size_t k = 0; k < conflict_flags.size(); ++k) {
+    u -= conflict_flags[k] ? conflict_weight : 1.0;
+    if (u < 0.0) return static_cast<int>(k);
+  }
+  return static_cast<int>(conflict_flags.size()) - 1;
+}
+
+}  // namespace sacrwb::experiment

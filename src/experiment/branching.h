@@ -1,0 +1,38 @@
+// Counterfactual branching (docs/training.md, "Counterfactual labels"): from a snapshot of the
+// training environment, one agent's action is replaced by a candidate held for one decision
+// while every other agent keeps the action it chose; then `policy` drives every agent until the
+// ego's outcome is known (it leaves the box, or collides / stops in the box) or the horizon
+// ends. The built-in simulator only: a SUMO world cannot be copied.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "sacrwb/core/rng.h"
+#include "trainer_common.h"
+
+namespace sacrwb::experiment {
+
+// Actions in [-1, 1] for n agents' observations (n x obs_dim).
+using BranchPolicy = std::function<std::vector<float>(const float* obs, int n)>;
+
+struct BranchOutcome {
+  bool collision = false;   // the ego collided (or, in training mode, stopped in the box)
+  bool known = false;       // the ego's outcome arrived within the horizon (else: safe)
+  std::int64_t decisions = 0;  // decision steps the branch ran
+};
+
+// Runs one branch on `branch` (reset with the seed of the snapshot's episode): agent `agent`
+// of the snapshot takes `action`, the others `chosen` (one per agent), for one decision.
+BranchOutcome run_branch(TrainingEnv& branch, const TrainingEnv::Snapshot& from, int agent,
+                         float action, const std::vector<float>& chosen,
+                         const BranchPolicy& policy, std::int64_t horizon);
+
+// The agent to branch at this decision step, or -1 (none this step): a step is branched with
+// probability 1 / every; its ego is drawn with weight `conflict_weight` where a conflicting foe
+// is active (conflict flag), else 1.
+int pick_branch_agent(const std::vector<char>& conflict_flags, double every,
+                      double conflict_weight, Rng& rng);
+
+}  // namespace sacrwb::experiment
