@@ -60,8 +60,8 @@ Runner add_analyze(CLI::App& app) {
                   << "\n";
         return kExitOk;
       }
-      std::cout << "settings: " << r.episodes << " held-out episodes (seed " << a->eval.seed
-                << ", " << (a->eval.steps ? std::to_string(a->eval.steps) : std::string("run's"))
+      std::cout << "settings: " << r.episodes << " held-out episodes (seed " << a->eval.seed << ", "
+                << (a->eval.steps ? std::to_string(a->eval.steps) : std::string("run's"))
                 << " steps), a branch every " << format_number(a->eval.branch_every)
                 << " decision steps, " << r.candidates
                 << " candidate actions, no post-hoc calibration\n";
@@ -70,7 +70,9 @@ Runner add_analyze(CLI::App& app) {
                     {"safe_ranked_lower", r.safe_ranked_lower},
                     {"ece", r.ece},
                     {"decisive_situations", static_cast<double>(r.decisive_situations)},
-                    {"branched_situations", static_cast<double>(r.situations)}}});
+                    {"branched_situations", static_cast<double>(r.situations)},
+                    {"auc_all_situations", r.auc_all},
+                    {"unseen_partner_share", r.unseen_partner_share}}});
       std::cout << "wrote " << r.json_path << ", " << r.reliability_path << " and "
                 << r.sensitivity_path << "\n";
       return kExitOk;

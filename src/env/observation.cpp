@@ -18,6 +18,9 @@ void ObsConfig::visit(config::Visitor& v) {
          "lane head flag and time to its first conflict zone; for each other direction the "
          "nearest vehicle that has not cleared the zone it shares with the ego (distance, "
          "speed, time to the zone, human-driven, granted).");
+  v.flag("foe_features", foe_features,
+         "Append 77 floats: for each other direction the ego's distance and time to the zone "
+         "they share and the two nearest vehicles within 150 m of it (distance, speed, time).");
 }
 
 void RewardConfig::visit(config::Visitor& v) {
@@ -105,15 +108,60 @@ TrafficSummary ObservationBuilder::summarize(const sim::TrafficView& view) const
 
 int obs_dim(const ObsConfig& obs) {
   return kBaseObsDim + (obs.movement_onehot ? 2 : 0) +
-         (obs.manager_features ? kManagerFeatures : 0);
+         (obs.manager_features ? kManagerFeatures : 0) + (obs.foe_features ? kFoeFeatures : 0);
 }
 
 void ObservationBuilder::write(const TrafficSummary& s, const sim::TrafficView& view, int index,
                                const GrantLookup& granted, float* out) const {
   const sim::ObservedVehicle& ego = view.vehicles()[index];
   write(s, ego, out);
-  if (!cfg_.manager_features) return;
-  write_manager(view, index, granted, out + kBaseObsDim + (cfg_.movement_onehot ? 2 : 0));
+  float* p = out + kBaseObsDim + (cfg_.movement_onehot ? 2 : 0);
+  if (cfg_.manager_features) {
+    write_manager(view, index, granted, p);
+    p += kManagerFeatures;
+  }
+  if (cfg_.foe_features) write_foes(view, index, p);
+}
+
+void ObservationBuilder::write_foes(const sim::TrafficView& view, int index, float* out) const {
+  const auto& vs = view.vehicles();
+  const sim::ObservedVehicle& ego = vs[index];
+  const sim::Layout& layout = view.layout();
+  auto clip01 = [](double x) { return static_cast<float>(std::clamp(x, 0.0, 1.0)); };
+  auto time_to = [&](double dist_m, double speed_mps) {
+    return clip01(dist_m / std::max(speed_mps, kManagerMinSpeed_mps) / kManagerTimeNorm_s);
+  };
+  const auto order = direction_order(ego.movement);
+  for (int i = 1; i < kDirections; ++i) {
+    float* f = out + (i - 1) * kFoeFeaturesPerDirection;
+    std::fill(f, f + kFoeFeaturesPerDirection, 0.0f);
+    const sim::ConflictZone* zone = layout.zone(ego.movement, order[i]);
+    if (!zone) continue;
+    const double ego_m = std::max(0.0, zone->begin_m - ego.d_m);
+    f[0] = 1.0f;
+    f[1] = clip01(ego_m / kFoeRange_m);
+    f[2] = time_to(ego_m, ego.speed_mps);
+    // The nearest two that have not cleared the shared zone, by distance to it.
+    std::array<std::pair<double, int>, kFoesPerDirection> nearest;
+    nearest.fill({std::numeric_limits<double>::infinity(), -1});
+    for (int k = 0; k < static_cast<int>(vs.size()); ++k) {
+      const sim::ObservedVehicle& u = vs[k];
+      if (u.movement != order[i] || u.d_m >= zone->other_end_m) continue;
+      const double dist = std::max(0.0, zone->other_begin_m - u.d_m);
+      if (dist > kFoeRange_m || dist >= nearest.back().first) continue;
+      nearest.back() = {dist, k};
+      std::sort(nearest.begin(), nearest.end());
+    }
+    for (int j = 0; j < kFoesPerDirection; ++j) {
+      if (nearest[j].second < 0) continue;
+      const sim::ObservedVehicle& u = vs[nearest[j].second];
+      float* g = f + 3 + 4 * j;
+      g[0] = 1.0f;
+      g[1] = clip01(nearest[j].first / kFoeRange_m);
+      g[2] = clip01(u.speed_mps / v_max_mps_);
+      g[3] = time_to(nearest[j].first, u.speed_mps);
+    }
+  }
 }
 
 void ObservationBuilder::write_manager(const sim::TrafficView& view, int index,

@@ -3,19 +3,19 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <numeric>
-#include <sstream>
 #include <fstream>
 #include <limits>
+#include <numeric>
+#include <sstream>
 
 #include "branching.h"
 #include "checkpoint.h"
 #include "sacrwb/agents/risk.h"
 #include "sacrwb/agents/sac.h"
-#include "sacrwb/core/files.h"
-#include "sacrwb/core/progress_meter.h"
 #include "sacrwb/core/bool_buffer.h"
 #include "sacrwb/core/error.h"
+#include "sacrwb/core/files.h"
+#include "sacrwb/core/progress_meter.h"
 #include "sacrwb/env/observation.h"
 #include "sacrwb/experiment/train_config.h"
 
@@ -162,8 +162,9 @@ SensitivityReport analyze_sensitivity(const std::string& run_dir, std::int64_t p
 // ---- Ground-truth evaluation ----------------------------------------------------------------
 
 double roc_auc(const std::vector<float>& p, const std::vector<char>& y) {
-  if (p.size() != y.size()) throw Error("roc_auc: " + std::to_string(p.size()) + " scores for " +
-                                        std::to_string(y.size()) + " labels");
+  if (p.size() != y.size())
+    throw Error("roc_auc: " + std::to_string(p.size()) + " scores for " + std::to_string(y.size()) +
+                " labels");
   std::vector<std::size_t> order(p.size());
   std::iota(order.begin(), order.end(), 0);
   std::sort(order.begin(), order.end(), [&p](std::size_t a, std::size_t b) { return p[a] < p[b]; });
@@ -222,7 +223,7 @@ struct Situation {
   std::vector<float> p;
   std::vector<char> collision;
   bool decisive() const {
-    const auto hits = std::count(collision.begin(), collision.end(), 1);
+    const auto hits = std::count_if(collision.begin(), collision.end(), [](char c) { return c; });
     return hits > 0 && hits < static_cast<std::ptrdiff_t>(collision.size());
   }
 };
@@ -281,6 +282,10 @@ RiskEvalReport analyze_risk_eval(const std::string& run_dir, const RiskEvalOptio
   const auto nc = static_cast<std::int64_t>(candidates.size());
   Rng pick(o.seed, 31);
   std::vector<Situation> decisive;
+  std::vector<float> every_p;  // every branched (situation, candidate), decisive or not
+  std::vector<char> every_y;
+  std::int64_t unseen = 0;
+  const double control_m = cfg.scenario.layout.control_distance_m;
   RiskEvalReport r;
   r.episodes = o.episodes;
   r.candidates = nc;
@@ -309,12 +314,23 @@ RiskEvalReport analyze_risk_eval(const std::string& run_dir, const RiskEvalOptio
           const BranchOutcome out =
               run_branch(branch, from, k, candidates[c], actions, policy, rc.branch_horizon);
           s.collision.push_back(out.collision ? 1 : 0);
+          if (out.collision) {
+            // Was the vehicle it collided with out of the observation's reach (beyond the
+            // control zone, or not yet in the world) when the decision was taken?
+            const int pi = main.env.backend().index_of(out.partner);
+            ++r.candidate_collisions;
+            if (!out.stopped_in_box &&
+                (pi < 0 || main.env.backend().vehicles()[pi].d_m < -control_m))
+              ++unseen;
+          }
           log.window_with(ego, state, candidates[c], s.windows.data() + c * hist * d,
                           s.valid.data() + c * hist);
         }
         ++r.situations;
+        s.p = predictor.predict(s.windows.data(), s.valid.data(), nc);
+        every_p.insert(every_p.end(), s.p.begin(), s.p.end());
+        every_y.insert(every_y.end(), s.collision.begin(), s.collision.end());
         if (s.decisive()) {
-          s.p = predictor.predict(s.windows.data(), s.valid.data(), nc);
           decisive.push_back(std::move(s));
         }
       }
@@ -339,12 +355,17 @@ RiskEvalReport analyze_risk_eval(const std::string& run_dir, const RiskEvalOptio
   }
   r.decisive_situations = static_cast<std::int64_t>(decisive.size());
   r.auc = roc_auc(all_p, all_y);
+  r.auc_all = roc_auc(every_p, every_y);
+  r.unseen_partner_share =
+      r.candidate_collisions > 0
+          ? static_cast<double>(unseen) / static_cast<double>(r.candidate_collisions)
+          : std::nan("");
   const Reliability rel = reliability(all_p, all_y, 10);
   r.bins = rel.bins;
   r.ece = decisive.empty() ? std::nan("") : rel.ece;
-  r.safe_ranked_lower = decisive.empty() ? std::nan("")
-                                         : static_cast<double>(safe_lowest) /
-                                               static_cast<double>(decisive.size());
+  r.safe_ranked_lower =
+      decisive.empty() ? std::nan("")
+                       : static_cast<double>(safe_lowest) / static_cast<double>(decisive.size());
 
   // The sensitivity sweep of every decisive situation: its last action from -1 to 1.
   const double acc_max = cfg.env.reward.acc_max_mps2;
@@ -355,8 +376,8 @@ RiskEvalReport analyze_risk_eval(const std::string& run_dir, const RiskEvalOptio
     for (std::int64_t k = 0; k < o.points; ++k) {
       std::copy_n(s.windows.data(), hist * d, x.data() + k * hist * d);
       std::copy_n(s.valid.data(), hist, valid.data() + k * hist);
-      x[k * hist * d + (hist - 1) * d + sd] =
-          static_cast<float>(-1.0 + 2.0 * static_cast<double>(k) / static_cast<double>(o.points - 1));
+      x[k * hist * d + (hist - 1) * d + sd] = static_cast<float>(
+          -1.0 + 2.0 * static_cast<double>(k) / static_cast<double>(o.points - 1));
     }
     const std::vector<float> p = predictor.predict(x.data(), valid.data(), o.points);
     for (std::int64_t k = 0; k < o.points; ++k) sweep[k].push_back(p[k]);
@@ -373,17 +394,16 @@ RiskEvalReport analyze_risk_eval(const std::string& run_dir, const RiskEvalOptio
   const fs::path out_dir = o.out_dir.empty() ? dir / "analysis" : fs::path(o.out_dir);
   fs::create_directories(out_dir);
   r.json_path = (out_dir / "risk_eval.json").string();
-  write_text_atomically(r.json_path, "{\"auc\": " + json_number(r.auc) +
-                                         ", \"safe_ranked_lower\": " +
-                                         json_number(r.safe_ranked_lower) +
-                                         ", \"ece\": " + json_number(r.ece) +
-                                         ", \"decisive_situations\": " +
-                                         std::to_string(r.decisive_situations) + "}\n");
+  write_text_atomically(r.json_path,
+                        "{\"auc\": " + json_number(r.auc) + ", \"safe_ranked_lower\": " +
+                            json_number(r.safe_ranked_lower) + ", \"ece\": " + json_number(r.ece) +
+                            ", \"decisive_situations\": " + std::to_string(r.decisive_situations) +
+                            "}\n");
   std::ostringstream rel_csv;
   rel_csv << "bin_lo,bin_hi,count,mean_p,collision_share\n";
   for (const ReliabilityBin& b : r.bins)
-    rel_csv << b.lo << ',' << b.hi << ',' << b.count << ',' << b.mean_p << ','
-            << b.collision_share << '\n';
+    rel_csv << b.lo << ',' << b.hi << ',' << b.count << ',' << b.mean_p << ',' << b.collision_share
+            << '\n';
   r.reliability_path = (out_dir / "risk_eval_reliability.csv").string();
   write_text_atomically(r.reliability_path, rel_csv.str());
   std::ostringstream sens_csv;

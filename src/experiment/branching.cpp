@@ -5,8 +5,8 @@
 namespace sacrwb::experiment {
 
 BranchOutcome run_branch(TrainingEnv& branch, const TrainingEnv::Snapshot& from, int agent,
-                         float action, const std::vector<float>& chosen,
-                         const BranchPolicy& policy, std::int64_t horizon) {
+                         float action, const std::vector<float>& chosen, const BranchPolicy& policy,
+                         std::int64_t horizon) {
   const auto& agents = from.env.agents;
   if (agent < 0 || agent >= static_cast<int>(agents.size()) || chosen.size() != agents.size())
     throw Error("run_branch: agent " + std::to_string(agent) + " of " +
@@ -28,14 +28,18 @@ BranchOutcome run_branch(TrainingEnv& branch, const TrainingEnv::Snapshot& from,
       if (o.id == ego) {
         out.collision = o.collision;
         out.known = true;
+        for (const sim::RemovalEvent& e : branch.env.backend().events().removed)
+          if (e.id == ego) out.stopped_in_box = e.reason == sim::RemovalReason::kStoppedInBox;
+        for (const sim::CollisionEvent& e : branch.env.backend().events().collisions)
+          if (e.a == ego || e.b == ego) out.partner = e.a == ego ? e.b : e.a;
         return out;
       }
   }
   return out;
 }
 
-int pick_branch_agent(const std::vector<char>& conflict_flags, double every,
-                      double conflict_weight, Rng& rng) {
+int pick_branch_agent(const std::vector<char>& conflict_flags, double every, double conflict_weight,
+                      Rng& rng) {
   if (conflict_flags.empty() || rng.uniform() * every >= 1.0) return -1;
   double total = 0.0;
   for (char c : conflict_flags) total += c ? conflict_weight : 1.0;

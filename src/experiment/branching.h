@@ -18,21 +18,23 @@ namespace sacrwb::experiment {
 using BranchPolicy = std::function<std::vector<float>(const float* obs, int n)>;
 
 struct BranchOutcome {
-  bool collision = false;   // the ego collided (or, in training mode, stopped in the box)
-  bool known = false;       // the ego's outcome arrived within the horizon (else: safe)
-  std::int64_t decisions = 0;  // decision steps the branch ran
+  bool collision = false;       // the ego collided (or, in training mode, stopped in the box)
+  bool known = false;           // the ego's outcome arrived within the horizon (else: safe)
+  bool stopped_in_box = false;  // the collision is a stop inside the box (training mode)
+  sim::VehicleId partner = sim::kNoVehicle;  // whom the ego collided with
+  std::int64_t decisions = 0;                // decision steps the branch ran
 };
 
 // Runs one branch on `branch` (reset with the seed of the snapshot's episode): agent `agent`
 // of the snapshot takes `action`, the others `chosen` (one per agent), for one decision.
 BranchOutcome run_branch(TrainingEnv& branch, const TrainingEnv::Snapshot& from, int agent,
-                         float action, const std::vector<float>& chosen,
-                         const BranchPolicy& policy, std::int64_t horizon);
+                         float action, const std::vector<float>& chosen, const BranchPolicy& policy,
+                         std::int64_t horizon);
 
 // The agent to branch at this decision step, or -1 (none this step): a step is branched with
 // probability 1 / every; its ego is drawn with weight `conflict_weight` where a conflicting foe
 // is active (conflict flag), else 1.
-int pick_branch_agent(const std::vector<char>& conflict_flags, double every,
-                      double conflict_weight, Rng& rng);
+int pick_branch_agent(const std::vector<char>& conflict_flags, double every, double conflict_weight,
+                      Rng& rng);
 
 }  // namespace sacrwb::experiment

@@ -119,7 +119,7 @@ agents::RiskConfig TrainConfig::risk_for_variant() const {
 
 env::ObsConfig TrainConfig::risk_observation() const {
   env::ObsConfig o = env.obs;
-  if (risk.input == agents::RiskInput::kExtended) o.manager_features = true;
+  if (risk.input == agents::RiskInput::kExtended) o.foe_features = true;
   return o;
 }
 

@@ -372,5 +372,45 @@ TEST(Observation, ManagerFeaturesOfAHandBuiltScene) {
   EXPECT_FLOAT_EQ(f[2], 0.0f);
 }
 
+// The risk predictor's extended input sees foes beyond the control zone: the two nearest of a
+// conflicting direction within 150 m of the shared zone, nearest first, with the ego's own
+// distance and time to that zone.
+TEST(Observation, FoeFeaturesReachBeyondTheControlZone) {
+  sim::ScenarioConfig cfg;
+  cfg.demand.profile = "none";
+  sim::World w(cfg, 1);
+  const auto sgs = movement_id(Approach::kSouth, Turn::kStraight);
+  const auto wgs = movement_id(Approach::kWest, Turn::kStraight);
+  const sim::VehicleId ego = w.spawn({sgs, -20.0, 5.0, true});
+  w.spawn({wgs, -60.0, 10.0, false});   // second nearest, beyond the control zone
+  w.spawn({wgs, -40.0, 8.0, true});     // nearest
+  w.spawn({wgs, -190.0, 10.0, false});  // beyond 150 m of the zone: not seen
+  const sim::ConflictZone& z = *w.layout().zone(sgs, wgs);
+  ObsConfig obs;
+  obs.foe_features = true;
+  const ObservationBuilder b(obs, RewardConfig{}, cfg, w.layout());
+  ASSERT_EQ(b.dim(), kBaseObsDim + kFoeFeatures);
+  std::vector<float> out(b.dim(), -1.0f);
+  b.write(b.summarize(w), w, w.index_of(ego), {}, out.data());
+  const auto order = ObservationBuilder::direction_order(sgs);
+  const int i = static_cast<int>(std::find(order.begin(), order.end(), wgs) - order.begin());
+  const float* f = out.data() + kBaseObsDim + (i - 1) * kFoeFeaturesPerDirection;
+  EXPECT_FLOAT_EQ(f[0], 1.0f);
+  EXPECT_FLOAT_EQ(f[1], static_cast<float>((z.begin_m + 20.0) / kFoeRange_m));
+  EXPECT_FLOAT_EQ(f[2], static_cast<float>((z.begin_m + 20.0) / 5.0 / 10.0));
+  EXPECT_FLOAT_EQ(f[3], 1.0f);
+  EXPECT_FLOAT_EQ(f[4], static_cast<float>((z.other_begin_m + 40.0) / kFoeRange_m));
+  EXPECT_FLOAT_EQ(f[5], 0.8f);
+  EXPECT_FLOAT_EQ(f[6], static_cast<float>(std::min(1.0, (z.other_begin_m + 40.0) / 8.0 / 10.0)));
+  EXPECT_FLOAT_EQ(f[7], 1.0f);
+  EXPECT_FLOAT_EQ(f[8], static_cast<float>((z.other_begin_m + 60.0) / kFoeRange_m));
+  EXPECT_FLOAT_EQ(f[9], 1.0f);
+  // A direction that shares no zone with the ego is all zero.
+  const auto ngs = movement_id(Approach::kNorth, Turn::kStraight);
+  const int j = static_cast<int>(std::find(order.begin(), order.end(), ngs) - order.begin());
+  for (int k = 0; k < kFoeFeaturesPerDirection; ++k)
+    EXPECT_FLOAT_EQ(out[kBaseObsDim + (j - 1) * kFoeFeaturesPerDirection + k], 0.0f);
+}
+
 }  // namespace
 }  // namespace sacrwb::env

@@ -186,8 +186,8 @@ std::string train_small(const std::string& name, const std::vector<std::string>&
 // The branch settings are not read with observed labels: the paper's training, bit for bit.
 TEST(Counterfactual, ObservedLabelsIgnoreTheBranchSettings) {
   const std::string plain = train_small("plain", {});
-  const std::string set = train_small(
-      "observed", {"risk.labels=observed", "risk.candidates=3", "risk.branch_every=1"});
+  const std::string set =
+      train_small("observed", {"risk.labels=observed", "risk.candidates=3", "risk.branch_every=1"});
   EXPECT_EQ(deterministic_rows(plain), deterministic_rows(set));
 }
 

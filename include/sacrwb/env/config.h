@@ -15,6 +15,9 @@ struct ObsConfig {
   bool movement_onehot = false;   // append (GS, GL) of the ego movement
   // Append the intersection manager's features (observation.h: kManagerFeatures floats).
   bool manager_features = false;
+  // Append the nearest foes of each conflicting movement, beyond the control zone too
+  // (observation.h: kFoeFeatures floats; the risk predictor's extended input).
+  bool foe_features = false;
 
   void visit(config::Visitor& v);
 };

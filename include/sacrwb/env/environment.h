@@ -84,7 +84,7 @@ class Environment {
     granted_ = std::move(granted);
   }
 
-  // The risk predictor sees `risk_obs` (a superset of the observation: manager features on)
+  // The risk predictor sees `risk_obs` (a superset of the observation: foe features on)
   // instead of the observation; set before reset.
   void set_risk_observation(const ObsConfig& risk_obs);
   int risk_dim() const { return risk_builder_ ? risk_builder_->dim() : obs_dim(); }

@@ -15,6 +15,13 @@
 //         human-driven, granted] of the vehicle of that direction nearest to the zone it shares
 //         with the ego, among those in the control zone or the box that have not cleared it;
 //         all 0 for a direction that shares no zone with the ego.
+// obs.foe_features (the risk predictor's extended input, risk.input = "extended") appends, for
+// each other direction in ego order (7 x 11): [conflicts with the ego, the ego's distance to
+// the zone they share / 150 m, its time to it / 10 s, then for the two vehicles of that
+// direction nearest to the zone among those within 150 m of it that have not cleared it:
+// present, distance / 150 m, v / v_max, time to the zone / 10 s]; all 0 for a direction that
+// shares no zone with the ego. They reach beyond the control zone: a foe 100 m out reaches
+// the box within the outcome of an entry decision.
 // Times use the speed, at least 0.5 m/s; every feature is clipped to [0, 1].
 #pragma once
 
@@ -33,6 +40,10 @@ inline constexpr int kBaseObsDim = 2 + kDirections + kDirections + kDirections *
 inline constexpr int kManagerEgo = 4;
 inline constexpr int kManagerPerDirection = 7;
 inline constexpr int kManagerFeatures = kManagerEgo + (kDirections - 1) * kManagerPerDirection;
+inline constexpr int kFoesPerDirection = 2;
+inline constexpr int kFoeFeaturesPerDirection = 3 + 4 * kFoesPerDirection;
+inline constexpr int kFoeFeatures = (kDirections - 1) * kFoeFeaturesPerDirection;
+inline constexpr double kFoeRange_m = 150.0;         // foes this far from the shared zone are seen
 inline constexpr double kManagerTimeNorm_s = 10.0;   // times to a zone are divided by this
 inline constexpr double kManagerMinSpeed_mps = 0.5;  // times to a zone use at least this speed
 
@@ -68,6 +79,8 @@ class ObservationBuilder {
   // The kManagerFeatures floats of the vehicle at `index`.
   void write_manager(const sim::TrafficView& view, int index, const GrantLookup& granted,
                      float* out) const;
+  // The kFoeFeatures floats of the vehicle at `index`.
+  void write_foes(const sim::TrafficView& view, int index, float* out) const;
 
   // Directions (controlled movement ids) in the observation order for an ego movement.
   static std::array<sim::MovementId, kDirections> direction_order(sim::MovementId ego);

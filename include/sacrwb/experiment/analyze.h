@@ -52,18 +52,23 @@ struct Reliability {
 Reliability reliability(const std::vector<float>& p, const std::vector<char>& y, int bins = 10);
 
 struct RiskEvalOptions {
-  std::int64_t episodes = 4;  // held-out episodes
-  std::int64_t steps = 0;     // decision steps per episode (0: the run's episode length)
-  std::uint64_t seed = 7001;  // held-out seeds derive from this (training uses the run's seed)
-  double branch_every = 1.0;  // mean decision steps between branched situations
-  std::int64_t points = 13;   // of the sensitivity sweep
-  std::string out_dir;        // empty: RUN/analysis
+  std::int64_t episodes = 20;  // held-out episodes
+  std::int64_t steps = 0;      // decision steps per episode (0: the run's episode length)
+  std::uint64_t seed = 7001;   // held-out seeds derive from this (training uses the run's seed)
+  double branch_every = 1.0;   // mean decision steps between branched situations
+  std::int64_t points = 13;    // of the sensitivity sweep
+  std::string out_dir;         // empty: RUN/analysis
 };
 
 struct RiskEvalReport {
   // The decisive situations: at least one candidate collides and at least one does not.
   double auc = 0, safe_ranked_lower = 0, ece = 0;
   std::int64_t decisive_situations = 0, situations = 0, episodes = 0, candidates = 0;
+  // Context: the AUC over every branched (situation, candidate), decisive or not; and of the
+  // candidates that collide, the share whose partner was out of the observation's reach
+  // (beyond the control zone or not yet in the world) when the decision was taken.
+  double auc_all = 0, unseen_partner_share = 0;
+  std::int64_t candidate_collisions = 0;
   std::vector<ReliabilityBin> bins;
   // Over the decisive situations, the last action swept: (acc m/s^2, mean, 10th, 90th pct).
   std::vector<std::array<double, 4>> sensitivity;
