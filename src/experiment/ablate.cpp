@@ -9,9 +9,11 @@
 #include <iostream>
 #include <map>
 #include <mutex>
+#include <sstream>
 
 #include "sacrwb/core/csv.h"
 #include "sacrwb/core/error.h"
+#include "sacrwb/core/files.h"
 #include "sacrwb/core/progress_meter.h"
 #include "sacrwb/core/subprocess.h"
 #include "sacrwb/core/training_log.h"
@@ -180,7 +182,7 @@ void AblationConfig::visit(config::Visitor& v) {
             "Evaluation episodes are added until this many vehicles crossed per run and demand.");
   v.flag("analyze", analyze,
          "Attention maps and action sensitivity of the first seed's run of each variant with a "
-         "predictor.");
+         "predictor, and `analyze risk-eval` of every seed's run (risk_eval.csv).");
 }
 
 void AblationConfig::validate() const {
@@ -402,7 +404,11 @@ AblationSummary run_ablation(const AblateOptions& o) {
     for (std::size_t k : runs_of(v)) of_variant.push_back(runs[k]);
     write_curves(out / "curves" / (v.label + ".csv"), of_variant);
   }
-  if (c.analyze)
+  if (c.analyze) {
+    // risk_eval.csv: the ground-truth evaluation of every trained predictor, one row per seed.
+    std::ostringstream risk_eval;
+    risk_eval << "variant,seed,auc,safe_ranked_lower,ece,decisive_situations,auc_all\n";
+    risk_eval.precision(6);
     for (const auto& spec : specs) {
       // Once per trained predictor: the first variant trained that way, its first seed.
       const std::string& v = spec.label;
@@ -410,11 +416,20 @@ AblationSummary run_ablation(const AblateOptions& o) {
       const Run& first = runs[runs_of(spec).front()];
       analyze_attention(first.dir.string(), -1);
       analyze_sensitivity(first.dir.string());
+      for (std::size_t k : runs_of(spec)) {
+        RiskEvalOptions quiet;
+        quiet.progress = false;
+        const RiskEvalReport r = analyze_risk_eval(runs[k].dir.string(), quiet);
+        risk_eval << v << ',' << runs[k].seed << ',' << r.auc << ',' << r.safe_ranked_lower << ','
+                  << r.ece << ',' << r.decisive_situations << ',' << r.auc_all << '\n';
+      }
       const fs::path dest = out / "analysis" / v;
       fs::create_directories(dest);
       for (const auto& f : fs::directory_iterator(first.dir / "analysis"))
         fs::copy_file(f.path(), dest / f.path().filename(), fs::copy_options::overwrite_existing);
     }
+    write_text_atomically((out / "risk_eval.csv").string(), risk_eval.str());
+  }
   return summary;
 }
 

@@ -289,7 +289,7 @@ RiskEvalReport analyze_risk_eval(const std::string& run_dir, const RiskEvalOptio
   RiskEvalReport r;
   r.episodes = o.episodes;
   r.candidates = nc;
-  ProgressMeter progress("risk-eval", o.episodes, true);
+  ProgressMeter progress("risk-eval", o.episodes, o.progress);
   for (std::int64_t ep = 0; ep < o.episodes; ++ep) {
     const std::uint64_t seed = derive_seed(o.seed, 30000 + static_cast<std::uint64_t>(ep));
     main.reset(seed);

@@ -591,6 +591,70 @@ Figure sensitivity_figure(const fs::path& dir, const std::vector<fs::path>& inpu
   return f;
 }
 
+// risk-eval files (analyze risk-eval): one per analysis/VARIANT/, else the run's own.
+std::vector<fs::path> risk_eval_inputs(const fs::path& dir, const std::string& file) {
+  std::vector<fs::path> out;
+  std::error_code ec;
+  if (fs::is_directory(dir / "analysis", ec))
+    for (const auto& e : fs::directory_iterator(dir / "analysis", ec))
+      if (e.is_directory() && has_data(e.path() / file, 1)) out.push_back(e.path() / file);
+  std::sort(out.begin(), out.end());
+  if (out.empty()) return with_data({dir / "analysis" / file});
+  return out;
+}
+
+std::string risk_eval_label(const fs::path& dir, const fs::path& input) {
+  return input.parent_path().filename() == "analysis" ? run_label(dir)
+                                                      : input.parent_path().filename().string();
+}
+
+// Reliability over the decisive situations: mean P against the collision share, per bin.
+Figure risk_reliability_figure(const fs::path& dir, const std::vector<fs::path>& inputs) {
+  Figure f;
+  f.title = "Reliability of the predicted risk on decisive situations";
+  f.setup = axis_labels("mean predicted P(collision) in the bin", "collision share in the bin") +
+            "set key top left\nset xrange [0:1]\nset yrange [0:1]\n";
+  DataWriter d;
+  f.plot = "plot x with lines dt 2 lc rgb " + gp_string(kFaintColour) + " title 'calibrated'";
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    const CsvTable t = read_csv(inputs[i].string());
+    std::vector<double> p, share;
+    const std::vector<double> count = numeric_column(t, "count"), mp = numeric_column(t, "mean_p"),
+                              cs = numeric_column(t, "collision_share");
+    for (std::size_t r = 0; r < count.size(); ++r)
+      if (count[r] > 0) {
+        p.push_back(mp[r]);
+        share.push_back(cs[r]);
+      }
+    const std::string who = risk_eval_label(dir, inputs[i]);
+    d.block(who + ": mean_p, collision_share (non-empty bins)", {p, share});
+    f.plot += ", \\\n     data index " + std::to_string(i) + " using 1:2 with linespoints lc rgb " +
+              gp_string(colour(i)) + " lw 2 pt 7 ps 0.8 title " + gp_string(who);
+  }
+  f.data = d.str();
+  return f;
+}
+
+// The sensitivity over the decisive situations: mean P and its 10-90 % band per last action.
+Figure risk_sensitivity_figure(const fs::path& dir, const std::vector<fs::path>& inputs) {
+  Figure f;
+  f.title = "Predicted risk as the last action sweeps, decisive situations (mean, 10-90 %)";
+  f.setup = axis_labels("last acceleration (m/s^2)", "P(collision)") +
+            "set key below\nset bmargin 5\nset yrange [0:1]\n";
+  DataWriter d;
+  f.plot = "plot ";
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    const CsvTable t = read_csv(inputs[i].string());
+    const std::string who = risk_eval_label(dir, inputs[i]);
+    d.block(who + ": acc_mps2, mean, p10, p90",
+            {numeric_column(t, "acc_mps2"), numeric_column(t, "mean_risk"),
+             numeric_column(t, "p10_risk"), numeric_column(t, "p90_risk")});
+    f.plot += (i ? ", \\\n     " : "") + band_and_line(i, i, who);
+  }
+  f.data = d.str();
+  return f;
+}
+
 std::string attention_variant_label(const std::string& v) {
   if (v == "full") return "full (biased attention)";
   if (v == "no-bias") return "no-bias (standard attention)";
@@ -683,6 +747,12 @@ const std::vector<FigureSpec>& figure_specs() {
     attention("biased", "Biased attention scores QK^T/sqrt(d) + B");
     attention("bias", "Attention bias B");
     s.push_back({"sensitivity", sensitivity_inputs, sensitivity_figure});
+    s.push_back({"risk_reliability",
+                 [](const fs::path& d) { return risk_eval_inputs(d, "risk_eval_reliability.csv"); },
+                 risk_reliability_figure});
+    s.push_back({"risk_sensitivity",
+                 [](const fs::path& d) { return risk_eval_inputs(d, "risk_eval_sensitivity.csv"); },
+                 risk_sensitivity_figure});
     return s;
   }();
   return specs;

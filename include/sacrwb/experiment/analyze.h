@@ -58,6 +58,7 @@ struct RiskEvalOptions {
   double branch_every = 1.0;   // mean decision steps between branched situations
   std::int64_t points = 13;    // of the sensitivity sweep
   std::string out_dir;         // empty: RUN/analysis
+  bool progress = true;        // progress lines on stderr
 };
 
 struct RiskEvalReport {
