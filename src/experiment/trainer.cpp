@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "branching.h"
 #include "checkpoint.h"
 #include "process_group.h"
 #include "sacrwb/agents/risk.h"
@@ -29,7 +30,6 @@
 #include "sacrwb/sim/world.h"
 #include "sacrwb/sumo/backends.h"
 #include "shielding.h"
-#include "branching.h"
 #include "tables.h"
 #include "trainer_common.h"
 
@@ -564,9 +564,7 @@ class SacTraining {
                                     risk_cfg_.conflict_weight, branch_rng_);
     if (k < 0) return;
     const TrainingEnv::Snapshot from = training_.snapshot();
-    const BranchPolicy policy = [this](const float* obs, int n) {
-      return sac_.act(obs, n, true);
-    };
+    const BranchPolicy policy = [this](const float* obs, int n) { return sac_.act(obs, n, true); };
     const sim::VehicleId ego = env_.agent_ids()[k];
     const float* state = env_.risk_observations().data() + k * risk_dim_;
     const std::int64_t hist = risk_cfg_.history;
