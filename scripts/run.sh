@@ -21,9 +21,12 @@ mkdir -p "$out"
 "$sacrwb" train --config configs/quick.toml --out "$out/quick" --seed 1
 "$sacrwb" analyze attention --run "$out/quick"
 "$sacrwb" analyze sensitivity --run "$out/quick"
-# The committed ablation, shield and manager studies (results/) join the report as they are.
+"$sacrwb" analyze risk-eval --run "$out/quick"   # P against branched outcomes, docs/risk-eval.md
+# The committed ablation, shield, manager and risk-label studies (results/) join the report as
+# they are.
 "$sacrwb" report "$out/compare" "$out/quick" models/sac-rwb-medium models/safe-sac \
-  results/ablation results/shield results/manager --no-save-figures --out "$out/report.html"
+  results/ablation results/shield results/manager results/counterfactual --no-save-figures \
+  --out "$out/report.html"
 "$sacrwb" replay --run models/sac-rwb-medium --seed 1 --steps 600 --out "$out/replay.html"
 echo
 cat "$out/compare/table.md"
