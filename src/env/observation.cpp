@@ -5,6 +5,16 @@
 #include <limits>
 
 namespace sacrwb::env {
+namespace {
+
+float clip01(double x) { return static_cast<float>(std::clamp(x, 0.0, 1.0)); }
+
+// Time to cover dist_m at the vehicle's speed (at least kManagerMinSpeed_mps), as a feature.
+float time_to(double dist_m, double speed_mps) {
+  return clip01(dist_m / std::max(speed_mps, kManagerMinSpeed_mps) / kManagerTimeNorm_s);
+}
+
+}  // namespace
 
 void ObsConfig::visit(config::Visitor& v) {
   v.real("waiting_norm_s", waiting_norm_s, 1.0, 1e5,
@@ -127,10 +137,6 @@ void ObservationBuilder::write_foes(const sim::TrafficView& view, int index, flo
   const auto& vs = view.vehicles();
   const sim::ObservedVehicle& ego = vs[index];
   const sim::Layout& layout = view.layout();
-  auto clip01 = [](double x) { return static_cast<float>(std::clamp(x, 0.0, 1.0)); };
-  auto time_to = [&](double dist_m, double speed_mps) {
-    return clip01(dist_m / std::max(speed_mps, kManagerMinSpeed_mps) / kManagerTimeNorm_s);
-  };
   const auto order = direction_order(ego.movement);
   for (int i = 1; i < kDirections; ++i) {
     float* f = out + (i - 1) * kFoeFeaturesPerDirection;
@@ -170,10 +176,6 @@ void ObservationBuilder::write_manager(const sim::TrafficView& view, int index,
   const sim::ObservedVehicle& ego = vs[index];
   const sim::Layout& layout = view.layout();
   auto is_granted = [&](sim::VehicleId id) { return granted && granted(id) ? 1.0f : 0.0f; };
-  auto clip01 = [](double x) { return static_cast<float>(std::clamp(x, 0.0, 1.0)); };
-  auto time_to = [&](double dist_m, double speed_mps) {
-    return clip01(dist_m / std::max(speed_mps, kManagerMinSpeed_mps) / kManagerTimeNorm_s);
-  };
   const auto& zones = layout.zones(ego.movement);
   double first_zone_m = std::numeric_limits<double>::infinity();
   for (const sim::ConflictZone& z : zones) first_zone_m = std::min(first_zone_m, z.begin_m);
