@@ -7,6 +7,11 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 generator=()
 command -v ninja >/dev/null 2>&1 && generator=(-G Ninja)
+# A configure that failed (say, before setup.sh installed LibTorch) leaves a cache but no build
+# files, and the cache would keep what it did not find then (libsumo): start it afresh.
+if [ -f build/CMakeCache.txt ] && [ ! -f build/build.ninja ] && [ ! -f build/Makefile ]; then
+  rm -f build/CMakeCache.txt
+fi
 if [ ! -f build/CMakeCache.txt ]; then
   cmake -S . -B build "${generator[@]}" -DCMAKE_BUILD_TYPE=Release -DSACRWB_WERROR=ON "$@"
 elif [ "$#" -gt 0 ] || ! grep -q '^SACRWB_WERROR:BOOL=ON' build/CMakeCache.txt; then

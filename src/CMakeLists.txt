@@ -7,6 +7,7 @@ configure_file(${CMAKE_CURRENT_SOURCE_DIR}/core/version.h.in
 
 # Each layer is a library that depends only on the layers above it (docs/architecture.md).
 add_library(sacrwb_core
+  core/checkpoint_file.cpp
   core/config.cpp
   core/csv.cpp
   core/files.cpp
@@ -91,7 +92,7 @@ add_library(sacrwb::nn ALIAS sacrwb_nn)
 target_link_libraries(sacrwb_nn PUBLIC sacrwb::core ${TORCH_LIBRARIES})
 target_precompile_headers(sacrwb_nn PRIVATE <torch/torch.h>)
 
-add_library(sacrwb_agents agents/collective.cpp agents/dqn.cpp agents/replay.cpp agents/risk.cpp
+add_library(sacrwb_agents agents/archive_io.cpp agents/collective.cpp agents/dqn.cpp agents/replay.cpp agents/risk.cpp
                           agents/sac.cpp)
 add_library(sacrwb::agents ALIAS sacrwb_agents)
 target_link_libraries(sacrwb_agents PUBLIC sacrwb::nn)

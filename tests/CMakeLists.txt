@@ -9,7 +9,10 @@ set(SACRWB_SLOW_TESTS
   Cli.AblateTrainsInParallelReusesRunsAndWritesTheTable Cli.TrainEvalAnalyzeOnATinyRun
   Cli.TrainAndEvalOnSumo Distributed.TwoRanksOnDifferentDataEndWithBitIdenticalParametersAndResume
   Distributed.StalledRankMakesTheOtherExitWithinTheTimeout Distributed.WorldSizeOneIsAPlainRun
-  Replay.HeadlessChromiumDrawsEveryVehicleAtTheSeekTime)
+  Replay.HeadlessChromiumDrawsEveryVehicleAtTheSeekTime
+  Faults.TrainingKilledTwentyTimesEndsBitIdenticalToTheUninterruptedRun
+  Faults.ACheckpointWritePastAFileSizeLimitFailsClearlyAndKeepsThePreviousOne
+  Faults.DamagedCheckpointsExitTwoNamingTheFileAndOverwriteNothing)
 list(JOIN SACRWB_SLOW_TESTS ":" SACRWB_SLOW_FILTER)
 
 # Each build tree's tests write their scratch files under it (::testing::TempDir()), so two
@@ -29,7 +32,7 @@ function(sacrwb_test name)
 endfunction()
 
 sacrwb_test(test_core
-  SOURCES core/config_test.cpp core/rng_test.cpp core/subprocess_test.cpp
+  SOURCES core/checkpoint_file_test.cpp core/config_test.cpp core/rng_test.cpp core/subprocess_test.cpp
           core/training_log_test.cpp
   LIBS sacrwb::core)
 sacrwb_test(test_sim
@@ -47,7 +50,7 @@ target_compile_definitions(test_experiment PRIVATE SACRWB_SOURCE_DIR="${PROJECT_
 sacrwb_test(test_control SOURCES control/controllers_test.cpp control/zone_guard_test.cpp LIBS sacrwb::control)
 # AllwayStop.IsShownVerbatimInTheHowTo compares the how-to with the compiled example.
 target_compile_definitions(test_control PRIVATE SACRWB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-sacrwb_test(test_cli SOURCES cli/cli_test.cpp LIBS sacrwb::core)
+sacrwb_test(test_cli SOURCES cli/cli_test.cpp cli/fault_test.cpp LIBS sacrwb::core)
 target_compile_definitions(test_cli PRIVATE SACRWB_BINARY="$<TARGET_FILE:sacrwb>")
 add_dependencies(test_cli sacrwb)
 if(SACRWB_WITH_SUMO)  # netconvert and libsumo come with the same package

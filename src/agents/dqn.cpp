@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cstring>
 
-#include "sacrwb/agents/rng_state.h"
+#include "sacrwb/agents/archive_io.h"
 #include "sacrwb/core/error.h"
 
 namespace sacrwb::agents {
@@ -113,9 +113,8 @@ void Dqn::save(torch::serialize::OutputArchive& out, bool with_replay) const {
 }
 
 void Dqn::load(torch::serialize::InputArchive& in) {
-  torch::Tensor c, rng;
-  in.read("counters", c);
-  const auto* p = c.data_ptr<std::int64_t>();
+  torch::Tensor rng;
+  const std::vector<std::int64_t> p = read_int64s(in, "counters", 4);
   if (p[1] != obs_dim_ || p[2] != cfg_.hidden || p[3] != actions_)
     throw Error("checkpoint Q-network does not match the config");
   updates_ = p[0];
@@ -123,8 +122,8 @@ void Dqn::load(torch::serialize::InputArchive& in) {
   in.read("q", q);
   in.read("target", target);
   in.read("opt", opt);
-  q_->load(q);
-  target_->load(target);
+  load_module_checked(*q_, q, "Q-network");
+  load_module_checked(*target_, target, "target Q-network");
   opt_->load(opt);
   in.read("rng", rng);
   rng_ = rng_from_tensor(rng);

@@ -2,6 +2,7 @@
 
 #include <cstring>
 
+#include "sacrwb/agents/archive_io.h"
 #include "sacrwb/core/error.h"
 
 namespace sacrwb::agents {
@@ -58,16 +59,16 @@ void ReplayBuffer::save(torch::serialize::OutputArchive& out) const {
 }
 
 void ReplayBuffer::load(torch::serialize::InputArchive& in) {
-  torch::Tensor meta;
-  in.read("meta", meta);
-  const auto* m = meta.data_ptr<std::int64_t>();
+  const std::vector<std::int64_t> m = read_int64s(in, "meta", 3);
   if (m[1] != dim_)
     throw Error("checkpoint replay has observation size " + std::to_string(m[1]) + ", expected " +
                 std::to_string(dim_));
+  if (m[2] < 0) throw Error("checkpoint replay has a negative size");
   const std::int64_t n = std::min(m[2], capacity_);
   for (const char* key : {"obs", "next_obs", "action", "reward", "terminated"}) {
-    torch::Tensor t;
-    in.read(key, t);
+    const bool rows_of_obs = std::string(key) == "obs" || std::string(key) == "next_obs";
+    const torch::Tensor t = rows_of_obs ? read_checked(in, key, torch::kFloat32, {m[2], dim_})
+                                        : read_checked(in, key, torch::kFloat32, {m[2], 1});
     torch::Tensor& dst = std::string(key) == "obs"        ? obs_
                          : std::string(key) == "next_obs" ? next_obs_
                          : std::string(key) == "action"   ? action_

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstring>
 
-#include "sacrwb/agents/rng_state.h"
+#include "sacrwb/agents/archive_io.h"
 #include "sacrwb/core/bool_buffer.h"
 #include "sacrwb/core/error.h"
 
@@ -95,11 +95,13 @@ void SequenceBuffer::save(torch::serialize::OutputArchive& out) const {
 }
 
 void SequenceBuffer::load(torch::serialize::InputArchive& in) {
-  torch::Tensor x, len;
-  in.read("x", x);
-  in.read("len", len);
-  if (x.dim() != 3 || x.size(1) != n_ || x.size(2) != d_)
-    throw Error("checkpoint risk sequences do not match the config's history and input size");
+  const torch::Tensor x = read_checked(in, "x", torch::kFloat32, {-1, n_, d_});
+  const torch::Tensor len = read_checked(in, "len", torch::kInt32, {x.size(0)});
+  const auto* l = len.data_ptr<std::int32_t>();
+  for (std::int64_t i = 0; i < len.size(0); ++i)
+    if (l[i] < 1 || l[i] > n_)
+      throw Error("checkpoint risk sequences: a valid length is outside [1, " + std::to_string(n_) +
+                  "]");
   size_ = next_ = 0;
   for (std::int64_t i = std::max<std::int64_t>(0, x.size(0) - capacity_); i < x.size(0); ++i)
     add(x.data_ptr<float>() + i * n_ * d_, len.data_ptr<std::int32_t>()[i]);
@@ -370,16 +372,14 @@ void RiskPredictor::load(torch::serialize::InputArchive& in) {
 }
 
 void RiskPredictor::load_model(torch::serialize::InputArchive& in) {
-  torch::Tensor sizes;
-  in.read("sizes", sizes);
-  const auto* s = sizes.data_ptr<std::int64_t>();
+  const std::vector<std::int64_t> s = read_int64s(in, "sizes", 5);
   if (s[2] != dim_ || s[3] != cfg_.history || s[4] != cfg_.d_model)
     throw Error("checkpoint risk predictor does not match the config (input " +
                 std::to_string(s[2]) + ", history " + std::to_string(s[3]) + ", width " +
                 std::to_string(s[4]) + ")");
   torch::serialize::InputArchive model;
   in.read("model", model);
-  model_->load(model);
+  load_module_checked(*model_, model, "risk predictor");
 }
 
 }  // namespace sacrwb::agents

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "sacrwb/agents/rng_state.h"
+#include "sacrwb/agents/archive_io.h"
 #include "sacrwb/core/error.h"
 
 namespace sacrwb::agents {
@@ -182,9 +182,7 @@ void Sac::save(torch::serialize::OutputArchive& out, bool with_replay) const {
 }
 
 void Sac::load(torch::serialize::InputArchive& in) {
-  torch::Tensor counters;
-  in.read("counters", counters);
-  const auto* c = counters.data_ptr<std::int64_t>();
+  const std::vector<std::int64_t> c = read_int64s(in, "counters", 3);
   if (c[1] != obs_dim_ || c[2] != cfg_.hidden)
     throw Error("checkpoint networks (observation " + std::to_string(c[1]) + ", hidden " +
                 std::to_string(c[2]) + ") do not match the config (observation " +
@@ -194,17 +192,19 @@ void Sac::load(torch::serialize::InputArchive& in) {
   in.read("actor", actor);
   in.read("critic", critic);
   in.read("target", target);
-  actor_->load(actor);
-  critic_->load(critic);
-  target_->load(target);
+  load_module_checked(*actor_, actor, "SAC actor");
+  load_module_checked(*critic_, critic, "SAC critic");
+  load_module_checked(*target_, target, "SAC target critic");
   in.read("actor_opt", aopt);
   in.read("critic_opt", copt);
   in.read("alpha_opt", lopt);
   actor_opt_->load(aopt);
   critic_opt_->load(copt);
   alpha_opt_->load(lopt);
-  torch::Tensor la, rs, gs;
-  in.read("log_alpha", la);
+  const torch::Tensor la =
+      read_checked(in, "log_alpha", log_alpha_.scalar_type(), log_alpha_.sizes().vec());
+  if (!torch::isfinite(la).all().item<bool>()) throw Error("checkpoint: log_alpha is not finite");
+  torch::Tensor rs, gs;
   {
     torch::NoGradGuard no_grad;
     log_alpha_.copy_(la);
@@ -226,7 +226,7 @@ void Sac::save_actor(torch::serialize::OutputArchive& out) const {
 void Sac::load_actor(torch::serialize::InputArchive& in) {
   torch::serialize::InputArchive actor;
   in.read("actor", actor);
-  actor_->load(actor);
+  load_module_checked(*actor_, actor, "SAC actor");
 }
 
 }  // namespace sacrwb::agents

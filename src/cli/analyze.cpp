@@ -3,6 +3,7 @@
 
 #include <cstdio>
 #include <iostream>
+#include <limits>
 #include <memory>
 
 #include "commands.h"
@@ -10,6 +11,8 @@
 #include "sacrwb/core/error.h"
 
 namespace sacrwb::cli {
+
+constexpr long long kMaxSweepPoints = 1001;  // points of a sensitivity sweep
 
 Runner add_analyze(CLI::App& app) {
   struct Args {
@@ -25,10 +28,13 @@ Runner add_analyze(CLI::App& app) {
   CLI::App* att = sub->add_subcommand("attention", "Attention maps of one stored risk sequence");
   att->add_option("--run", a->run, "Run directory")->required();
   att->add_option("--sample", a->sample,
-                  "Index of the stored risk sequence (default: the first with a full history)");
+                  "Index of the stored risk sequence (default: the first with a full history)")
+      ->check(integer_in(0, std::numeric_limits<long long>::max()));
   CLI::App* sens = sub->add_subcommand("sensitivity", "Risk as the last action sweeps -3..3 m/s^2");
   sens->add_option("--run", a->run, "Run directory")->required();
-  sens->add_option("--points", a->points, "Points of the sweep")->capture_default_str();
+  sens->add_option("--points", a->points, "Points of the sweep")
+      ->capture_default_str()
+      ->check(integer_in(2, kMaxSweepPoints));
   CLI::App* ev = sub->add_subcommand(
       "risk-eval",
       "Ground truth for the predictor: branch held-out decision points over every candidate "
@@ -37,12 +43,15 @@ Runner add_analyze(CLI::App& app) {
   ev->add_option("--episodes", a->eval.episodes, "Held-out episodes")->capture_default_str();
   ev->add_option("--steps", a->eval.steps, "Decision steps per episode (0: the run's)")
       ->capture_default_str();
-  ev->add_option("--seed", a->eval.seed, "Held-out seeds derive from this")->capture_default_str();
+  ev->add_option("--seed", a->eval.seed, "Held-out seeds derive from this")
+      ->capture_default_str()
+      ->check(seed_range());
   ev->add_option("--branch-every", a->eval.branch_every,
                  "Mean decision steps between branched situations")
       ->capture_default_str();
   ev->add_option("--points", a->eval.points, "Points of the sensitivity sweep")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(integer_in(2, kMaxSweepPoints));
   ev->add_option("--out", a->eval.out_dir, "Output directory (default: RUN/analysis)");
   ev->add_option("--format", a->format, "table | json")->capture_default_str();
   return [a, att, ev] {

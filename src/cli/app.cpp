@@ -1,10 +1,41 @@
+#include <charconv>
+#include <cmath>
+#include <cstdlib>
 #include <iostream>
+#include <limits>
 
 #include "commands.h"
 #include "sacrwb/core/error.h"
 #include "sacrwb/core/version.h"
 
 namespace sacrwb::cli {
+
+CLI::Validator integer_in(long long lo, long long hi) {
+  const std::string range = "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  return CLI::Validator(
+      [lo, hi, range](std::string& text) -> std::string {
+        long long v = 0;
+        const auto [p, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+        if (ec != std::errc() || p != text.data() + text.size() || v < lo || v > hi)
+          return "'" + text + "' is not an integer in " + range;
+        return "";
+      },
+      "INT in " + range);
+}
+
+CLI::Validator seed_range() { return integer_in(0, std::numeric_limits<long long>::max()); }
+
+CLI::Validator positive_seconds() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        if (text.empty() || *end != '\0' || !std::isfinite(v) || v <= 0)
+          return "'" + text + "' is not a finite number of seconds > 0";
+        return "";
+      },
+      "SECONDS > 0");
+}
 
 int main_entry(int argc, char** argv) {
   CLI::App app{"sacrwb: risk-aware Soft Actor-Critic for unsignalized intersections"};
@@ -47,7 +78,7 @@ int main_entry(int argc, char** argv) {
     if (app.got_subcommand("report")) return report();
     if (app.got_subcommand("replay")) return replay();
     if (app.got_subcommand("launch")) return launch();
-  } catch (const ConfigError& e) {
+  } catch (const InputError& e) {
     std::cerr << "sacrwb: error: " << e.what() << "\n";
     return kExitUsage;
   } catch (const std::exception& e) {

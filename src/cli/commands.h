@@ -28,4 +28,13 @@ Runner add_launch(CLI::App& app);
 
 int main_entry(int argc, char** argv);
 
+// Checks of numeric flags, run on the text before conversion (a failure is a usage error, exit
+// 2). They exist because CLI11's Range lets "nan" through and an unsigned option takes "-1" as
+// 2^64 - 1.
+CLI::Validator integer_in(long long lo, long long hi);
+CLI::Validator positive_seconds();  // finite and > 0
+CLI::Validator seed_range();        // [0, 2^63 - 1]
+inline constexpr long long kMaxRanks = 1024;
+inline constexpr long long kMaxThreads = 1024;
+
 }  // namespace sacrwb::cli

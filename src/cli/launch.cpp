@@ -68,12 +68,15 @@ Runner add_launch(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "launch", "Start N local ranks of a data-parallel run: launch --nproc N -- train ...");
   sub->add_option("--nproc", a->nproc, "Ranks to start on this machine")->capture_default_str();
-  sub->add_option("--master-port", a->master_port, "Port of rank 0's store (default: a free one)");
+  sub->add_option("--master-port", a->master_port, "Port of rank 0's store (default: a free one)")
+      ->check(integer_in(1, 65535));
   sub->add_option("command", a->command, "The sacrwb command each rank runs (after --)")
       ->required();
   return [a] {
-    if (a->nproc < 1 || a->nproc > 1024)
-      throw ConfigError("", "", "--nproc: " + std::to_string(a->nproc) + " is outside [1, 1024]");
+    if (a->nproc < 1 || a->nproc > kMaxRanks)
+      throw ConfigError("", "",
+                        "--nproc: " + std::to_string(a->nproc) + " is outside [1, " +
+                            std::to_string(kMaxRanks) + "]");
     if (a->command.front() != "train")
       throw ConfigError("", "",
                         "launch: '" + a->command.front() + "' cannot run on ranks; allowed: train");

@@ -88,19 +88,23 @@ Runner add_train(CLI::App& app) {
   sub->add_option("--out", a->opt.out_dir, "Run directory")->required();
   sub->add_option("--set", a->opt.overrides, "Override a config key: section.key=value");
   sub->add_flag("--resume", a->opt.resume, "Continue the run in --out from its checkpoint");
-  sub->add_option("--seed", a->seed, "Seed (overrides train.seed)");
-  sub->add_option("--threads", a->threads, "LibTorch intra-op threads (default 1)");
+  sub->add_option("--seed", a->seed, "Seed (overrides train.seed)")->check(seed_range());
+  sub->add_option("--threads", a->threads, "LibTorch intra-op threads (default 1)")
+      ->check(integer_in(1, kMaxThreads));
   sub->add_flag("--quiet", a->opt.quiet, "No progress output");
   sub->add_option("--backend", a->backend, "builtin | sumo (episodes in SUMO, slower)")
       ->capture_default_str();
-  sub->add_option("--rank", a->rank, "Data-parallel: this process's rank (or RANK)");
+  sub->add_option("--rank", a->rank, "Data-parallel: this process's rank (or RANK)")
+      ->check(integer_in(0, kMaxRanks - 1));
   sub->add_option("--world-size", a->world_size,
-                  "Data-parallel: number of ranks (or WORLD_SIZE); see docs/distributed.md");
+                  "Data-parallel: number of ranks (or WORLD_SIZE); see docs/distributed.md")
+      ->check(integer_in(1, kMaxRanks));
   sub->add_option("--master", a->master,
                   "Data-parallel: HOST:PORT of rank 0's store (or MASTER_ADDR, MASTER_PORT)");
   sub->add_option("--dist-timeout", a->dist_timeout_s,
                   "Data-parallel: seconds before a silent rank stops the others")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(positive_seconds());
   return [a] {
     a->opt.backend = sim::parse_backend(a->backend);
     if (a->seed >= 0) a->opt.seed = a->seed;

@@ -23,7 +23,9 @@ Runner add_replay(CLI::App& app) {
   sub->add_option("--layout", opt->layout, "dedicated | shared (default: config, dedicated)");
   sub->add_option("--config", opt->config_path, "TOML config file (with --controller)");
   sub->add_option("--set", opt->overrides, "Override a config key: section.key=value");
-  sub->add_option("--seed", opt->seed, "Random seed (as `simulate --seed`)")->capture_default_str();
+  sub->add_option("--seed", opt->seed, "Random seed (as `simulate --seed`)")
+      ->capture_default_str()
+      ->check(seed_range());
   sub->add_option("--steps", opt->steps, "Decision steps (1 s each by default)")
       ->capture_default_str();
   sub->add_option("--out", *out_path, "The HTML page to write")->required();

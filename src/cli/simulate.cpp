@@ -146,7 +146,7 @@ Runner add_simulate(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--demand", args->demand,
                   "low | medium | high | ramp | none | FILE.csv (default: config, medium)");
-  sub->add_option("--seed", args->seed, "Random seed")->capture_default_str();
+  sub->add_option("--seed", args->seed, "Random seed")->capture_default_str()->check(seed_range());
   sub->add_option("--steps", args->steps, "Decision steps (1 s each by default)")
       ->capture_default_str();
   sub->add_option("--layout", args->layout, "dedicated | shared (default: config, dedicated)");

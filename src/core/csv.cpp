@@ -1,9 +1,12 @@
 #include "sacrwb/core/csv.h"
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <sstream>
 
 #include "sacrwb/core/error.h"
+#include "sacrwb/core/files.h"
 
 namespace sacrwb {
 namespace {
@@ -36,9 +39,10 @@ int CsvTable::column(const std::string& name) const {
   return -1;
 }
 
-CsvTable read_csv(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot open file");
+CsvTable read_csv(const std::string& path) { return parse_csv(read_file(path), path); }
+
+CsvTable parse_csv(const std::string& text, const std::string& path) {
+  std::istringstream in(text);
   CsvTable t;
   t.path = path;
   std::string line;
@@ -53,13 +57,13 @@ CsvTable read_csv(const std::string& path) {
       continue;
     }
     if (cells.size() != t.header.size())
-      throw Error(path + ":" + std::to_string(lineno) + ": expected " +
-                  std::to_string(t.header.size()) + " columns, got " +
-                  std::to_string(cells.size()));
+      throw InputError(path + ":" + std::to_string(lineno) + ": expected " +
+                       std::to_string(t.header.size()) + " columns, got " +
+                       std::to_string(cells.size()));
     t.rows.push_back(std::move(cells));
     t.row_lines.push_back(lineno);
   }
-  if (t.header.empty()) throw Error(path + ": empty file, expected a header row");
+  if (t.header.empty()) throw InputError(path + ": empty file, expected a header row");
   return t;
 }
 
@@ -68,13 +72,17 @@ double parse_csv_number(const CsvTable& t, std::size_t row, int col) {
   char* end = nullptr;
   const double v = std::strtod(s.c_str(), &end);
   if (s.empty() || *end != '\0')
-    throw Error(t.path + ":" + std::to_string(t.row_lines[row]) + ": column '" + t.header[col] +
-                "': expected a number, got '" + s + "'");
+    throw InputError(t.path + ":" + std::to_string(t.row_lines[row]) + ": column '" +
+                     t.header[col] + "': expected a number, got '" + s + "'");
+  // strtod reads "nan", "inf" and overflows to inf: no column of ours holds one.
+  if (!std::isfinite(v))
+    throw InputError(t.path + ":" + std::to_string(t.row_lines[row]) + ": column '" +
+                     t.header[col] + "': expected a finite number, got '" + s + "'");
   return v;
 }
 
 CsvWriter::CsvWriter(const std::string& path, bool append)
-    : out_(path, append ? std::ios::app : std::ios::trunc) {
+    : path_(path), out_(path, append ? std::ios::app : std::ios::trunc) {
   if (!out_) throw Error(path + ": cannot open for writing");
   out_.precision(10);
 }
@@ -104,6 +112,11 @@ CsvWriter& CsvWriter::operator<<(const std::string& v) {
   out_ << v;
   return *this;
 }
+void CsvWriter::flush() {
+  out_.flush();
+  if (!out_) throw Error(path_ + ": cannot write (no space or a file-size limit?)");
+}
+
 void CsvWriter::end_row() {
   out_ << '\n';
   row_started_ = false;

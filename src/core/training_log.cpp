@@ -1,6 +1,7 @@
 #include "sacrwb/core/training_log.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -104,19 +105,33 @@ TrainingLog read_training_log(const std::string& path) {
 }
 
 void truncate_training_log(const std::string& path, std::int64_t episodes) {
-  std::ifstream in(path);
-  std::string line, kept;
-  bool header = true;
-  while (std::getline(in, line)) {
-    if (header) {
+  const std::string text = read_file(path);
+  // Keeps the header and rows 1..episodes, each whole: a row cut short by a kill (no newline,
+  // too few cells) or one past the checkpoint is dropped.
+  std::string kept;
+  std::size_t columns = 0;
+  std::int64_t next = 1;
+  std::size_t at = 0;
+  while (at < text.size()) {
+    const std::size_t eol = text.find('\n', at);
+    if (eol == std::string::npos) break;  // the last line was never finished
+    const std::string line = text.substr(at, eol - at);
+    at = eol + 1;
+    const std::size_t cells =
+        static_cast<std::size_t>(std::count(line.begin(), line.end(), ',')) + 1;
+    if (columns == 0) {
+      columns = cells;
       kept += line + "\n";
-      header = false;
       continue;
     }
-    const long long ep = std::atoll(line.c_str());
-    if (ep <= episodes) kept += line + "\n";  // rows are numbered from 1
+    std::int64_t ep = 0;
+    const auto [p, ec] = std::from_chars(line.data(), line.data() + line.size(), ep);
+    const bool whole =
+        ec == std::errc() && p != line.data() + line.size() && *p == ',' && cells == columns;
+    if (!whole || ep != next || ep > episodes) break;
+    kept += line + "\n";
+    ++next;
   }
-  in.close();
   write_text_atomically(path, kept);
 }
 

@@ -29,17 +29,19 @@ std::unique_ptr<agents::RiskPredictor> load_predictor(const std::string& run_dir
   if (!fs::exists(dir / kConfigFile))
     throw ConfigError("", "", "--run: " + run_dir + " is not a run directory (no config.toml)");
   TrainConfig cfg = load_train_config((dir / kConfigFile).string(), {});
-  if (!cfg.uses_risk()) throw Error(run_dir + ": variant no-risk has no risk predictor");
-  torch::serialize::InputArchive in;
-  load_archive(in, (dir / kCheckpointFile).string());
-  torch::serialize::InputArchive risk_in;
-  if (!in.try_read("risk", risk_in)) throw Error(run_dir + ": checkpoint has no risk predictor");
+  if (!cfg.uses_risk()) throw InputError(run_dir + ": variant no-risk has no risk predictor");
   auto p = std::make_unique<agents::RiskPredictor>(cfg.risk_for_variant(), cfg.risk_state_dim(), 0);
-  p->load(risk_in);
+  const std::string path = (dir / kCheckpointFile).string();
+  read_checkpoint(path, [&](torch::serialize::InputArchive& in) {
+    torch::serialize::InputArchive risk_in;
+    if (!in.try_read("risk", risk_in))
+      throw InputError(path + ": checkpoint has no risk predictor");
+    p->load(risk_in);
+  });
   if (p->replay().risk().size() == 0)
-    throw Error(run_dir +
-                ": the checkpoint holds no risk sequences (train with "
-                "train.save_replay = true)");
+    throw InputError(run_dir +
+                     ": the checkpoint holds no risk sequences (train with "
+                     "train.save_replay = true)");
   if (cfg_out) *cfg_out = cfg;
   return p;
 }
@@ -114,6 +116,8 @@ AttentionReport analyze_attention(const std::string& run_dir, std::int64_t sampl
 }
 
 SensitivityReport analyze_sensitivity(const std::string& run_dir, std::int64_t points) {
+  if (points < 2)
+    throw ConfigError("", "", "--points: " + std::to_string(points) + " is below 2 (a sweep)");
   TrainConfig cfg;
   auto p = load_predictor(run_dir, &cfg);
   const auto& buf = p->replay().risk();
@@ -255,24 +259,26 @@ RiskEvalReport analyze_risk_eval(const std::string& run_dir, const RiskEvalOptio
   if (o.branch_every < 1.0) throw ConfigError("", "", "--branch-every: must be at least 1");
   if (o.points < 2) throw ConfigError("", "", "--points: must be at least 2");
   TrainConfig cfg = load_train_config((dir / kConfigFile).string(), {});
-  if (!cfg.uses_risk()) throw Error(run_dir + ": variant no-risk has no risk predictor");
+  if (!cfg.uses_risk()) throw InputError(run_dir + ": variant no-risk has no risk predictor");
   if (cfg.algorithm != Algorithm::kSac)
-    throw Error(run_dir + ": risk-eval is for algorithm = \"sac\" runs (SAC-RWB)");
+    throw InputError(run_dir + ": risk-eval is for algorithm = \"sac\" runs (SAC-RWB)");
   // The labels' world: a stop in the box ends the vehicle as a collision (paper IV).
   cfg.scenario.world.mode = sim::WorldMode::kTraining;
   if (o.steps > 0) cfg.env.episode_steps = o.steps;
   // No decision shield: the predictor is judged on the policy it was trained with.
   cfg.env.shield.mode = env::ShieldMode::kOff;
 
-  torch::serialize::InputArchive in;
-  load_archive(in, (dir / kCheckpointFile).string());
-  std::unique_ptr<agents::Sac> sac = load_actor(in, run_dir, cfg);
   agents::RiskConfig rc = cfg.risk_for_variant();
   rc.buffer_size = 64;  // never trained here
   agents::RiskPredictor predictor(rc, cfg.risk_state_dim(), 0);
-  torch::serialize::InputArchive risk_in;
-  if (!in.try_read("risk", risk_in)) throw Error(run_dir + ": checkpoint has no risk predictor");
-  predictor.load_model(risk_in);
+  const std::string path = (dir / kCheckpointFile).string();
+  std::unique_ptr<agents::Sac> sac = read_checkpoint(path, [&](torch::serialize::InputArchive& in) {
+    torch::serialize::InputArchive risk_in;
+    if (!in.try_read("risk", risk_in))
+      throw InputError(path + ": checkpoint has no risk predictor");
+    predictor.load_model(risk_in);
+    return load_actor(in, run_dir, cfg);
+  });
 
   TrainingEnv main(cfg, sim::BackendKind::kBuiltin), branch(cfg, sim::BackendKind::kBuiltin);
   agents::TrajectoryLog log(rc.history, cfg.risk_state_dim());

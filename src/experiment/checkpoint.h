@@ -1,12 +1,15 @@
-// Run checkpoints (torch archives): written atomically (temp file, then rename), read with a
-// clear error, and the trained networks they hold.
+// Run checkpoints: a torch archive inside the checksummed container of core/checkpoint_file.h,
+// written atomically (a failed write keeps the previous file), read with every failure an
+// InputError naming the file, and the trained networks they hold.
 #pragma once
 
 #include <torch/torch.h>
 
 #include <memory>
 #include <string>
+#include <utility>
 
+#include "sacrwb/core/error.h"
 #include "sacrwb/experiment/train_config.h"
 
 namespace sacrwb::agents {
@@ -19,15 +22,46 @@ namespace sacrwb::experiment {
 inline constexpr const char* kCheckpointFile = "checkpoint.pt";
 inline constexpr const char* kConfigFile = "config.toml";
 inline constexpr const char* kMetricsFile = "metrics.csv";
-inline constexpr std::int64_t kCheckpointVersion = 1;
 
+// Throws Error naming the file when it cannot be written; the previous file is kept.
 void save_archive_atomically(torch::serialize::OutputArchive& archive, const std::string& path);
-// Throws Error naming the file when it is missing or not a sacrwb checkpoint.
+// Throws InputError naming the file when it is missing, fails the container's checks or is not
+// a torch archive.
 void load_archive(torch::serialize::InputArchive& archive, const std::string& path);
 
+// Loads `path` and hands its archive to read(archive); whatever read throws (an entry missing or
+// of the wrong shape, LibTorch's own errors) becomes an InputError naming the file. Returns
+// what read returns.
+template <typename Read>
+auto read_checkpoint(const std::string& path, Read&& read) {
+  torch::serialize::InputArchive in;
+  load_archive(in, path);
+  try {
+    return std::forward<Read>(read)(in);
+  } catch (const InputError&) {
+    throw;
+  } catch (const c10::Error& e) {
+    throw InputError(path + ": checkpoint does not hold what this run needs (" +
+                     std::string(e.what_without_backtrace()) + ")");
+  } catch (const std::exception& e) {
+    throw InputError(path + ": " + e.what());
+  }
+}
+
+// A training run's progress, saved with its networks.
+struct RunCounters {
+  std::int64_t episodes = 0;   // episodes done
+  std::int64_t env_steps = 0;  // environment steps done
+  double credit = 0.0;         // the outcome-credit carry-over (env/outcome_credit.h)
+  double wall_s = 0.0;         // training wall time so far
+};
+void write_run_counters(torch::serialize::OutputArchive& out, const RunCounters& c);
+// Throws Error unless the entries are there, of the right shape, and in range.
+RunCounters read_run_counters(torch::serialize::InputArchive& in);
+
 // The trained networks of a run's checkpoint (full or exported) for evaluation, with a replay
-// too small to matter. Throws Error naming run_dir when the checkpoint lacks them or does not
-// match the run's config.
+// too small to matter. Throws Error when the checkpoint lacks them or does not match the run's
+// config (call them inside read_checkpoint, which names the file).
 std::unique_ptr<agents::Dqn> load_q_network(torch::serialize::InputArchive& in,
                                             const std::string& run_dir, const TrainConfig& cfg);
 std::unique_ptr<agents::Sac> load_actor(torch::serialize::InputArchive& in,

@@ -179,26 +179,31 @@ std::unique_ptr<control::Controller> load_policy_controller(const std::string& r
                                                             const TrainConfig& cfg) {
   if (cfg.algorithm == Algorithm::kSafeSac && cfg.manager.policy == ManagerPolicy::kFixed)
     return std::make_unique<ManagerController>(nullptr, cfg);
-  torch::serialize::InputArchive in;
-  load_archive(in, (std::filesystem::path(run_dir) / kCheckpointFile).string());
-  if (cfg.algorithm == Algorithm::kWang)
-    return make_wang_controller(load_q_network(in, run_dir, cfg), cfg);
-  if (cfg.algorithm == Algorithm::kSafeSac)
-    return std::make_unique<ManagerController>(load_actor(in, run_dir, cfg), cfg);
-  // The risk shield needs the run's predictor, which only a full checkpoint holds.
-  std::unique_ptr<agents::RiskPredictor> risk;
-  if (cfg.env.shield.uses_risk() && cfg.uses_risk()) {
-    agents::RiskConfig rc = cfg.risk_for_variant();
-    rc.buffer_size = 64;  // the smallest: evaluation never trains it
-    risk = std::make_unique<agents::RiskPredictor>(rc, cfg.risk_state_dim(), 0);
-    torch::serialize::InputArchive risk_in;
-    if (!in.try_read("risk", risk_in))
-      throw Error(run_dir + ": shield.mode = \"" + env::to_string(cfg.env.shield.mode) +
-                  "\" needs the risk predictor, and this checkpoint has none (an exported "
-                  "policy? evaluate the training run)");
-    risk->load_model(risk_in);
-  }
-  return std::make_unique<SacPolicyController>(load_actor(in, run_dir, cfg), std::move(risk), cfg);
+  const std::string path = (std::filesystem::path(run_dir) / kCheckpointFile).string();
+  return read_checkpoint(path, [&](torch::serialize::InputArchive& in) {
+    std::unique_ptr<control::Controller> c;
+    if (cfg.algorithm == Algorithm::kWang) {
+      c = make_wang_controller(load_q_network(in, run_dir, cfg), cfg);
+    } else if (cfg.algorithm == Algorithm::kSafeSac) {
+      c = std::make_unique<ManagerController>(load_actor(in, run_dir, cfg), cfg);
+    } else {
+      // The risk shield needs the run's predictor, which only a full checkpoint holds.
+      std::unique_ptr<agents::RiskPredictor> risk;
+      if (cfg.env.shield.uses_risk() && cfg.uses_risk()) {
+        agents::RiskConfig rc = cfg.risk_for_variant();
+        rc.buffer_size = 64;  // the smallest: evaluation never trains it
+        risk = std::make_unique<agents::RiskPredictor>(rc, cfg.risk_state_dim(), 0);
+        torch::serialize::InputArchive risk_in;
+        if (!in.try_read("risk", risk_in))
+          throw InputError(run_dir + ": shield.mode = \"" + env::to_string(cfg.env.shield.mode) +
+                           "\" needs the risk predictor, and this checkpoint has none (an "
+                           "exported policy? evaluate the training run)");
+        risk->load_model(risk_in);
+      }
+      c = std::make_unique<SacPolicyController>(load_actor(in, run_dir, cfg), std::move(risk), cfg);
+    }
+    return c;
+  });
 }
 
 }  // namespace sacrwb::experiment

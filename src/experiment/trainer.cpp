@@ -14,8 +14,8 @@
 #include "branching.h"
 #include "checkpoint.h"
 #include "process_group.h"
+#include "sacrwb/agents/archive_io.h"
 #include "sacrwb/agents/risk.h"
-#include "sacrwb/agents/rng_state.h"
 #include "sacrwb/agents/sac.h"
 #include "sacrwb/core/bool_buffer.h"
 #include "sacrwb/core/error.h"
@@ -190,10 +190,12 @@ RunSetup open_run(const TrainOptions& o) {
   if (run.lead()) {
     try {
       if (o.resume) {
-        if (!fs::exists(config_file)) throw Error(config_file.string() + ": no run to resume");
+        if (!fs::exists(config_file)) throw InputError(config_file.string() + ": no run to resume");
         cfg = load_train_config(config_file.string(), o.overrides);
-        if (!fs::exists(run.checkpoint))
-          throw Error(run.checkpoint.string() + ": no checkpoint to resume from");
+        run.restore = fs::exists(run.checkpoint);
+        if (!run.restore && run.group)
+          throw InputError(run.checkpoint.string() + ": no checkpoint to resume from");
+        if (!run.restore && fs::exists(run.metrics)) truncate_training_log(run.metrics.string(), 0);
       } else {
         cfg = load_train_config(o.config_path, o.overrides);
         if (cfg.algorithm == Algorithm::kSafeSac && cfg.manager.policy == ManagerPolicy::kFixed)
@@ -202,7 +204,8 @@ RunSetup open_run(const TrainOptions& o) {
                             "RUN --set manager.policy=fixed`");
         if (o.seed) cfg.train.seed = *o.seed;
         if (fs::exists(run.checkpoint) || fs::exists(run.metrics))
-          throw Error(run.dir.string() + " already holds a run; use --resume or another --out");
+          throw InputError(run.dir.string() +
+                           " already holds a run; use --resume or another --out");
         fs::create_directories(run.dir);
         write_text_atomically(config_file.string(), config::to_toml(config::visitor_of(cfg)));
       }
@@ -218,9 +221,10 @@ RunSetup open_run(const TrainOptions& o) {
     const auto visit = config::visitor_of(cfg);
     config::load_toml_string(text, "rank 0's config", visit);
     cfg.validate();
+    run.restore = o.resume;
     if (o.resume && !fs::exists(run.checkpoint))
-      throw Error(run.checkpoint.string() + ": no checkpoint of rank " + std::to_string(run.rank) +
-                  " to resume from");
+      throw InputError(run.checkpoint.string() + ": no checkpoint of rank " +
+                       std::to_string(run.rank) + " to resume from");
   }
   if (o.threads) cfg.train.threads = *o.threads;
   cfg.scenario.world.mode = sim::WorldMode::kTraining;  // paper IV: a stop in the box conflicts
@@ -352,40 +356,39 @@ class SacTraining {
   // --resume: networks, replays, counters and random state from this rank's checkpoint.
   void restore() {
     const std::string path = run_.checkpoint.string();
-    torch::serialize::InputArchive in;
-    load_archive(in, path);
-    torch::serialize::InputArchive sac_in;
-    in.read("sac", sac_in);
-    sac_.load(sac_in);
-    if (risk_) {
-      torch::serialize::InputArchive risk_in;
-      if (!in.try_read("risk", risk_in))
-        throw Error(path + ": checkpoint has no risk predictor, but variant is " +
-                    std::string(to_string(cfg_.variant)));
-      risk_->load(risk_in);
-    }
-    torch::Tensor counters, state, rng;
-    in.read("counters", counters);
-    in.read("state", state);
-    in.read("explore_rng", rng);
-    first_episode_ = counters.data_ptr<std::int64_t>()[0];
-    env_steps_ = counters.data_ptr<std::int64_t>()[1];
-    credit_ = state.data_ptr<double>()[0];
-    wall_before_ = state.data_ptr<double>()[1];
-    explore_ = agents::rng_from_tensor(rng);
-    if (torch::Tensor branch_rng; in.try_read("branch_rng", branch_rng))
-      branch_rng_ = agents::rng_from_tensor(branch_rng);
-    // The predictor's dropout draws from LibTorch's global generator.
-    if (torch::Tensor torch_rng; in.try_read("torch_rng", torch_rng))
-      at::Generator(at::detail::getDefaultCPUGenerator()).set_state(torch_rng);
-    risk_trained_ = risk_ && risk_->replay().ready();
-    torch::Tensor ranks;
-    const std::int64_t saved_world =
-        in.try_read("ranks", ranks) ? ranks.data_ptr<std::int64_t>()[1] : 1;
-    if (saved_world != run_.world)
-      throw Error(path + ": the run was trained with " + std::to_string(saved_world) +
-                  " rank(s); resume it with the same world size, not " +
-                  std::to_string(run_.world));
+    read_checkpoint(path, [&](torch::serialize::InputArchive& in) {
+      torch::serialize::InputArchive sac_in;
+      in.read("sac", sac_in);
+      sac_.load(sac_in);
+      if (risk_) {
+        torch::serialize::InputArchive risk_in;
+        if (!in.try_read("risk", risk_in))
+          throw InputError(path + ": checkpoint has no risk predictor, but variant is " +
+                           std::string(to_string(cfg_.variant)));
+        risk_->load(risk_in);
+      }
+      const RunCounters c = read_run_counters(in);
+      first_episode_ = c.episodes;
+      env_steps_ = c.env_steps;
+      credit_ = c.credit;
+      wall_before_ = c.wall_s;
+      torch::Tensor rng;
+      in.read("explore_rng", rng);
+      explore_ = agents::rng_from_tensor(rng);
+      if (torch::Tensor branch_rng; in.try_read("branch_rng", branch_rng))
+        branch_rng_ = agents::rng_from_tensor(branch_rng);
+      // The predictor's dropout draws from LibTorch's global generator.
+      if (torch::Tensor torch_rng; in.try_read("torch_rng", torch_rng))
+        at::Generator(at::detail::getDefaultCPUGenerator()).set_state(torch_rng);
+      risk_trained_ = risk_ && risk_->replay().ready();
+      torch::Tensor ranks;
+      const std::int64_t saved_world =
+          in.try_read("ranks", ranks) ? agents::int64s(ranks, "ranks", 2)[1] : 1;
+      if (saved_world != run_.world)
+        throw InputError(path + ": the run was trained with " + std::to_string(saved_world) +
+                         " rank(s); resume it with the same world size, not " +
+                         std::to_string(run_.world));
+    });
   }
 
   // Data-parallel: every rank must be at the same episode, then starts from rank 0's networks.
@@ -431,15 +434,13 @@ class SacTraining {
   void save_checkpoint(std::int64_t episodes_done, double wall) {
     torch::serialize::OutputArchive out, sac_out;
     sac_.save(sac_out, cfg_.train.save_replay);
-    out.write("format", torch::tensor({kCheckpointVersion}, torch::kInt64));
     out.write("sac", sac_out);
     if (risk_) {
       torch::serialize::OutputArchive risk_out;
       risk_->save(risk_out, cfg_.train.save_replay);
       out.write("risk", risk_out);
     }
-    out.write("counters", torch::tensor({episodes_done, env_steps_}, torch::kInt64));
-    out.write("state", torch::tensor({credit_, wall}, torch::kFloat64));
+    write_run_counters(out, {episodes_done, env_steps_, credit_, wall});
     out.write("explore_rng", agents::rng_to_tensor(explore_));
     out.write("branch_rng", agents::rng_to_tensor(branch_rng_));
     out.write("torch_rng", at::detail::getDefaultCPUGenerator().get_state());
@@ -679,7 +680,7 @@ TrainSummary train(const TrainOptions& o) {
   }
 
   SacTraining training(run, o);
-  if (o.resume) {
+  if (run.restore) {
     training.restore();
     if (run.lead()) truncate_training_log(run.metrics.string(), training.first_episode());
   }

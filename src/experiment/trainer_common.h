@@ -83,6 +83,9 @@ struct RunSetup {
   bool lead() const { return rank == 0; }
   TrainConfig cfg;
   std::filesystem::path dir, checkpoint, metrics;
+  // --resume with a checkpoint: continue from it. A single-process run killed before its first
+  // checkpoint has none: it starts over from its saved config.
+  bool restore = false;
 };
 
 // Joins the process group (when distributed), then loads, checks and writes the run's config

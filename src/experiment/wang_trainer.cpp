@@ -9,8 +9,8 @@
 #include <numeric>
 
 #include "checkpoint.h"
+#include "sacrwb/agents/archive_io.h"
 #include "sacrwb/agents/dqn.h"
-#include "sacrwb/agents/rng_state.h"
 #include "sacrwb/control/human.h"
 #include "sacrwb/core/error.h"
 #include "sacrwb/core/progress_meter.h"
@@ -44,18 +44,17 @@ TrainSummary train_wang(const RunSetup& run, const TrainOptions& o) {
   agents::Dqn dqn(dim, 2, cfg.dqn, seed);
   std::int64_t first_episode = 0, env_steps = 0;
   double credit = 0.0, wall_before = 0.0;
-  if (o.resume) {
-    torch::serialize::InputArchive in, dqn_in;
-    load_archive(in, ckpt_path);
-    if (!in.try_read("dqn", dqn_in)) throw Error(ckpt_path + ": not a wang checkpoint");
-    dqn.load(dqn_in);
-    torch::Tensor counters, state;
-    in.read("counters", counters);
-    in.read("state", state);
-    first_episode = counters.data_ptr<std::int64_t>()[0];
-    env_steps = counters.data_ptr<std::int64_t>()[1];
-    credit = state.data_ptr<double>()[0];
-    wall_before = state.data_ptr<double>()[1];
+  if (run.restore) {
+    read_checkpoint(ckpt_path, [&](torch::serialize::InputArchive& in) {
+      torch::serialize::InputArchive dqn_in;
+      if (!in.try_read("dqn", dqn_in)) throw InputError(ckpt_path + ": not a wang checkpoint");
+      dqn.load(dqn_in);
+      const RunCounters c = read_run_counters(in);
+      first_episode = c.episodes;
+      env_steps = c.env_steps;
+      credit = c.credit;
+      wall_before = c.wall_s;
+    });
     truncate_training_log(run.metrics.string(), first_episode);
   }
   TrainingLogWriter log(run.metrics.string());
@@ -148,10 +147,8 @@ TrainSummary train_wang(const RunSetup& run, const TrainOptions& o) {
     if ((ep + 1) % cfg.train.checkpoint_every == 0 || ep + 1 == cfg.train.episodes) {
       torch::serialize::OutputArchive out, dqn_out;
       dqn.save(dqn_out, cfg.train.save_replay);
-      out.write("format", torch::tensor({kCheckpointVersion}, torch::kInt64));
       out.write("dqn", dqn_out);
-      out.write("counters", torch::tensor({ep + 1, env_steps}, torch::kInt64));
-      out.write("state", torch::tensor({credit, wall}, torch::kFloat64));
+      write_run_counters(out, {ep + 1, env_steps, credit, wall});
       save_archive_atomically(out, ckpt_path);
     }
     progress.update(ep + 1, "conflict " + std::to_string(rec.conflict_rate).substr(0, 5) +

@@ -811,30 +811,34 @@ std::vector<std::string> figure_inputs(const std::string& dir, const std::string
   throw Error("no figure named '" + name + "' (see docs/results-files.md)");
 }
 
-std::vector<std::string> make_figures(const std::string& dir, const std::string& figures_dir) {
+std::vector<FigureText> figure_texts(const std::string& dir) {
   const fs::path root(dir);
   std::error_code ec;
-  if (!fs::is_directory(root, ec)) throw Error(dir + ": not a directory");
-  struct Planned {
-    const FigureSpec* spec;
-    std::vector<fs::path> inputs;
-  };
-  std::vector<Planned> planned;
+  if (!fs::is_directory(root, ec)) throw InputError(dir + ": not a directory");
+  std::vector<FigureText> out;
   for (const auto& spec : figure_specs()) {
-    auto inputs = spec.inputs(root);
-    if (!inputs.empty()) planned.push_back({&spec, std::move(inputs)});
+    const auto inputs = spec.inputs(root);
+    if (inputs.empty()) continue;
+    const Figure f = spec.build(root, inputs);
+    out.push_back({spec.name, f.data, script(spec.name, root, inputs, f)});
   }
-  if (planned.empty()) return {};
+  return out;
+}
+
+std::vector<std::string> make_figures(const std::string& dir, const std::string& figures_dir) {
+  const fs::path root(dir);
+  const std::vector<FigureText> figures = figure_texts(dir);
+  if (figures.empty()) return {};
   const std::string gnuplot = gnuplot_path();
   const fs::path out_dir = figures_dir.empty() ? root / "figures" : fs::path(figures_dir);
+  std::error_code ec;
   fs::create_directories(out_dir, ec);
   if (ec) throw Error(out_dir.string() + ": cannot create the figures folder: " + ec.message());
   std::vector<std::string> made;
-  for (const auto& p : planned) {
-    const std::string& name = p.spec->name;
-    const Figure f = p.spec->build(root, p.inputs);
+  for (const auto& f : figures) {
+    const std::string& name = f.name;
     write_text(out_dir / (name + ".dat"), f.data);
-    write_text(out_dir / (name + ".gp"), script(name, root, p.inputs, f));
+    write_text(out_dir / (name + ".gp"), f.script);
     const subprocess::Output r = run_gnuplot(gnuplot, {name + ".gp"}, out_dir.string());
     if (r.exit_code != 0)
       throw Error("gnuplot failed on " + (out_dir / (name + ".gp")).string() + " (exit " +

@@ -296,7 +296,8 @@ std::string configs_html(const fs::path& dir, ResultKind kind) {
   return h;
 }
 
-std::string section_html(const std::string& dir_text, bool save, TempDir& temp, std::size_t index) {
+std::string section_html(const std::string& dir_text, const ReportOptions& options, TempDir& temp,
+                         std::size_t index) {
   const fs::path dir(dir_text);
   const ResultKind kind = result_kind(dir_text);
   std::ostringstream h;
@@ -307,7 +308,7 @@ std::string section_html(const std::string& dir_text, bool save, TempDir& temp, 
   if (is_file(dir / "table.csv")) {
     h << "<h3>Results (table.csv)</h3>\n" << csv_table_html(read_csv((dir / "table.csv").string()));
   }
-  h << figures_html(dir, save, temp, index);
+  if (options.with_figures) h << figures_html(dir, options.save_figures, temp, index);
   h << configs_html(dir, kind);
   h << "</section>\n";
   return h.str();
@@ -436,7 +437,7 @@ std::string render_report(const ReportOptions& options) {
       << to_string(result_kind(options.dirs[i])) << ")</li>\n";
   h << "<li><a href=\"#software\">software versions</a></li>\n</ul>\n";
   for (std::size_t i = 0; i < options.dirs.size(); ++i)
-    h << section_html(options.dirs[i], options.save_figures, temp, i);
+    h << section_html(options.dirs[i], options, temp, i);
   h << versions_html(options.software_versions) << "</body>\n</html>\n";
   return h.str();
 }

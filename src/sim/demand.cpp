@@ -46,7 +46,7 @@ DemandProfile DemandProfile::from_config(const DemandConfig& cfg) {
     p.max_vph_ = p.flows_[1];
   } else {
     try {
-      p = from_csv(name);
+      p = from_csv_table(read_csv(name));
     } catch (const ConfigError&) {
       throw;
     } catch (const Error& e) {
@@ -60,10 +60,10 @@ DemandProfile DemandProfile::from_config(const DemandConfig& cfg) {
   return p;
 }
 
-DemandProfile DemandProfile::from_csv(const std::string& name) {
+DemandProfile DemandProfile::from_csv_table(const CsvTable& t) {
+  const std::string& name = t.path;
   DemandProfile p;
   {
-    const CsvTable t = read_csv(name);
     const int tc = t.column("time_s");
     if (tc < 0) throw Error(name + ": missing column 'time_s' (header: time_s,S_GS,S_GL,...)");
     std::vector<int> movement_of_col(t.header.size(), -1);

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include "sacrwb/core/csv.h"
 #include "sacrwb/core/error.h"
@@ -98,6 +99,20 @@ TEST(TrainingLog, OlderFilesReadWithTheirColumnsAndBadCellsNameTheLine) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find(":3:"), std::string::npos) << e.what();
   }
+}
+
+// A kill can stop a row half-written; resuming from the checkpoint of episode 2 keeps rows 1
+// and 2 whole and nothing of the rest, even when a cut row starts with a small number.
+TEST(TrainingLog, TruncateKeepsWholeRowsUpToTheCheckpoint) {
+  const fs::path path = temp_file("cut.csv");
+  std::ofstream(path) << "episode,env_steps,wall_s\n1,60,0.5\n2,120,1.0\n3,180,1.5\n1";
+  truncate_training_log(path.string(), 2);
+  std::ifstream in(path);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(text, "episode,env_steps,wall_s\n1,60,0.5\n2,120,1.0\n");
+  std::ofstream(path, std::ios::trunc) << "episode,env_steps,wall_s\n1,60,0.5\n2,12";
+  truncate_training_log(path.string(), 2);
+  EXPECT_EQ(read_csv(path.string()).rows.size(), 1u);
 }
 
 }  // namespace

@@ -16,6 +16,7 @@
 #include <sstream>
 #include <thread>
 
+#include "checkpoint.h"
 #include "process_group.h"
 #include "sacrwb/core/csv.h"
 #include "sacrwb/core/error.h"
@@ -119,7 +120,7 @@ std::vector<std::pair<std::string, torch::Tensor>> tensors(const std::string& pa
                                                            const std::string& outer,
                                                            const std::vector<std::string>& keys) {
   torch::serialize::InputArchive in, sub;
-  in.load_from(path);
+  load_archive(in, path);
   in.read(outer, sub);
   std::vector<std::pair<std::string, torch::Tensor>> out;
   for (const auto& k : keys) {
@@ -135,7 +136,7 @@ std::vector<std::pair<std::string, torch::Tensor>> learned_parameters(const std:
   auto r = tensors(ckpt, "risk", {"model"});
   p.insert(p.end(), r.begin(), r.end());
   torch::serialize::InputArchive in, sac;
-  in.load_from(ckpt);
+  load_archive(in, ckpt);
   in.read("sac", sac);
   torch::Tensor log_alpha;
   sac.read("log_alpha", log_alpha);
@@ -170,8 +171,8 @@ TEST(Distributed, TwoRanksOnDifferentDataEndWithBitIdenticalParametersAndResume)
   expect_bit_identical(r0, r1);
   // ... although the ranks saw different traffic: their replays differ.
   torch::serialize::InputArchive a, b, sa, sb, ra, rb;
-  a.load_from(r0);
-  b.load_from(r1);
+  load_archive(a, r0);
+  load_archive(b, r1);
   a.read("sac", sa);
   b.read("sac", sb);
   sa.read("replay", ra);

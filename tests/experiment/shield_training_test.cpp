@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "checkpoint.h"
 #include "sacrwb/core/csv.h"
 #include "sacrwb/core/error.h"
 #include "sacrwb/experiment/evaluate.h"
@@ -45,7 +46,7 @@ std::string train_run(const std::string& name, const std::vector<std::string>& o
 // Every tensor of a checkpoint's networks, flattened into one.
 torch::Tensor weights(const std::string& dir) {
   torch::serialize::InputArchive in, sac, actor, critic;
-  in.load_from(dir + "/checkpoint.pt");
+  load_archive(in, dir + "/checkpoint.pt");
   in.read("sac", sac);
   std::vector<torch::Tensor> all;
   for (const char* k : {"actor", "critic"}) {

@@ -95,5 +95,23 @@ TEST(Demand, CsvErrorsNameFileAndLine) {
   EXPECT_THROW(DemandProfile::from_config(cfg), Error);
 }
 
+// strtod reads nan, inf and overflowing numbers; none is a flow or a time. Each is a
+// ConfigError (the CLI's exit 2) naming the file, line and column.
+TEST(Demand, CsvRejectsNonFiniteNumbers) {
+  DemandConfig cfg;
+  for (const char* text :
+       {"time_s,N_GS\n0,nan\n", "time_s,N_GS\n0,-nan\n", "time_s,N_GS\n0,inf\n",
+        "time_s,N_GS\n0,1e999\n", "time_s,N_GS\n0,10\ninf,20\n", "time_s,N_GS\n0,10\nnan,20\n",
+        "time_s,N_GS\n0,10\n-5,20\n", "time_s,N_GS\n0,10\n1e400,20\n"}) {
+    cfg.profile = write_temp("nonfinite.csv", text);
+    try {
+      DemandProfile::from_config(cfg);
+      ADD_FAILURE() << "accepted " << text;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("nonfinite.csv:"), std::string::npos) << e.what();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace sacrwb::sim

@@ -18,10 +18,12 @@ struct CsvTable {
 };
 
 // Reads a CSV file with a header row; blank lines and lines starting with '#' are skipped.
-// Throws Error naming the file and line on ragged rows or a missing file.
+// Throws InputError naming the file and line on ragged rows or a missing file.
 CsvTable read_csv(const std::string& path);
+// The same from text already read; `path` names it in errors.
+CsvTable parse_csv(const std::string& text, const std::string& path);
 
-// Parses a double, throwing Error "FILE:LINE: column 'c': ..." when it is not a number.
+// Parses a finite double, throwing InputError "FILE:LINE: column 'c': ..." otherwise.
 double parse_csv_number(const CsvTable& t, std::size_t row, int col);
 
 class CsvWriter {
@@ -36,10 +38,12 @@ class CsvWriter {
   CsvWriter& operator<<(const std::string& v);
   CsvWriter& operator<<(const char* v) { return *this << std::string(v); }
   void end_row();
-  void flush() { out_.flush(); }
+  // Throws Error naming the file when a write failed (a full disk, a file-size limit).
+  void flush();
 
  private:
   void sep();
+  std::string path_;
   std::ofstream out_;
   bool row_started_ = false;
 };

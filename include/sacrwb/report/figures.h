@@ -17,6 +17,13 @@ std::vector<std::string> available_figures(const std::string& dir);
 // Error for a name not in the figure table.
 std::vector<std::string> figure_inputs(const std::string& dir, const std::string& name);
 
+// What make_figures writes for each available figure (NAME.dat, NAME.gp), built from the
+// result files alone, without gnuplot. Throws Error naming the file on malformed input.
+struct FigureText {
+  std::string name, data, script;
+};
+std::vector<FigureText> figure_texts(const std::string& dir);
+
 // Writes FIGURES/NAME.gp, NAME.dat, NAME.png and NAME.svg for every available figure, where
 // FIGURES is `figures_dir`, or DIR/figures when it is empty; returns the names made. Throws
 // Error naming the file on malformed input, when gnuplot is not on PATH, and with gnuplot's

@@ -25,6 +25,8 @@ struct ReportOptions {
   // false: figures missing from DIR/figures are made in a temporary folder, leaving DIR as it
   // is (for read-only or shared results).
   bool save_figures = true;
+  // false: no figures (and no gnuplot needed): tables, summaries and configs only.
+  bool with_figures = true;
   // "name: version" lines shown after sacrwb's own version and before gnuplot's (the CLI
   // passes experiment::software_versions(): LibTorch, the compiler, the BLAS).
   std::string software_versions;

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "sacrwb/core/csv.h"
 #include "sacrwb/core/rng.h"
 #include "sacrwb/sim/config.h"
 #include "sacrwb/sim/layout.h"
@@ -24,6 +25,9 @@ class DemandProfile {
   // Builds the profile named by cfg.profile: a preset name or the path of a CSV file.
   static DemandProfile from_config(const DemandConfig& cfg);
   static DemandProfile constant(double controlled_vph, double right_vph = 0.0);
+  // The profile of a demand CSV already read (docs/adding-a-scenario.md); throws Error naming
+  // the table's file, line and column.
+  static DemandProfile from_csv_table(const CsvTable& table);
 
   double rate_vph(MovementId m, double t_s) const;
   double max_rate_vph(MovementId m) const { return max_vph_[m]; }
@@ -32,7 +36,6 @@ class DemandProfile {
   const std::string& name() const { return name_; }
 
  private:
-  static DemandProfile from_csv(const std::string& path);
   enum class Kind { kPiecewise, kRamp };
   Kind kind_ = Kind::kPiecewise;
   std::string name_;
