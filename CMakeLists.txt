@@ -27,6 +27,9 @@ if(SACRWB_WITH_SUMO AND NOT SACRWB_SUMO_FOUND)
 endif()
 set(SACRWB_SANITIZE "" CACHE STRING "Sanitizers to enable, e.g. address,undefined")
 option(SACRWB_WERROR "Treat compiler warnings as errors (the test script and CI turn it on)" OFF)
+# libFuzzer harnesses (fuzz/, docs/checkpoints.md): clang only; every target is then built with
+# coverage instrumentation for the fuzzer (scripts/sanitize.sh, scripts/fuzz.sh).
+option(SACRWB_FUZZ "Build the libFuzzer harnesses of fuzz/ (needs clang)" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -41,9 +44,16 @@ if(SACRWB_WERROR)
   target_compile_options(sacrwb_options INTERFACE -Werror)
 endif()
 if(SACRWB_SANITIZE)
+  # Every report is an error: a sanitizer finding fails the test or stops the fuzzer.
   target_compile_options(sacrwb_options INTERFACE -fsanitize=${SACRWB_SANITIZE}
-                         -fno-omit-frame-pointer)
+                         -fno-sanitize-recover=all -fno-omit-frame-pointer)
   target_link_options(sacrwb_options INTERFACE -fsanitize=${SACRWB_SANITIZE})
+endif()
+if(SACRWB_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SACRWB_FUZZ needs clang: configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  target_compile_options(sacrwb_options INTERFACE -fsanitize=fuzzer-no-link)
 endif()
 
 # LibTorch (Debian libtorch-dev); imported here so tests and benchmarks see its targets.
@@ -55,4 +65,8 @@ if(SACRWB_BUILD_TESTS)
 endif()
 if(SACRWB_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(SACRWB_FUZZ)
+  enable_testing()
+  add_subdirectory(fuzz)
 endif()

@@ -12,6 +12,7 @@ packages=(
   sumo                                # second backend (libsumo) and netconvert
   gnuplot-nox                         # figures
   chromium                            # browser test of the replay page
+  clang libclang-rt-14-dev llvm       # sanitizer build and libFuzzer (scripts/sanitize.sh)
 )
 
 missing=()

@@ -1,7 +1,13 @@
 #!/usr/bin/env bash
-# Sets up the machine, builds, and runs the whole test suite (the README's second command).
+# Sets up the machine, builds, and runs the whole test suite (the README's second command);
+# then, given no arguments, the unit tests again under AddressSanitizer + UndefinedBehavior-
+# Sanitizer with every fuzzer's short run (scripts/sanitize.sh -LE slow, docs/checkpoints.md).
+# Arguments go to ctest and skip the sanitizer pass; SACRWB_SANITIZE=0 skips it too.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 bash scripts/build.sh
 ctest --test-dir build --output-on-failure --parallel "${SACRWB_JOBS:-2}" "$@"
+if [ "$#" -eq 0 ] && [ "${SACRWB_SANITIZE:-1}" != 0 ]; then
+  bash scripts/sanitize.sh -LE slow
+fi

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -95,9 +96,17 @@ TrainingLog read_training_log(const std::string& path) {
         if (!empty) member = parse_csv_number(t, row, col);
       } else {
         if (empty)
-          throw Error(path + ":" + std::to_string(t.row_lines[row]) + ": column '" + name +
-                      "' is empty");
-        member = static_cast<T>(parse_csv_number(t, row, col));
+          throw InputError(path + ":" + std::to_string(t.row_lines[row]) + ": column '" + name +
+                           "' is empty");
+        const double v = parse_csv_number(t, row, col);
+        if constexpr (std::is_integral_v<T>) {
+          // Counts: whole and within range (a cast of anything else is undefined).
+          if (v != std::floor(v) || !(std::fabs(v) < 9.2e18))
+            throw InputError(path + ":" + std::to_string(t.row_lines[row]) + ": column '" + name +
+                             "': expected a whole count, got " +
+                             t.rows[row][static_cast<std::size_t>(col)]);
+        }
+        member = static_cast<T>(v);
       }
     });
   }
@@ -106,17 +115,21 @@ TrainingLog read_training_log(const std::string& path) {
 
 void truncate_training_log(const std::string& path, std::int64_t episodes) {
   const std::string text = read_file(path);
-  // Keeps the header and rows 1..episodes, each whole: a row cut short by a kill (no newline,
-  // too few cells) or one past the checkpoint is dropped.
+  // Keeps what read_csv skips, the header, and rows 1..episodes, each whole: a row cut short by
+  // a kill (no newline, too few cells) or one past the checkpoint is dropped.
   std::string kept;
-  std::size_t columns = 0;
+  std::size_t columns = 0;  // 0: no header yet
   std::int64_t next = 1;
-  std::size_t at = 0;
-  while (at < text.size()) {
-    const std::size_t eol = text.find('\n', at);
-    if (eol == std::string::npos) break;  // the last line was never finished
+  for (std::size_t at = 0; at < text.size();) {
+    std::size_t eol = text.find('\n', at);
+    const bool whole_line = eol != std::string::npos;
+    if (!whole_line) eol = text.size();
     const std::string line = text.substr(at, eol - at);
     at = eol + 1;
+    if (line.empty() || line[0] == '#' || line.find_first_not_of(" \t\r,") == std::string::npos) {
+      kept += line + "\n";
+      continue;
+    }
     const std::size_t cells =
         static_cast<std::size_t>(std::count(line.begin(), line.end(), ',')) + 1;
     if (columns == 0) {
@@ -126,9 +139,9 @@ void truncate_training_log(const std::string& path, std::int64_t episodes) {
     }
     std::int64_t ep = 0;
     const auto [p, ec] = std::from_chars(line.data(), line.data() + line.size(), ep);
-    const bool whole =
-        ec == std::errc() && p != line.data() + line.size() && *p == ',' && cells == columns;
-    if (!whole || ep != next || ep > episodes) break;
+    const bool whole_row = whole_line && ec == std::errc() && p != line.data() + line.size() &&
+                           *p == ',' && cells == columns;
+    if (!whole_row || ep != next || ep > episodes) break;
     kept += line + "\n";
     ++next;
   }

@@ -27,12 +27,18 @@ void save_archive_atomically(torch::serialize::OutputArchive& archive, const std
 }
 
 void load_archive(torch::serialize::InputArchive& archive, const std::string& path) {
-  const std::string payload = read_checkpoint_file(path);
+  load_archive_payload(archive, read_checkpoint_file(path), path);
+}
+
+void load_archive_payload(torch::serialize::InputArchive& archive, const std::string& payload,
+                          const std::string& path) {
   try {
     archive.load_from(payload.data(), payload.size());
   } catch (const c10::Error& e) {
     throw InputError(path + ": not a readable sacrwb checkpoint (" +
                      std::string(e.what_without_backtrace()) + ")");
+  } catch (const std::exception& e) {  // LibTorch's unpickler also throws std::out_of_range
+    throw InputError(path + ": not a readable sacrwb checkpoint (" + std::string(e.what()) + ")");
   }
 }
 

@@ -28,14 +28,14 @@ void save_archive_atomically(torch::serialize::OutputArchive& archive, const std
 // Throws InputError naming the file when it is missing, fails the container's checks or is not
 // a torch archive.
 void load_archive(torch::serialize::InputArchive& archive, const std::string& path);
+// The same from a payload already unpacked (core/checkpoint_file.h); `path` names it in errors.
+void load_archive_payload(torch::serialize::InputArchive& archive, const std::string& payload,
+                          const std::string& path);
 
-// Loads `path` and hands its archive to read(archive); whatever read throws (an entry missing or
-// of the wrong shape, LibTorch's own errors) becomes an InputError naming the file. Returns
-// what read returns.
+// read(archive), with whatever it throws (an entry missing or of the wrong shape, LibTorch's own
+// errors) turned into an InputError naming `path`. Returns what read returns.
 template <typename Read>
-auto read_checkpoint(const std::string& path, Read&& read) {
-  torch::serialize::InputArchive in;
-  load_archive(in, path);
+auto read_entries(torch::serialize::InputArchive& in, const std::string& path, Read&& read) {
   try {
     return std::forward<Read>(read)(in);
   } catch (const InputError&) {
@@ -46,6 +46,14 @@ auto read_checkpoint(const std::string& path, Read&& read) {
   } catch (const std::exception& e) {
     throw InputError(path + ": " + e.what());
   }
+}
+
+// Loads `path` and reads it with read_entries.
+template <typename Read>
+auto read_checkpoint(const std::string& path, Read&& read) {
+  torch::serialize::InputArchive in;
+  load_archive(in, path);
+  return read_entries(in, path, std::forward<Read>(read));
 }
 
 // A training run's progress, saved with its networks.

@@ -89,7 +89,8 @@ std::vector<fs::path> csv_files_in(const fs::path& dir) {
 // A numeric column found by header name; empty fields ("not applicable") become NaN.
 std::vector<double> numeric_column(const CsvTable& t, const std::string& name) {
   const int c = t.column(name);
-  if (c < 0) throw Error(t.path + ": no column '" + name + "' (expected by docs/results-files.md)");
+  if (c < 0)
+    throw InputError(t.path + ": no column '" + name + "' (expected by docs/results-files.md)");
   std::vector<double> out;
   out.reserve(t.rows.size());
   for (std::size_t r = 0; r < t.rows.size(); ++r)
@@ -99,7 +100,8 @@ std::vector<double> numeric_column(const CsvTable& t, const std::string& name) {
 
 std::vector<std::string> text_column(const CsvTable& t, const std::string& name) {
   const int c = t.column(name);
-  if (c < 0) throw Error(t.path + ": no column '" + name + "' (expected by docs/results-files.md)");
+  if (c < 0)
+    throw InputError(t.path + ": no column '" + name + "' (expected by docs/results-files.md)");
   std::vector<std::string> out;
   for (const auto& row : t.rows) out.push_back(row[c]);
   return out;
@@ -108,7 +110,7 @@ std::vector<std::string> text_column(const CsvTable& t, const std::string& name)
 // A headerless N x M matrix of numbers (the attention files).
 std::vector<std::vector<double>> read_matrix(const fs::path& path) {
   std::ifstream in(path);
-  if (!in) throw Error(path.string() + ": cannot open file");
+  if (!in) throw InputError(path.string() + ": cannot open file");
   std::vector<std::vector<double>> rows;
   std::string line;
   int lineno = 0;
@@ -122,18 +124,19 @@ std::vector<std::vector<double>> read_matrix(const fs::path& path) {
       char* end = nullptr;
       const double v = std::strtod(cell.c_str(), &end);
       while (*end == ' ' || *end == '\t' || *end == '\r') ++end;
-      if (end == cell.c_str() || *end != '\0')
-        throw Error(path.string() + ":" + std::to_string(lineno) + ": expected a number, got '" +
-                    cell + "'");
+      // -inf is a masked key in the attention files; nan is no number at all.
+      if (end == cell.c_str() || *end != '\0' || std::isnan(v))
+        throw InputError(path.string() + ":" + std::to_string(lineno) +
+                         ": expected a number, got '" + cell + "'");
       row.push_back(v);
     }
     if (!rows.empty() && row.size() != rows.front().size())
-      throw Error(path.string() + ":" + std::to_string(lineno) + ": expected " +
-                  std::to_string(rows.front().size()) + " columns, got " +
-                  std::to_string(row.size()));
+      throw InputError(path.string() + ":" + std::to_string(lineno) + ": expected " +
+                       std::to_string(rows.front().size()) + " columns, got " +
+                       std::to_string(row.size()));
     rows.push_back(std::move(row));
   }
-  if (rows.empty()) throw Error(path.string() + ": empty matrix");
+  if (rows.empty()) throw InputError(path.string() + ": empty matrix");
   return rows;
 }
 
@@ -316,7 +319,7 @@ Figure training_figure(const fs::path& dir, const std::vector<fs::path>& inputs,
     const TrainingLog log = read_training_log(inputs.front().string());
     for (const std::string& c : {key, std::string("episode")})
       if (!log.has(c))
-        throw Error(log.path + ": no column '" + c + "' (expected by docs/results-files.md)");
+        throw InputError(log.path + ": no column '" + c + "' (expected by docs/results-files.md)");
     std::vector<double> episode, v;
     for (const EpisodeRecord& e : log.episodes) {
       episode.push_back(static_cast<double>(e.episode));

@@ -50,7 +50,7 @@ bool is_dir(const fs::path& p) {
 
 std::string read_file(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path.string() + ": cannot open file");
+  if (!in) throw InputError(path.string() + ": cannot open file");
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
@@ -314,7 +314,8 @@ std::string section_html(const std::string& dir_text, const ReportOptions& optio
   return h.str();
 }
 
-std::string versions_html(const std::string& software) {
+// gnuplot's version only when it made the figures.
+std::string versions_html(const std::string& software, bool with_gnuplot) {
   std::vector<std::pair<std::string, std::string>> rows{{"sacrwb", kVersion}};
   std::stringstream lines(software);
   std::string line;
@@ -323,10 +324,12 @@ std::string versions_html(const std::string& software) {
     if (colon != std::string::npos)
       rows.emplace_back(line.substr(0, colon), line.substr(colon + 2));
   }
-  try {
-    rows.emplace_back("gnuplot", gnuplot_version());
-  } catch (const Error&) {
-    rows.emplace_back("gnuplot", "not found on PATH");
+  if (with_gnuplot) {
+    try {
+      rows.emplace_back("gnuplot", gnuplot_version());
+    } catch (const Error&) {
+      rows.emplace_back("gnuplot", "not found on PATH");
+    }
   }
   std::string h = "<section id=\"software\">\n<h2>Software</h2>\n<table>\n<tbody>\n";
   for (const auto& [k, v] : rows)
@@ -438,7 +441,7 @@ std::string render_report(const ReportOptions& options) {
   h << "<li><a href=\"#software\">software versions</a></li>\n</ul>\n";
   for (std::size_t i = 0; i < options.dirs.size(); ++i)
     h << section_html(options.dirs[i], options, temp, i);
-  h << versions_html(options.software_versions) << "</body>\n</html>\n";
+  h << versions_html(options.software_versions, options.with_figures) << "</body>\n</html>\n";
   return h.str();
 }
 

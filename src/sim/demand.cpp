@@ -65,31 +65,32 @@ DemandProfile DemandProfile::from_csv_table(const CsvTable& t) {
   DemandProfile p;
   {
     const int tc = t.column("time_s");
-    if (tc < 0) throw Error(name + ": missing column 'time_s' (header: time_s,S_GS,S_GL,...)");
+    if (tc < 0) throw InputError(name + ": missing column 'time_s' (header: time_s,S_GS,S_GL,...)");
     std::vector<int> movement_of_col(t.header.size(), -1);
     for (std::size_t c = 0; c < t.header.size(); ++c) {
       if (static_cast<int>(c) == tc) continue;
       movement_of_col[c] = parse_movement(t.header[c]);
       if (movement_of_col[c] < 0)
-        throw Error(name + ": unknown column '" + t.header[c] +
-                    "'; movements are N_GS, N_GL, E_GS, E_GL, S_GS, S_GL, W_GS, W_GL, N_GR, "
-                    "E_GR, S_GR, W_GR");
+        throw InputError(name + ": unknown column '" + t.header[c] +
+                         "'; movements are N_GS, N_GL, E_GS, E_GL, S_GS, S_GL, W_GS, W_GL, N_GR, "
+                         "E_GR, S_GR, W_GR");
     }
-    if (t.rows.empty()) throw Error(name + ": no rows");
+    if (t.rows.empty()) throw InputError(name + ": no rows");
     for (std::size_t r = 0; r < t.rows.size(); ++r) {
       const double time = parse_csv_number(t, r, tc);
       if (r == 0 && time != 0.0)
-        throw Error(name + ":" + std::to_string(t.row_lines[r]) +
-                    ": the first row must start at time_s = 0");
+        throw InputError(name + ":" + std::to_string(t.row_lines[r]) +
+                         ": the first row must start at time_s = 0");
       if (r > 0 && time <= p.times_.back())
-        throw Error(name + ":" + std::to_string(t.row_lines[r]) + ": time_s must increase");
+        throw InputError(name + ":" + std::to_string(t.row_lines[r]) + ": time_s must increase");
       std::array<double, kNumMovements> f{};
       for (std::size_t c = 0; c < t.header.size(); ++c) {
         if (movement_of_col[c] < 0) continue;
         const double v = parse_csv_number(t, r, static_cast<int>(c));
         if (v < 0 || v > 3600)
-          throw Error(name + ":" + std::to_string(t.row_lines[r]) + ": column '" + t.header[c] +
-                      "': flow " + std::to_string(v) + " is outside [0, 3600] veh/h");
+          throw InputError(name + ":" + std::to_string(t.row_lines[r]) + ": column '" +
+                           t.header[c] + "': flow " + std::to_string(v) +
+                           " is outside [0, 3600] veh/h");
         f[movement_of_col[c]] = v;
       }
       p.times_.push_back(time);
@@ -111,6 +112,12 @@ double DemandProfile::rate_vph(MovementId m, double t) const {
   const std::size_t i =
       it == times_.begin() ? 0 : static_cast<std::size_t>(it - times_.begin()) - 1;
   return flows_[i][m];
+}
+
+double DemandProfile::segment_end_s(double t) const {
+  if (kind_ != Kind::kPiecewise) return std::numeric_limits<double>::infinity();
+  const auto it = std::upper_bound(times_.begin(), times_.end(), t);
+  return it == times_.end() ? std::numeric_limits<double>::infinity() : *it;
 }
 
 double DemandProfile::mean_total_vph(double horizon_s) const {
@@ -138,8 +145,29 @@ void DemandGenerator::draw_next(MovementId m) {
     next_s_[m] = std::numeric_limits<double>::infinity();
     return;
   }
-  // Thinning: candidates at the maximum rate, each kept with probability rate(t) / max.
   double t = next_s_[m];
+  if (profile_->piecewise()) {
+    // Row by row at the row's own rate; a draw past the row's end restarts at the next row
+    // (the process is memoryless), so a row of zero or tiny flow costs one draw, not millions
+    // of rejected candidates. With one row this is the same draw as thinning at the maximum.
+    for (;;) {
+      const double rate = profile_->rate_vph(m, t) / units::kSecondsPerHour;
+      const double end = profile_->segment_end_s(t);
+      if (rate > 0) {
+        const double next = t + rng_[m].exponential() / rate;
+        if (next < end) {
+          next_s_[m] = next;
+          return;
+        }
+      }
+      if (!std::isfinite(end)) {
+        next_s_[m] = std::numeric_limits<double>::infinity();
+        return;
+      }
+      t = end;
+    }
+  }
+  // Ramp: thinning, candidates at the maximum rate, each kept with probability rate(t) / max.
   for (;;) {
     t += rng_[m].exponential() / lmax;
     const double keep = profile_->rate_vph(m, t) / units::kSecondsPerHour / lmax;

@@ -17,6 +17,7 @@
 #include <thread>
 #include <vector>
 
+#include "experiment/run_dirs.h"
 #include "sacrwb/core/checkpoint_file.h"
 #include "sacrwb/core/csv.h"
 #include "sacrwb/core/error.h"
@@ -24,6 +25,7 @@
 namespace {
 
 namespace fs = std::filesystem;
+using sacrwb::experiment::test_runs::deterministic_rows;
 using Clock = std::chrono::steady_clock;
 
 std::string scratch(const std::string& name) {
@@ -79,19 +81,6 @@ std::vector<std::string> continue_args(const std::string& dir, const std::string
   if (!fs::exists(dir + "/config.toml"))
     return {"train", "--config", config, "--out", dir, "--quiet"};
   return {"train", "--resume", "--out", dir, "--quiet"};
-}
-
-// metrics.csv without its wall-clock columns.
-std::vector<std::string> deterministic_rows(const std::string& dir) {
-  const sacrwb::CsvTable t = sacrwb::read_csv(dir + "/metrics.csv");
-  std::vector<std::string> rows;
-  for (const auto& r : t.rows) {
-    std::string s;
-    for (std::size_t c = 0; c < r.size(); ++c)
-      if (t.header[c] != "wall_s" && t.header[c] != "steps_per_s") s += r[c] + ",";
-    rows.push_back(s);
-  }
-  return rows;
 }
 
 // The exported policy: its bytes are the same for the same weights (no wall time in it).

@@ -19,7 +19,6 @@ using sim::movement_id;
 using sim::Turn;
 
 constexpr double kAccMax_mps2 = 3.0;  // EnvConfig::reward.acc_max_mps2 (paper)
-constexpr double kFullThrottle_mps2 = kAccMax_mps2;
 const sim::MovementId kSouthStraight = movement_id(Approach::kSouth, Turn::kStraight);
 const sim::MovementId kWestStraight = movement_id(Approach::kWest, Turn::kStraight);
 

@@ -95,6 +95,22 @@ TEST(Demand, CsvErrorsNameFileAndLine) {
   EXPECT_THROW(DemandProfile::from_config(cfg), Error);
 }
 
+// A row of zero flow then one that starts late: the first arrival comes after it, drawn at
+// once (thinning at the maximum rate would reject about 10^9 candidates first).
+TEST(Demand, LongZeroFlowRowsCostOneDraw) {
+  DemandConfig cfg;
+  cfg.profile = write_temp("late.csv", "time_s,N_GS\n0,0\n1e9,3600\n");
+  const DemandProfile p = DemandProfile::from_config(cfg);
+  DemandGenerator g(&p, 3);
+  std::vector<DemandGenerator::Arrival> out;
+  g.generate(1e9 - 1, out);
+  EXPECT_TRUE(out.empty());
+  g.generate(1e9 + 3600, out);
+  ASSERT_GT(out.size(), 3000u);  // 3600 veh/h for an hour
+  EXPECT_LT(out.size(), 4200u);
+  EXPECT_GE(out.front().time_s, 1e9);
+}
+
 // strtod reads nan, inf and overflowing numbers; none is a flow or a time. Each is a
 // ConfigError (the CLI's exit 2) naming the file, line and column.
 TEST(Demand, CsvRejectsNonFiniteNumbers) {

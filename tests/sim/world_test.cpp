@@ -19,7 +19,6 @@ constexpr std::uint64_t kSeed11Hash = 842667805700500211ULL;
 const MovementId kSGS = movement_id(Approach::kSouth, Turn::kStraight);
 const MovementId kWGS = movement_id(Approach::kWest, Turn::kStraight);
 const MovementId kNGS = movement_id(Approach::kNorth, Turn::kStraight);
-const MovementId kEGS = movement_id(Approach::kEast, Turn::kStraight);
 
 // Gives every vehicle in the control zone the same command every sub-step.
 class Uniform final : public CommandSource {

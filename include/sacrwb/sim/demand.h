@@ -34,6 +34,10 @@ class DemandProfile {
   // Mean total flow over [0, horizon_s], veh/h (for throughput targets).
   double mean_total_vph(double horizon_s) const;
   const std::string& name() const { return name_; }
+  // Piecewise-constant profiles (presets, CSV): the time the row holding t_s ends (the next
+  // row's start, or infinity). Ramps change continuously: infinity.
+  bool piecewise() const { return kind_ == Kind::kPiecewise; }
+  double segment_end_s(double t_s) const;
 
  private:
   enum class Kind { kPiecewise, kRamp };
