@@ -41,8 +41,9 @@ std::string read_bytes(const std::string& path) {
 
 // The tiny run of these tests: a checkpoint after every episode (with the replays, several MB,
 // so a kill often lands inside a write).
-std::string tiny_config(int episodes) {
-  const std::string path = ::testing::TempDir() + "fault_tiny.toml";
+// One file per test: ctest runs the tests side by side.
+std::string tiny_config(const std::string& test, int episodes) {
+  const std::string path = ::testing::TempDir() + test + "_tiny.toml";
   std::ofstream(path) << "[episode]\nsteps = 60\n[train]\nepisodes = " << episodes
                       << "\ncheckpoint_every = 1\n"
                          "[sac]\nhidden = 32\nbatch = 32\nreplay_capacity = 20000\n"
@@ -98,7 +99,7 @@ double seconds_since(Clock::time_point t) {
 TEST(Faults, TrainingKilledTwentyTimesEndsBitIdenticalToTheUninterruptedRun) {
   constexpr int kEpisodes = 30;
   constexpr int kKills = 20;
-  const std::string config = tiny_config(kEpisodes);
+  const std::string config = tiny_config("fault_killed", kEpisodes);
   const std::string whole = scratch("fault_whole"), killed = scratch("fault_killed");
   const std::string one = scratch("fault_one"), log = ::testing::TempDir() + "fault_train.log";
   auto t0 = Clock::now();
@@ -160,8 +161,10 @@ TEST(Faults, TrainingKilledTwentyTimesEndsBitIdenticalToTheUninterruptedRun) {
 
 TEST(Faults, ACheckpointWritePastAFileSizeLimitFailsClearlyAndKeepsThePreviousOne) {
   const std::string dir = scratch("fault_fsize"), log = dir + ".log";
-  ASSERT_EQ(wait_exit(spawn({"train", "--config", tiny_config(1), "--out", dir, "--quiet"}, log)),
-            0)
+  ASSERT_EQ(
+      wait_exit(spawn({"train", "--config", tiny_config("fault_fsize", 1), "--out", dir, "--quiet"},
+                      log)),
+      0)
       << read_bytes(log);
   const std::string before = read_bytes(dir + "/checkpoint.pt");
   // The next checkpoint holds more replay than this one: it cannot fit under the limit.
@@ -187,8 +190,10 @@ TEST(Faults, ACheckpointWritePastAFileSizeLimitFailsClearlyAndKeepsThePreviousOn
 // written over (the run's metrics, an export's destination).
 TEST(Faults, DamagedCheckpointsExitTwoNamingTheFileAndOverwriteNothing) {
   const std::string dir = scratch("fault_damaged"), log = dir + ".log";
-  ASSERT_EQ(wait_exit(spawn({"train", "--config", tiny_config(1), "--out", dir, "--quiet"}, log)),
-            0)
+  ASSERT_EQ(
+      wait_exit(spawn(
+          {"train", "--config", tiny_config("fault_damaged", 1), "--out", dir, "--quiet"}, log)),
+      0)
       << read_bytes(log);
   const std::string good = read_bytes(dir + "/checkpoint.pt");
   const std::string metrics = read_bytes(dir + "/metrics.csv");
