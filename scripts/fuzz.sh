@@ -6,8 +6,9 @@
 #
 # fuzz_archive feeds LibTorch's archive loader, which crashes on some inputs: it is restarted
 # after each crash, for at most ARCHIVE_SECONDS (default 1800) in all. A crash is LibTorch's
-# when the first frame of its stack outside the runtimes (sanitizer, libFuzzer, libc, libstdc++)
-# is in LibTorch; an exception that escapes, or any other crash, is ours.
+# (a crash, an out-of-memory or a timeout) when the first frame of its stack outside the
+# runtimes (sanitizer, libFuzzer, libc, the standard library) is in LibTorch; an exception that
+# escapes, or any other crash, is ours.
 # Usage: scripts/fuzz.sh [RUNS] [NAME...]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -42,9 +43,11 @@ blame() {
     echo ours
     return
   fi
-  sed -n '/==[0-9]*==\(ERROR\| ERROR\)/,$p' "$1" | grep -E '^ +#[0-9]+ ' |
-    grep -v -E '__sanitizer|fuzzer::|libc\.so|libstdc\+\+|__libc|__interceptor|malloc|operator new' |
-    head -1 | grep -q -E 'libtorch|libc10' && echo theirs || echo ours
+  local frame
+  frame=$(sed -n '/==[0-9]*==\(ERROR\| ERROR\)/,$p' "$1" | grep -E '^ +#[0-9]+ ' |
+    grep -v -E '__sanitizer|fuzzer::|libc\.so|sysdeps|libstdc\+\+| in std::|__libc|__interceptor|__mem|malloc|operator new' |
+    head -1 || true)
+  if grep -q -E 'libtorch|libc10' <<<"$frame"; then echo theirs; else echo ours; fi
 }
 
 fuzz_once() {  # NAME RUNS LOG [extra libFuzzer flags...]

@@ -15,6 +15,21 @@ std::string shape_text(const std::vector<std::int64_t>& shape) {
   return os.str();
 }
 
+// A loaded tensor's sizes, strides and offset are the file's word: they must stay inside its
+// storage, or reading it (ours or LibTorch's kernels) runs past the end.
+bool within_storage(const torch::Tensor& t) {
+  if (!t.defined()) return false;
+  if (t.numel() == 0) return true;
+  if (!t.has_storage() || t.storage_offset() < 0) return false;
+  std::int64_t last = t.storage_offset();
+  for (std::int64_t d = 0; d < t.dim(); ++d) {
+    if (t.stride(d) < 0) return false;
+    last += (t.size(d) - 1) * t.stride(d);
+  }
+  const auto bytes = static_cast<std::uint64_t>(t.storage().nbytes());
+  return static_cast<std::uint64_t>(last + 1) * t.element_size() <= bytes;
+}
+
 }  // namespace
 
 torch::Tensor rng_to_tensor(const Rng& r) {
@@ -25,7 +40,8 @@ torch::Tensor rng_to_tensor(const Rng& r) {
 }
 
 Rng rng_from_tensor(const torch::Tensor& t) {
-  if (!t.defined() || t.scalar_type() != torch::kInt64 || t.dim() != 1 || t.numel() != 4)
+  if (!t.defined() || t.scalar_type() != torch::kInt64 || t.dim() != 1 || t.numel() != 4 ||
+      !within_storage(t))
     throw Error("checkpoint: a random-number state is not 4 int64 words");
   const torch::Tensor c = t.contiguous();
   Rng::State s{};
@@ -37,8 +53,8 @@ Rng rng_from_tensor(const torch::Tensor& t) {
 
 torch::Tensor checked(const torch::Tensor& t, const std::string& key, torch::ScalarType type,
                       const std::vector<std::int64_t>& shape) {
-  bool ok =
-      t.defined() && t.scalar_type() == type && t.dim() == static_cast<std::int64_t>(shape.size());
+  bool ok = t.defined() && t.scalar_type() == type &&
+            t.dim() == static_cast<std::int64_t>(shape.size()) && within_storage(t);
   for (std::size_t i = 0; ok && i < shape.size(); ++i)
     ok = shape[i] < 0 || t.size(static_cast<std::int64_t>(i)) == shape[i];
   if (!ok)
@@ -89,7 +105,7 @@ void load_module_checked(torch::nn::Module& module, torch::serialize::InputArchi
   auto check = [&](const std::string& name, const torch::Tensor& t) {
     for (const auto& [key, e] : before) {
       if (key != name) continue;
-      if (t.sizes().vec() != e.shape || t.scalar_type() != e.type)
+      if (t.sizes().vec() != e.shape || t.scalar_type() != e.type || !within_storage(t))
         throw Error("checkpoint " + what + ": '" + name + "' has shape " +
                     shape_text(t.sizes().vec()) + ", this config needs " + shape_text(e.shape));
       if (t.is_floating_point() && !torch::isfinite(t).all().item<bool>())
