@@ -19,10 +19,6 @@ function(sacrwb_fuzzer name)
            COMMAND ${name} -runs=${F_RUNS} -seed=1 -timeout=20 -rss_limit_mb=4096
                    -print_final_stats=1 ${work} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
   set_tests_properties(Fuzz.${name} PROPERTIES LABELS fuzz)
-  # The harnesses write small files per input: in memory where the machine has a tmpfs.
-  if(IS_DIRECTORY /dev/shm)
-    set_tests_properties(Fuzz.${name} PROPERTIES ENVIRONMENT TMPDIR=/dev/shm)
-  endif()
 endfunction()
 
 sacrwb_fuzzer(fuzz_config LIBS sacrwb::experiment)

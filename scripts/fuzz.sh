@@ -23,8 +23,7 @@ names=("$@")
 cmake --build build-san --parallel "${SACRWB_JOBS:-2}" --target "${names[@]}"
 export ASAN_OPTIONS="detect_leaks=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-# The harnesses write small files per input: in memory where the machine has a tmpfs.
-[ -d /dev/shm ] && [ -w /dev/shm ] && export TMPDIR=/dev/shm
+# The harnesses write small files per input under TMPDIR: a tmpfs there makes them faster.
 findings=build-san/fuzz/findings
 mkdir -p "$findings"
 status=0

@@ -40,12 +40,9 @@ torch::Tensor rng_to_tensor(const Rng& r) {
 }
 
 Rng rng_from_tensor(const torch::Tensor& t) {
-  if (!t.defined() || t.scalar_type() != torch::kInt64 || t.dim() != 1 || t.numel() != 4 ||
-      !within_storage(t))
-    throw Error("checkpoint: a random-number state is not 4 int64 words");
-  const torch::Tensor c = t.contiguous();
+  const std::vector<std::int64_t> words = int64s(t, "random-number state", 4);
   Rng::State s{};
-  for (int i = 0; i < 4; ++i) s[i] = static_cast<std::uint64_t>(c.data_ptr<std::int64_t>()[i]);
+  for (int i = 0; i < 4; ++i) s[i] = static_cast<std::uint64_t>(words[i]);
   Rng r;
   r.set_state(s);
   return r;

@@ -67,8 +67,7 @@ void ReplayBuffer::load(torch::serialize::InputArchive& in) {
   const std::int64_t n = std::min(m[2], capacity_);
   for (const char* key : {"obs", "next_obs", "action", "reward", "terminated"}) {
     const bool rows_of_obs = std::string(key) == "obs" || std::string(key) == "next_obs";
-    const torch::Tensor t = rows_of_obs ? read_checked(in, key, torch::kFloat32, {m[2], dim_})
-                                        : read_checked(in, key, torch::kFloat32, {m[2], 1});
+    const torch::Tensor t = read_checked(in, key, torch::kFloat32, {m[2], rows_of_obs ? dim_ : 1});
     torch::Tensor& dst = std::string(key) == "obs"        ? obs_
                          : std::string(key) == "next_obs" ? next_obs_
                          : std::string(key) == "action"   ? action_

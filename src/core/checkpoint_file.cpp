@@ -96,8 +96,10 @@ void write_checkpoint_file(const std::string& path, std::string_view payload) {
 std::string read_checkpoint_file(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw InputError(path + ": no checkpoint (train first)");
-  const std::string file = read_file(path);
-  return std::string(unpack_checkpoint(file, path));
+  std::string file = read_file(path);
+  unpack_checkpoint(file, path);  // throws unless the whole file checks out
+  file.erase(0, kCheckpointHeaderBytes);
+  return file;
 }
 
 }  // namespace sacrwb

@@ -11,7 +11,6 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -23,6 +22,7 @@
 #include "assets.h"
 #include "sacrwb/core/csv.h"
 #include "sacrwb/core/error.h"
+#include "sacrwb/core/files.h"
 #include "sacrwb/core/training_log.h"
 #include "sacrwb/core/version.h"
 #include "sacrwb/report/figures.h"
@@ -46,12 +46,6 @@ bool is_file(const fs::path& p) {
 bool is_dir(const fs::path& p) {
   std::error_code ec;
   return fs::is_directory(p, ec);
-}
-
-std::string read_file(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path.string() + ": cannot open file");
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
 std::string format_number(double v) {
@@ -181,7 +175,7 @@ std::optional<FlatObject> flat_object(const std::string& line) {
 }
 
 std::string eval_html(const fs::path& path) {
-  const std::string text = read_file(path);
+  const std::string text = read_file(path.string());
   std::ostringstream h;
   h << "<h3>Evaluation (eval.json)</h3>\n";
   std::stringstream lines(text);
@@ -265,7 +259,7 @@ std::string figures_html(const fs::path& dir, bool save, TempDir& temp, std::siz
     const std::string title = figure_title(fig_dir / (name + ".gp"), name);
     h << "<figure id=\"fig-" << index << "-" << html_escape(name)
       << "\"><img src=\"data:image/png;base64,"
-      << base64_encode(read_file(fig_dir / (name + ".png"))) << "\" alt=\""
+      << base64_encode(read_file((fig_dir / (name + ".png")).string())) << "\" alt=\""
       << html_escape(title.empty() ? name : title) << "\"><figcaption><code>" << html_escape(name)
       << "</code>" << (title.empty() ? "" : ": " + html_escape(title))
       << "</figcaption></figure>\n";
@@ -275,7 +269,7 @@ std::string figures_html(const fs::path& dir, bool save, TempDir& temp, std::siz
 
 std::string config_html(const fs::path& path, const std::string& label) {
   return "<details><summary>" + html_escape(label) + "</summary><pre>" +
-         html_escape(read_file(path)) + "</pre></details>\n";
+         html_escape(read_file(path.string())) + "</pre></details>\n";
 }
 
 std::string configs_html(const fs::path& dir, ResultKind kind) {
