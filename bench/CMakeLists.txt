@@ -23,3 +23,6 @@ add_executable(allreduce allreduce.cpp)
 target_link_libraries(allreduce PRIVATE sacrwb::experiment)
 target_include_directories(allreduce PRIVATE ${PROJECT_SOURCE_DIR}/src/experiment)
 target_precompile_headers(allreduce REUSE_FROM sacrwb_nn)
+
+add_executable(network_scale network_scale.cpp)
+target_link_libraries(network_scale PRIVATE sacrwb::control)

@@ -27,6 +27,7 @@ add_library(sacrwb_sim
   sim/geometry.cpp
   sim/layout.cpp
   sim/metrics.cpp
+  sim/network.cpp
   sim/trace.cpp
   sim/world.cpp
   sim/world_stages.cpp

@@ -40,8 +40,10 @@ void print_table(std::ostream& out, const std::vector<std::string>& columns,
   }
 }
 
-std::string to_json(const Row& numbers,
-                    const std::vector<std::pair<std::string, std::string>>& strings) {
+namespace {
+
+nlohmann::ordered_json object_of(const Row& numbers,
+                                 const std::vector<std::pair<std::string, std::string>>& strings) {
   nlohmann::ordered_json j;
   for (const auto& [k, v] : strings) j[k] = v;
   for (const auto& [k, v] : numbers) {
@@ -52,6 +54,22 @@ std::string to_json(const Row& numbers,
     else
       j[k] = v;
   }
+  return j;
+}
+
+}  // namespace
+
+std::string to_json(const Row& numbers,
+                    const std::vector<std::pair<std::string, std::string>>& strings) {
+  return object_of(numbers, strings).dump();
+}
+
+std::string to_json(const Row& numbers,
+                    const std::vector<std::pair<std::string, std::string>>& strings,
+                    const std::string& array_key, const std::vector<Row>& array) {
+  nlohmann::ordered_json j = object_of(numbers, strings);
+  j[array_key] = nlohmann::ordered_json::array();
+  for (const Row& r : array) j[array_key].push_back(object_of(r, {}));
   return j.dump();
 }
 

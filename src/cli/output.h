@@ -17,5 +17,9 @@ void print_table(std::ostream& out, const std::vector<std::string>& columns,
 // One JSON object from numeric items and string items.
 std::string to_json(const Row& numbers,
                     const std::vector<std::pair<std::string, std::string>>& strings);
+// The same with one more key holding an array of numeric objects.
+std::string to_json(const Row& numbers,
+                    const std::vector<std::pair<std::string, std::string>>& strings,
+                    const std::string& array_key, const std::vector<Row>& array);
 
 }  // namespace sacrwb::cli

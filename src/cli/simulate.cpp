@@ -13,6 +13,7 @@
 #include "sacrwb/core/error.h"
 #include "sacrwb/experiment/train_config.h"
 #include "sacrwb/sim/config.h"
+#include "sacrwb/sim/network.h"
 #include "sacrwb/sim/world.h"
 #include "sacrwb/sumo/backends.h"
 
@@ -83,8 +84,55 @@ int run_simulate(const SimulateArgs& a) {
   const std::string layout = sim::to_string(cfg.scenario.layout.layout);
   cfg.scenario.validate();
 
+  const sim::NetworkConfig& net = cfg.scenario.network;
+  const bool network = net.nodes() > 1;
+  const std::string grid = std::to_string(net.rows) + "x" + std::to_string(net.cols);
+  if (network && backend != sim::BackendKind::kBuiltin)
+    bad_value("--backend", a.backend,
+              "builtin (a " + grid + " network runs on the built-in simulator)");
+  for (const auto& c : controllers)
+    if (network && !sumo::sumo_junction_of(c).empty())
+      bad_value("--controller", c,
+                control::rule_controller_list(", ") + " (a network runs rule controllers)");
+
   std::vector<Row> rows;
   for (const auto& name : controllers) {
+    if (network) {
+      sim::Network world(cfg.scenario, a.seed);
+      control::EpisodeOptions opt;
+      opt.decision_steps = a.steps;
+      opt.trace_path = a.trace_path;
+      const control::NetworkEpisodeResult r = control::run_network_episode(
+          world, [&] { return control::make_rule_controller(name, cfg.control); },
+          cfg.control.human, opt);
+      Row row = r.metrics.items();
+      row.push_back({"steps", static_cast<double>(a.steps)});
+      row.push_back({"seed", static_cast<double>(a.seed)});
+      row.push_back({"wall_s", r.wall_s});
+      if (a.format == "json") {
+        Row json = row;
+        const auto per_movement = r.metrics.totals.movement_items();
+        json.insert(json.end(), per_movement.begin(), per_movement.end());
+        std::vector<Row> nodes;
+        for (int k = 0; k < world.size(); ++k) {
+          Row node = {{"row", static_cast<double>(k / world.cols())},
+                      {"col", static_cast<double>(k % world.cols())}};
+          const auto items = r.metrics.intersections[k].items();
+          node.insert(node.end(), items.begin(), items.end());
+          nodes.push_back(std::move(node));
+        }
+        std::cout << to_json(json,
+                             {{"controller", name},
+                              {"demand", cfg.scenario.demand.profile},
+                              {"backend", "builtin"},
+                              {"layout", layout},
+                              {"network", grid}},
+                             "intersections", nodes)
+                  << "\n";
+      }
+      rows.push_back(std::move(row));
+      continue;
+    }
     // SUMO's junction baselines: SUMO drives, the controller's commands are not applied.
     const std::string junction = sumo::sumo_junction_of(name);
     const auto world = sumo::make_backend(junction.empty() ? backend : sim::BackendKind::kSumo,
@@ -112,7 +160,8 @@ int run_simulate(const SimulateArgs& a) {
   }
   if (a.format == "table") {
     std::cout << "demand " << cfg.scenario.demand.profile << ", layout " << layout << ", backend "
-              << a.backend << ", seed " << a.seed << ", " << a.steps << " steps"
+              << a.backend << (network ? ", network " + grid : "") << ", seed " << a.seed << ", "
+              << a.steps << " steps"
               << (a.controller.find("sumo:") != std::string::npos ? " (sumo:* always on SUMO)" : "")
               << "\n";
     print_table(std::cout, controllers, rows);

@@ -2,8 +2,11 @@
 
 #include <chrono>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "sacrwb/control/zone_guard.h"
+#include "sacrwb/core/error.h"
 #include "sacrwb/sim/trace.h"
 
 namespace sacrwb::control {
@@ -43,6 +46,39 @@ EpisodeResult run_episode(sim::Backend& backend, Controller& controller, const H
   EpisodeResult result;
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   result.metrics = backend.metrics();
+  return result;
+}
+
+NetworkEpisodeResult run_network_episode(sim::Network& network,
+                                         const std::function<std::unique_ptr<Controller>()>& make,
+                                         const HumanConfig& human, const EpisodeOptions& options) {
+  if (!options.trace_path.empty())
+    throw ConfigError(
+        "", "",
+        "--trace: traces record one intersection; a network has " + std::to_string(network.size()));
+  std::vector<std::unique_ptr<Controller>> controllers;
+  std::vector<std::unique_ptr<MixedTraffic>> mixed;
+  std::vector<sim::CommandSource*> sources;
+  for (int k = 0; k < network.size(); ++k) {
+    controllers.push_back(make());
+    controllers.back()->begin_episode();
+    mixed.push_back(std::make_unique<MixedTraffic>(*controllers.back(), human));
+    sources.push_back(mixed.back().get());
+  }
+  const int substeps = network.config().world.substeps_per_decision();
+  const auto start = std::chrono::steady_clock::now();
+  for (std::int64_t step = 0; step < options.decision_steps; ++step) {
+    network.begin_decision_interval();
+    for (int k = 0; k < substeps; ++k) {
+      for (auto& m : mixed) m->set_decision_due(k == 0);
+      network.substep(sources);
+    }
+    network.clear_events();
+    if (options.on_step) options.on_step(step + 1);
+  }
+  NetworkEpisodeResult result;
+  result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.metrics = network.metrics();
   return result;
 }
 

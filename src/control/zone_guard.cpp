@@ -136,7 +136,11 @@ std::vector<ZoneGuard::Sample> ZoneGuard::simulate(const sim::TrafficView& view,
   double d = v.d_m, speed = v.speed_mps, t = view.time_s();
   const sim::Leader leader = view.leader(index);
   double gap = behind_leader ? leader.gap_m : sim::kNoLeaderGap_m;
-  const double lead_speed = leader.speed_mps;
+  double lead_speed = leader.speed_mps;
+  // Where the exit leads to another intersection (a network), traffic there may slow the
+  // leader down: the slow plan has it brake to a stop at the comfortable rate.
+  const double lead_decel_mps2 =
+      std::isfinite(view.exit_space_m(index)) ? c.idm.b_comfort_mps2 : 0.0;
   struct MergeLeader {
     double exit_pos_m, speed_mps, length_m;  // exit_pos_m: front's position past the exit start
   };
@@ -166,7 +170,11 @@ std::vector<ZoneGuard::Sample> ZoneGuard::simulate(const sim::TrafficView& view,
                                 c.idm.a_max_mps2);
     double v1 = std::min(std::max(speed + a * dt, 0.0), c.world.v_max_mps);
     const double dist = 0.5 * (speed + v1) * dt;
-    if (gap < sim::kNoLeaderGap_m) gap += lead_speed * dt - dist;
+    if (gap < sim::kNoLeaderGap_m) {
+      const double lead_next = std::max(0.0, lead_speed - lead_decel_mps2 * dt);
+      gap += 0.5 * (lead_speed + lead_next) * dt - dist;
+      lead_speed = lead_next;
+    }
     d += dist;
     exit_pos += dist;
     const double applied = (v1 - speed) / dt;
@@ -312,6 +320,9 @@ std::vector<sim::VehicleId> ZoneGuard::humans_in_the_way(const sim::TrafficView&
 
 bool ZoneGuard::request(const sim::TrafficView& view, int index) {
   set_merge_headways(view);
+  // A plan cannot foresee a merge on the next road's weaving section: wait until the vehicle
+  // bound for the same lane from another lane has merged.
+  if (view.merge_pending(index)) return false;
   const sim::ObservedVehicle& v = view.vehicles()[index];
   Plan p = plan(view, index);
   if (p.windows.empty() || !fits(v.movement, p.windows)) return false;

@@ -96,11 +96,33 @@ void WorldConfig::validate() const {
     throw ConfigError("", "world.decision_interval_s", "must be a whole multiple of world.dt_s");
 }
 
+void NetworkConfig::visit(config::Visitor& v) {
+  v.integer("rows", rows, 1, kMaxGridSide, "Rows of intersections in the grid (1 x 1: one).");
+  v.integer("cols", cols, 1, kMaxGridSide,
+            "Columns of intersections in the grid (1 x N: a corridor).");
+  v.real("block_m", block_m, 60.0, 5000.0,
+         "Road length between neighbouring intersections, from one box edge to the next stop "
+         "line, m.");
+  v.text("turning", turning,
+         "Turning ratios per intersection: empty = the demand's movement shares everywhere, or "
+         "the path of a CSV with columns row,col,straight,left,right.");
+}
+
+void NetworkConfig::validate(const LayoutConfig& layout) const {
+  const double need_m = kWeaveLength_m + layout.control_distance_m + layout.vehicle_length_m;
+  if (nodes() > 1 && block_m < need_m)
+    throw ConfigError("", "network.block_m",
+                      "must hold the weaving section (" + std::to_string(kWeaveLength_m) +
+                          " m), the control zone and one vehicle: at least " +
+                          std::to_string(need_m) + " m, got " + std::to_string(block_m));
+}
+
 void ScenarioConfig::visit(config::Visitor& v) {
   v.section("layout", layout, "Intersection geometry and vehicle size.");
   v.section("idm", idm, "Car-following (Intelligent Driver Model, paper Table I).");
   v.section("demand", demand, "Traffic demand.");
   v.section("world", world, "Simulation stepping and rules.");
+  v.section("network", network, "Grids and corridors of intersections.");
 }
 
 void ScenarioConfig::validate() const {
@@ -108,6 +130,7 @@ void ScenarioConfig::validate() const {
   layout.validate();
   idm.validate();
   world.validate();
+  network.validate(layout);
 }
 
 }  // namespace sacrwb::sim

@@ -139,6 +139,16 @@ DemandGenerator::DemandGenerator(const DemandProfile* profile, std::uint64_t see
   }
 }
 
+DemandProfile DemandProfile::entering_from(const std::array<bool, kNumApproaches>& boundary) const {
+  DemandProfile p = *this;
+  for (MovementId m = 0; m < kNumMovements; ++m) {
+    if (boundary[static_cast<int>(movement_of(m).approach)]) continue;
+    for (auto& row : p.flows_) row[m] = 0.0;
+    p.max_vph_[m] = 0.0;
+  }
+  return p;
+}
+
 void DemandGenerator::draw_next(MovementId m) {
   const double lmax = profile_->max_rate_vph(m) / units::kSecondsPerHour;
   if (lmax <= 0) {

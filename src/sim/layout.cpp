@@ -45,7 +45,16 @@ MovementId parse_movement(const std::string& name) {
   return -1;
 }
 
-Layout::Layout(const LayoutConfig& cfg) : cfg_(cfg) {
+RoadLengths RoadLengths::uniform(const LayoutConfig& cfg) {
+  RoadLengths r;
+  r.approach_m.fill(cfg.approach_length_m);
+  r.exit_m.fill(cfg.exit_length_m);
+  return r;
+}
+
+Layout::Layout(const LayoutConfig& cfg) : Layout(cfg, RoadLengths::uniform(cfg)) {}
+
+Layout::Layout(const LayoutConfig& cfg, const RoadLengths& roads) : cfg_(cfg), roads_(roads) {
   shared_ = cfg.layout == LaneLayout::kShared;
   lanes_per_road_ = shared_ ? 2 : 3;
   half_ = lanes_per_road_ * cfg.lane_width_m + cfg.stop_line_setback_m;
@@ -58,14 +67,14 @@ void Layout::build_routes() {
   // Link ids: approach lanes, then one box path per movement, then exit lanes.
   for (int a = 0; a < kNumApproaches; ++a)
     for (int l = 0; l < nl; ++l)
-      links_.push_back({LinkKind::kApproach, static_cast<Approach>(a), l, cfg_.approach_length_m});
+      links_.push_back({LinkKind::kApproach, static_cast<Approach>(a), l, roads_.approach_m[a]});
   const int box0 = static_cast<int>(links_.size());
   for (int m = 0; m < kNumMovements; ++m)
     links_.push_back({LinkKind::kBox, movement_of(m).approach, 0, 0.0});
-  const int exit0 = static_cast<int>(links_.size());
+  const int exit0 = exit0_ = static_cast<int>(links_.size());
   for (int a = 0; a < kNumApproaches; ++a)
     for (int l = 0; l < nl; ++l)
-      links_.push_back({LinkKind::kExit, static_cast<Approach>(a), l, cfg_.exit_length_m});
+      links_.push_back({LinkKind::kExit, static_cast<Approach>(a), l, roads_.exit_m[a]});
 
   const double w = cfg_.lane_width_m;
   auto offset = [w](int lane) { return (lane + 0.5) * w; };
@@ -122,10 +131,10 @@ void Layout::build_routes() {
     r.approach_link = ai * nl + in_lane;
     r.box_link = box0 + m;
     r.exit_link = exit0 + static_cast<int>(exit_road) * nl + out_lane;
-    r.box_entry_m = cfg_.approach_length_m;
+    r.box_entry_m = roads_.approach_m[ai];
     r.box_length_m = r.path.length();
     r.exit_start_m = r.box_entry_m + r.box_length_m;
-    r.end_m = r.exit_start_m + cfg_.exit_length_m;
+    r.end_m = r.exit_start_m + roads_.exit_m[static_cast<int>(exit_road)];
     r.approach_dir = rotate({1, 0}, rot);
     r.stop_line_point = r.path.start();
     r.exit_dir = rotate(exit_dir, rot);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include "sacrwb/core/error.h"
 #include "sacrwb/core/units.h"
@@ -19,6 +20,13 @@ World::World(const ScenarioConfig& cfg, std::shared_ptr<const Layout> layout,
              std::uint64_t world_index)
     : cfg_(cfg), layout_(std::move(layout)), demand_(std::move(demand)) {
   cfg_.validate();
+  // A world is one intersection; sim::Network builds grids (and gives its worlds 1 x 1).
+  if (cfg_.network.nodes() > 1)
+    throw ConfigError("", "network.rows",
+                      "a " + std::to_string(cfg_.network.rows) + " x " +
+                          std::to_string(cfg_.network.cols) +
+                          " network runs in `sacrwb simulate` with rule controllers on the "
+                          "built-in simulator (not yet in eval, train, replay or on SUMO)");
   idm_ = IdmModel({cfg.idm.a_max_mps2, cfg.idm.time_headway_s, cfg.idm.b_comfort_mps2, cfg.idm.s0_m,
                    cfg.world.v_max_mps});
   training_ = cfg.world.training();
@@ -41,6 +49,76 @@ int World::index_of(VehicleId id) const {
 int World::lane_head(int approach_link) const {
   const auto& members = s_.link_members[approach_link];
   return members.empty() ? -1 : index_of(members.front());
+}
+
+void World::set_node_links(const NodeLinks* links,
+                           const std::array<bool, kNumApproaches>& internal) {
+  node_links_ = links;
+  for (MovementId m = 0; m < kNumMovements; ++m) {
+    const Link& exit = layout_->link(layout_->route(m).exit_link);
+    transfer_[m] = internal[static_cast<int>(exit.road)];
+    exit_slot_[m] = static_cast<int>(exit.road) * layout_->lanes_per_road();
+    exit_lane_bit_[m] = 1u << exit.lane;
+  }
+  committed_.assign(kNumApproaches * layout_->lanes_per_road(), 0);
+  merging_lanes_.assign(committed_.size(), 0);
+}
+
+double World::exit_space_m(int index) const {
+  const Vehicle& v = s_.vehicles[index];
+  if (!node_links_ || !transfer_[v.movement] || v.next_lane < 0)
+    return std::numeric_limits<double>::infinity();
+  const NodeLinks::Beyond b = node_links_->beyond(*this, v);
+  const double weave_m = layout_->link(layout_->route(v.movement).exit_link).length_m;
+  const double free_m = weave_m + (b.index < 0 ? b.lane_length_m : b.rear_m);
+  const int k = exit_slot_[v.movement] + v.next_lane;
+  int ahead = committed_[k];
+  if (v.crossed || v.command.reserved) --ahead;  // counted itself
+  return free_m - ahead * (v.length_m + idm_.p.s0_m);
+}
+
+bool World::merge_pending(int index) const {
+  const Vehicle& v = s_.vehicles[index];
+  if (!node_links_ || !transfer_[v.movement] || v.next_lane < 0) return false;
+  return (merging_lanes_[exit_slot_[v.movement] + v.next_lane] & ~exit_lane_bit_[v.movement]) != 0;
+}
+
+void World::accept(const Vehicle& from, MovementId m, double pos_m) {
+  const Route& r = layout_->route(m);
+  Vehicle v;  // a fresh record at this intersection; the motion and the trip carry over
+  v.id = s_.next_id++;
+  v.movement = m;
+  v.link = r.approach_link;
+  v.link_start_m = 0.0;
+  v.pos_m = pos_m;
+  v.d_m = pos_m - r.box_entry_m;
+  v.speed_mps = from.speed_mps;
+  v.acc_mps2 = from.acc_mps2;
+  v.acc_integral = from.acc_integral;
+  v.length_m = from.length_m;
+  v.width_m = from.width_m;
+  v.rl = from.rl;
+  v.tiebreak = from.tiebreak;
+  v.stopped_for_s = from.stopped_for_s;
+  // Delay at this intersection counts from when it would have been at the lane's start at the
+  // speed limit, so a vehicle that never slows has none.
+  v.inserted_s = v.scheduled_s = s_.time_s - pos_m / cfg_.world.v_max_mps;
+  v.trip = from.trip;
+  v.hop = from.hop;
+  v.next_lane = from.next_lane;
+  v.next_node = from.next_node;
+  v.next_link = from.next_link;
+  v.trip_scheduled_s = from.trip_scheduled_s;
+  v.trip_free_flow_s = from.trip_free_flow_s;
+  v.trip_waiting_s = from.trip_waiting_s;
+  v.trip_stops = from.trip_stops;
+  s_.index_of_id.push_back(static_cast<std::int32_t>(s_.vehicles.size()));
+  s_.vehicles.push_back(v);
+  add_to_link(v.link, v.id);
+  s_.events.inserted.push_back({s_.time_s, v.id, v.movement});
+  ++s_.metrics.inserted;
+  ++s_.metrics.transfers_in;
+  s_.metrics.record_arrival(m, v.scheduled_s);
 }
 
 void World::begin_decision_interval() {

@@ -10,6 +10,8 @@ namespace sacrwb::sim {
 namespace {
 
 constexpr double kLeaderLookahead_m = 150.0;  // beyond this a leader does not affect IDM
+// Marks a vehicle that left this intersection (an exit or a hand-over) among the removals.
+constexpr auto kLeft = static_cast<RemovalReason>(255);
 
 }  // namespace
 
@@ -75,6 +77,19 @@ void World::stage_insert() {
 // ---- observe: leaders along each route, and the conflict zone each in-box vehicle yields at.
 void World::stage_observe() {
   rebuild_occupants();
+  remote_leaders_.clear();
+  if (s_.vehicles.empty()) return;  // an idle intersection of a network costs next to nothing
+  if (node_links_) {
+    // Vehicles in the box, granted, or on the weaving section, by the lane they will take.
+    std::fill(committed_.begin(), committed_.end(), 0);
+    std::fill(merging_lanes_.begin(), merging_lanes_.end(), 0);
+    for (const Vehicle& v : s_.vehicles) {
+      if (!transfer_[v.movement] || v.next_lane < 0 || !(v.crossed || v.command.reserved)) continue;
+      const int k = exit_slot_[v.movement] + v.next_lane;
+      ++committed_[k];
+      merging_lanes_[k] |= exit_lane_bit_[v.movement];
+    }
+  }
   const int links = layout_->num_links();
   for (int link = 0; link < links; ++link) {
     const auto& members = s_.link_members[link];
@@ -105,8 +120,11 @@ void World::find_leader(Vehicle& v, int rank_in_link) {
   v.leader = kNoVehicle;
   v.gap_m = kNoLeaderGap_m;
   v.leader_speed_mps = 0;
+  v.leader_beside = false;
   const auto& members = s_.link_members[v.link];
   const double own_local = v.pos_m - v.link_start_m;
+  const Route& r = layout_->route(v.movement);
+  double dist_to_end = -1;  // >= 0: the route ahead is empty up to its end this far away
   if (rank_in_link > 0) {
     const Vehicle& u = s_.vehicles[s_.index_of_id[members[rank_in_link - 1]]];
     v.leader = u.id;
@@ -114,7 +132,6 @@ void World::find_leader(Vehicle& v, int rank_in_link) {
     v.leader_speed_mps = u.speed_mps;
   } else {
     // Front-most on its link: look along the rest of its own route.
-    const Route& r = layout_->route(v.movement);
     const int route_links[3] = {r.approach_link, r.box_link, r.exit_link};
     int k = 0;
     while (route_links[k] != v.link) ++k;
@@ -130,6 +147,45 @@ void World::find_leader(Vehicle& v, int rank_in_link) {
         break;
       }
       dist += layout_->link(next).length_m;
+    }
+    if (v.leader == kNoVehicle && k == 3) dist_to_end = dist;
+  }
+  // A vehicle holding a reservation drives its plan until its rear has left the box: the
+  // manager granted it only with room to stop beyond the box (TrafficView::exit_space_m).
+  const bool on_plan = v.command.reserved && v.d_m - v.length_m < r.box_length_m;
+  if (node_links_ && transfer_[v.movement] && v.next_lane >= 0 && v.link != r.approach_link &&
+      !on_plan) {
+    // Weaving section: a vehicle in another lane of the exit road that is bound for the same
+    // next lane and ahead of this one merges in front of it (ties: the lane nearer the centre
+    // line goes first).
+    const Link& exit = layout_->link(r.exit_link);
+    const double own_road = v.pos_m - r.exit_start_m;  // negative inside the box
+    for (int lane = 0; lane < layout_->lanes_per_road(); ++lane) {
+      if (lane == exit.lane) continue;
+      const auto& beside = s_.link_members[layout_->exit_link(exit.road, lane)];
+      for (auto it = beside.rbegin(); it != beside.rend(); ++it) {
+        const Vehicle& u = s_.vehicles[s_.index_of_id[*it]];
+        const double u_road = u.pos_m - u.link_start_m;
+        if (u.next_lane != v.next_lane) continue;
+        if (u_road < own_road || (u_road == own_road && lane > exit.lane)) continue;
+        const double gap = u_road - u.length_m - own_road;
+        if (gap < v.gap_m) {
+          v.leader = u.id;
+          v.gap_m = gap;
+          v.leader_speed_mps = u.speed_mps;
+          v.leader_beside = true;
+        }
+        break;
+      }
+    }
+    // Nothing ahead up to the hand-over: the last vehicle on the next intersection's lane.
+    if (v.leader == kNoVehicle && dist_to_end >= 0 && dist_to_end < kLeaderLookahead_m) {
+      const NodeLinks::Beyond b = node_links_->beyond(*this, v);
+      if (b.index >= 0) {
+        v.gap_m = dist_to_end + b.rear_m;
+        v.leader_speed_mps = b.speed_mps;
+        remote_leaders_.push_back({index_of(v.id), b.node, b.index});
+      }
     }
   }
   // Shared lane: a vehicle that turned off the same lane is followed until it has diverged.
@@ -216,6 +272,7 @@ void World::stage_integrate() {
     v.pos_m += dist;
     v.d_m += dist;
     if (v1 < units::kStoppedSpeed_mps) {
+      if (v.stopped_for_s == 0.0) ++v.stops;
       v.stopped_for_s += dt_;
       if (v.yielding) longest_yield_stop_s_ = std::max(longest_yield_stop_s_, v.stopped_for_s);
       if (!v.crossed) v.waiting_s += dt_;
@@ -248,7 +305,7 @@ void World::stage_detect_collisions() {
   for (std::size_t i = 0; i < n; ++i) {
     const Vehicle& v = s_.vehicles[i];
     // The gap can only have closed by the distance the follower moved.
-    if (v.leader == kNoVehicle || v.gap_m >= v.pos_m - prev_pos_[i]) continue;
+    if (v.leader == kNoVehicle || v.leader_beside || v.gap_m >= v.pos_m - prev_pos_[i]) continue;
     const int j = index_of(v.leader);
     if (j < 0) continue;
     const Vehicle& u = s_.vehicles[j];
@@ -258,6 +315,21 @@ void World::stage_detect_collisions() {
     if (both_in_box) continue;
     const double gap = v.gap_m + (u.pos_m - prev_pos_[j]) - (v.pos_m - prev_pos_[i]);
     if (gap < 0) record_collision(static_cast<int>(i), j, false);
+  }
+}
+
+void World::detect_remote_collisions() {
+  for (const RemoteLeader& rl : remote_leaders_) {
+    const Vehicle& v = s_.vehicles[rl.follower];
+    const Vehicle& u = rl.node->s_.vehicles[rl.index];
+    const double gap =
+        v.gap_m + (u.pos_m - rl.node->prev_pos_[rl.index]) - (v.pos_m - prev_pos_[rl.follower]);
+    if (gap >= 0) continue;
+    const Vec2 where = layout_->pose(v.movement, v.pos_m).p;
+    s_.events.collisions.push_back({s_.time_s, v.id, u.id, v.movement, u.movement, where, false});
+    collided_[rl.follower] = 1;
+    rl.node->collided_[rl.index] = 1;
+    s_.metrics.record_collision(s_.time_s, v.rl, u.rl);
   }
 }
 
@@ -308,11 +380,20 @@ void World::stage_advance() {
       add_to_link(next, v.id);
     }
 
-    if (v.pos_m - v.length_m >= r.end_m) {
+    // A vehicle bound for a neighbour is handed over when its front reaches the end of the
+    // weaving section; one leaving the network when its rear passes the road's end.
+    const bool handed_over = transfer_[v.movement] && v.pos_m >= r.end_m;
+    if (handed_over || v.pos_m - v.length_m >= r.end_m) {
       s_.events.exited.push_back({t, v.id, v.movement});
       ++s_.metrics.exited;
+      if (handed_over) {
+        ++s_.metrics.transfers_out;
+        outbound_.push_back(v);
+      } else if (v.trip >= 0) {
+        finished_.push_back(v);
+      }
       removals.push_back(static_cast<int>(i));
-      reasons.push_back(RemovalReason::kCollision);  // unused for exits
+      reasons.push_back(kLeft);
     } else if (collided_[i]) {
       removals.push_back(static_cast<int>(i));
       reasons.push_back(RemovalReason::kCollision);
@@ -333,8 +414,8 @@ void World::stage_advance() {
   for (int k = static_cast<int>(removals.size()) - 1; k >= 0; --k) {
     const int i = removals[k];
     const Vehicle& v = s_.vehicles[i];
-    const bool exited = v.pos_m - v.length_m >= layout_->route(v.movement).end_m;
-    if (!exited) {
+    if (reasons[k] != kLeft) {
+      if (v.trip >= 0) dropped_trips_.push_back(v.trip);
       s_.events.removed.push_back(
           {t, v.id, v.movement, reasons[k], v.crossed, v.rl, v.acc_integral});
       ++s_.metrics.removed;

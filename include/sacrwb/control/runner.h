@@ -5,11 +5,13 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 
 #include "sacrwb/control/controller.h"
 #include "sacrwb/control/human.h"
 #include "sacrwb/sim/backend.h"
+#include "sacrwb/sim/network.h"
 
 namespace sacrwb::control {
 
@@ -41,5 +43,16 @@ struct EpisodeResult {
 
 EpisodeResult run_episode(sim::Backend& backend, Controller& controller, const HumanConfig& human,
                           const EpisodeOptions& options);
+
+struct NetworkEpisodeResult {
+  sim::NetworkMetrics metrics;
+  double wall_s = 0;
+};
+
+// The same loop on a network: one controller of the kind `make` builds at every intersection,
+// each with its own state, and the 'human' model for the vehicles they do not drive.
+NetworkEpisodeResult run_network_episode(sim::Network& network,
+                                         const std::function<std::unique_ptr<Controller>()>& make,
+                                         const HumanConfig& human, const EpisodeOptions& options);
 
 }  // namespace sacrwb::control

@@ -93,6 +93,22 @@ class TrafficView {
   virtual const std::vector<int>& box_occupants(MovementId m) const = 0;
   // Index of the first vehicle on an approach link that has not crossed, or -1.
   virtual int lane_head(int approach_link) const = 0;
+  // Road beyond the box on the exit of vehicle `index` that is still free, m: up to the rear
+  // of the last vehicle on the lane it will drive in, less the room (length plus jam
+  // distance) of the vehicles already in the box or granted toward that lane. Infinite when
+  // the exit leaves the network (nothing queues there). A rule controller lets a vehicle go
+  // only when its own room fits, so nobody stops in a box it cannot leave.
+  virtual double exit_space_m(int index) const {
+    (void)index;
+    return std::numeric_limits<double>::infinity();
+  }
+  // True while a vehicle from another lane of the same exit road, in the box or granted, is
+  // bound for the lane vehicle `index` will take next and has not merged into it yet (a
+  // network's weaving section). Reservation plans cannot foresee that merge, so they wait.
+  virtual bool merge_pending(int index) const {
+    (void)index;
+    return false;
+  }
 
  protected:
   // The backend's whole records, index for index with vehicles(); a view hands out only their

@@ -90,12 +90,33 @@ struct WorldConfig {
   int substeps_per_decision() const;
 };
 
+// Largest grid side: 64 x 64 intersections.
+inline constexpr std::int64_t kMaxGridSide = 64;
+// The first metres of every road between two intersections, where each vehicle moves to the
+// lane of its next movement (docs/simulator.md): the exit road of the upstream intersection.
+inline constexpr double kWeaveLength_m = 25.0;
+
+// A grid of intersections (sim/network.h, docs/simulator.md): rows x cols nodes of the layout
+// above, block_m of road between neighbouring intersections. 1 x 1 is the single intersection.
+struct NetworkConfig {
+  std::int64_t rows = 1, cols = 1;
+  double block_m = 200.0;  // from the box edge of one intersection to the next one's stop line
+  // Turning ratios per intersection: empty = the demand's movement shares at every node, or
+  // the path of a CSV (docs/adding-a-scenario.md).
+  std::string turning;
+
+  void visit(config::Visitor& v);
+  void validate(const LayoutConfig& layout) const;
+  int nodes() const { return static_cast<int>(rows * cols); }
+};
+
 // Everything the built-in world needs.
 struct ScenarioConfig {
   LayoutConfig layout;
   IdmConfig idm;
   DemandConfig demand;
   WorldConfig world;
+  NetworkConfig network;
 
   void visit(config::Visitor& v);
   void validate() const;

@@ -29,6 +29,10 @@ class DemandProfile {
   // the table's file, line and column.
   static DemandProfile from_csv_table(const CsvTable& table);
 
+  // The same profile with no flow on the approaches that are not `boundary` (a network's inner
+  // approaches take only the vehicles handed over by a neighbour).
+  DemandProfile entering_from(const std::array<bool, kNumApproaches>& boundary) const;
+
   double rate_vph(MovementId m, double t_s) const;
   double max_rate_vph(MovementId m) const { return max_vph_[m]; }
   // Mean total flow over [0, horizon_s], veh/h (for throughput targets).

@@ -28,6 +28,14 @@ inline constexpr int kNumMovements = 12;
 
 using MovementId = int;
 
+// Lengths of the four approach roads and the four exit roads, by compass index: a network's
+// inner roads are shorter than its boundary ones (sim/network.h).
+struct RoadLengths {
+  std::array<double, kNumApproaches> approach_m{}, exit_m{};
+  // The config's lengths on every road: the single intersection.
+  static RoadLengths uniform(const LayoutConfig& cfg);
+};
+
 struct Movement {
   Approach approach;
   Turn turn;
@@ -77,6 +85,7 @@ struct ConflictZone {
 class Layout {
  public:
   explicit Layout(const LayoutConfig& cfg);
+  Layout(const LayoutConfig& cfg, const RoadLengths& roads);
 
   const LayoutConfig& config() const { return cfg_; }
   bool shared_lanes() const { return shared_; }
@@ -87,6 +96,14 @@ class Layout {
   const Route& route(MovementId m) const { return routes_[m]; }
   const Link& link(int id) const { return links_[id]; }
   int num_links() const { return static_cast<int>(links_.size()); }
+  const RoadLengths& roads() const { return roads_; }
+  // Link ids of a road's lanes (lane counted from the centre line outwards).
+  int approach_link(Approach road, int lane) const {
+    return static_cast<int>(road) * lanes_per_road_ + lane;
+  }
+  int exit_link(Approach road, int lane) const {
+    return exit0_ + static_cast<int>(road) * lanes_per_road_ + lane;
+  }
   // Approach links that carry controlled movements (8 dedicated, 4 shared): queues count here.
   const std::vector<int>& controlled_approach_links() const { return controlled_links_; }
 
@@ -112,6 +129,8 @@ class Layout {
   void build_zones();
 
   LayoutConfig cfg_;
+  RoadLengths roads_;
+  int exit0_ = 0;  // id of the first exit link
   bool shared_ = false;
   int lanes_per_road_ = 3;
   double half_ = 0;

@@ -43,6 +43,9 @@ struct MetricsRecorder {
   double window_start_s = 0;  // warm-up: sums below ignore earlier events
   // Totals since the start (conservation: inserted = exited + removed + present).
   std::int64_t inserted = 0, exited = 0, removed = 0;
+  // In a network (sim/network.h) a node also counts, inside inserted and exited, the vehicles
+  // handed over from and to its neighbours.
+  std::int64_t transfers_in = 0, transfers_out = 0;
   // Windowed sums.
   std::int64_t crossed = 0;
   double waiting_sum_s = 0;  // waiting time of the vehicles that crossed

@@ -84,6 +84,20 @@ struct Vehicle : ObservedVehicle {
   VehicleId leader = kNoVehicle;
   double gap_m = std::numeric_limits<double>::infinity();
   double leader_speed_mps = 0;
+  // The leader drives in another lane of the road, merging into this vehicle's next lane
+  // (a network's weaving section): followed, but not a rear-end collision candidate.
+  bool leader_beside = false;
+
+  // A trip through a network of intersections (sim/network.h); unused by a single world.
+  std::int32_t trip = -1;       // route slot in the network, -1: none
+  std::int32_t hop = 0;         // index of this intersection on the route
+  std::int32_t next_lane = -1;  // lane it takes on the next intersection's approach, -1: none
+  std::int32_t next_node = -1, next_link = -1;  // that intersection and its link id there
+  std::int32_t stops = 0;       // standstills begun (below 0.1 m/s) at this intersection
+  double trip_scheduled_s = 0;  // scheduled arrival at the network's boundary
+  double trip_free_flow_s = 0;  // free-flow time of the intersections already left
+  double trip_waiting_s = 0;    // waiting before the stop lines already crossed
+  std::int32_t trip_stops = 0;  // standstills at the intersections already left
 };
 
 struct VehicleEvent {

@@ -8,6 +8,7 @@
 // run. The whole mutable state is one copyable struct, so snapshot/restore is a copy.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <deque>
 #include <memory>
@@ -29,6 +30,25 @@ struct SpawnSpec {
   double crossed_s = -1;  // for vehicles placed past the line: when they "crossed"
 };
 
+class World;
+
+// What a network tells one of its intersections about the roads beyond it (sim/network.h); a
+// standalone world has none.
+class NodeLinks {
+ public:
+  // The lane a vehicle takes at the next intersection: its length and its last vehicle.
+  struct Beyond {
+    World* node = nullptr;  // the next intersection
+    int index = -1;         // its last vehicle on that lane, -1: the lane is empty
+    double rear_m = 0;      // that vehicle's rear, from the lane's start
+    double speed_mps = 0;
+    double lane_length_m = 0;
+  };
+  virtual ~NodeLinks() = default;
+  // For a vehicle of `from` whose exit leads to a neighbour (Vehicle::next_lane >= 0).
+  virtual Beyond beyond(const World& from, const Vehicle& v) const = 0;
+};
+
 class World final : public Backend {
  public:
   World(const ScenarioConfig& cfg, std::uint64_t seed, std::uint64_t world_index = 0);
@@ -45,6 +65,8 @@ class World final : public Backend {
   int index_of(VehicleId id) const override;
   const std::vector<int>& box_occupants(MovementId m) const override { return occupants_[m]; }
   int lane_head(int approach_link) const override;
+  double exit_space_m(int index) const override;
+  bool merge_pending(int index) const override;
 
   // Backend
   void substep(CommandSource& source) override;
@@ -88,6 +110,16 @@ class World final : public Backend {
   std::uint64_t state_hash() const;
 
  private:
+  friend class Network;
+  // Network wiring: exits of the roads marked internal hand vehicles to a neighbour (their
+  // front past the end of the weaving section) instead of leaving.
+  void set_node_links(const NodeLinks* links, const std::array<bool, kNumApproaches>& internal);
+  // Takes over a vehicle handed from a neighbour onto the approach lane of movement m, its
+  // front at route position pos_m.
+  void accept(const Vehicle& from, MovementId m, double pos_m);
+  // Rear-end collisions with leaders on a neighbour's lane (after every node's integrate).
+  void detect_remote_collisions();
+
   // Stages of one sub-step, in order.
   void stage_insert();
   void stage_observe();
@@ -125,6 +157,22 @@ class World final : public Backend {
   std::vector<int> removal_scratch_;
   std::vector<RemovalReason> reason_scratch_;
   std::vector<Obb> obb_scratch_;
+  // Network wiring (empty for a standalone world).
+  const NodeLinks* node_links_ = nullptr;
+  std::array<bool, kNumMovements> transfer_{};           // the movement's exit leads to a neighbour
+  std::array<int, kNumMovements> exit_slot_{};           // exit road x lanes: committed_ index base
+  std::array<unsigned, kNumMovements> exit_lane_bit_{};  // bit of the exit lane
+  struct RemoteLeader {
+    int follower;
+    World* node;
+    int index;
+  };
+  std::vector<RemoteLeader> remote_leaders_;  // this sub-step's leaders on a neighbour's lane
+  std::vector<int> committed_;                // per (exit road, next lane): vehicles bound there
+  std::vector<unsigned> merging_lanes_;       // ... and the exit lanes they drive in (bit mask)
+  std::vector<Vehicle> outbound_;             // handed to a neighbour this sub-step
+  std::vector<Vehicle> finished_;             // trips that left the network this sub-step
+  std::vector<std::int32_t> dropped_trips_;   // trips of vehicles removed this sub-step
 };
 
 }  // namespace sacrwb::sim

@@ -1,0 +1,111 @@
+// A grid of intersections in the built-in simulator (docs/simulator.md, "Networks"): rows x
+// cols worlds of the configured layout, one per intersection and each the view its controller
+// is given, joined by roads of network.block_m. A vehicle enters on a boundary approach with a
+// route drawn from the turning ratios (a movement at every intersection it visits), changes to
+// the lane of its next movement on the weaving section at the start of each inner road, is
+// handed from one world to the next at the section's end, and leaves on a boundary exit.
+// Every stage of a sub-step runs at every intersection before the next stage starts, so the
+// worlds see each other at one instant, and a sub-step costs the sum of the intersections'
+// costs: nothing looks beyond an intersection except at the one lane a vehicle drives onto.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "sacrwb/core/rng.h"
+#include "sacrwb/sim/world.h"
+
+namespace sacrwb::sim {
+
+// Probabilities of the three turns at an intersection (they sum to 1).
+struct TurnShares {
+  double straight = 0.5, left = 0.5, right = 0.0;
+};
+
+// Turning ratios of every intersection, row-major: the demand's movement shares everywhere,
+// or a CSV (docs/adding-a-scenario.md); throws InputError naming the file, line and column.
+std::vector<TurnShares> turning_ratios(const ScenarioConfig& cfg);
+
+// One intersection of a route and the movement taken there.
+struct Hop {
+  std::int32_t node;
+  MovementId movement;
+};
+
+struct NetworkMetrics {
+  // Network totals, a vehicle counted once: inserted / exited at the boundary, crossed = trips
+  // that left the network inside the window, awt_s / delay_s / throughput_vph per trip; the
+  // sums of the intersections for collisions, PET, queues, deadlock breaks and backlog.
+  Metrics totals;
+  std::vector<Metrics> intersections;  // row-major; their own counts (hand-overs included)
+  double travel_time_s = 0;            // mean trip time of the trips that left in the window
+  double trip_delay_s = 0;             // ... less the route's free-flow time
+  double stops_per_vehicle = 0;        // ... standstills per trip
+  double hops_per_trip = 0;            // ... intersections per trip
+
+  // totals.items() followed by the network's own keys.
+  std::vector<std::pair<std::string, double>> items() const;
+};
+
+class Network final : private NodeLinks {
+ public:
+  Network(const ScenarioConfig& cfg, std::uint64_t seed, std::uint64_t world_index = 0);
+
+  int rows() const { return rows_; }
+  int cols() const { return cols_; }
+  int size() const { return static_cast<int>(nodes_.size()); }
+  int node_at(int row, int col) const { return row * cols_ + col; }
+  World& node(int k) { return *nodes_[k]; }
+  const World& node(int k) const { return *nodes_[k]; }
+  const ScenarioConfig& config() const { return cfg_; }
+  double time_s() const { return nodes_.front()->time_s(); }
+
+  // One sub-step; sources[k] commands intersection k.
+  void substep(const std::vector<CommandSource*>& sources);
+  void begin_decision_interval();
+  void clear_events();
+  NetworkMetrics metrics() const;
+
+  // The route of a vehicle of intersection k (tests, traces).
+  const std::vector<Hop>& route_of(const Vehicle& v) const { return routes_[v.trip]; }
+  // Vehicles in the network, at the boundary so far, and removed anywhere (conservation:
+  // inserted = exited + removed + present after every sub-step).
+  std::int64_t inserted() const;
+  std::int64_t exited() const;
+  std::int64_t present() const;
+  std::int64_t removed() const;
+  std::uint64_t state_hash() const;
+
+ private:
+  Beyond beyond(const World& from, const Vehicle& v) const override;
+  void start_trip(int node, Vehicle& v);
+  void hand_over(int from, const Vehicle& v);
+  void finish_trip(const Vehicle& v);
+  int neighbour(int node, Approach side) const;
+  // Vehicle::next_* for the hop `after` of its route (none past the end).
+  void set_next(Vehicle& v, const std::vector<Hop>& route, std::size_t after) const;
+  void check_conservation() const;
+
+  ScenarioConfig cfg_;
+  int rows_ = 1, cols_ = 1;
+  std::vector<std::unique_ptr<World>> nodes_;
+  std::vector<TurnShares> turning_;
+  Rng rng_;                               // routes
+  std::vector<std::vector<Hop>> routes_;  // per trip slot
+  std::vector<std::int32_t> free_slots_;
+  std::vector<std::size_t> inserted_before_;
+
+  // Trips that left the network in the window.
+  struct TripSums {
+    std::int64_t arrived = 0;  // trips scheduled at or after the window start
+    std::int64_t done = 0, done_controlled = 0, done_human = 0;
+    double travel_s = 0, delay_s = 0, delay_controlled_s = 0, delay_human_s = 0;
+    double waiting_s = 0, stops = 0, hops = 0;
+  } trips_;
+};
+
+}  // namespace sacrwb::sim

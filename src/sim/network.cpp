@@ -1,0 +1,409 @@
+#include "sacrwb/sim/network.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <string>
+
+#include "sacrwb/core/csv.h"
+#include "sacrwb/core/error.h"
+#include "sacrwb/core/units.h"
+#include "sacrwb/sim/progress.h"
+
+namespace sacrwb::sim {
+namespace {
+
+constexpr std::uint64_t kRouteStream = 0x726f757465;  // "route": the network's own RNG stream
+
+Approach opposite(Approach a) {
+  return static_cast<Approach>((static_cast<int>(a) + 2) % kNumApproaches);
+}
+
+// Turn shares from the demand's largest flow per movement, summed over the approaches.
+TurnShares demand_shares(const ScenarioConfig& cfg) {
+  const DemandProfile demand = DemandProfile::from_config(cfg.demand);
+  double by_turn[3] = {0, 0, 0};
+  for (MovementId m = 0; m < kNumMovements; ++m)
+    by_turn[static_cast<int>(movement_of(m).turn)] += demand.max_rate_vph(m);
+  const double total = by_turn[0] + by_turn[1] + by_turn[2];
+  if (total <= 0) return {};
+  return {by_turn[0] / total, by_turn[1] / total, by_turn[2] / total};
+}
+
+}  // namespace
+
+std::vector<TurnShares> turning_ratios(const ScenarioConfig& cfg) {
+  const NetworkConfig& net = cfg.network;
+  std::vector<TurnShares> out(static_cast<std::size_t>(net.nodes()), demand_shares(cfg));
+  if (net.turning.empty()) return out;
+  const CsvTable t = read_csv(net.turning);
+  const char* kColumns[] = {"row", "col", "straight", "left", "right"};
+  int col[5];
+  for (int i = 0; i < 5; ++i) {
+    col[i] = t.column(kColumns[i]);
+    if (col[i] < 0)
+      throw InputError(t.path + ": missing column '" + kColumns[i] +
+                       "' (columns: row,col,straight,left,right)");
+  }
+  std::vector<char> seen(out.size(), 0);
+  for (std::size_t i = 0; i < t.rows.size(); ++i) {
+    const std::string where = t.path + ":" + std::to_string(t.row_lines[i]) + ": ";
+    const double row = parse_csv_number(t, i, col[0]), c = parse_csv_number(t, i, col[1]);
+    if (row != std::floor(row) || c != std::floor(c) || row < 0 || c < 0 ||
+        row >= static_cast<double>(net.rows) || c >= static_cast<double>(net.cols))
+      throw InputError(where + "row and col must name an intersection of the " +
+                       std::to_string(net.rows) + " x " + std::to_string(net.cols) +
+                       " grid (from 0)");
+    const std::size_t k = static_cast<std::size_t>(row) * static_cast<std::size_t>(net.cols) +
+                          static_cast<std::size_t>(c);
+    if (seen[k]) throw InputError(where + "intersection listed twice");
+    seen[k] = 1;
+    const double s = parse_csv_number(t, i, col[2]), l = parse_csv_number(t, i, col[3]),
+                 r = parse_csv_number(t, i, col[4]);
+    if (s < 0 || l < 0 || r < 0 || s + l + r <= 0)
+      throw InputError(where + "straight, left and right must be >= 0 with a positive sum");
+    out[k] = {s / (s + l + r), l / (s + l + r), r / (s + l + r)};
+  }
+  return out;
+}
+
+std::vector<std::pair<std::string, double>> NetworkMetrics::items() const {
+  auto out = totals.items();
+  out.emplace_back("travel_time_s", travel_time_s);
+  out.emplace_back("trip_delay_s", trip_delay_s);
+  out.emplace_back("stops_per_vehicle", stops_per_vehicle);
+  out.emplace_back("hops_per_trip", hops_per_trip);
+  return out;
+}
+
+Network::Network(const ScenarioConfig& cfg, std::uint64_t seed, std::uint64_t world_index)
+    : cfg_(cfg) {
+  cfg_.validate();
+  rows_ = static_cast<int>(cfg_.network.rows);
+  cols_ = static_cast<int>(cfg_.network.cols);
+  turning_ = turning_ratios(cfg_);
+  const std::uint64_t network_seed = derive_seed(seed, world_index);
+  rng_ = Rng(derive_seed(network_seed, kRouteStream), 0);
+  const DemandProfile demand = DemandProfile::from_config(cfg_.demand);
+  ScenarioConfig node_cfg = cfg_;  // each world is one intersection
+  node_cfg.network = NetworkConfig{};
+  // Intersections with neighbours on the same sides share one layout and one demand profile.
+  std::map<int, std::shared_ptr<const Layout>> layouts;
+  std::map<int, std::shared_ptr<const DemandProfile>> profiles;
+  for (int k = 0; k < rows_ * cols_; ++k) {
+    std::array<bool, kNumApproaches> inner{};
+    int mask = 0;
+    for (int a = 0; a < kNumApproaches; ++a) {
+      inner[a] = neighbour(k, static_cast<Approach>(a)) >= 0;
+      mask |= inner[a] << a;
+    }
+    if (!layouts.count(mask)) {
+      RoadLengths roads = RoadLengths::uniform(cfg_.layout);
+      std::array<bool, kNumApproaches> boundary{};
+      for (int a = 0; a < kNumApproaches; ++a) {
+        boundary[a] = !inner[a];
+        if (!inner[a]) continue;
+        roads.approach_m[a] = cfg_.network.block_m - kWeaveLength_m;
+        roads.exit_m[a] = kWeaveLength_m;
+      }
+      layouts[mask] = std::make_shared<const Layout>(cfg_.layout, roads);
+      profiles[mask] = std::make_shared<const DemandProfile>(demand.entering_from(boundary));
+    }
+    // The first intersection draws exactly what a single world of this seed draws.
+    nodes_.push_back(
+        k == 0 ? std::make_unique<World>(node_cfg, layouts[mask], profiles[mask], seed, world_index)
+               : std::make_unique<World>(node_cfg, layouts[mask], profiles[mask], network_seed,
+                                         static_cast<std::uint64_t>(k)));
+    nodes_.back()->set_node_links(this, inner);
+  }
+  inserted_before_.resize(nodes_.size());
+}
+
+int Network::neighbour(int node, Approach side) const {
+  const int r = node / cols_, c = node % cols_;
+  switch (side) {
+    case Approach::kNorth:
+      return r > 0 ? node - cols_ : -1;
+    case Approach::kSouth:
+      return r + 1 < rows_ ? node + cols_ : -1;
+    case Approach::kEast:
+      return c + 1 < cols_ ? node + 1 : -1;
+    case Approach::kWest:
+      return c > 0 ? node - 1 : -1;
+  }
+  return -1;
+}
+
+void Network::set_next(Vehicle& v, const std::vector<Hop>& route, std::size_t after) const {
+  if (after >= route.size()) {
+    v.next_lane = v.next_node = v.next_link = -1;
+    return;
+  }
+  const Hop& h = route[after];
+  const Layout& layout = nodes_[h.node]->layout();
+  v.next_node = h.node;
+  v.next_link = layout.route(h.movement).approach_link;
+  v.next_lane = layout.link(v.next_link).lane;
+}
+
+void Network::start_trip(int node, Vehicle& v) {
+  std::int32_t slot;
+  if (free_slots_.empty()) {
+    slot = static_cast<std::int32_t>(routes_.size());
+    routes_.emplace_back();
+  } else {
+    slot = free_slots_.back();
+    free_slots_.pop_back();
+  }
+  std::vector<Hop>& route = routes_[slot];
+  route.clear();
+  route.push_back({node, v.movement});
+  // Random turns until a boundary exit; past the cap only straight on, which always leaves.
+  const int max_hops = 4 * (rows_ + cols_);
+  MovementId m = v.movement;
+  for (int at = node;;) {
+    const Layout& layout = nodes_[at]->layout();
+    const Approach exit_road = layout.link(layout.route(m).exit_link).road;
+    const int next = neighbour(at, exit_road);
+    if (next < 0) break;
+    Turn turn = Turn::kStraight;
+    if (static_cast<int>(route.size()) < max_hops) {
+      const TurnShares& s = turning_[next];
+      const double u = rng_.uniform();
+      turn = u < s.straight            ? Turn::kStraight
+             : u < s.straight + s.left ? Turn::kLeft
+                                       : Turn::kRight;
+    }
+    m = movement_id(opposite(exit_road), turn);
+    at = next;
+    route.push_back({at, m});
+  }
+  v.trip = slot;
+  v.hop = 0;
+  v.trip_scheduled_s = v.scheduled_s;
+  set_next(v, route, 1);
+  if (v.scheduled_s >= cfg_.world.warmup_s) ++trips_.arrived;
+}
+
+NodeLinks::Beyond Network::beyond(const World&, const Vehicle& v) const {
+  World& w = *nodes_[v.next_node];
+  Beyond b;
+  b.node = &w;
+  b.lane_length_m = w.layout().link(v.next_link).length_m;
+  const auto& members = w.s_.link_members[v.next_link];
+  if (!members.empty()) {
+    b.index = w.s_.index_of_id[members.back()];
+    const Vehicle& u = w.s_.vehicles[b.index];
+    b.rear_m = u.pos_m - u.length_m;
+    b.speed_mps = u.speed_mps;
+  }
+  return b;
+}
+
+void Network::hand_over(int from, const Vehicle& v) {
+  const std::vector<Hop>& route = routes_[v.trip];
+  const Route& r = nodes_[from]->layout().route(v.movement);
+  Vehicle next = v;
+  ++next.hop;
+  next.trip_free_flow_s += free_flow_time_s(r.end_m, cfg_);
+  next.trip_waiting_s += v.waiting_s;
+  next.trip_stops += v.stops;
+  set_next(next, route, static_cast<std::size_t>(next.hop) + 1);
+  const Hop& h = route[next.hop];
+  nodes_[h.node]->accept(next, h.movement, v.pos_m - r.end_m);
+}
+
+void Network::finish_trip(const Vehicle& v) {
+  const double t = time_s();
+  if (t > cfg_.world.warmup_s) {
+    const Route& r = nodes_[routes_[v.trip].back().node]->layout().route(v.movement);
+    const double free_flow_s = v.trip_free_flow_s + free_flow_time_s(r.end_m + v.length_m, cfg_);
+    const double delay_s = (t - v.trip_scheduled_s) - free_flow_s;
+    ++trips_.done;
+    trips_.travel_s += t - v.trip_scheduled_s;
+    trips_.delay_s += delay_s;
+    ++(v.rl ? trips_.done_controlled : trips_.done_human);
+    (v.rl ? trips_.delay_controlled_s : trips_.delay_human_s) += delay_s;
+    trips_.waiting_s += v.trip_waiting_s + v.waiting_s;
+    trips_.stops += v.trip_stops + v.stops;
+    trips_.hops += static_cast<double>(routes_[v.trip].size());
+  }
+  free_slots_.push_back(v.trip);
+}
+
+void Network::substep(const std::vector<CommandSource*>& sources) {
+  if (sources.size() != nodes_.size())
+    throw Error("network: " + std::to_string(sources.size()) + " command sources for " +
+                std::to_string(nodes_.size()) + " intersections");
+  // Stages that read only their own intersection's state, or what the others have not yet
+  // changed, run one intersection at a time (its data stays in cache): insertion happens on
+  // boundary approaches, which no neighbour reads; leaders and commands read neighbours'
+  // positions, which change only in integrate.
+  const int n = size();
+  for (int k = 0; k < n; ++k) {
+    World& w = *nodes_[k];
+    const std::size_t before = w.s_.vehicles.size();
+    w.stage_insert();
+    for (std::size_t i = before; i < w.s_.vehicles.size(); ++i) start_trip(k, w.s_.vehicles[i]);
+    w.stage_observe();
+    CommandSink sink(w.s_.vehicles);
+    sources[k]->command(w, sink);
+  }
+  for (auto& w : nodes_) {
+    w->stage_integrate();
+    w->stage_detect_collisions();
+  }
+  // Rear-end checks across a hand-over need both sides integrated and neither advanced.
+  for (auto& w : nodes_) w->detect_remote_collisions();
+  for (auto& w : nodes_) w->stage_advance();
+  for (int k = 0; k < n; ++k) {
+    World& w = *nodes_[k];
+    for (const Vehicle& v : w.outbound_) hand_over(k, v);
+    for (const Vehicle& v : w.finished_) finish_trip(v);
+    for (std::int32_t trip : w.dropped_trips_) free_slots_.push_back(trip);
+    w.outbound_.clear();
+    w.finished_.clear();
+    w.dropped_trips_.clear();
+  }
+  for (auto& w : nodes_) w->stage_record();
+  check_conservation();
+}
+
+void Network::check_conservation() const {
+  std::int64_t in = 0, out = 0;
+  for (int k = 0; k < size(); ++k) {
+    const MetricsRecorder& r = nodes_[k]->recorder();
+    const auto present = static_cast<std::int64_t>(nodes_[k]->vehicle_records().size());
+    if (r.inserted != r.exited + r.removed + present)
+      throw Error("network: intersection (" + std::to_string(k / cols_) + ", " +
+                  std::to_string(k % cols_) + ") does not conserve vehicles: inserted " +
+                  std::to_string(r.inserted) + " != exited " + std::to_string(r.exited) +
+                  " + removed " + std::to_string(r.removed) + " + present " +
+                  std::to_string(present));
+    in += r.transfers_in;
+    out += r.transfers_out;
+  }
+  if (in != out)
+    throw Error("network: " + std::to_string(out) + " vehicles handed over but " +
+                std::to_string(in) + " taken over");
+}
+
+void Network::begin_decision_interval() {
+  for (auto& w : nodes_) w->begin_decision_interval();
+}
+
+void Network::clear_events() {
+  for (auto& w : nodes_) w->clear_events();
+}
+
+std::int64_t Network::inserted() const {
+  std::int64_t n = 0;
+  for (const auto& w : nodes_) n += w->recorder().inserted - w->recorder().transfers_in;
+  return n;
+}
+
+std::int64_t Network::exited() const {
+  std::int64_t n = 0;
+  for (const auto& w : nodes_) n += w->recorder().exited - w->recorder().transfers_out;
+  return n;
+}
+
+std::int64_t Network::removed() const {
+  std::int64_t n = 0;
+  for (const auto& w : nodes_) n += w->recorder().removed;
+  return n;
+}
+
+std::int64_t Network::present() const {
+  std::int64_t n = 0;
+  for (const auto& w : nodes_) n += static_cast<std::int64_t>(w->vehicle_records().size());
+  return n;
+}
+
+std::uint64_t Network::state_hash() const {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (const auto& w : nodes_) h = (h ^ w->state_hash()) * 1099511628211ULL;
+  return h;
+}
+
+NetworkMetrics Network::metrics() const {
+  NetworkMetrics out;
+  Metrics& t = out.totals;
+  const double now = time_s();
+  const bool end_in_window = now > cfg_.world.warmup_s;
+  double aql_sum = 0, speed_integral = 0, window_vehicle_s = 0, still_waiting_sum_s = 0;
+  double so_far_sum_s = 0, so_far_controlled_s = 0, so_far_human_s = 0;
+  std::int64_t so_far_n = 0, so_far_controlled_n = 0, so_far_human_n = 0;
+  for (const auto& w : nodes_) {
+    const Metrics m = w->metrics();
+    const MetricsRecorder& r = w->recorder();
+    t.inserted += r.inserted - r.transfers_in;
+    t.exited += r.exited - r.transfers_out;
+    t.removed += m.removed;
+    t.present += m.present;
+    t.backlog += m.backlog;
+    t.collisions += m.collisions;
+    t.collisions_controlled += m.collisions_controlled;
+    t.collisions_human += m.collisions_human;
+    t.pet_events += m.pet_events;
+    if (m.min_pet_s >= 0 && (t.min_pet_s < 0 || m.min_pet_s < t.min_pet_s))
+      t.min_pet_s = m.min_pet_s;
+    t.deadlock_breaks += m.deadlock_breaks;
+    t.stopped_in_box += m.stopped_in_box;
+    t.vehicle_seconds += m.vehicle_seconds;
+    t.still_waiting += m.still_waiting;
+    still_waiting_sum_s += m.still_waiting_mean_s * static_cast<double>(m.still_waiting);
+    t.long_waits += m.long_waits;
+    t.longest_wait_s = std::max(t.longest_wait_s, m.longest_wait_s);
+    t.by_movement += m.by_movement;
+    aql_sum += m.aql_veh;
+    speed_integral += r.speed_integral;
+    window_vehicle_s += r.window_vehicle_seconds;
+    if (!end_in_window) {
+      out.intersections.push_back(m);
+      continue;
+    }
+    // Trips still in the network and in the backlog: their delay so far.
+    for (const Vehicle& v : w->vehicle_records()) {
+      const double so_far_s = std::max(
+          0.0, now - v.trip_scheduled_s - v.trip_free_flow_s - free_flow_time_s(v.pos_m, cfg_));
+      so_far_sum_s += so_far_s;
+      ++so_far_n;
+      (v.rl ? so_far_controlled_s : so_far_human_s) += so_far_s;
+      ++(v.rl ? so_far_controlled_n : so_far_human_n);
+    }
+    for (const auto& q : w->s_.backlog)
+      for (const World::Pending& p : q) {
+        so_far_sum_s += std::max(0.0, now - p.scheduled_s);
+        ++so_far_n;
+      }
+    out.intersections.push_back(m);
+  }
+  const double done = static_cast<double>(trips_.done);
+  const double window_s = nodes_.front()->recorder().window_s;
+  t.arrived = trips_.arrived;
+  t.crossed = trips_.done;
+  t.awt_s = done > 0 ? trips_.waiting_s / done : 0.0;
+  t.delay_crossed_s = done > 0 ? trips_.delay_s / done : 0.0;
+  auto mean = [](double sum, double n) { return n > 0 ? sum / n : 0.0; };
+  t.delay_s = mean(trips_.delay_s + so_far_sum_s, done + static_cast<double>(so_far_n));
+  t.delay_controlled_s = mean(trips_.delay_controlled_s + so_far_controlled_s,
+                              static_cast<double>(trips_.done_controlled + so_far_controlled_n));
+  t.delay_human_s = mean(trips_.delay_human_s + so_far_human_s,
+                         static_cast<double>(trips_.done_human + so_far_human_n));
+  t.aql_veh = aql_sum / static_cast<double>(size());
+  t.collision_rate_pct = done > 0 ? 100.0 * static_cast<double>(t.collisions) / done : 0.0;
+  t.service = t.by_movement.service();
+  t.min_movement_service = t.by_movement.min_movement_service();
+  t.still_waiting_mean_s = mean(still_waiting_sum_s, static_cast<double>(t.still_waiting));
+  t.throughput_vph = window_s > 0 ? done / window_s * units::kSecondsPerHour : 0.0;
+  t.mean_speed_mps = window_vehicle_s > 0 ? speed_integral / window_vehicle_s : 0.0;
+  t.sim_s = now;
+  out.travel_time_s = mean(trips_.travel_s, done);
+  out.trip_delay_s = mean(trips_.delay_s, done);
+  out.stops_per_vehicle = mean(trips_.stops, done);
+  out.hops_per_trip = mean(trips_.hops, done);
+  return out;
+}
+
+}  // namespace sacrwb::sim

@@ -1,0 +1,252 @@
+// Grids of intersections (sim/network.h) with every rule controller at every intersection.
+#include "sacrwb/sim/network.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "sacrwb/control/controller.h"
+#include "sacrwb/control/runner.h"
+#include "sacrwb/core/error.h"
+
+namespace sacrwb {
+namespace {
+
+std::string temp_file(const std::string& name, const std::string& text) {
+  const char* dir = std::getenv("TEST_TMPDIR");
+  const std::string path = std::string(dir ? dir : "/tmp/") + "/network_" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+// One controller of a kind per intersection, each in a MixedTraffic like the runner's.
+struct Controllers {
+  Controllers(const sim::Network& net, const std::string& name) {
+    for (int k = 0; k < net.size(); ++k) {
+      own.push_back(control::make_rule_controller(name, cfg));
+      mixed.push_back(std::make_unique<control::MixedTraffic>(*own.back(), cfg.human));
+      sources.push_back(mixed.back().get());
+    }
+  }
+  void decision(sim::Network& net, const std::function<void()>& after_substep = {}) {
+    const int n = net.config().world.substeps_per_decision();
+    net.begin_decision_interval();
+    for (int k = 0; k < n; ++k) {
+      for (auto& m : mixed) m->set_decision_due(k == 0);
+      net.substep(sources);
+      if (after_substep) after_substep();
+    }
+    net.clear_events();
+  }
+  control::ControlConfig cfg;
+  std::vector<std::unique_ptr<control::Controller>> own;
+  std::vector<std::unique_ptr<control::MixedTraffic>> mixed;
+  std::vector<sim::CommandSource*> sources;
+};
+
+sim::ScenarioConfig grid(int rows, int cols, const std::string& demand = "medium") {
+  sim::ScenarioConfig cfg;
+  cfg.network.rows = rows;
+  cfg.network.cols = cols;
+  cfg.demand.profile = demand;
+  return cfg;
+}
+
+TEST(Network, OneByOneIsTheSingleIntersectionBitForBit) {
+  for (const char* name : {"fcfs", "aim"}) {
+    sim::ScenarioConfig cfg = grid(1, 1, "high");
+    sim::World world(cfg, 5);
+    sim::Network net(cfg, 5);
+    Controllers per_node(net, name);
+    auto single = control::make_rule_controller(name, per_node.cfg);
+    control::MixedTraffic source(*single, per_node.cfg.human);
+    for (int step = 0; step < 300; ++step) {
+      world.begin_decision_interval();
+      for (int k = 0; k < cfg.world.substeps_per_decision(); ++k) {
+        source.set_decision_due(k == 0);
+        world.substep(source);
+      }
+      world.clear_events();
+      per_node.decision(net);
+      ASSERT_EQ(world.state_hash(), net.node(0).state_hash()) << name << " step " << step;
+    }
+    EXPECT_EQ(world.metrics().items(), net.node(0).metrics().items()) << name;
+    EXPECT_EQ(world.metrics().inserted, net.metrics().totals.inserted) << name;
+    EXPECT_GT(world.metrics().crossed, 50) << name;
+  }
+}
+
+TEST(Network, RoutesVisitTheIntersectionsTheyName) {
+  sim::Network net(grid(3, 3), 2);
+  Controllers c(net, "aim");
+  // (trip slot, first inserted time) -> intersections seen, in order.
+  std::map<std::pair<int, double>, std::vector<int>> seen;
+  std::map<std::pair<int, double>, std::vector<sim::Hop>> named;
+  std::int64_t checked = 0;
+  for (int step = 0; step < 400; ++step)
+    c.decision(net, [&] {
+      for (int k = 0; k < net.size(); ++k)
+        for (const sim::Vehicle& v : net.node(k).vehicle_records()) {
+          const auto& route = net.route_of(v);
+          ASSERT_LT(v.hop, static_cast<int>(route.size()));
+          ASSERT_EQ(route[v.hop].node, k);
+          ASSERT_EQ(route[v.hop].movement, v.movement);
+          const auto key = std::make_pair(v.trip, v.trip_scheduled_s);
+          auto& s = seen[key];
+          if (s.empty() || s.back() != k) s.push_back(k);
+          named[key] = route;
+          ++checked;
+        }
+    });
+  EXPECT_GT(checked, 10000);
+  int multi_hop = 0;
+  for (const auto& [key, nodes] : seen) {
+    const auto& route = named[key];
+    ASSERT_LE(nodes.size(), route.size());
+    for (std::size_t h = 0; h < nodes.size(); ++h) EXPECT_EQ(nodes[h], route[h].node);
+    // Consecutive hops are neighbours.
+    for (std::size_t h = 1; h < route.size(); ++h) {
+      const int a = route[h - 1].node, b = route[h].node;
+      EXPECT_EQ(std::abs(a / 3 - b / 3) + std::abs(a % 3 - b % 3), 1);
+    }
+    multi_hop += nodes.size() > 1;
+  }
+  EXPECT_GT(multi_hop, 100);
+}
+
+TEST(Network, ConservesVehiclesEverySubstep) {
+  sim::ScenarioConfig cfg = grid(2, 3, "high");
+  cfg.world.rv_rate = 0.5;
+  sim::Network net(cfg, 3);
+  Controllers c(net, "fcfs");
+  for (int step = 0; step < 300; ++step)
+    c.decision(net, [&] {
+      ASSERT_EQ(net.inserted(), net.exited() + net.removed() + net.present());
+      std::int64_t in = 0, out = 0;
+      for (int k = 0; k < net.size(); ++k) {
+        const sim::MetricsRecorder& r = net.node(k).recorder();
+        ASSERT_EQ(r.inserted, r.exited + r.removed +
+                                  static_cast<std::int64_t>(net.node(k).vehicle_records().size()));
+        in += r.transfers_in;
+        out += r.transfers_out;
+      }
+      ASSERT_EQ(in, out);
+    });
+  EXPECT_GT(net.exited(), 100);
+}
+
+TEST(Network, AVehicleCrossingTwoIntersectionsCountsOnceInTheTotals) {
+  // Only west-to-east straight vehicles for 200 s, straight on at both intersections.
+  std::string csv = "time_s,W_GS\n0,360\n200,0\n";
+  sim::ScenarioConfig cfg = grid(1, 2, temp_file("corridor.csv", csv));
+  cfg.network.turning = temp_file("straight.csv", "row,col,straight,left,right\n0,1,1,0,0\n");
+  sim::Network net(cfg, 4);
+  Controllers c(net, "aim");
+  for (int step = 0; step < 400; ++step) c.decision(net);
+  const sim::NetworkMetrics m = net.metrics();
+  ASSERT_GT(m.totals.inserted, 5);
+  EXPECT_EQ(m.totals.present, 0);
+  EXPECT_EQ(m.totals.exited, m.totals.inserted);
+  EXPECT_EQ(m.totals.crossed, m.totals.inserted);
+  EXPECT_EQ(m.intersections[0].crossed, m.totals.inserted);
+  EXPECT_EQ(m.intersections[1].crossed, m.totals.inserted);
+  EXPECT_EQ(m.hops_per_trip, 2.0);
+  // Nothing conflicts: the time lost is the start from the insertion speed and the plans'
+  // margins at two intersections, not a queue.
+  EXPECT_GE(m.trip_delay_s, 0.0);
+  EXPECT_LT(m.trip_delay_s, 15.0);
+  EXPECT_GE(m.travel_time_s, (2 * 200.0 + 2 * 20.0) / cfg.world.v_max_mps);
+}
+
+TEST(Network, LaneChoiceHappensBeforeTheControlZone) {
+  sim::ScenarioConfig cfg = grid(2, 2, "high");
+  sim::Network net(cfg, 6);
+  Controllers c(net, "aim");
+  // (node, id) -> box coordinate where the vehicle first appeared at that intersection.
+  std::map<std::pair<int, int>, double> first_d;
+  const double control = cfg.layout.control_distance_m;
+  std::int64_t handed = 0;
+  for (int step = 0; step < 300; ++step)
+    c.decision(net, [&] {
+      for (int k = 0; k < net.size(); ++k) {
+        const sim::Layout& layout = net.node(k).layout();
+        for (const sim::Vehicle& v : net.node(k).vehicle_records()) {
+          first_d.emplace(std::make_pair(k, v.id), v.d_m);
+          if (!v.crossed) {
+            ASSERT_EQ(v.link, layout.route(v.movement).approach_link);
+          }
+          if (v.in_control_zone(control)) {
+            const double appeared_d = first_d[std::make_pair(k, v.id)];
+            ASSERT_LT(appeared_d, -control) << "intersection " << k << " vehicle " << v.id;
+          }
+          if (v.hop > 0 && v.d_m < 0) ++handed;
+        }
+      }
+    });
+  EXPECT_GT(handed, 1000);
+}
+
+// The acceptance run: a 4 x 4 grid at medium demand for 1000 s.
+class GridFlows : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(GridFlows, NoCollisionAndTheNetworkFlows) {
+  sim::Network net(grid(4, 4), 1);
+  control::EpisodeOptions opt;
+  opt.decision_steps = 1000;
+  const control::ControlConfig cfg;
+  const auto r = control::run_network_episode(
+      net, [&] { return control::make_rule_controller(GetParam(), cfg); }, cfg.human, opt);
+  const sim::Metrics& t = r.metrics.totals;
+  EXPECT_EQ(t.collisions, 0);
+  EXPECT_EQ(t.inserted, t.exited + t.removed + t.present);
+  EXPECT_GE(static_cast<double>(t.exited), 0.8 * static_cast<double>(t.inserted));
+  EXPECT_LE(static_cast<double>(t.backlog), 0.05 * static_cast<double>(t.arrived));
+  EXPECT_GT(r.metrics.hops_per_trip, 2.0);
+  EXPECT_EQ(r.metrics.intersections.size(), 16u);
+}
+
+INSTANTIATE_TEST_SUITE_P(All, GridFlows, ::testing::Values("fcfs", "aim"));
+
+TEST(Network, EveryRuleControllerRunsAtEveryIntersection) {
+  for (const std::string& name : control::rule_controller_names()) {
+    sim::ScenarioConfig cfg = grid(2, 2);
+    cfg.world.rv_rate = 0.5;
+    sim::Network net(cfg, 9);
+    control::EpisodeOptions opt;
+    opt.decision_steps = 300;
+    const control::ControlConfig ccfg;
+    const auto r = control::run_network_episode(
+        net, [&] { return control::make_rule_controller(name, ccfg); }, ccfg.human, opt);
+    for (const sim::Metrics& m : r.metrics.intersections) EXPECT_GT(m.crossed, 10) << name;
+  }
+}
+
+TEST(Network, TurningCsvErrorsNameTheFileAndLine) {
+  sim::ScenarioConfig cfg = grid(2, 2);
+  cfg.network.turning =
+      temp_file("bad_turning.csv", "row,col,straight,left,right\n0,0,1,0,0\n2,0,1,1,0\n");
+  try {
+    sim::turning_ratios(cfg);
+    FAIL() << "accepted a row outside the grid";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad_turning.csv:3"), std::string::npos) << e.what();
+  }
+  cfg.network.turning = temp_file("neg_turning.csv", "row,col,straight,left,right\n0,0,-1,0,0\n");
+  EXPECT_THROW(sim::turning_ratios(cfg), InputError);
+  cfg.network.turning = "";
+  const auto shares = sim::turning_ratios(cfg);
+  ASSERT_EQ(shares.size(), 4u);
+  EXPECT_DOUBLE_EQ(shares[0].straight, 0.5);
+  EXPECT_DOUBLE_EQ(shares[0].left, 0.5);
+}
+
+}  // namespace
+}  // namespace sacrwb
