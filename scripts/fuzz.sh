@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs the libFuzzer harnesses of fuzz/ for RUNS inputs each (default 1,000,000) and prints how
 # many each ran, in how long, and what it found (docs/checkpoints.md). Uses build-san/
-# (scripts/sanitize.sh builds it). New inputs go to build-san/fuzz/work/NAME, the input of a
+# (scripts/sanitize.sh builds it). New inputs go to build-san/fuzz/grown/NAME, the input of a
 # finding to build-san/fuzz/findings/, each run's log to build-san/fuzz/NAME.log.
 #
 # fuzz_archive feeds LibTorch's archive loader, which crashes on some inputs: it is restarted
@@ -52,9 +52,9 @@ blame() {
 fuzz_once() {  # NAME RUNS LOG [extra libFuzzer flags...]
   local n="$1" r="$2" log="$3"
   shift 3
-  mkdir -p "build-san/fuzz/work/$n"
+  mkdir -p "build-san/fuzz/grown/$n"
   build-san/fuzz/"$n" -runs="$r" -timeout=20 -rss_limit_mb=4096 -print_final_stats=1 \
-    -artifact_prefix="$findings/$n-" "$@" "build-san/fuzz/work/$n" "fuzz/corpus/$n" >"$log" 2>&1
+    -artifact_prefix="$findings/$n-" "$@" "build-san/fuzz/grown/$n" "fuzz/corpus/$n" >"$log" 2>&1
 }
 
 for n in "${names[@]}"; do
