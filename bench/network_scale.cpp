@@ -57,29 +57,14 @@ Run run(int side, const std::string& controller, std::uint64_t seed) {
   cfg.network.rows = cfg.network.cols = side;
   cfg.demand.profile = "medium";
   const control::ControlConfig control_cfg;
-  const std::size_t heap_before = heap_bytes();
   sim::Network net(cfg, seed);
-  std::vector<std::unique_ptr<control::Controller>> controllers;
-  std::vector<std::unique_ptr<control::MixedTraffic>> mixed;
-  std::vector<sim::CommandSource*> sources;
-  for (int k = 0; k < net.size(); ++k) {
-    controllers.push_back(control::make_rule_controller(controller, control_cfg));
-    mixed.push_back(
-        std::make_unique<control::MixedTraffic>(*controllers.back(), control_cfg.human));
-    sources.push_back(mixed.back().get());
-  }
+  control::NetworkControllers controllers(
+      net.size(), [&] { return control::make_rule_controller(controller, control_cfg); },
+      control_cfg.human);
   const std::size_t heap_empty = heap_bytes();
-  const int substeps = cfg.world.substeps_per_decision();
   auto advance = [&](double seconds) {
     const auto steps = static_cast<std::int64_t>(seconds / cfg.world.decision_interval_s);
-    for (std::int64_t s = 0; s < steps; ++s) {
-      net.begin_decision_interval();
-      for (int k = 0; k < substeps; ++k) {
-        for (auto& m : mixed) m->set_decision_due(k == 0);
-        net.substep(sources);
-      }
-      net.clear_events();
-    }
+    for (std::int64_t s = 0; s < steps; ++s) controllers.decision(net);
   };
   advance(kWarmup_s);
   const Totals a = totals(net);
@@ -96,7 +81,6 @@ Run run(int side, const std::string& controller, std::uint64_t seed) {
   r.bytes_per_vehicle =
       present > 0 ? (static_cast<double>(heap_bytes()) - static_cast<double>(heap_empty)) / present
                   : 0.0;
-  (void)heap_before;
   const double inserted = static_cast<double>(b.inserted - a.inserted);
   r.exited_share = inserted > 0 ? static_cast<double>(b.exited - a.exited) / inserted : 0.0;
   const double arrivals = inserted + static_cast<double>(b.backlog - a.backlog);

@@ -49,6 +49,29 @@ EpisodeResult run_episode(sim::Backend& backend, Controller& controller, const H
   return result;
 }
 
+NetworkControllers::NetworkControllers(int intersections,
+                                       const std::function<std::unique_ptr<Controller>()>& make,
+                                       const HumanConfig& human) {
+  for (int k = 0; k < intersections; ++k) {
+    controllers_.push_back(make());
+    controllers_.back()->begin_episode();
+    mixed_.push_back(std::make_unique<MixedTraffic>(*controllers_.back(), human));
+    sources_.push_back(mixed_.back().get());
+  }
+}
+
+void NetworkControllers::decision(sim::Network& network,
+                                  const std::function<void()>& after_substep) {
+  const int substeps = network.config().world.substeps_per_decision();
+  network.begin_decision_interval();
+  for (int k = 0; k < substeps; ++k) {
+    for (auto& m : mixed_) m->set_decision_due(k == 0);
+    network.substep(sources_);
+    if (after_substep) after_substep();
+  }
+  network.clear_events();
+}
+
 NetworkEpisodeResult run_network_episode(sim::Network& network,
                                          const std::function<std::unique_ptr<Controller>()>& make,
                                          const HumanConfig& human, const EpisodeOptions& options) {
@@ -56,24 +79,10 @@ NetworkEpisodeResult run_network_episode(sim::Network& network,
     throw ConfigError(
         "", "",
         "--trace: traces record one intersection; a network has " + std::to_string(network.size()));
-  std::vector<std::unique_ptr<Controller>> controllers;
-  std::vector<std::unique_ptr<MixedTraffic>> mixed;
-  std::vector<sim::CommandSource*> sources;
-  for (int k = 0; k < network.size(); ++k) {
-    controllers.push_back(make());
-    controllers.back()->begin_episode();
-    mixed.push_back(std::make_unique<MixedTraffic>(*controllers.back(), human));
-    sources.push_back(mixed.back().get());
-  }
-  const int substeps = network.config().world.substeps_per_decision();
+  NetworkControllers controllers(network.size(), make, human);
   const auto start = std::chrono::steady_clock::now();
   for (std::int64_t step = 0; step < options.decision_steps; ++step) {
-    network.begin_decision_interval();
-    for (int k = 0; k < substeps; ++k) {
-      for (auto& m : mixed) m->set_decision_due(k == 0);
-      network.substep(sources);
-    }
-    network.clear_events();
+    controllers.decision(network);
     if (options.on_step) options.on_step(step + 1);
   }
   NetworkEpisodeResult result;

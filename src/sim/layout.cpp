@@ -52,14 +52,22 @@ RoadLengths RoadLengths::uniform(const LayoutConfig& cfg) {
   return r;
 }
 
-Layout::Layout(const LayoutConfig& cfg) : Layout(cfg, RoadLengths::uniform(cfg)) {}
-
-Layout::Layout(const LayoutConfig& cfg, const RoadLengths& roads) : cfg_(cfg), roads_(roads) {
+Layout::Layout(const LayoutConfig& cfg) : cfg_(cfg), roads_(RoadLengths::uniform(cfg)) {
   shared_ = cfg.layout == LaneLayout::kShared;
   lanes_per_road_ = shared_ ? 2 : 3;
   half_ = lanes_per_road_ * cfg.lane_width_m + cfg.stop_line_setback_m;
   build_routes();
   build_zones();
+}
+
+Layout Layout::with_roads(const RoadLengths& roads) const {
+  // Conflict zones are in box coordinates and the box does not change: only routes and links.
+  Layout out = *this;
+  out.roads_ = roads;
+  out.links_.clear();
+  out.controlled_links_.clear();
+  out.build_routes();
+  return out;
 }
 
 void Layout::build_routes() {

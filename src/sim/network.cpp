@@ -88,6 +88,7 @@ Network::Network(const ScenarioConfig& cfg, std::uint64_t seed, std::uint64_t wo
   ScenarioConfig node_cfg = cfg_;  // each world is one intersection
   node_cfg.network = NetworkConfig{};
   // Intersections with neighbours on the same sides share one layout and one demand profile.
+  const Layout base(cfg_.layout);
   std::map<int, std::shared_ptr<const Layout>> layouts;
   std::map<int, std::shared_ptr<const DemandProfile>> profiles;
   for (int k = 0; k < rows_ * cols_; ++k) {
@@ -106,7 +107,7 @@ Network::Network(const ScenarioConfig& cfg, std::uint64_t seed, std::uint64_t wo
         roads.approach_m[a] = cfg_.network.block_m - kWeaveLength_m;
         roads.exit_m[a] = kWeaveLength_m;
       }
-      layouts[mask] = std::make_shared<const Layout>(cfg_.layout, roads);
+      layouts[mask] = std::make_shared<const Layout>(base.with_roads(roads));
       profiles[mask] = std::make_shared<const DemandProfile>(demand.entering_from(boundary));
     }
     // The first intersection draws exactly what a single world of this seed draws.
@@ -136,14 +137,14 @@ int Network::neighbour(int node, Approach side) const {
 
 void Network::set_next(Vehicle& v, const std::vector<Hop>& route, std::size_t after) const {
   if (after >= route.size()) {
-    v.next_lane = v.next_node = v.next_link = -1;
+    v.trip.next_lane = v.trip.next_node = v.trip.next_link = -1;
     return;
   }
   const Hop& h = route[after];
   const Layout& layout = nodes_[h.node]->layout();
-  v.next_node = h.node;
-  v.next_link = layout.route(h.movement).approach_link;
-  v.next_lane = layout.link(v.next_link).lane;
+  v.trip.next_node = h.node;
+  v.trip.next_link = layout.route(h.movement).approach_link;
+  v.trip.next_lane = layout.link(v.trip.next_link).lane;
 }
 
 void Network::start_trip(int node, Vehicle& v) {
@@ -178,19 +179,19 @@ void Network::start_trip(int node, Vehicle& v) {
     at = next;
     route.push_back({at, m});
   }
-  v.trip = slot;
-  v.hop = 0;
-  v.trip_scheduled_s = v.scheduled_s;
+  v.trip.slot = slot;
+  v.trip.hop = 0;
+  v.trip.scheduled_s = v.scheduled_s;
   set_next(v, route, 1);
   if (v.scheduled_s >= cfg_.world.warmup_s) ++trips_.arrived;
 }
 
 NodeLinks::Beyond Network::beyond(const World&, const Vehicle& v) const {
-  World& w = *nodes_[v.next_node];
+  World& w = *nodes_[v.trip.next_node];
   Beyond b;
   b.node = &w;
-  b.lane_length_m = w.layout().link(v.next_link).length_m;
-  const auto& members = w.s_.link_members[v.next_link];
+  b.lane_length_m = w.layout().link(v.trip.next_link).length_m;
+  const auto& members = w.s_.link_members[v.trip.next_link];
   if (!members.empty()) {
     b.index = w.s_.index_of_id[members.back()];
     const Vehicle& u = w.s_.vehicles[b.index];
@@ -201,34 +202,34 @@ NodeLinks::Beyond Network::beyond(const World&, const Vehicle& v) const {
 }
 
 void Network::hand_over(int from, const Vehicle& v) {
-  const std::vector<Hop>& route = routes_[v.trip];
+  const std::vector<Hop>& route = routes_[v.trip.slot];
   const Route& r = nodes_[from]->layout().route(v.movement);
   Vehicle next = v;
-  ++next.hop;
-  next.trip_free_flow_s += free_flow_time_s(r.end_m, cfg_);
-  next.trip_waiting_s += v.waiting_s;
-  next.trip_stops += v.stops;
-  set_next(next, route, static_cast<std::size_t>(next.hop) + 1);
-  const Hop& h = route[next.hop];
+  ++next.trip.hop;
+  next.trip.free_flow_s += free_flow_time_s(r.end_m, cfg_);
+  next.trip.waiting_s += v.waiting_s;
+  next.trip.stops += v.stops;
+  set_next(next, route, static_cast<std::size_t>(next.trip.hop) + 1);
+  const Hop& h = route[next.trip.hop];
   nodes_[h.node]->accept(next, h.movement, v.pos_m - r.end_m);
 }
 
 void Network::finish_trip(const Vehicle& v) {
   const double t = time_s();
   if (t > cfg_.world.warmup_s) {
-    const Route& r = nodes_[routes_[v.trip].back().node]->layout().route(v.movement);
-    const double free_flow_s = v.trip_free_flow_s + free_flow_time_s(r.end_m + v.length_m, cfg_);
-    const double delay_s = (t - v.trip_scheduled_s) - free_flow_s;
+    const Route& r = nodes_[routes_[v.trip.slot].back().node]->layout().route(v.movement);
+    const double free_flow_s = v.trip.free_flow_s + free_flow_time_s(r.end_m + v.length_m, cfg_);
+    const double delay_s = (t - v.trip.scheduled_s) - free_flow_s;
     ++trips_.done;
-    trips_.travel_s += t - v.trip_scheduled_s;
+    trips_.travel_s += t - v.trip.scheduled_s;
     trips_.delay_s += delay_s;
     ++(v.rl ? trips_.done_controlled : trips_.done_human);
     (v.rl ? trips_.delay_controlled_s : trips_.delay_human_s) += delay_s;
-    trips_.waiting_s += v.trip_waiting_s + v.waiting_s;
-    trips_.stops += v.trip_stops + v.stops;
-    trips_.hops += static_cast<double>(routes_[v.trip].size());
+    trips_.waiting_s += v.trip.waiting_s + v.waiting_s;
+    trips_.stops += v.trip.stops + v.stops;
+    trips_.hops += static_cast<double>(routes_[v.trip.slot].size());
   }
-  free_slots_.push_back(v.trip);
+  free_slots_.push_back(v.trip.slot);
 }
 
 void Network::substep(const std::vector<CommandSource*>& sources) {
@@ -359,14 +360,12 @@ NetworkMetrics Network::metrics() const {
     aql_sum += m.aql_veh;
     speed_integral += r.speed_integral;
     window_vehicle_s += r.window_vehicle_seconds;
-    if (!end_in_window) {
-      out.intersections.push_back(m);
-      continue;
-    }
+    out.intersections.push_back(m);
+    if (!end_in_window) continue;
     // Trips still in the network and in the backlog: their delay so far.
     for (const Vehicle& v : w->vehicle_records()) {
       const double so_far_s = std::max(
-          0.0, now - v.trip_scheduled_s - v.trip_free_flow_s - free_flow_time_s(v.pos_m, cfg_));
+          0.0, now - v.trip.scheduled_s - v.trip.free_flow_s - free_flow_time_s(v.pos_m, cfg_));
       so_far_sum_s += so_far_s;
       ++so_far_n;
       (v.rl ? so_far_controlled_s : so_far_human_s) += so_far_s;
@@ -377,7 +376,6 @@ NetworkMetrics Network::metrics() const {
         so_far_sum_s += std::max(0.0, now - p.scheduled_s);
         ++so_far_n;
       }
-    out.intersections.push_back(m);
   }
   const double done = static_cast<double>(trips_.done);
   const double window_s = nodes_.front()->recorder().window_s;

@@ -66,12 +66,12 @@ void World::set_node_links(const NodeLinks* links,
 
 double World::exit_space_m(int index) const {
   const Vehicle& v = s_.vehicles[index];
-  if (!node_links_ || !transfer_[v.movement] || v.next_lane < 0)
+  if (!node_links_ || !transfer_[v.movement] || v.trip.next_lane < 0)
     return std::numeric_limits<double>::infinity();
   const NodeLinks::Beyond b = node_links_->beyond(*this, v);
   const double weave_m = layout_->link(layout_->route(v.movement).exit_link).length_m;
   const double free_m = weave_m + (b.index < 0 ? b.lane_length_m : b.rear_m);
-  const int k = exit_slot_[v.movement] + v.next_lane;
+  const int k = exit_slot_[v.movement] + v.trip.next_lane;
   int ahead = committed_[k];
   if (v.crossed || v.command.reserved) --ahead;  // counted itself
   return free_m - ahead * (v.length_m + idm_.p.s0_m);
@@ -79,8 +79,9 @@ double World::exit_space_m(int index) const {
 
 bool World::merge_pending(int index) const {
   const Vehicle& v = s_.vehicles[index];
-  if (!node_links_ || !transfer_[v.movement] || v.next_lane < 0) return false;
-  return (merging_lanes_[exit_slot_[v.movement] + v.next_lane] & ~exit_lane_bit_[v.movement]) != 0;
+  if (!node_links_ || !transfer_[v.movement] || v.trip.next_lane < 0) return false;
+  return (merging_lanes_[exit_slot_[v.movement] + v.trip.next_lane] &
+          ~exit_lane_bit_[v.movement]) != 0;
 }
 
 void World::accept(const Vehicle& from, MovementId m, double pos_m) {
@@ -104,14 +105,6 @@ void World::accept(const Vehicle& from, MovementId m, double pos_m) {
   // speed limit, so a vehicle that never slows has none.
   v.inserted_s = v.scheduled_s = s_.time_s - pos_m / cfg_.world.v_max_mps;
   v.trip = from.trip;
-  v.hop = from.hop;
-  v.next_lane = from.next_lane;
-  v.next_node = from.next_node;
-  v.next_link = from.next_link;
-  v.trip_scheduled_s = from.trip_scheduled_s;
-  v.trip_free_flow_s = from.trip_free_flow_s;
-  v.trip_waiting_s = from.trip_waiting_s;
-  v.trip_stops = from.trip_stops;
   s_.index_of_id.push_back(static_cast<std::int32_t>(s_.vehicles.size()));
   s_.vehicles.push_back(v);
   add_to_link(v.link, v.id);

@@ -84,8 +84,9 @@ void World::stage_observe() {
     std::fill(committed_.begin(), committed_.end(), 0);
     std::fill(merging_lanes_.begin(), merging_lanes_.end(), 0);
     for (const Vehicle& v : s_.vehicles) {
-      if (!transfer_[v.movement] || v.next_lane < 0 || !(v.crossed || v.command.reserved)) continue;
-      const int k = exit_slot_[v.movement] + v.next_lane;
+      if (!transfer_[v.movement] || v.trip.next_lane < 0 || !(v.crossed || v.command.reserved))
+        continue;
+      const int k = exit_slot_[v.movement] + v.trip.next_lane;
       ++committed_[k];
       merging_lanes_[k] |= exit_lane_bit_[v.movement];
     }
@@ -153,7 +154,7 @@ void World::find_leader(Vehicle& v, int rank_in_link) {
   // A vehicle holding a reservation drives its plan until its rear has left the box: the
   // manager granted it only with room to stop beyond the box (TrafficView::exit_space_m).
   const bool on_plan = v.command.reserved && v.d_m - v.length_m < r.box_length_m;
-  if (node_links_ && transfer_[v.movement] && v.next_lane >= 0 && v.link != r.approach_link &&
+  if (node_links_ && transfer_[v.movement] && v.trip.next_lane >= 0 && v.link != r.approach_link &&
       !on_plan) {
     // Weaving section: a vehicle in another lane of the exit road that is bound for the same
     // next lane and ahead of this one merges in front of it (ties: the lane nearer the centre
@@ -166,7 +167,7 @@ void World::find_leader(Vehicle& v, int rank_in_link) {
       for (auto it = beside.rbegin(); it != beside.rend(); ++it) {
         const Vehicle& u = s_.vehicles[s_.index_of_id[*it]];
         const double u_road = u.pos_m - u.link_start_m;
-        if (u.next_lane != v.next_lane) continue;
+        if (u.trip.next_lane != v.trip.next_lane) continue;
         if (u_road < own_road || (u_road == own_road && lane > exit.lane)) continue;
         const double gap = u_road - u.length_m - own_road;
         if (gap < v.gap_m) {
@@ -389,7 +390,7 @@ void World::stage_advance() {
       if (handed_over) {
         ++s_.metrics.transfers_out;
         outbound_.push_back(v);
-      } else if (v.trip >= 0) {
+      } else if (v.trip.slot >= 0) {
         finished_.push_back(v);
       }
       removals.push_back(static_cast<int>(i));
@@ -415,7 +416,7 @@ void World::stage_advance() {
     const int i = removals[k];
     const Vehicle& v = s_.vehicles[i];
     if (reasons[k] != kLeft) {
-      if (v.trip >= 0) dropped_trips_.push_back(v.trip);
+      if (v.trip.slot >= 0) dropped_trips_.push_back(v.trip.slot);
       s_.events.removed.push_back(
           {t, v.id, v.movement, reasons[k], v.crossed, v.rl, v.acc_integral});
       ++s_.metrics.removed;

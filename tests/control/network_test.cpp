@@ -27,29 +27,17 @@ std::string temp_file(const std::string& name, const std::string& text) {
   return path;
 }
 
-// One controller of a kind per intersection, each in a MixedTraffic like the runner's.
+// One controller of a kind per intersection.
 struct Controllers {
-  Controllers(const sim::Network& net, const std::string& name) {
-    for (int k = 0; k < net.size(); ++k) {
-      own.push_back(control::make_rule_controller(name, cfg));
-      mixed.push_back(std::make_unique<control::MixedTraffic>(*own.back(), cfg.human));
-      sources.push_back(mixed.back().get());
-    }
-  }
+  Controllers(const sim::Network& net, const std::string& name)
+      : run(
+            net.size(), [this, name] { return control::make_rule_controller(name, cfg); },
+            cfg.human) {}
   void decision(sim::Network& net, const std::function<void()>& after_substep = {}) {
-    const int n = net.config().world.substeps_per_decision();
-    net.begin_decision_interval();
-    for (int k = 0; k < n; ++k) {
-      for (auto& m : mixed) m->set_decision_due(k == 0);
-      net.substep(sources);
-      if (after_substep) after_substep();
-    }
-    net.clear_events();
+    run.decision(net, after_substep);
   }
   control::ControlConfig cfg;
-  std::vector<std::unique_ptr<control::Controller>> own;
-  std::vector<std::unique_ptr<control::MixedTraffic>> mixed;
-  std::vector<sim::CommandSource*> sources;
+  control::NetworkControllers run;
 };
 
 sim::ScenarioConfig grid(int rows, int cols, const std::string& demand = "medium") {
@@ -96,10 +84,10 @@ TEST(Network, RoutesVisitTheIntersectionsTheyName) {
       for (int k = 0; k < net.size(); ++k)
         for (const sim::Vehicle& v : net.node(k).vehicle_records()) {
           const auto& route = net.route_of(v);
-          ASSERT_LT(v.hop, static_cast<int>(route.size()));
-          ASSERT_EQ(route[v.hop].node, k);
-          ASSERT_EQ(route[v.hop].movement, v.movement);
-          const auto key = std::make_pair(v.trip, v.trip_scheduled_s);
+          ASSERT_LT(v.trip.hop, static_cast<int>(route.size()));
+          ASSERT_EQ(route[v.trip.hop].node, k);
+          ASSERT_EQ(route[v.trip.hop].movement, v.movement);
+          const auto key = std::make_pair(v.trip.slot, v.trip.scheduled_s);
           auto& s = seen[key];
           if (s.empty() || s.back() != k) s.push_back(k);
           named[key] = route;
@@ -187,7 +175,7 @@ TEST(Network, LaneChoiceHappensBeforeTheControlZone) {
             const double appeared_d = first_d[std::make_pair(k, v.id)];
             ASSERT_LT(appeared_d, -control) << "intersection " << k << " vehicle " << v.id;
           }
-          if (v.hop > 0 && v.d_m < 0) ++handed;
+          if (v.trip.hop > 0 && v.d_m < 0) ++handed;
         }
       }
     });

@@ -22,8 +22,8 @@ void for_each_lane(const sim::TrafficView& view, sim::CommandSink& sink, Decide&
       continue;
     }
     const bool head = view.lane_head(layout.route(v.movement).approach_link) == i;
-    const bool room = v.command.reserved || view.exit_space_m(i) >= room_m;
-    sink.set(i, head && room && decide(i) ? sim::Command::free() : sim::Command::hold());
+    const bool go = head && (v.command.reserved || view.exit_space_m(i) >= room_m) && decide(i);
+    sink.set(i, go ? sim::Command::free() : sim::Command::hold());
   }
 }
 

@@ -7,6 +7,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "sacrwb/control/controller.h"
 #include "sacrwb/control/human.h"
@@ -44,13 +45,27 @@ struct EpisodeResult {
 EpisodeResult run_episode(sim::Backend& backend, Controller& controller, const HumanConfig& human,
                           const EpisodeOptions& options);
 
+// One controller of the kind `make` builds at every intersection of a network, each with its
+// own state, behind a MixedTraffic like run_episode's.
+class NetworkControllers {
+ public:
+  NetworkControllers(int intersections, const std::function<std::unique_ptr<Controller>()>& make,
+                     const HumanConfig& human);
+  // One decision interval of sub-steps; `after_substep` (may be empty) runs after each.
+  void decision(sim::Network& network, const std::function<void()>& after_substep = {});
+
+ private:
+  std::vector<std::unique_ptr<Controller>> controllers_;
+  std::vector<std::unique_ptr<MixedTraffic>> mixed_;
+  std::vector<sim::CommandSource*> sources_;
+};
+
 struct NetworkEpisodeResult {
   sim::NetworkMetrics metrics;
   double wall_s = 0;
 };
 
-// The same loop on a network: one controller of the kind `make` builds at every intersection,
-// each with its own state, and the 'human' model for the vehicles they do not drive.
+// The same loop on a network, with NetworkControllers.
 NetworkEpisodeResult run_network_episode(sim::Network& network,
                                          const std::function<std::unique_ptr<Controller>()>& make,
                                          const HumanConfig& human, const EpisodeOptions& options);

@@ -85,7 +85,9 @@ struct ConflictZone {
 class Layout {
  public:
   explicit Layout(const LayoutConfig& cfg);
-  Layout(const LayoutConfig& cfg, const RoadLengths& roads);
+  // The same intersection with other road lengths, its conflict zones reused (building them
+  // is the expensive part).
+  Layout with_roads(const RoadLengths& roads) const;
 
   const LayoutConfig& config() const { return cfg_; }
   bool shared_lanes() const { return shared_; }

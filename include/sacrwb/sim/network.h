@@ -71,7 +71,7 @@ class Network final : private NodeLinks {
   NetworkMetrics metrics() const;
 
   // The route of a vehicle of intersection k (tests, traces).
-  const std::vector<Hop>& route_of(const Vehicle& v) const { return routes_[v.trip]; }
+  const std::vector<Hop>& route_of(const Vehicle& v) const { return routes_[v.trip.slot]; }
   // Vehicles in the network, at the boundary so far, and removed anywhere (conservation:
   // inserted = exited + removed + present after every sub-step).
   std::int64_t inserted() const;

@@ -69,6 +69,19 @@ struct ObservedVehicle {
   }
 };
 
+// A vehicle's trip through a network of intersections (sim/network.h), carried from one
+// intersection to the next; unused by a single world.
+struct Trip {
+  std::int32_t slot = -1;       // route slot in the network, -1: none
+  std::int32_t hop = 0;         // index of this intersection on the route
+  std::int32_t next_lane = -1;  // lane it takes on the next intersection's approach, -1: none
+  std::int32_t next_node = -1, next_link = -1;  // that intersection and its link id there
+  double scheduled_s = 0;                       // scheduled arrival at the network's boundary
+  double free_flow_s = 0;                       // free-flow time of the intersections already left
+  double waiting_s = 0;                         // waiting before the stop lines already crossed
+  std::int32_t stops = 0;                       // standstills at the intersections already left
+};
+
 // A backend's whole record of a vehicle: the observable part and the backend's own
 // bookkeeping, which a TrafficView does not hand to controllers (see sim/backend.h).
 struct Vehicle : ObservedVehicle {
@@ -88,16 +101,8 @@ struct Vehicle : ObservedVehicle {
   // (a network's weaving section): followed, but not a rear-end collision candidate.
   bool leader_beside = false;
 
-  // A trip through a network of intersections (sim/network.h); unused by a single world.
-  std::int32_t trip = -1;       // route slot in the network, -1: none
-  std::int32_t hop = 0;         // index of this intersection on the route
-  std::int32_t next_lane = -1;  // lane it takes on the next intersection's approach, -1: none
-  std::int32_t next_node = -1, next_link = -1;  // that intersection and its link id there
-  std::int32_t stops = 0;       // standstills begun (below 0.1 m/s) at this intersection
-  double trip_scheduled_s = 0;  // scheduled arrival at the network's boundary
-  double trip_free_flow_s = 0;  // free-flow time of the intersections already left
-  double trip_waiting_s = 0;    // waiting before the stop lines already crossed
-  std::int32_t trip_stops = 0;  // standstills at the intersections already left
+  std::int32_t stops = 0;  // standstills begun (below 0.1 m/s) at this intersection
+  Trip trip;               // its trip through a network (none in a single world)
 };
 
 struct VehicleEvent {
