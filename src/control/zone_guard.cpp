@@ -138,9 +138,11 @@ std::vector<ZoneGuard::Sample> ZoneGuard::simulate(const sim::TrafficView& view,
   double gap = behind_leader ? leader.gap_m : sim::kNoLeaderGap_m;
   double lead_speed = leader.speed_mps;
   // Where the exit leads to another intersection (a network), traffic there may slow the
-  // leader down: the slow plan has it brake to a stop at the comfortable rate.
+  // leader down, hard when a merge on the weaving section comes close: the slow plan has it
+  // brake to a stop at the emergency rate (the comfortable rate still let a 4 x 4 grid at high
+  // demand collide).
   const double lead_decel_mps2 =
-      std::isfinite(view.exit_space_m(index)) ? c.idm.b_comfort_mps2 : 0.0;
+      std::isfinite(view.exit_space_m(index)) ? c.idm.emergency_decel_mps2 : 0.0;
   struct MergeLeader {
     double exit_pos_m, speed_mps, length_m;  // exit_pos_m: front's position past the exit start
   };

@@ -137,6 +137,7 @@ DemandGenerator::DemandGenerator(const DemandProfile* profile, std::uint64_t see
     next_s_[m] = 0.0;
     draw_next(m);
   }
+  earliest_s_ = *std::min_element(next_s_.begin(), next_s_.end());
 }
 
 DemandProfile DemandProfile::entering_from(const std::array<bool, kNumApproaches>& boundary) const {
@@ -187,6 +188,7 @@ void DemandGenerator::draw_next(MovementId m) {
 }
 
 void DemandGenerator::generate(double until_s, std::vector<Arrival>& out) {
+  if (until_s < earliest_s_) return;  // most sub-steps: nothing due
   const std::size_t first = out.size();
   for (int m = 0; m < kNumMovements; ++m)
     while (next_s_[m] <= until_s) {
@@ -197,6 +199,7 @@ void DemandGenerator::generate(double until_s, std::vector<Arrival>& out) {
             [](const Arrival& a, const Arrival& b) {
               return a.time_s < b.time_s || (a.time_s == b.time_s && a.movement < b.movement);
             });
+  earliest_s_ = *std::min_element(next_s_.begin(), next_s_.end());
 }
 
 }  // namespace sacrwb::sim

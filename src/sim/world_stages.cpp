@@ -34,8 +34,10 @@ void World::stage_insert() {
   s_.demand.generate(s_.time_s, arrivals);
   for (const auto& a : arrivals) {
     s_.backlog[layout_->route(a.movement).approach_link].push_back({a.time_s, a.movement});
+    ++s_.backlogged;
     s_.metrics.record_arrival(a.movement, a.time_s);
   }
+  if (s_.backlogged == 0) return;
 
   const int approach_links = kNumApproaches * layout_->lanes_per_road();
   for (int link = 0; link < approach_links; ++link) {
@@ -53,6 +55,7 @@ void World::stage_insert() {
 
     const Pending p = queue.front();
     queue.pop_front();
+    --s_.backlogged;
     Vehicle v;
     v.id = s_.next_id++;
     v.movement = p.movement;
@@ -151,11 +154,12 @@ void World::find_leader(Vehicle& v, int rank_in_link) {
     }
     if (v.leader == kNoVehicle && k == 3) dist_to_end = dist;
   }
-  // A vehicle holding a reservation drives its plan until its rear has left the box: the
-  // manager granted it only with room to stop beyond the box (TrafficView::exit_space_m).
-  const bool on_plan = v.command.reserved && v.d_m - v.length_m < r.box_length_m;
+  // A vehicle clears the box before it reacts to a merge or to the next intersection's queue:
+  // every rule controller lets it in only with room to stop beyond the box
+  // (TrafficView::exit_space_m), and braking inside would hold up the foes planned after it.
+  const bool clearing_box = v.d_m - v.length_m < r.box_length_m;
   if (node_links_ && transfer_[v.movement] && v.trip.next_lane >= 0 && v.link != r.approach_link &&
-      !on_plan) {
+      !clearing_box) {
     // Weaving section: a vehicle in another lane of the exit road that is bound for the same
     // next lane and ahead of this one merges in front of it (ties: the lane nearer the centre
     // line goes first).

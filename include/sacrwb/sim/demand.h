@@ -73,6 +73,7 @@ class DemandGenerator {
   const DemandProfile* profile_ = nullptr;
   std::array<Rng, kNumMovements> rng_{};
   std::array<double, kNumMovements> next_s_{};
+  double earliest_s_ = 0;  // the smallest of next_s_
 };
 
 }  // namespace sacrwb::sim

@@ -97,6 +97,7 @@ class World final : public Backend {
     VehicleId next_id = 0;
     std::vector<std::vector<VehicleId>> link_members;  // per link, front-most first
     std::vector<std::deque<Pending>> backlog;          // per approach link, in arrival order
+    std::int64_t backlogged = 0;                       // their total
     StepEvents events;
     MetricsRecorder metrics;
     // PET bookkeeping: last time a vehicle of movement a left its interval of zone(a, b).
