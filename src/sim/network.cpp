@@ -20,8 +20,7 @@ Approach opposite(Approach a) {
 }
 
 // Turn shares from the demand's largest flow per movement, summed over the approaches.
-TurnShares demand_shares(const ScenarioConfig& cfg) {
-  const DemandProfile demand = DemandProfile::from_config(cfg.demand);
+TurnShares demand_shares(const DemandProfile& demand) {
   double by_turn[3] = {0, 0, 0};
   for (MovementId m = 0; m < kNumMovements; ++m)
     by_turn[static_cast<int>(movement_of(m).turn)] += demand.max_rate_vph(m);
@@ -32,9 +31,9 @@ TurnShares demand_shares(const ScenarioConfig& cfg) {
 
 }  // namespace
 
-std::vector<TurnShares> turning_ratios(const ScenarioConfig& cfg) {
+std::vector<TurnShares> turning_ratios(const ScenarioConfig& cfg, const DemandProfile& demand) {
   const NetworkConfig& net = cfg.network;
-  std::vector<TurnShares> out(static_cast<std::size_t>(net.nodes()), demand_shares(cfg));
+  std::vector<TurnShares> out(static_cast<std::size_t>(net.nodes()), demand_shares(demand));
   if (net.turning.empty()) return out;
   const CsvTable t = read_csv(net.turning);
   const char* kColumns[] = {"row", "col", "straight", "left", "right"};
@@ -81,10 +80,10 @@ Network::Network(const ScenarioConfig& cfg, std::uint64_t seed, std::uint64_t wo
   cfg_.validate();
   rows_ = static_cast<int>(cfg_.network.rows);
   cols_ = static_cast<int>(cfg_.network.cols);
-  turning_ = turning_ratios(cfg_);
+  const DemandProfile demand = DemandProfile::from_config(cfg_.demand);
+  turning_ = turning_ratios(cfg_, demand);
   const std::uint64_t network_seed = derive_seed(seed, world_index);
   rng_ = Rng(derive_seed(network_seed, kRouteStream), 0);
-  const DemandProfile demand = DemandProfile::from_config(cfg_.demand);
   ScenarioConfig node_cfg = cfg_;  // each world is one intersection
   node_cfg.network = NetworkConfig{};
   // Intersections with neighbours on the same sides share one layout and one demand profile.
@@ -117,7 +116,6 @@ Network::Network(const ScenarioConfig& cfg, std::uint64_t seed, std::uint64_t wo
                                          static_cast<std::uint64_t>(k)));
     nodes_.back()->set_node_links(this, inner);
   }
-  inserted_before_.resize(nodes_.size());
 }
 
 int Network::neighbour(int node, Approach side) const {

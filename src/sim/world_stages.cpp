@@ -330,6 +330,8 @@ void World::detect_remote_collisions() {
     const double gap =
         v.gap_m + (u.pos_m - rl.node->prev_pos_[rl.index]) - (v.pos_m - prev_pos_[rl.follower]);
     if (gap >= 0) continue;
+    // Recorded here, at the follower's intersection: b and movement_b are the leader's at the
+    // next one.
     const Vec2 where = layout_->pose(v.movement, v.pos_m).p;
     s_.events.collisions.push_back({s_.time_s, v.id, u.id, v.movement, u.movement, where, false});
     collided_[rl.follower] = 1;

@@ -222,15 +222,15 @@ TEST(Network, TurningCsvErrorsNameTheFileAndLine) {
   cfg.network.turning =
       temp_file("bad_turning.csv", "row,col,straight,left,right\n0,0,1,0,0\n2,0,1,1,0\n");
   try {
-    sim::turning_ratios(cfg);
+    sim::turning_ratios(cfg, sim::DemandProfile::from_config(cfg.demand));
     FAIL() << "accepted a row outside the grid";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("bad_turning.csv:3"), std::string::npos) << e.what();
   }
   cfg.network.turning = temp_file("neg_turning.csv", "row,col,straight,left,right\n0,0,-1,0,0\n");
-  EXPECT_THROW(sim::turning_ratios(cfg), InputError);
+  EXPECT_THROW(sim::turning_ratios(cfg, sim::DemandProfile::from_config(cfg.demand)), InputError);
   cfg.network.turning = "";
-  const auto shares = sim::turning_ratios(cfg);
+  const auto shares = sim::turning_ratios(cfg, sim::DemandProfile::from_config(cfg.demand));
   ASSERT_EQ(shares.size(), 4u);
   EXPECT_DOUBLE_EQ(shares[0].straight, 0.5);
   EXPECT_DOUBLE_EQ(shares[0].left, 0.5);

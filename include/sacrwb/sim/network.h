@@ -26,9 +26,10 @@ struct TurnShares {
   double straight = 0.5, left = 0.5, right = 0.0;
 };
 
-// Turning ratios of every intersection, row-major: the demand's movement shares everywhere,
-// or a CSV (docs/adding-a-scenario.md); throws InputError naming the file, line and column.
-std::vector<TurnShares> turning_ratios(const ScenarioConfig& cfg);
+// Turning ratios of every intersection, row-major: the movement shares of `demand` (the
+// scenario's) everywhere, or a CSV (docs/adding-a-scenario.md); throws InputError naming the
+// file, line and column.
+std::vector<TurnShares> turning_ratios(const ScenarioConfig& cfg, const DemandProfile& demand);
 
 // One intersection of a route and the movement taken there.
 struct Hop {
@@ -97,7 +98,6 @@ class Network final : private NodeLinks {
   Rng rng_;                               // routes
   std::vector<std::vector<Hop>> routes_;  // per trip slot
   std::vector<std::int32_t> free_slots_;
-  std::vector<std::size_t> inserted_before_;
 
   // Trips that left the network in the window.
   struct TripSums {
