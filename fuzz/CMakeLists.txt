@@ -13,7 +13,7 @@ function(sacrwb_fuzzer name)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
   target_compile_definitions(${name} PRIVATE SACRWB_FUZZ_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
-  set(work ${CMAKE_CURRENT_BINARY_DIR}/work/${name})
+  set(work ${CMAKE_CURRENT_BINARY_DIR}/grown/${name})
   file(MAKE_DIRECTORY ${work})
   add_test(NAME Fuzz.${name}
            COMMAND ${name} -runs=${F_RUNS} -seed=1 -timeout=20 -rss_limit_mb=4096
