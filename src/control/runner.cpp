@@ -53,11 +53,20 @@ NetworkControllers::NetworkControllers(int intersections,
                                        const std::function<std::unique_ptr<Controller>()>& make,
                                        const HumanConfig& human) {
   for (int k = 0; k < intersections; ++k) {
-    controllers_.push_back(make());
-    controllers_.back()->begin_episode();
-    mixed_.push_back(std::make_unique<MixedTraffic>(*controllers_.back(), human));
-    sources_.push_back(mixed_.back().get());
+    owned_.push_back(make());
+    attach(*owned_.back(), human);
   }
+}
+
+NetworkControllers::NetworkControllers(const std::vector<Controller*>& controllers,
+                                       const HumanConfig& human) {
+  for (Controller* c : controllers) attach(*c, human);
+}
+
+void NetworkControllers::attach(Controller& controller, const HumanConfig& human) {
+  controller.begin_episode();
+  mixed_.push_back(std::make_unique<MixedTraffic>(controller, human));
+  sources_.push_back(mixed_.back().get());
 }
 
 void NetworkControllers::decision(sim::Network& network,
@@ -72,14 +81,14 @@ void NetworkControllers::decision(sim::Network& network,
   network.clear_events();
 }
 
-NetworkEpisodeResult run_network_episode(sim::Network& network,
-                                         const std::function<std::unique_ptr<Controller>()>& make,
-                                         const HumanConfig& human, const EpisodeOptions& options) {
+namespace {
+
+NetworkEpisodeResult run_network(sim::Network& network, NetworkControllers& controllers,
+                                 const EpisodeOptions& options) {
   if (!options.trace_path.empty())
     throw ConfigError(
         "", "",
         "--trace: traces record one intersection; a network has " + std::to_string(network.size()));
-  NetworkControllers controllers(network.size(), make, human);
   const auto start = std::chrono::steady_clock::now();
   for (std::int64_t step = 0; step < options.decision_steps; ++step) {
     controllers.decision(network);
@@ -89,6 +98,25 @@ NetworkEpisodeResult run_network_episode(sim::Network& network,
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   result.metrics = network.metrics();
   return result;
+}
+
+}  // namespace
+
+NetworkEpisodeResult run_network_episode(sim::Network& network,
+                                         const std::function<std::unique_ptr<Controller>()>& make,
+                                         const HumanConfig& human, const EpisodeOptions& options) {
+  NetworkControllers controllers(network.size(), make, human);
+  return run_network(network, controllers, options);
+}
+
+NetworkEpisodeResult run_network_episode(sim::Network& network,
+                                         const std::vector<Controller*>& controllers,
+                                         const HumanConfig& human, const EpisodeOptions& options) {
+  if (static_cast<int>(controllers.size()) != network.size())
+    throw Error("run_network_episode: " + std::to_string(controllers.size()) + " controllers for " +
+                std::to_string(network.size()) + " intersections");
+  NetworkControllers borrowed(controllers, human);
+  return run_network(network, borrowed, options);
 }
 
 }  // namespace sacrwb::control

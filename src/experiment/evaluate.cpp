@@ -14,6 +14,7 @@
 #include "sacrwb/core/units.h"
 #include "sacrwb/experiment/policy.h"
 #include "sacrwb/experiment/train_config.h"
+#include "sacrwb/sim/network.h"
 #include "sacrwb/sim/world.h"
 #include "sacrwb/sumo/backends.h"
 
@@ -103,6 +104,29 @@ EvalReport evaluate(const EvalOptions& o) {
   rep.seeds = o.seeds;
   rep.steps = o.steps;
 
+  // A grid: one controller per intersection (a learned policy loaded once for each, parameters
+  // shared), every episode on a fresh network of the episode's seed.
+  const int intersections = static_cast<int>(cfg.scenario.network.nodes());
+  std::vector<std::unique_ptr<control::Controller>> node_controllers;
+  if (intersections > 1) {
+    const std::string grid = std::to_string(cfg.scenario.network.rows) + " x " +
+                             std::to_string(cfg.scenario.network.cols);
+    if (o.backend != sim::BackendKind::kBuiltin || !junction.empty())
+      throw ConfigError("", "--backend",
+                        "a " + grid +
+                            " network runs on the built-in simulator with our "
+                            "controllers (SUMO has one intersection)");
+    if (o.record_series)
+      throw ConfigError("", "",
+                        "the dynamic series records one intersection; a " + grid + " network has " +
+                            std::to_string(intersections));
+    node_controllers.push_back(std::move(controller));
+    for (int k = 1; k < intersections; ++k)
+      node_controllers.push_back(!o.run_dir.empty()
+                                     ? load_policy_controller(o.run_dir, cfg)
+                                     : control::make_rule_controller(o.controller, cfg.control));
+  }
+
   auto layout = std::make_shared<const sim::Layout>(cfg.scenario.layout);
   auto profile = std::make_shared<const sim::DemandProfile>(
       sim::DemandProfile::from_config(cfg.scenario.demand));
@@ -113,9 +137,36 @@ EvalReport evaluate(const EvalOptions& o) {
                                            cfg.scenario.world.decision_interval_s);
   const double lanes = static_cast<double>(layout->controlled_approach_links().size());
   std::int64_t episodes_run = 0;  // per seed
-  auto run_one = [&](std::int64_t s, std::int64_t e) {
+  using Extras = std::vector<std::pair<std::string, double>>;
+  auto run_network_one = [&](std::uint64_t world_seed) {
+    sim::Network network(cfg.scenario, world_seed);
+    std::vector<control::Controller*> borrowed;
+    for (auto& c : node_controllers) borrowed.push_back(c.get());
+    const sim::NetworkMetrics m =
+        control::run_network_episode(network, borrowed, cfg.control.human, opt).metrics;
+    // The network's own keys, then the controllers' figures: counts summed over the
+    // intersections, rates averaged.
+    auto items = m.items();
+    Extras extras(items.begin() + static_cast<std::ptrdiff_t>(m.totals.items().size()),
+                  items.end());
+    std::map<std::string, double> sums;
+    Extras order;
+    for (auto& c : node_controllers)
+      for (const auto& [k, v] : c->episode_metrics()) {
+        if (!sums.count(k)) order.push_back({k, 0.0});
+        sums[k] += v;
+      }
+    for (auto& [k, v] : order) {
+      v = sums[k];
+      if (k.find("rate") != std::string::npos) v /= static_cast<double>(intersections);
+      extras.push_back({k, v});
+    }
+    return std::make_pair(m.totals, extras);
+  };
+  auto run_one = [&](std::int64_t s, std::int64_t e) -> std::pair<sim::Metrics, Extras> {
     const auto seed = static_cast<std::uint64_t>(o.first_seed + s);
     const std::uint64_t world_seed = derive_seed(seed, static_cast<std::uint64_t>(e));
+    if (intersections > 1) return run_network_one(world_seed);
     std::unique_ptr<sim::Backend> backend;
     if (o.backend == sim::BackendKind::kBuiltin && junction.empty())
       backend = std::make_unique<sim::World>(cfg.scenario, layout, profile, world_seed);

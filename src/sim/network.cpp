@@ -72,6 +72,7 @@ std::vector<std::pair<std::string, double>> NetworkMetrics::items() const {
   out.emplace_back("trip_delay_s", trip_delay_s);
   out.emplace_back("stops_per_vehicle", stops_per_vehicle);
   out.emplace_back("hops_per_trip", hops_per_trip);
+  out.emplace_back("crossings", static_cast<double>(crossings));
   return out;
 }
 
@@ -359,6 +360,7 @@ NetworkMetrics Network::metrics() const {
     speed_integral += r.speed_integral;
     window_vehicle_s += r.window_vehicle_seconds;
     out.intersections.push_back(m);
+    out.crossings += m.crossed;
     if (!end_in_window) continue;
     // Trips still in the network and in the backlog: their delay so far.
     for (const Vehicle& v : w->vehicle_records()) {

@@ -51,11 +51,16 @@ class NetworkControllers {
  public:
   NetworkControllers(int intersections, const std::function<std::unique_ptr<Controller>()>& make,
                      const HumanConfig& human);
+  // Borrows one controller per intersection (kept across episodes: `eval` loads a policy
+  // once); begin_episode() is called on each.
+  NetworkControllers(const std::vector<Controller*>& controllers, const HumanConfig& human);
   // One decision interval of sub-steps; `after_substep` (may be empty) runs after each.
   void decision(sim::Network& network, const std::function<void()>& after_substep = {});
 
  private:
-  std::vector<std::unique_ptr<Controller>> controllers_;
+  void attach(Controller& controller, const HumanConfig& human);
+
+  std::vector<std::unique_ptr<Controller>> owned_;
   std::vector<std::unique_ptr<MixedTraffic>> mixed_;
   std::vector<sim::CommandSource*> sources_;
 };
@@ -68,6 +73,10 @@ struct NetworkEpisodeResult {
 // The same loop on a network, with NetworkControllers.
 NetworkEpisodeResult run_network_episode(sim::Network& network,
                                          const std::function<std::unique_ptr<Controller>()>& make,
+                                         const HumanConfig& human, const EpisodeOptions& options);
+// ... with borrowed controllers, one per intersection.
+NetworkEpisodeResult run_network_episode(sim::Network& network,
+                                         const std::vector<Controller*>& controllers,
                                          const HumanConfig& human, const EpisodeOptions& options);
 
 }  // namespace sacrwb::control

@@ -47,6 +47,7 @@ struct NetworkMetrics {
   double trip_delay_s = 0;             // ... less the route's free-flow time
   double stops_per_vehicle = 0;        // ... standstills per trip
   double hops_per_trip = 0;            // ... intersections per trip
+  std::int64_t crossings = 0;          // stop-line crossings in the window, all intersections
 
   // totals.items() followed by the network's own keys.
   std::vector<std::pair<std::string, double>> items() const;
