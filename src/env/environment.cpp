@@ -29,7 +29,14 @@ class Background final : public sim::CommandSource {
 }  // namespace
 
 Environment::Environment(const EnvConfig& cfg, BackendFactory factory)
-    : cfg_(cfg), factory_(std::move(factory)) {}
+    : cfg_(cfg), factory_(std::move(factory)), nodes_(1) {}
+
+Environment::Environment(const EnvConfig& cfg, NetworkFactory factory, int intersections)
+    : cfg_(cfg),
+      network_factory_(std::move(factory)),
+      nodes_(static_cast<std::size_t>(intersections)) {
+  if (intersections < 1) throw Error("Environment: a network needs at least one intersection");
+}
 
 void Environment::set_risk_observation(const ObsConfig& risk_obs) {
   if (env::obs_dim(risk_obs) == env::obs_dim(cfg_.obs)) {
@@ -37,18 +44,36 @@ void Environment::set_risk_observation(const ObsConfig& risk_obs) {
   } else {
     risk_obs_cfg_ = risk_obs;
   }
-  risk_builder_.reset();
+  risk_states_ = risk_obs_cfg_.has_value();
+  for (Node& n : nodes_) n.risk_builder.reset();
+}
+
+sim::Backend& Environment::backend() {
+  if (network_ || !backend_)
+    throw Error(network_ ? "Environment::backend: a network has " +
+                               std::to_string(intersections()) + " intersections (use node())"
+                         : std::string("Environment::backend before reset"));
+  return *backend_;
+}
+
+sim::Metrics Environment::metrics() const {
+  if (network_) return network_->metrics().totals;
+  if (!backend_) throw Error("Environment::metrics before reset");
+  return backend_->metrics();
 }
 
 sim::World& Environment::world(const char* what) const {
   auto* w = dynamic_cast<sim::World*>(backend_.get());
   if (!w)
     throw Error(std::string("Environment::") + what +
-                ": only the built-in simulator can branch (SUMO cannot copy its state)");
+                (network_
+                     ? ": a network cannot branch (one intersection only)"
+                     : ": only the built-in simulator can branch (SUMO cannot copy its state)"));
   return *w;
 }
 
 Environment::Snapshot Environment::snapshot() const {
+  const Node& n = nodes_.front();
   return Snapshot{world("snapshot").snapshot(),
                   steps_,
                   agents_,
@@ -57,13 +82,14 @@ Environment::Snapshot Environment::snapshot() const {
                   ranks_,
                   conflicts_,
                   pos_m_,
-                  near_box_,
-                  summary_,
-                  controlled_};
+                  n.near_box,
+                  n.summary,
+                  n.controlled};
 }
 
 void Environment::restore(const Snapshot& s) {
   world("restore").restore(s.world);
+  Node& n = nodes_.front();
   steps_ = s.steps;
   agents_ = s.agents;
   obs_ = s.obs;
@@ -71,56 +97,78 @@ void Environment::restore(const Snapshot& s) {
   ranks_ = s.ranks;
   conflicts_ = s.conflicts;
   pos_m_ = s.pos_m;
-  near_box_ = s.near_box;
-  summary_ = s.summary;
-  controlled_ = s.controlled;
+  n.near_box = s.near_box;
+  n.summary = s.summary;
+  n.controlled = s.controlled;
 }
 
 void Environment::reset(std::uint64_t seed) {
-  builder_.reset();
-  risk_builder_.reset();
+  for (Node& n : nodes_) {
+    n.builder.reset();
+    n.risk_builder.reset();
+    n.controlled.clear();
+  }
   backend_.reset();  // before the next one: SUMO holds one simulation per process
-  backend_ = factory_(seed);
-  builder_ = std::make_unique<ObservationBuilder>(cfg_.obs, cfg_.reward, backend_->config(),
-                                                  backend_->layout());
-  if (risk_obs_cfg_)
-    risk_builder_ = std::make_unique<ObservationBuilder>(*risk_obs_cfg_, cfg_.reward,
-                                                         backend_->config(), backend_->layout());
+  network_.reset();
+  if (network_factory_) {
+    network_ = network_factory_(seed);
+    if (network_->size() != intersections())
+      throw Error("Environment: the network has " + std::to_string(network_->size()) +
+                  " intersections, not " + std::to_string(intersections()));
+  } else {
+    backend_ = factory_(seed);
+  }
+  for (int k = 0; k < intersections(); ++k) {
+    Node& n = nodes_[static_cast<std::size_t>(k)];
+    const sim::Backend& b = node(k);
+    n.builder = std::make_unique<ObservationBuilder>(cfg_.obs, cfg_.reward, b.config(), b.layout());
+    if (risk_states_)
+      n.risk_builder =
+          std::make_unique<ObservationBuilder>(*risk_obs_cfg_, cfg_.reward, b.config(), b.layout());
+  }
   steps_ = 0;
-  controlled_.clear();
-  backend_->clear_events();
+  if (network_)
+    network_->clear_events();
+  else
+    backend_->clear_events();
   observe();
 }
 
 void Environment::observe() {
-  const sim::TrafficView& view = *backend_;
-  if (ask_) ask_(view);
-  summary_ = builder_->summarize(view);
-  const TrafficSummary& s = summary_;
-  const double control = view.config().layout.control_distance_m;
   agents_.clear();
   ranks_.clear();
   conflicts_.clear();
   pos_m_.clear();
-  near_box_.clear();
-  for (const sim::ObservedVehicle& v : view.vehicles())
-    if (v.d_m >= -control && !v.left_box) near_box_.push_back({v.id, v.pos_m});
-  for (const sim::ObservedVehicle& v : view.vehicles())
-    if (v.rl && v.movement < kDirections && v.in_control_zone(control)) agents_.push_back(v.id);
+  for (int k = 0; k < intersections(); ++k) {
+    Node& n = nodes_[static_cast<std::size_t>(k)];
+    const sim::TrafficView& view = node(k);
+    if (n.ask) n.ask(view);
+    n.summary = n.builder->summarize(view);
+    const double control = view.config().layout.control_distance_m;
+    n.near_box.clear();
+    for (const sim::ObservedVehicle& v : view.vehicles())
+      if (v.d_m >= -control && !v.left_box) n.near_box.push_back({v.id, v.pos_m});
+    for (const sim::ObservedVehicle& v : view.vehicles())
+      if (v.rl && v.movement < kDirections && v.in_control_zone(control))
+        agents_.push_back(agent_id(k, v.id));
+  }
   std::sort(agents_.begin(), agents_.end());
-  const int dim = builder_->dim();
+  const int dim = obs_dim();
   obs_.assign(agents_.size() * dim, 0.0f);
-  if (risk_builder_) risk_obs_.assign(agents_.size() * risk_builder_->dim(), 0.0f);
+  if (risk_states_) risk_obs_.assign(agents_.size() * risk_dim(), 0.0f);
   for (std::size_t k = 0; k < agents_.size(); ++k) {
-    const int index = view.index_of(agents_[k]);
+    const int at = node_of(agents_[k]);
+    Node& n = nodes_[static_cast<std::size_t>(at)];
+    const sim::TrafficView& view = node(at);
+    const int index = view.index_of(local_id(agents_[k]));
     const sim::ObservedVehicle& v = view.vehicles()[index];
-    builder_->write(s, view, index, granted_, obs_.data() + k * dim);
-    if (risk_builder_)
-      risk_builder_->write(s, view, index, granted_, risk_obs_.data() + k * risk_builder_->dim());
+    n.builder->write(n.summary, view, index, n.granted, obs_.data() + k * dim);
+    if (risk_states_)
+      n.risk_builder->write(n.summary, view, index, n.granted, risk_obs_.data() + k * risk_dim());
     pos_m_.push_back(v.pos_m);
-    ranks_.push_back(waiting_rank(s.mean_wait_s, v.movement));
-    conflicts_.push_back(conflict_flag(view.layout(), s, v.movement));
-    controlled_.insert(v.id);
+    ranks_.push_back(waiting_rank(n.summary.mean_wait_s, v.movement));
+    conflicts_.push_back(conflict_flag(view.layout(), n.summary, v.movement));
+    n.controlled.insert(v.id);
   }
 }
 
@@ -138,21 +186,40 @@ const StepResult& Environment::step(const std::vector<float>& actions) {
   return step_commands(commands, recorded);
 }
 
+// One decision interval of every intersection, each behind its own last word.
+void Environment::advance() {
+  if (!network_) {
+    backend_->clear_events();
+    backend_->begin_decision_interval();
+    Background background(background_, nodes_.front().last_word);
+    backend_->advance_decision(background);
+    return;
+  }
+  network_->clear_events();
+  network_->begin_decision_interval();
+  std::vector<Background> backgrounds;
+  backgrounds.reserve(nodes_.size());
+  std::vector<sim::CommandSource*> sources;
+  for (const Node& n : nodes_) {
+    backgrounds.emplace_back(background_, n.last_word);
+    sources.push_back(&backgrounds.back());
+  }
+  const int substeps = network_->config().world.substeps_per_decision();
+  for (int i = 0; i < substeps; ++i) network_->substep(sources);
+}
+
 const StepResult& Environment::step_commands(const std::vector<sim::Command>& commands,
                                              const std::vector<float>& recorded) {
-  if (!backend_) throw Error("Environment::step before reset");
+  if (!backend_ && !network_) throw Error("Environment::step before reset");
   if (commands.size() != agents_.size() || recorded.size() != agents_.size())
     throw Error("Environment::step: " + std::to_string(commands.size()) + " commands for " +
                 std::to_string(agents_.size()) + " agents");
-  {
-    sim::CommandSink sink = backend_->command_sink();
-    for (std::size_t k = 0; k < agents_.size(); ++k)
-      sink.set(backend_->index_of(agents_[k]), commands[k]);
+  for (std::size_t k = 0; k < agents_.size(); ++k) {
+    sim::Backend& b = node(node_of(agents_[k]));
+    sim::CommandSink sink = b.command_sink();
+    sink.set(b.index_of(local_id(agents_[k])), commands[k]);
   }
-  backend_->clear_events();
-  backend_->begin_decision_interval();
-  Background background(background_, last_word_);
-  backend_->advance_decision(background);
+  advance();
   ++steps_;
 
   result_.prev_obs.swap(obs_);
@@ -161,51 +228,56 @@ const StepResult& Environment::step_commands(const std::vector<sim::Command>& co
   const std::vector<double> prev_ranks = ranks_;
   const std::vector<char> prev_conflicts = conflicts_;
   const std::vector<double> prev_pos = pos_m_;
-  const double free_flow_m =
-      backend_->config().world.v_max_mps * backend_->config().world.decision_interval_s;
-  // r_social: over the vehicles near the box at s_t that are still in the world.
-  double social = 0.0;
-  int counted = 0;
-  for (const auto& [id, pos] : near_box_) {
-    const int i = backend_->index_of(id);
-    if (i < 0) continue;
-    social += lost_time_reward(backend_->vehicles()[i].pos_m - pos, free_flow_m);
-    ++counted;
-  }
-  if (counted > 0) social /= counted;
-  const sim::StepEvents& ev = backend_->events();
-  const double interval = backend_->config().world.decision_interval_s;
-
+  const sim::ScenarioConfig& scenario = node(0).config();
+  const double free_flow_m = scenario.world.v_max_mps * scenario.world.decision_interval_s;
+  const double interval = scenario.world.decision_interval_s;
   result_.transitions.clear();
   result_.outcomes.clear();
   result_.truncated = done();
-  for (const auto& r : ev.removed)
-    if (controlled_.erase(r.id)) result_.outcomes.push_back({r.id, true});
-  for (const auto& e : ev.left_box)
-    if (controlled_.erase(e.id)) result_.outcomes.push_back({e.id, false});
+  for (int k = 0; k < intersections(); ++k) {
+    Node& n = nodes_[static_cast<std::size_t>(k)];
+    const sim::Backend& b = node(k);
+    // r_social: over the vehicles near the box at s_t that are still at the intersection.
+    double social = 0.0;
+    int counted = 0;
+    for (const auto& [id, pos] : n.near_box) {
+      const int i = b.index_of(id);
+      if (i < 0) continue;
+      social += lost_time_reward(b.vehicles()[i].pos_m - pos, free_flow_m);
+      ++counted;
+    }
+    n.social = counted > 0 ? social / counted : 0.0;
+    const sim::StepEvents& ev = b.events();
+    for (const auto& r : ev.removed)
+      if (n.controlled.erase(r.id)) result_.outcomes.push_back({agent_id(k, r.id), true});
+    for (const auto& e : ev.left_box)
+      if (n.controlled.erase(e.id)) result_.outcomes.push_back({agent_id(k, e.id), false});
+  }
 
   observe();  // the next agents and their observations s_t+1
   for (std::size_t k = 0; k < prev_agents.size(); ++k) {
     const sim::VehicleId id = prev_agents[k];
+    const int at = node_of(id);
+    const sim::Backend& b = node(at);
     Transition t{id, static_cast<int>(k), -1, recorded[k], 0.0, {}, true};
-    const int idx = backend_->index_of(id);
+    const int idx = b.index_of(local_id(id));
     double acc_integral = 0, driven_m = 0;
     if (idx >= 0) {
-      acc_integral = backend_->vehicle_records()[idx].acc_integral;
-      driven_m = backend_->vehicles()[idx].pos_m - prev_pos[k];
+      acc_integral = b.vehicle_records()[idx].acc_integral;
+      driven_m = b.vehicles()[idx].pos_m - prev_pos[k];
       const auto it = std::lower_bound(agents_.begin(), agents_.end(), id);
       if (it != agents_.end() && *it == id) {
         t.next_row = static_cast<int>(it - agents_.begin());
         t.terminated = false;
       }
     } else {
-      for (const auto& r : ev.removed)
-        if (r.id == id) acc_integral = r.acc_integral;
+      for (const auto& r : b.events().removed)
+        if (r.id == local_id(id)) acc_integral = r.acc_integral;
     }
     t.acc_mps2 = acc_integral / interval;
     t.parts = reward_parts(cfg_.reward, prev_ranks[k], prev_conflicts[k] != 0, t.acc_mps2);
     t.parts.delay = lost_time_reward(driven_m, free_flow_m);
-    t.parts.social = social;
+    t.parts.social = nodes_[static_cast<std::size_t>(at)].social;
     result_.transitions.push_back(t);
   }
   return result_;

@@ -31,15 +31,43 @@ std::vector<std::string> idm_overrides(const std::string& preset) {
   return {};
 }
 
+// "4x4" -> (4, 4); throws ConfigError naming compare.networks for anything else.
+std::pair<int, int> parse_grid(const std::string& grid) {
+  const auto x = grid.find('x');
+  auto side = [&](const std::string& text) {
+    if (text.empty() || text.size() > 3 ||
+        text.find_first_not_of("0123456789") != std::string::npos)
+      return -1;
+    return std::stoi(text);
+  };
+  const int rows = x == std::string::npos ? -1 : side(grid.substr(0, x));
+  const int cols = x == std::string::npos ? -1 : side(grid.substr(x + 1));
+  if (rows < 1 || cols < 1 || rows > sim::kMaxGridSide || cols > sim::kMaxGridSide)
+    throw ConfigError("", "compare.networks",
+                      "'" + grid + "' is not ROWSxCOLS with sides 1-" +
+                          std::to_string(sim::kMaxGridSide) + " (e.g. 1x4, 4x4)");
+  return {rows, cols};
+}
+
 struct Scenario {
-  std::string layout, idm, rv_rate;
+  std::string layout, idm, rv_rate, network;  // network "": the config's own
   std::vector<std::string> overrides() const {
     auto o = idm_overrides(idm);
     o.push_back("layout.layout=" + layout);
     o.push_back("world.rv_rate=" + rv_rate);
+    if (!network.empty()) {
+      const auto [rows, cols] = parse_grid(network);
+      o.push_back("network.rows=" + std::to_string(rows));
+      o.push_back("network.cols=" + std::to_string(cols));
+    }
     return o;
   }
 };
+
+// A table heading's network part: empty for one intersection.
+std::string network_text(const std::string& network) {
+  return network.empty() || network == "1x1" ? std::string() : ", " + network + " network";
+}
 
 // A table heading's or progress line's mixed-traffic part: empty with every vehicle driven.
 std::string rv_text(const std::string& rv_rate) {
@@ -103,6 +131,10 @@ void CompareConfig::visit(config::Visitor& v) {
   v.text("rv_rates", rv_rates,
          "Mixed traffic: values of world.rv_rate, comma-separated, each in [0, 1] (the share of "
          "vehicles the controller drives; the others drive as 'human'), e.g. 0.25,0.5,0.75,1.");
+  v.text("networks", networks,
+         "Grids of intersections as ROWSxCOLS, comma-separated (1x1 one intersection, 1x4 a "
+         "corridor, 4x4 a grid); every controller and run is evaluated on each. Empty: the "
+         "network of the base config (rule controllers) and of each run.");
   v.text("demands", demands, "Demand presets or CSV files, comma-separated.");
   v.integer("seeds", seeds, 1, 30, "Evaluation seeds.");
   v.integer("first_seed", first_seed, 0, 1 << 30, "First evaluation seed.");
@@ -138,6 +170,7 @@ void CompareConfig::validate() const {
     if (p != "paper" && p != "realistic")
       throw ConfigError("", "compare.idm", "'" + p + "'; allowed: paper, realistic");
   check_rv_rates(rv_rates, "compare.rv_rates");
+  for (const auto& n : split_list(networks)) (void)parse_grid(n);
   if (split_list(controllers).empty() && split_list(runs).empty())
     throw ConfigError("", "compare.controllers", "nothing to compare: no controllers and no runs");
   if (split_list(layouts).empty() || split_list(idm).empty() || split_list(demands).empty() ||
@@ -150,14 +183,18 @@ std::string markdown_table(const std::vector<const EvalReport*>& rows,
                            const std::vector<std::string>& labels, const std::string& label_column,
                            bool by_driver) {
   // The shield's intervention rate, where any row has a shield that acted.
-  bool shielded = false;
-  for (const EvalReport* r : rows) shielded |= shield_rate_of(*r) > 0;
+  bool shielded = false, network = false;
+  for (const EvalReport* r : rows) {
+    shielded |= shield_rate_of(*r) > 0;
+    network |= r->network != "1x1";
+  }
   std::string md = "| " + label_column +
                    " | AQL (veh) | AWT (s) | CR (%) [Wilson 95%] | delay (s) | throughput (veh/h) "
                    "| crossed | min service |" +
                    (by_driver ? " delay human / controlled (s) |" : "") +
-                   (shielded ? " shield (%) |" : "") + "\n|---|---|---|---|---|---|---|---|" +
-                   (by_driver ? "---|" : "") + (shielded ? "---|" : "") + "\n";
+                   (shielded ? " shield (%) |" : "") + (network ? " travel time (s) |" : "") +
+                   "\n|---|---|---|---|---|---|---|---|" + (by_driver ? "---|" : "") +
+                   (shielded ? "---|" : "") + (network ? "---|" : "") + "\n";
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const EvalReport& r = *rows[i];
     auto pm = [&](const char* key, int d) {
@@ -176,7 +213,7 @@ std::string markdown_table(const std::vector<const EvalReport*>& rows,
           (shielded ? (shield_rate_of(r) < 0 ? std::string(" - |")
                                              : " " + fixed(100.0 * shield_rate_of(r), 1) + " |")
                     : "") +
-          "\n";
+          (network ? " " + pm("travel_time_s", 1) + " |" : "") + "\n";
   }
   return md;
 }
@@ -198,7 +235,11 @@ std::vector<CompareRow> run_compare(const CompareOptions& o) {
   std::vector<Scenario> scenarios;
   for (const auto& l : split_list(c.layouts))
     for (const auto& p : split_list(c.idm))
-      for (const auto& rv : split_list(c.rv_rates)) scenarios.push_back({l, p, rv});
+      for (const auto& rv : split_list(c.rv_rates)) {
+        const std::vector<std::string> grids = split_list(c.networks);
+        if (grids.empty()) scenarios.push_back({l, p, rv, ""});
+        for (const auto& n : grids) scenarios.push_back({l, p, rv, n});
+      }
 
   // Every (scenario, demand, entry) evaluation, in table order.
   struct Task {
@@ -229,12 +270,12 @@ std::vector<CompareRow> run_compare(const CompareOptions& o) {
     for (const auto& demand : split_list(c.demands))
       for (const auto& e : entries) {
         if (!e.run_dir.empty() && !c.transfer && !run_matches(e.run_dir, sc)) continue;
-        tasks.push_back(
-            {{sc.layout, sc.idm, sc.rv_rate, demand, e.label, {}}, make_eval(e, sc, demand)});
+        tasks.push_back({{sc.layout, sc.idm, sc.rv_rate, demand, e.label, sc.network, {}},
+                         make_eval(e, sc, demand)});
       }
   // The dynamic series: ramp demand, the first scenario on the dedicated layout, paper IDM.
   std::vector<Task> ramp;
-  const Scenario ramp_sc{"dedicated", "paper", "1"};
+  const Scenario ramp_sc{"dedicated", "paper", "1", ""};
   if (c.ramp)
     for (const auto& e : entries) {
       if (!e.run_dir.empty() && !run_matches(e.run_dir, ramp_sc)) continue;
@@ -242,7 +283,7 @@ std::vector<CompareRow> run_compare(const CompareOptions& o) {
       eo.episodes = c.ramp_episodes;
       eo.min_crossed = 0;
       eo.record_series = true;
-      ramp.push_back({{"dedicated", "paper", "1", "ramp", e.label, {}}, eo});
+      ramp.push_back({{"dedicated", "paper", "1", "ramp", e.label, "", {}}, eo});
     }
 
   fs::create_directories(o.out_dir);
@@ -259,11 +300,11 @@ std::vector<CompareRow> run_compare(const CompareOptions& o) {
     std::lock_guard<std::mutex> lock(progress_mutex);
     const EvalReport& r = t.row.report;
     progress.update(static_cast<long long>(++done),
-                    t.row.layout + "/" + t.row.idm + rv_text(t.row.rv_rate) + "/" + t.row.demand +
-                        " " + t.row.controller + ": CR " +
-                        fixed(r.crossed ? 100.0 * r.collisions / r.crossed : 0.0, 3) + "% AWT " +
-                        fixed(r.metric("awt_s").mean, 1) + "s (" + std::to_string(r.crossed) +
-                        " crossed, " + fixed(r.wall_s, 0) + "s)");
+                    t.row.layout + "/" + t.row.idm + rv_text(t.row.rv_rate) +
+                        network_text(t.row.network) + "/" + t.row.demand + " " + t.row.controller +
+                        ": CR " + fixed(r.crossed ? 100.0 * r.collisions / r.crossed : 0.0, 3) +
+                        "% AWT " + fixed(r.metric("awt_s").mean, 1) + "s (" +
+                        std::to_string(r.crossed) + " crossed, " + fixed(r.wall_s, 0) + "s)");
   };
   std::vector<Task*> all;
   for (auto& t : tasks) all.push_back(&t);
@@ -274,14 +315,30 @@ std::vector<CompareRow> run_compare(const CompareOptions& o) {
 
   {
     CsvWriter csv((fs::path(o.out_dir) / "table.csv").string());
-    std::vector<std::string> header = {"layout", "idm",        "rv_rate",
+    std::vector<std::string> header = {"layout", "idm",        "rv_rate",   "network",
                                        "demand", "demand_vph", "controller"};
     for (const auto& col : eval_columns()) header.push_back(col);
+    // A network's own figures (empty for one intersection).
+    for (const char* col :
+         {"travel_time_s", "travel_time_ci95", "trip_delay_s", "trip_delay_ci95", "crossings"})
+      header.push_back(col);
     csv.header(header);
     for (const auto& t : tasks) {
-      csv << t.row.layout << t.row.idm << t.row.rv_rate << t.row.demand << t.row.report.demand_vph
-          << t.row.controller;
+      csv << t.row.layout << t.row.idm << t.row.rv_rate << t.row.report.network << t.row.demand
+          << t.row.report.demand_vph << t.row.controller;
       write_eval_columns(csv, t.row.report);
+      if (t.row.report.network == "1x1") {
+        csv << ""
+            << ""
+            << ""
+            << ""
+            << "";
+      } else {
+        const EvalReport& r = t.row.report;
+        csv << r.metric("travel_time_s").mean << r.metric("travel_time_s").ci95
+            << r.metric("trip_delay_s").mean << r.metric("trip_delay_s").ci95
+            << r.metric("crossings").mean;
+      }
       csv.end_row();
     }
   }
@@ -299,14 +356,16 @@ std::vector<CompareRow> run_compare(const CompareOptions& o) {
       std::vector<std::string> labels;
       while (e < tasks.size() && tasks[e].row.layout == tasks[b].row.layout &&
              tasks[e].row.idm == tasks[b].row.idm && tasks[e].row.rv_rate == tasks[b].row.rv_rate &&
+             tasks[e].row.network == tasks[b].row.network &&
              tasks[e].row.demand == tasks[b].row.demand) {
         reports.push_back(&tasks[e].row.report);
         labels.push_back(tasks[e].row.controller);
         ++e;
       }
       md << "\n### " << tasks[b].row.layout << " layout, " << tasks[b].row.idm << " IDM"
-         << rv_text(tasks[b].row.rv_rate) << ", " << tasks[b].row.demand << " demand ("
-         << fixed(tasks[b].row.report.demand_vph, 0) << " veh/h)\n\n"
+         << rv_text(tasks[b].row.rv_rate) << network_text(tasks[b].row.network) << ", "
+         << tasks[b].row.demand << " demand (" << fixed(tasks[b].row.report.demand_vph, 0)
+         << " veh/h)\n\n"
          << markdown_table(reports, labels, "controller", tasks[b].row.rv_rate != "1");
       b = e;
     }

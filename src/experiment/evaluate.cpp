@@ -101,6 +101,8 @@ EvalReport evaluate(const EvalOptions& o) {
   cfg.scenario.validate();
   rep.demand = cfg.scenario.demand.profile;
   rep.layout = sim::to_string(cfg.scenario.layout.layout);
+  rep.network =
+      std::to_string(cfg.scenario.network.rows) + "x" + std::to_string(cfg.scenario.network.cols);
   rep.seeds = o.seeds;
   rep.steps = o.steps;
 

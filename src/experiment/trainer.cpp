@@ -40,19 +40,56 @@ namespace {
 constexpr std::uint64_t kCurriculumStream = 9001;
 }  // namespace
 
+namespace {
+
+// Training on a grid: the SAC algorithms on the built-in simulator, labels from what happened,
+// no decision shield (each of those works on one intersection's view or branches its world).
+void check_network_training(const TrainConfig& cfg, sim::BackendKind backend) {
+  const sim::NetworkConfig& net = cfg.scenario.network;
+  if (net.nodes() <= 1) return;
+  const std::string grid =
+      "a " + std::to_string(net.rows) + " x " + std::to_string(net.cols) + " network";
+  if (backend == sim::BackendKind::kSumo)
+    throw ConfigError("", "network.rows", grid + " trains on the built-in simulator");
+  if (cfg.algorithm == Algorithm::kWang)
+    throw ConfigError("", "algorithm",
+                      "'wang' trains on one intersection; " + grid + " trains sac or safe-sac");
+  if (cfg.uses_risk() && cfg.risk.labels == agents::RiskLabels::kCounterfactual)
+    throw ConfigError(
+        "", "risk.labels",
+        "'counterfactual' branches one intersection; " + grid + " trains with observed labels");
+  if (cfg.env.shield.uses_risk())
+    throw ConfigError("", "shield.mode",
+                      std::string("'") + env::to_string(cfg.env.shield.mode) +
+                          "' scores one intersection's agents; " + grid +
+                          " trains with shield.mode off or kinematic");
+}
+
+}  // namespace
+
 TrainingEnv::TrainingEnv(const TrainConfig& cfg, sim::BackendKind backend)
     : layout(std::make_shared<const sim::Layout>(cfg.scenario.layout)),
       human(cfg.control.human),
-      env(cfg.env,
-          [this, backend](std::uint64_t s) -> std::unique_ptr<sim::Backend> {
-            if (backend == sim::BackendKind::kSumo)
-              return sumo::make_backend(backend, scenario_, s);
-            return std::make_unique<sim::World>(scenario_, layout, profile_, s);
-          }),
+      env(cfg.scenario.network.nodes() > 1
+              ? env::Environment(cfg.env,
+                                 env::Environment::NetworkFactory(
+                                     [this](std::uint64_t s) -> std::unique_ptr<sim::Network> {
+                                       return std::make_unique<sim::Network>(scenario_, s);
+                                     }),
+                                 static_cast<int>(cfg.scenario.network.nodes()))
+              : env::Environment(
+                    cfg.env, env::Environment::BackendFactory(
+                                 [this, backend](std::uint64_t s) -> std::unique_ptr<sim::Backend> {
+                                   if (backend == sim::BackendKind::kSumo)
+                                     return sumo::make_backend(backend, scenario_, s);
+                                   return std::make_unique<sim::World>(scenario_, layout, profile_,
+                                                                       s);
+                                 }))),
       obs_dim(env::obs_dim(cfg.env.obs)),
       cfg_(cfg),
       scenario_(cfg.scenario),
       human_cfg_(cfg.control.human) {
+  check_network_training(cfg, backend);
   if (backend == sim::BackendKind::kSumo && cfg.curriculum.active())
     throw ConfigError("", "curriculum",
                       "is for the built-in simulator; SUMO trains on one scenario");
@@ -65,10 +102,7 @@ TrainingEnv::TrainingEnv(const TrainConfig& cfg, sim::BackendKind backend)
   profile_ = profile_of(scenario_.demand);
   // The human model drives nobody at rv_rate 1; the curriculum may lower the rate.
   if (cfg.scenario.world.rv_rate < 1.0 || cfg.curriculum.active()) env.set_background(&human);
-  build_guard();
-  if (cfg.algorithm == Algorithm::kSafeSac)
-    env.set_manager([this](const sim::TrafficView& view) { guard->ask_ahead(view); },
-                    [this](sim::VehicleId id) { return guard->is_granted(id); });
+  build_guards();
 }
 
 std::shared_ptr<const sim::DemandProfile> TrainingEnv::profile_of(const sim::DemandConfig& demand) {
@@ -92,20 +126,66 @@ class Both final : public sim::CommandSource {
 };
 }  // namespace
 
-void TrainingEnv::build_guard() {
-  if (cfg_.algorithm == Algorithm::kSafeSac)
-    guard = std::make_unique<control::ZoneGuard>(
-        control::ZoneGuard::Reservations{cfg_.manager.buffer_s, cfg_.manager.max_plan_s},
-        cfg_.control.guard, cfg_.control.human);
-  else
-    guard = make_kinematic_guard(cfg_.env.shield, cfg_.control);
-  if (cfg_.algorithm == Algorithm::kSafeSac && cfg_.manager.action == ManagerAction::kHoldToFull) {
-    if (!drive) drive = std::make_unique<ManagerDrive>(cfg_.env.reward.acc_max_mps2);
-    last_word_ = std::make_unique<Both>(drive.get(), guard.get());
-    env.set_last_word(last_word_.get());
-  } else {
-    env.set_last_word(guard.get());
+void TrainingEnv::build_guards() {
+  guards.clear();
+  last_words_.clear();
+  const bool blend =
+      cfg_.algorithm == Algorithm::kSafeSac && cfg_.manager.action == ManagerAction::kHoldToFull;
+  if (!blend) drives.clear();
+  for (int k = 0; k < env.intersections(); ++k) {
+    std::unique_ptr<control::ZoneGuard> g =
+        cfg_.algorithm == Algorithm::kSafeSac
+            ? std::make_unique<control::ZoneGuard>(
+                  control::ZoneGuard::Reservations{cfg_.manager.buffer_s, cfg_.manager.max_plan_s},
+                  cfg_.control.guard, cfg_.control.human)
+            : make_kinematic_guard(cfg_.env.shield, cfg_.control);
+    if (!g) {
+      env.set_last_word(nullptr, k);
+      continue;
+    }
+    control::ZoneGuard* layer = g.get();
+    guards.push_back(std::move(g));
+    if (blend) {
+      if (static_cast<int>(drives.size()) <= k)
+        drives.push_back(std::make_unique<ManagerDrive>(cfg_.env.reward.acc_max_mps2));
+      last_words_.push_back(
+          std::make_unique<Both>(drives[static_cast<std::size_t>(k)].get(), layer));
+      env.set_last_word(last_words_.back().get(), k);
+    } else {
+      env.set_last_word(layer, k);
+    }
+    if (cfg_.algorithm == Algorithm::kSafeSac)
+      env.set_manager([layer](const sim::TrafficView& view) { layer->ask_ahead(view); },
+                      [layer](sim::VehicleId id) { return layer->is_granted(id); }, k);
   }
+}
+
+void TrainingEnv::set_drive(const std::vector<float>& actions) {
+  if (drives.empty()) return;
+  const std::vector<sim::VehicleId>& agents = env.agent_ids();
+  std::vector<std::vector<sim::VehicleId>> ids(drives.size());
+  std::vector<std::vector<float>> mine(drives.size());
+  for (std::size_t k = 0; k < agents.size(); ++k) {
+    const auto node = static_cast<std::size_t>(env.node_of(agents[k]));
+    ids[node].push_back(env.local_id(agents[k]));
+    mine[node].push_back(actions[k]);
+  }
+  for (std::size_t n = 0; n < drives.size(); ++n) drives[n]->set(ids[n], mine[n]);
+}
+
+std::int64_t TrainingEnv::take_braked() {
+  std::int64_t n = 0;
+  for (auto& g : guards) n += g->take_braked();
+  return n;
+}
+
+std::vector<sim::VehicleId> TrainingEnv::braked_agents() const {
+  std::vector<sim::VehicleId> out;
+  for (std::size_t k = 0; k < guards.size(); ++k)
+    for (sim::VehicleId id : guards[k]->braked())
+      out.push_back(env.agent_id(static_cast<int>(k), id));
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
 void TrainingEnv::reset(std::uint64_t seed) {
@@ -130,26 +210,26 @@ void TrainingEnv::reset(std::uint64_t seed) {
         human_cfg_.drivers = mix;
         cfg_.control.human = human_cfg_;
         human = control::HumanController(human_cfg_);
-        build_guard();
+        build_guards();
       }
     }
   }
-  if (guard) guard->reset();
-  if (drive) drive->clear();
+  for (auto& g : guards) g->reset();
+  for (auto& d : drives) d->clear();
   env.reset(seed);
 }
 
 TrainingEnv::Snapshot TrainingEnv::snapshot() const {
   Snapshot s{env.snapshot(), std::nullopt, std::nullopt};
-  if (guard) s.guard = guard->snapshot();
-  if (drive) s.drive = *drive;
+  if (!guards.empty()) s.guard = guards.front()->snapshot();
+  if (!drives.empty()) s.drive = *drives.front();
   return s;
 }
 
 void TrainingEnv::restore(const Snapshot& s) {
   env.restore(s.env);
-  if (guard && s.guard) guard->restore(*s.guard);
-  if (drive && s.drive) *drive = *s.drive;
+  if (!guards.empty() && s.guard) guards.front()->restore(*s.guard);
+  if (!drives.empty() && s.drive) *drives.front() = *s.drive;
 }
 
 namespace {
@@ -478,10 +558,14 @@ class SacTraining {
   }
 
   const env::StepResult& step_world() {
-    if (training_.drive) training_.drive->set(env_.agent_ids(), actions_);
+    training_.set_drive(actions_);
     if (!shield_.active()) return env_.step(actions_);
+    if (env_.on_network()) {  // kinematic only (check_network_training): the layers alone
+      shield_.add_interventions(training_.take_braked());
+      return env_.step(actions_);
+    }
     shield_.set_risk_ready(risk_trained_);
-    if (training_.guard) shield_.add_interventions(training_.guard->take_braked());
+    if (training_.guarded()) shield_.add_interventions(training_.take_braked());
     shield_.apply(env_.backend(), env_.agent_ids(), env_.risk_observations().data(), actions_,
                   risk_ ? risk_->log() : no_history_, cfg_.scenario.world.decision_interval_s);
     return env_.step_commands(shield_.commands(), shield_.recorded());
@@ -490,10 +574,9 @@ class SacTraining {
   // The learned manager: the agents the safety layer braked against their proposal during the
   // interval (their transitions get r_override = -1), counted as the shield rate.
   void take_overrides(const env::StepResult& r, EpisodeTotals& t) {
-    overridden_.assign(training_.guard->braked().begin(), training_.guard->braked().end());
-    std::sort(overridden_.begin(), overridden_.end());
+    overridden_ = training_.braked_agents();
     t.shield_decisions += static_cast<double>(r.transitions.size());
-    t.shield_interventions += static_cast<double>(training_.guard->take_braked());
+    t.shield_interventions += static_cast<double>(training_.take_braked());
   }
   bool overridden(sim::VehicleId id) const {
     return std::binary_search(overridden_.begin(), overridden_.end(), id);
@@ -625,7 +708,7 @@ class SacTraining {
       t.risk_acc = -1.0;
     }
     if (!sac_.parameters_finite()) throw Error(diverged(ep, " (non-finite parameters)"));
-    const sim::Metrics m = env_.backend().metrics();
+    const sim::Metrics m = env_.metrics();
     t.collision_rate_pct = m.collision_rate_pct;
     t.awt_s = m.awt_s;
     t.delay_s = m.delay_s;

@@ -438,6 +438,9 @@ Figure delay_vs_collisions(const std::vector<fs::path>& inputs) {
   const auto layout = text_column(t, "layout"), idm = text_column(t, "idm");
   const auto rv = text_column(t, "rv_rate"), demand = text_column(t, "demand");
   const auto controller = text_column(t, "controller");
+  // Tables written before compare.networks have no network column: one intersection.
+  const auto network = t.column("network") >= 0 ? text_column(t, "network")
+                                                : std::vector<std::string>(t.rows.size(), "1x1");
   const auto demand_vph = numeric_column(t, "demand_vph");
   const auto cr = numeric_column(t, "cr_pct"), cr_lo = numeric_column(t, "cr_lo_pct"),
              cr_hi = numeric_column(t, "cr_hi_pct");
@@ -459,7 +462,9 @@ Figure delay_vs_collisions(const std::vector<fs::path>& inputs) {
                             " veh/h)" + (rv[r] == "1" ? "" : ", rv_rate " + rv[r]));
     panel_of.push_back(p);
     controller_of.push_back(first_seen(controllers, controller[r]));
-    scenario_of.push_back(first_seen(scenarios, layout[r] + " layout, " + idm[r] + " IDM"));
+    scenario_of.push_back(first_seen(
+        scenarios, layout[r] + " layout, " + idm[r] + " IDM" +
+                       (network[r] == "1x1" ? std::string() : ", " + network[r] + " network")));
   }
   const int columns = static_cast<int>(std::min<std::size_t>(panels.size(), kMaxPanelColumns));
   const int rows = static_cast<int>((panels.size() + columns - 1) / columns);

@@ -1,7 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <set>
 
+#include "sacrwb/core/error.h"
 #include "sacrwb/env/environment.h"
 #include "sacrwb/env/wang.h"
 #include "sacrwb/sim/world.h"
@@ -410,6 +413,95 @@ TEST(Observation, FoeFeaturesReachBeyondTheControlZone) {
   const int j = static_cast<int>(std::find(order.begin(), order.end(), ngs) - order.begin());
   for (int k = 0; k < kFoeFeaturesPerDirection; ++k)
     EXPECT_FLOAT_EQ(out[kBaseObsDim + (j - 1) * kFoeFeaturesPerDirection + k], 0.0f);
+}
+
+}  // namespace
+}  // namespace sacrwb::env
+
+namespace sacrwb::env {
+namespace {
+
+Environment::NetworkFactory grid_of(const sim::ScenarioConfig& scenario) {
+  return [scenario](std::uint64_t seed) { return std::make_unique<sim::Network>(scenario, seed); };
+}
+
+// Actions of a fixed pattern from each agent's id and the step, so both runs act alike.
+std::vector<float> pattern(const Environment& env, int step) {
+  std::vector<float> a;
+  for (sim::VehicleId id : env.agent_ids())
+    a.push_back(static_cast<float>(((id * 7 + step) % 5) - 2) / 2.0f);
+  return a;
+}
+
+// A 1 x 1 network is the single intersection: the same agents, observations and transitions.
+TEST(NetworkEnvironment, OneByOneIsTheSingleIntersectionBitForBit) {
+  sim::ScenarioConfig scenario;
+  scenario.world.mode = sim::WorldMode::kTraining;
+  EnvConfig cfg;
+  cfg.episode_steps = 300;
+  Environment single(cfg, [&](std::uint64_t seed) -> std::unique_ptr<sim::Backend> {
+    return std::make_unique<sim::World>(scenario, seed);
+  });
+  Environment grid(cfg, grid_of(scenario), 1);
+  single.reset(7);
+  grid.reset(7);
+  std::size_t transitions = 0, outcomes = 0;
+  for (int step = 0; !single.done(); ++step) {
+    ASSERT_EQ(single.agent_ids(), grid.agent_ids()) << "step " << step;
+    ASSERT_EQ(single.observations(), grid.observations()) << "step " << step;
+    const StepResult a = single.step(pattern(single, step));
+    const StepResult& b = grid.step(pattern(grid, step));
+    ASSERT_EQ(a.transitions.size(), b.transitions.size());
+    for (std::size_t k = 0; k < a.transitions.size(); ++k) {
+      EXPECT_EQ(a.transitions[k].id, b.transitions[k].id);
+      EXPECT_EQ(a.transitions[k].next_row, b.transitions[k].next_row);
+      EXPECT_EQ(a.transitions[k].parts.total(cfg.reward), b.transitions[k].parts.total(cfg.reward));
+    }
+    ASSERT_EQ(a.outcomes.size(), b.outcomes.size());
+    transitions += a.transitions.size();
+    outcomes += a.outcomes.size();
+  }
+  EXPECT_GT(transitions, 300u);
+  EXPECT_GT(outcomes, 80u);
+  // (The network's own `crossed` counts trips that left it; its intersection's, stop lines.)
+  EXPECT_EQ(single.metrics().crossed, grid.node(0).metrics().crossed);
+}
+
+// On a 2 x 2 grid every intersection has agents; their ids are network-wide and unique, each
+// observation is its own intersection's, and every agent's outcome arrives once.
+TEST(NetworkEnvironment, AgentsOfEveryIntersectionWithNetworkWideIds) {
+  sim::ScenarioConfig scenario;
+  scenario.network.rows = 2;
+  scenario.network.cols = 2;
+  EnvConfig cfg;
+  cfg.episode_steps = 200;
+  Environment env(cfg, grid_of(scenario), 4);
+  env.reset(3);
+  std::set<int> nodes;
+  std::set<sim::VehicleId> seen, finished;
+  for (int step = 0; !env.done(); ++step) {
+    const std::vector<sim::VehicleId> ids = env.agent_ids();
+    ASSERT_TRUE(std::is_sorted(ids.begin(), ids.end()));
+    ASSERT_EQ(std::adjacent_find(ids.begin(), ids.end()), ids.end());
+    for (std::size_t k = 0; k < ids.size(); ++k) {
+      const int node = env.node_of(ids[k]);
+      nodes.insert(node);
+      seen.insert(ids[k]);
+      const sim::Backend& b = env.node(node);
+      const int index = b.index_of(env.local_id(ids[k]));
+      ASSERT_GE(index, 0);
+      EXPECT_TRUE(b.vehicles()[index].in_control_zone(scenario.layout.control_distance_m));
+    }
+    const StepResult& r = env.step(std::vector<float>(ids.size(), 1.0f));
+    for (const Outcome& o : r.outcomes) {
+      EXPECT_TRUE(seen.count(o.id)) << o.id;
+      EXPECT_TRUE(finished.insert(o.id).second) << "outcome twice: " << o.id;
+    }
+  }
+  EXPECT_EQ(nodes.size(), 4u);
+  EXPECT_GT(finished.size(), 200u);
+  EXPECT_THROW(env.backend(), Error);
+  EXPECT_THROW(env.snapshot(), Error);
 }
 
 }  // namespace

@@ -5,6 +5,9 @@
 // An agent terminates when it crosses the stop line or is removed; the end of the episode is a
 // truncation (bootstrap there). Outcome labels arrive later: 0 when a vehicle that was an
 // agent leaves the box, 1 when it collides (or, in training mode, stops inside the box).
+// On a grid of intersections (sim::Network) every intersection has its own agents, each
+// observing its own intersection, and one step advances the whole network; agent ids are then
+// network-wide (agent_id()).
 #pragma once
 
 #include <cstdint>
@@ -18,6 +21,7 @@
 #include "sacrwb/env/observation.h"
 #include "sacrwb/env/reward.h"
 #include "sacrwb/sim/backend.h"
+#include "sacrwb/sim/network.h"
 #include "sacrwb/sim/world.h"
 
 namespace sacrwb::env {
@@ -50,8 +54,24 @@ struct StepResult {
 class Environment {
  public:
   using BackendFactory = std::function<std::unique_ptr<sim::Backend>(std::uint64_t seed)>;
+  using NetworkFactory = std::function<std::unique_ptr<sim::Network>(std::uint64_t seed)>;
 
   Environment(const EnvConfig& cfg, BackendFactory factory);
+  // A network of `intersections` (the factory's networks must have that many).
+  Environment(const EnvConfig& cfg, NetworkFactory factory, int intersections);
+
+  int intersections() const { return static_cast<int>(nodes_.size()); }
+  bool on_network() const { return static_cast<bool>(network_factory_); }
+  // The network-wide agent id of vehicle `id` of intersection `node` (the vehicle's own id on
+  // one intersection), and back.
+  sim::VehicleId agent_id(int node, sim::VehicleId id) const { return id * intersections() + node; }
+  int node_of(sim::VehicleId agent) const { return agent % intersections(); }
+  sim::VehicleId local_id(sim::VehicleId agent) const { return agent / intersections(); }
+  // Intersection `node` of the current episode (the backend itself on one intersection).
+  sim::Backend& node(int k) { return network_ ? network_->node(k) : *backend_; }
+  const sim::Backend& node(int k) const { return network_ ? network_->node(k) : *backend_; }
+  // The episode's metrics so far: the backend's, or the network's totals.
+  sim::Metrics metrics() const;
 
   // Starts an episode on a fresh backend and observes the first agents.
   void reset(std::uint64_t seed);
@@ -61,10 +81,10 @@ class Environment {
   // transition stores as its action.
   const StepResult& step_commands(const std::vector<sim::Command>& commands,
                                   const std::vector<float>& recorded);
-  // The summary the current agents' observations were built from.
-  const TrafficSummary& summary() const { return summary_; }
+  // The summary the current agents' observations were built from (intersection 0's).
+  const TrafficSummary& summary() const { return nodes_.front().summary; }
 
-  int obs_dim() const { return builder_->dim(); }
+  int obs_dim() const { return env::obs_dim(cfg_.obs); }
   int num_agents() const { return static_cast<int>(agents_.size()); }
   const std::vector<sim::VehicleId>& agent_ids() const { return agents_; }
   const std::vector<float>& observations() const { return obs_; }  // num_agents x obs_dim
@@ -73,34 +93,36 @@ class Environment {
 
   // Drives the vehicles the controller does not drive (rv_rate < 1), every sub-step.
   void set_background(sim::CommandSource* others) { background_ = others; }
-  // Runs last in every sub-step over every vehicle's command (the safety layer of the
-  // kinematic shield modes); nullptr: none.
-  void set_last_word(sim::CommandSource* last) { last_word_ = last; }
-  // The learned manager: `ask` runs on the world at every decision step (at reset too), before
-  // the agents are observed (the manager asking ahead for reservations); `granted` tells the
-  // observation which vehicles hold one. Either may be empty.
-  void set_manager(std::function<void(const sim::TrafficView&)> ask, GrantLookup granted) {
-    ask_ = std::move(ask);
-    granted_ = std::move(granted);
+  // Runs last in every sub-step over every vehicle's command of intersection `node` (the
+  // safety layer of the kinematic shield modes); nullptr: none.
+  void set_last_word(sim::CommandSource* last, int node = 0) { nodes_.at(node).last_word = last; }
+  // The learned manager: `ask` runs on intersection `node` at every decision step (at reset
+  // too), before the agents are observed (the manager asking ahead for reservations);
+  // `granted` tells the observation which of its vehicles hold one. Either may be empty.
+  void set_manager(std::function<void(const sim::TrafficView&)> ask, GrantLookup granted,
+                   int node = 0) {
+    nodes_.at(node).ask = std::move(ask);
+    nodes_.at(node).granted = std::move(granted);
   }
 
   // The risk predictor sees `risk_obs` (a superset of the observation: foe features on)
   // instead of the observation; set before reset.
   void set_risk_observation(const ObsConfig& risk_obs);
-  int risk_dim() const { return risk_builder_ ? risk_builder_->dim() : obs_dim(); }
+  int risk_dim() const { return risk_states_ ? env::obs_dim(*risk_obs_cfg_) : obs_dim(); }
   // num_agents x risk_dim: the risk predictor's states of the current agents.
-  const std::vector<float>& risk_observations() const { return risk_builder_ ? risk_obs_ : obs_; }
+  const std::vector<float>& risk_observations() const { return risk_states_ ? risk_obs_ : obs_; }
   // Row `row` of a step's risk states.
   const float* prev_risk_row(const StepResult& r, int row) const {
-    const std::vector<float>& m = risk_builder_ ? r.prev_risk_obs : r.prev_obs;
+    const std::vector<float>& m = risk_states_ ? r.prev_risk_obs : r.prev_obs;
     return m.data() + static_cast<std::size_t>(row) * risk_dim();
   }
   // Per current agent: a foe of a conflicting movement is inside the box (the conflict flag of
   // the reward).
   const std::vector<char>& conflict_flags() const { return conflicts_; }
 
-  // Everything an episode has changed, for branching (built-in simulator only: SUMO cannot
-  // copy its state). restore() needs an environment reset on the same scenario.
+  // Everything an episode has changed, for branching (one intersection of the built-in
+  // simulator only: SUMO cannot copy its state). restore() needs an environment reset on the
+  // same scenario.
   struct Snapshot {
     sim::World::Snapshot world;
     std::int64_t steps = 0;
@@ -116,23 +138,38 @@ class Environment {
   Snapshot snapshot() const;
   void restore(const Snapshot& snap);
 
-  sim::Backend& backend() { return *backend_; }
+  // The one intersection's backend; throws on a network (use node()).
+  sim::Backend& backend();
   const EnvConfig& config() const { return cfg_; }
-  const ObservationBuilder& builder() const { return *builder_; }
+  const ObservationBuilder& builder() const { return *nodes_.front().builder; }
 
  private:
+  // What the environment keeps of one intersection; vehicle ids are the intersection's own.
+  struct Node {
+    std::unique_ptr<ObservationBuilder> builder, risk_builder;
+    sim::CommandSource* last_word = nullptr;
+    std::function<void(const sim::TrafficView&)> ask;
+    GrantLookup granted;
+    TrafficSummary summary;
+    // Every vehicle in the control zone or the box at s_t and its route position (r_social).
+    std::vector<std::pair<sim::VehicleId, double>> near_box;
+    std::unordered_set<sim::VehicleId> controlled;  // were agents, outcome pending
+    double social = 0;                              // r_social of the last step
+  };
   void observe();
+  void advance();
   sim::World& world(const char* what) const;
 
   EnvConfig cfg_;
   BackendFactory factory_;
-  std::unique_ptr<sim::Backend> backend_;
-  std::unique_ptr<ObservationBuilder> builder_;
+  NetworkFactory network_factory_;
+  std::unique_ptr<sim::Backend> backend_;  // one intersection
+  std::unique_ptr<sim::Network> network_;  // or a grid
+  std::vector<Node> nodes_;
   std::optional<ObsConfig> risk_obs_cfg_;
-  std::unique_ptr<ObservationBuilder> risk_builder_;
-  std::vector<float> risk_obs_;  // num_agents x risk_dim, when risk_builder_ is set
+  bool risk_states_ = false;     // the risk predictor has its own states (risk_obs_cfg_ set)
+  std::vector<float> risk_obs_;  // num_agents x risk_dim, when risk_states_
   sim::CommandSource* background_ = nullptr;
-  sim::CommandSource* last_word_ = nullptr;
   std::int64_t steps_ = 0;
 
   std::vector<sim::VehicleId> agents_;
@@ -140,12 +177,6 @@ class Environment {
   std::vector<double> ranks_;    // per agent, read at s_t
   std::vector<char> conflicts_;  // per agent, read at s_t
   std::vector<double> pos_m_;    // per agent, route position at s_t (r_delay)
-  // Every vehicle in the control zone or the box at s_t and its route position (r_social).
-  std::vector<std::pair<sim::VehicleId, double>> near_box_;
-  std::function<void(const sim::TrafficView&)> ask_;
-  GrantLookup granted_;
-  TrafficSummary summary_;
-  std::unordered_set<sim::VehicleId> controlled_;  // were agents, outcome pending
   StepResult result_;
 };
 

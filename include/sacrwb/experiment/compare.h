@@ -21,6 +21,7 @@ struct CompareConfig {
   std::string layouts = "dedicated,shared";
   std::string idm = "paper,realistic";  // IDM presets (realistic: configs/realistic.toml)
   std::string rv_rates = "1";  // world.rv_rate values: share of vehicles the controller drives
+  std::string networks;        // ROWSxCOLS grids, e.g. "1x4,4x4" (empty: as configured)
   std::string demands = "low,medium,high";
   std::int64_t seeds = 3;
   std::int64_t first_seed = 1001;
@@ -45,6 +46,7 @@ struct CompareOptions {
 
 struct CompareRow {
   std::string layout, idm, rv_rate, demand, controller;
+  std::string network;  // ROWSxCOLS, "" when compare.networks is empty
   EvalReport report;
 };
 

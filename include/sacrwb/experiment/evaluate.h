@@ -54,6 +54,7 @@ struct MetricSummary {
 
 struct EvalReport {
   std::string controller, demand, layout;
+  std::string network = "1x1";  // ROWSxCOLS of the evaluated grid
   std::vector<MetricSummary> metrics;
   std::int64_t collisions = 0, crossed = 0;                      // pooled
   std::int64_t collisions_controlled = 0, collisions_human = 0;  // pooled
