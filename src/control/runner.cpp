@@ -69,8 +69,7 @@ void NetworkControllers::attach(Controller& controller, const HumanConfig& human
   sources_.push_back(mixed_.back().get());
 }
 
-void NetworkControllers::decision(sim::Network& network,
-                                  const std::function<void()>& after_substep) {
+void NetworkControllers::decision(sim::Grid& network, const std::function<void()>& after_substep) {
   const int substeps = network.config().world.substeps_per_decision();
   network.begin_decision_interval();
   for (int k = 0; k < substeps; ++k) {
@@ -83,7 +82,7 @@ void NetworkControllers::decision(sim::Network& network,
 
 namespace {
 
-NetworkEpisodeResult run_network(sim::Network& network, NetworkControllers& controllers,
+NetworkEpisodeResult run_network(sim::Grid& network, NetworkControllers& controllers,
                                  const EpisodeOptions& options) {
   if (!options.trace_path.empty())
     throw ConfigError(
@@ -102,14 +101,14 @@ NetworkEpisodeResult run_network(sim::Network& network, NetworkControllers& cont
 
 }  // namespace
 
-NetworkEpisodeResult run_network_episode(sim::Network& network,
+NetworkEpisodeResult run_network_episode(sim::Grid& network,
                                          const std::function<std::unique_ptr<Controller>()>& make,
                                          const HumanConfig& human, const EpisodeOptions& options) {
   NetworkControllers controllers(network.size(), make, human);
   return run_network(network, controllers, options);
 }
 
-NetworkEpisodeResult run_network_episode(sim::Network& network,
+NetworkEpisodeResult run_network_episode(sim::Grid& network,
                                          const std::vector<Controller*>& controllers,
                                          const HumanConfig& human, const EpisodeOptions& options) {
   if (static_cast<int>(controllers.size()) != network.size())

@@ -76,6 +76,47 @@ std::vector<std::pair<std::string, double>> NetworkMetrics::items() const {
   return out;
 }
 
+std::vector<GridNode> grid_nodes(const ScenarioConfig& cfg, const DemandProfile& demand,
+                                 std::uint64_t seed, std::uint64_t world_index) {
+  const int rows = static_cast<int>(cfg.network.rows), cols = static_cast<int>(cfg.network.cols);
+  const std::uint64_t network_seed = derive_seed(seed, world_index);
+  // Intersections with neighbours on the same sides share one layout and one demand profile.
+  const Layout base(cfg.layout);
+  std::map<int, std::shared_ptr<const Layout>> layouts;
+  std::map<int, std::shared_ptr<const DemandProfile>> profiles;
+  std::vector<GridNode> out;
+  for (int k = 0; k < rows * cols; ++k) {
+    GridNode node;
+    int mask = 0;
+    for (int a = 0; a < kNumApproaches; ++a) {
+      node.inner[a] = grid_neighbour(rows, cols, k, static_cast<Approach>(a)) >= 0;
+      mask |= node.inner[a] << a;
+    }
+    if (!layouts.count(mask)) {
+      RoadLengths roads = RoadLengths::uniform(cfg.layout);
+      std::array<bool, kNumApproaches> boundary{};
+      for (int a = 0; a < kNumApproaches; ++a) {
+        boundary[a] = !node.inner[a];
+        if (!node.inner[a]) continue;
+        roads.approach_m[a] = cfg.network.block_m - kWeaveLength_m;
+        roads.exit_m[a] = kWeaveLength_m;
+      }
+      layouts[mask] = std::make_shared<const Layout>(base.with_roads(roads));
+      profiles[mask] = std::make_shared<const DemandProfile>(demand.entering_from(boundary));
+    }
+    node.layout = layouts[mask];
+    node.demand = profiles[mask];
+    node.seed = k == 0 ? seed : network_seed;
+    node.world_index = k == 0 ? world_index : static_cast<std::uint64_t>(k);
+    out.push_back(std::move(node));
+  }
+  return out;
+}
+
+Rng grid_route_rng(std::uint64_t seed, std::uint64_t world_index) {
+  return Rng(derive_seed(derive_seed(seed, world_index), kRouteStream), 0);
+}
+
 Network::Network(const ScenarioConfig& cfg, std::uint64_t seed, std::uint64_t world_index)
     : cfg_(cfg) {
   cfg_.validate();
@@ -83,55 +124,65 @@ Network::Network(const ScenarioConfig& cfg, std::uint64_t seed, std::uint64_t wo
   cols_ = static_cast<int>(cfg_.network.cols);
   const DemandProfile demand = DemandProfile::from_config(cfg_.demand);
   turning_ = turning_ratios(cfg_, demand);
-  const std::uint64_t network_seed = derive_seed(seed, world_index);
-  rng_ = Rng(derive_seed(network_seed, kRouteStream), 0);
+  rng_ = grid_route_rng(seed, world_index);
   ScenarioConfig node_cfg = cfg_;  // each world is one intersection
   node_cfg.network = NetworkConfig{};
-  // Intersections with neighbours on the same sides share one layout and one demand profile.
-  const Layout base(cfg_.layout);
-  std::map<int, std::shared_ptr<const Layout>> layouts;
-  std::map<int, std::shared_ptr<const DemandProfile>> profiles;
-  for (int k = 0; k < rows_ * cols_; ++k) {
-    std::array<bool, kNumApproaches> inner{};
-    int mask = 0;
-    for (int a = 0; a < kNumApproaches; ++a) {
-      inner[a] = neighbour(k, static_cast<Approach>(a)) >= 0;
-      mask |= inner[a] << a;
-    }
-    if (!layouts.count(mask)) {
-      RoadLengths roads = RoadLengths::uniform(cfg_.layout);
-      std::array<bool, kNumApproaches> boundary{};
-      for (int a = 0; a < kNumApproaches; ++a) {
-        boundary[a] = !inner[a];
-        if (!inner[a]) continue;
-        roads.approach_m[a] = cfg_.network.block_m - kWeaveLength_m;
-        roads.exit_m[a] = kWeaveLength_m;
-      }
-      layouts[mask] = std::make_shared<const Layout>(base.with_roads(roads));
-      profiles[mask] = std::make_shared<const DemandProfile>(demand.entering_from(boundary));
-    }
-    // The first intersection draws exactly what a single world of this seed draws.
-    nodes_.push_back(
-        k == 0 ? std::make_unique<World>(node_cfg, layouts[mask], profiles[mask], seed, world_index)
-               : std::make_unique<World>(node_cfg, layouts[mask], profiles[mask], network_seed,
-                                         static_cast<std::uint64_t>(k)));
-    nodes_.back()->set_node_links(this, inner);
+  for (const GridNode& g : grid_nodes(cfg_, demand, seed, world_index)) {
+    nodes_.push_back(std::make_unique<World>(node_cfg, g.layout, g.demand, g.seed, g.world_index));
+    nodes_.back()->set_node_links(this, g.inner);
   }
 }
 
-int Network::neighbour(int node, Approach side) const {
-  const int r = node / cols_, c = node % cols_;
+int grid_neighbour(int rows, int cols, int node, Approach side) {
+  const int r = node / cols, c = node % cols;
   switch (side) {
     case Approach::kNorth:
-      return r > 0 ? node - cols_ : -1;
+      return r > 0 ? node - cols : -1;
     case Approach::kSouth:
-      return r + 1 < rows_ ? node + cols_ : -1;
+      return r + 1 < rows ? node + cols : -1;
     case Approach::kEast:
-      return c + 1 < cols_ ? node + 1 : -1;
+      return c + 1 < cols ? node + 1 : -1;
     case Approach::kWest:
       return c > 0 ? node - 1 : -1;
   }
   return -1;
+}
+
+void draw_route(int rows, int cols, const Layout& layout, const std::vector<TurnShares>& turning,
+                int node, MovementId first, Rng& rng, std::vector<Hop>& route) {
+  route.clear();
+  route.push_back({node, first});
+  // Random turns until a boundary exit; past the cap only straight on, which always leaves.
+  const int max_hops = 4 * (rows + cols);
+  MovementId m = first;
+  for (int at = node;;) {
+    const Approach exit_road = layout.link(layout.route(m).exit_link).road;
+    const int next = grid_neighbour(rows, cols, at, exit_road);
+    if (next < 0) break;
+    Turn turn = Turn::kStraight;
+    if (static_cast<int>(route.size()) < max_hops) {
+      const TurnShares& s = turning[static_cast<std::size_t>(next)];
+      const double u = rng.uniform();
+      turn = u < s.straight            ? Turn::kStraight
+             : u < s.straight + s.left ? Turn::kLeft
+                                       : Turn::kRight;
+    }
+    m = movement_id(opposite(exit_road), turn);
+    at = next;
+    route.push_back({at, m});
+  }
+}
+
+void TripSums::finish(const Vehicle& v, double t, double free_flow_s, std::size_t n_hops) {
+  const double delay = (t - v.trip.scheduled_s) - free_flow_s;
+  ++done;
+  travel_s += t - v.trip.scheduled_s;
+  delay_s += delay;
+  ++(v.rl ? done_controlled : done_human);
+  (v.rl ? delay_controlled_s : delay_human_s) += delay;
+  waiting_s += v.trip.waiting_s + v.waiting_s;
+  stops += v.trip.stops + v.stops;
+  hops += static_cast<double>(n_hops);
 }
 
 void Network::set_next(Vehicle& v, const std::vector<Hop>& route, std::size_t after) const {
@@ -156,28 +207,7 @@ void Network::start_trip(int node, Vehicle& v) {
     free_slots_.pop_back();
   }
   std::vector<Hop>& route = routes_[slot];
-  route.clear();
-  route.push_back({node, v.movement});
-  // Random turns until a boundary exit; past the cap only straight on, which always leaves.
-  const int max_hops = 4 * (rows_ + cols_);
-  MovementId m = v.movement;
-  for (int at = node;;) {
-    const Layout& layout = nodes_[at]->layout();
-    const Approach exit_road = layout.link(layout.route(m).exit_link).road;
-    const int next = neighbour(at, exit_road);
-    if (next < 0) break;
-    Turn turn = Turn::kStraight;
-    if (static_cast<int>(route.size()) < max_hops) {
-      const TurnShares& s = turning_[next];
-      const double u = rng_.uniform();
-      turn = u < s.straight            ? Turn::kStraight
-             : u < s.straight + s.left ? Turn::kLeft
-                                       : Turn::kRight;
-    }
-    m = movement_id(opposite(exit_road), turn);
-    at = next;
-    route.push_back({at, m});
-  }
+  draw_route(rows_, cols_, nodes_[node]->layout(), turning_, node, v.movement, rng_, route);
   v.trip.slot = slot;
   v.trip.hop = 0;
   v.trip.scheduled_s = v.scheduled_s;
@@ -218,15 +248,7 @@ void Network::finish_trip(const Vehicle& v) {
   if (t > cfg_.world.warmup_s) {
     const Route& r = nodes_[routes_[v.trip.slot].back().node]->layout().route(v.movement);
     const double free_flow_s = v.trip.free_flow_s + free_flow_time_s(r.end_m + v.length_m, cfg_);
-    const double delay_s = (t - v.trip.scheduled_s) - free_flow_s;
-    ++trips_.done;
-    trips_.travel_s += t - v.trip.scheduled_s;
-    trips_.delay_s += delay_s;
-    ++(v.rl ? trips_.done_controlled : trips_.done_human);
-    (v.rl ? trips_.delay_controlled_s : trips_.delay_human_s) += delay_s;
-    trips_.waiting_s += v.trip.waiting_s + v.waiting_s;
-    trips_.stops += v.trip.stops + v.stops;
-    trips_.hops += static_cast<double>(routes_[v.trip.slot].size());
+    trips_.finish(v, t, free_flow_s, routes_[v.trip.slot].size());
   }
   free_slots_.push_back(v.trip.slot);
 }
@@ -327,16 +349,27 @@ std::uint64_t Network::state_hash() const {
 }
 
 NetworkMetrics Network::metrics() const {
+  std::vector<NodeTotals> nodes;
+  for (const auto& w : nodes_) {
+    NodeTotals n{w->metrics(), &w->recorder(), &w->vehicle_records(), {}};
+    for (const auto& q : w->s_.backlog)
+      for (const World::Pending& p : q) n.backlog_scheduled_s.push_back(p.scheduled_s);
+    nodes.push_back(std::move(n));
+  }
+  return network_metrics(nodes, trips_, time_s(), cfg_);
+}
+
+NetworkMetrics network_metrics(const std::vector<NodeTotals>& nodes, const TripSums& trips,
+                               double now, const ScenarioConfig& cfg) {
   NetworkMetrics out;
   Metrics& t = out.totals;
-  const double now = time_s();
-  const bool end_in_window = now > cfg_.world.warmup_s;
+  const bool end_in_window = now > cfg.world.warmup_s;
   double aql_sum = 0, speed_integral = 0, window_vehicle_s = 0, still_waiting_sum_s = 0;
   double so_far_sum_s = 0, so_far_controlled_s = 0, so_far_human_s = 0;
   std::int64_t so_far_n = 0, so_far_controlled_n = 0, so_far_human_n = 0;
-  for (const auto& w : nodes_) {
-    const Metrics m = w->metrics();
-    const MetricsRecorder& r = w->recorder();
+  for (const NodeTotals& node : nodes) {
+    const Metrics& m = node.metrics;
+    const MetricsRecorder& r = *node.recorder;
     t.inserted += r.inserted - r.transfers_in;
     t.exited += r.exited - r.transfers_out;
     t.removed += m.removed;
@@ -363,33 +396,32 @@ NetworkMetrics Network::metrics() const {
     out.crossings += m.crossed;
     if (!end_in_window) continue;
     // Trips still in the network and in the backlog: their delay so far.
-    for (const Vehicle& v : w->vehicle_records()) {
+    for (const Vehicle& v : *node.vehicles) {
       const double so_far_s = std::max(
-          0.0, now - v.trip.scheduled_s - v.trip.free_flow_s - free_flow_time_s(v.pos_m, cfg_));
+          0.0, now - v.trip.scheduled_s - v.trip.free_flow_s - free_flow_time_s(v.pos_m, cfg));
       so_far_sum_s += so_far_s;
       ++so_far_n;
       (v.rl ? so_far_controlled_s : so_far_human_s) += so_far_s;
       ++(v.rl ? so_far_controlled_n : so_far_human_n);
     }
-    for (const auto& q : w->s_.backlog)
-      for (const World::Pending& p : q) {
-        so_far_sum_s += std::max(0.0, now - p.scheduled_s);
-        ++so_far_n;
-      }
+    for (double scheduled_s : node.backlog_scheduled_s) {
+      so_far_sum_s += std::max(0.0, now - scheduled_s);
+      ++so_far_n;
+    }
   }
-  const double done = static_cast<double>(trips_.done);
-  const double window_s = nodes_.front()->recorder().window_s;
-  t.arrived = trips_.arrived;
-  t.crossed = trips_.done;
-  t.awt_s = done > 0 ? trips_.waiting_s / done : 0.0;
-  t.delay_crossed_s = done > 0 ? trips_.delay_s / done : 0.0;
+  const double done = static_cast<double>(trips.done);
+  const double window_s = nodes.empty() ? 0.0 : nodes.front().recorder->window_s;
+  t.arrived = trips.arrived;
+  t.crossed = trips.done;
+  t.awt_s = done > 0 ? trips.waiting_s / done : 0.0;
+  t.delay_crossed_s = done > 0 ? trips.delay_s / done : 0.0;
   auto mean = [](double sum, double n) { return n > 0 ? sum / n : 0.0; };
-  t.delay_s = mean(trips_.delay_s + so_far_sum_s, done + static_cast<double>(so_far_n));
-  t.delay_controlled_s = mean(trips_.delay_controlled_s + so_far_controlled_s,
-                              static_cast<double>(trips_.done_controlled + so_far_controlled_n));
-  t.delay_human_s = mean(trips_.delay_human_s + so_far_human_s,
-                         static_cast<double>(trips_.done_human + so_far_human_n));
-  t.aql_veh = aql_sum / static_cast<double>(size());
+  t.delay_s = mean(trips.delay_s + so_far_sum_s, done + static_cast<double>(so_far_n));
+  t.delay_controlled_s = mean(trips.delay_controlled_s + so_far_controlled_s,
+                              static_cast<double>(trips.done_controlled + so_far_controlled_n));
+  t.delay_human_s = mean(trips.delay_human_s + so_far_human_s,
+                         static_cast<double>(trips.done_human + so_far_human_n));
+  t.aql_veh = nodes.empty() ? 0.0 : aql_sum / static_cast<double>(nodes.size());
   t.collision_rate_pct = done > 0 ? 100.0 * static_cast<double>(t.collisions) / done : 0.0;
   t.service = t.by_movement.service();
   t.min_movement_service = t.by_movement.min_movement_service();
@@ -397,10 +429,10 @@ NetworkMetrics Network::metrics() const {
   t.throughput_vph = window_s > 0 ? done / window_s * units::kSecondsPerHour : 0.0;
   t.mean_speed_mps = window_vehicle_s > 0 ? speed_integral / window_vehicle_s : 0.0;
   t.sim_s = now;
-  out.travel_time_s = mean(trips_.travel_s, done);
-  out.trip_delay_s = mean(trips_.delay_s, done);
-  out.stops_per_vehicle = mean(trips_.stops, done);
-  out.hops_per_trip = mean(trips_.hops, done);
+  out.travel_time_s = mean(trips.travel_s, done);
+  out.trip_delay_s = mean(trips.delay_s, done);
+  out.stops_per_vehicle = mean(trips.stops, done);
+  out.hops_per_trip = mean(trips.hops, done);
   return out;
 }
 

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "sacrwb/core/error.h"
+#include "sacrwb/sim/network.h"
 
 namespace sacrwb::sumo {
 namespace fs = std::filesystem;
@@ -40,12 +41,21 @@ std::string exit_edge(sim::Approach a) { return std::string(1, sim::approach_let
 
 int sumo_lane(const sim::Layout& layout, int lane) { return layout.lanes_per_road() - 1 - lane; }
 
-Connection connection_of(const sim::Layout& layout, sim::MovementId m) {
+NodeEdges single_edges() {
+  NodeEdges e;
+  for (int a = 0; a < sim::kNumApproaches; ++a) {
+    e.approach[a] = approach_edge(static_cast<sim::Approach>(a));
+    e.exit[a] = exit_edge(static_cast<sim::Approach>(a));
+  }
+  return e;
+}
+
+Connection connection_of(const sim::Layout& layout, sim::MovementId m, const NodeEdges& edges) {
   const sim::Route& r = layout.route(m);
   const sim::Link& in = layout.link(r.approach_link);
   const sim::Link& out = layout.link(r.exit_link);
-  return {approach_edge(in.road), exit_edge(out.road), sumo_lane(layout, in.lane),
-          sumo_lane(layout, out.lane)};
+  return {edges.approach[static_cast<int>(in.road)], edges.exit[static_cast<int>(out.road)],
+          sumo_lane(layout, in.lane), sumo_lane(layout, out.lane)};
 }
 
 void write_plain_xml(const sim::Layout& layout, double speed_limit_mps,
@@ -96,9 +106,10 @@ void write_plain_xml(const sim::Layout& layout, double speed_limit_mps,
   std::ofstream(fs::path(dir) / "net.con.xml") << cons.str();
 }
 
-std::string build_network(const sim::Layout& layout, double speed_limit_mps,
-                          const std::string& junction_type, const std::string& dir) {
-  write_plain_xml(layout, speed_limit_mps, junction_type, dir);
+namespace {
+
+// Runs netconvert on DIR/net.{nod,edg,con}.xml; returns the path of DIR/net.net.xml.
+std::string run_netconvert(const std::string& dir) {
   const fs::path d(dir), net = d / "net.net.xml", log = d / "netconvert.log";
   if (std::system("command -v netconvert >/dev/null 2>&1") != 0)
     throw Error("netconvert not found: install SUMO (bash scripts/setup.sh installs `sumo`)");
@@ -122,6 +133,105 @@ std::string build_network(const sim::Layout& layout, double speed_limit_mps,
   return net.string();
 }
 
+}  // namespace
+
+std::string build_network(const sim::Layout& layout, double speed_limit_mps,
+                          const std::string& junction_type, const std::string& dir) {
+  write_plain_xml(layout, speed_limit_mps, junction_type, dir);
+  return run_netconvert(dir);
+}
+
+std::string grid_junction(int node) { return "k" + std::to_string(node); }
+
+std::vector<NodeEdges> grid_edges(const sim::NetworkConfig& net) {
+  const int rows = static_cast<int>(net.rows), cols = static_cast<int>(net.cols);
+  std::vector<NodeEdges> out(static_cast<std::size_t>(rows * cols));
+  for (int k = 0; k < rows * cols; ++k)
+    for (int a = 0; a < sim::kNumApproaches; ++a) {
+      const auto side = static_cast<sim::Approach>(a);
+      const std::string letter(1, sim::approach_letter(side));
+      out[k].exit[a] = grid_junction(k) + "_" + letter + "_out";
+      const int from = sim::grid_neighbour(rows, cols, k, side);
+      if (from < 0) {
+        out[k].approach[a] = grid_junction(k) + "_" + letter + "_in";
+      } else {  // the neighbour's exit toward this intersection
+        const auto back = static_cast<sim::Approach>((a + 2) % sim::kNumApproaches);
+        out[k].approach[a] =
+            grid_junction(from) + "_" + std::string(1, sim::approach_letter(back)) + "_out";
+      }
+    }
+  return out;
+}
+
+void write_grid_xml(const sim::Layout& layout, const sim::NetworkConfig& net,
+                    double speed_limit_mps, const std::string& junction_type,
+                    const std::string& dir) {
+  if (!is_junction_type(junction_type))
+    throw Error("unknown SUMO junction type '" + junction_type +
+                "'; allowed: priority, allway_stop, traffic_light, right_before_left, "
+                "unregulated");
+  const sim::LayoutConfig& c = layout.config();
+  const int rows = static_cast<int>(net.rows), cols = static_cast<int>(net.cols);
+  const double h = layout.box_half_size_m(), pitch = net.block_m + 2 * h;
+  const std::vector<NodeEdges> edges = grid_edges(net);
+  std::ostringstream nodes, edge_xml, cons;
+  nodes.precision(10);
+  edge_xml.precision(10);
+  nodes << "<nodes>\n";
+  edge_xml << "<edges>\n";
+  cons << "<connections>\n";
+  auto edge = [&](const std::string& id, const std::string& from, const std::string& to) {
+    edge_xml << "  <edge id=\"" << id << "\" from=\"" << from << "\" to=\"" << to
+             << "\" numLanes=\"" << layout.lanes_per_road() << "\" speed=\"" << speed_limit_mps
+             << "\" width=\"" << c.lane_width_m << "\" spreadType=\"right\"/>\n";
+  };
+  for (int k = 0; k < rows * cols; ++k) {
+    // Row 0 is the north edge of the grid (SUMO's y grows northward).
+    const double x = (k % cols) * pitch, y = -(k / cols) * pitch;
+    nodes << "  <node id=\"" << grid_junction(k) << "\" x=\"" << x << "\" y=\"" << y << "\" type=\""
+          << junction_type << "\" shape=\"" << x - h << "," << y - h << " " << x + h << "," << y - h
+          << " " << x + h << "," << y + h << " " << x - h << "," << y + h << "\"/>\n";
+    for (int a = 0; a < sim::kNumApproaches; ++a) {
+      const auto side = static_cast<sim::Approach>(a);
+      const std::string letter(1, sim::approach_letter(side));
+      const sim::Vec2 heading =
+          layout.route(sim::movement_id(side, sim::Turn::kStraight)).approach_dir;
+      const int next = sim::grid_neighbour(rows, cols, k, side);
+      if (next >= 0) {
+        edge(edges[k].exit[a], grid_junction(k), grid_junction(next));
+        continue;
+      }
+      const std::string start = grid_junction(k) + "_" + letter + "_start";
+      const std::string end = grid_junction(k) + "_" + letter + "_end";
+      const double in_far = h + c.approach_length_m, out_far = h + c.exit_length_m;
+      nodes << "  <node id=\"" << start << "\" x=\"" << x - heading.x * in_far << "\" y=\""
+            << y - heading.y * in_far << "\" type=\"dead_end\"/>\n";
+      nodes << "  <node id=\"" << end << "\" x=\"" << x - heading.x * out_far << "\" y=\""
+            << y - heading.y * out_far << "\" type=\"dead_end\"/>\n";
+      edge(edges[k].approach[a], start, grid_junction(k));
+      edge(edges[k].exit[a], grid_junction(k), end);
+    }
+    for (sim::MovementId m = 0; m < sim::kNumMovements; ++m) {
+      const Connection con = connection_of(layout, m, edges[k]);
+      cons << "  <connection from=\"" << con.from << "\" to=\"" << con.to << "\" fromLane=\""
+           << con.from_lane << "\" toLane=\"" << con.to_lane << "\"/>\n";
+    }
+  }
+  nodes << "</nodes>\n";
+  edge_xml << "</edges>\n";
+  cons << "</connections>\n";
+  std::ofstream(fs::path(dir) / "net.nod.xml") << nodes.str();
+  std::ofstream(fs::path(dir) / "net.edg.xml") << edge_xml.str();
+  std::ofstream(fs::path(dir) / "net.con.xml") << cons.str();
+}
+
+std::string build_grid_network(const sim::Layout& layout, const sim::NetworkConfig& net,
+                               double speed_limit_mps, const std::string& junction_type,
+                               const std::string& dir) {
+  write_grid_xml(layout, net, speed_limit_mps, junction_type, dir);
+  return run_netconvert(dir);
+}
+
 std::string route_id(sim::MovementId m) { return "m" + std::to_string(m); }
 
 sim::MovementId movement_of_route(const std::string& route) {
@@ -140,7 +250,8 @@ std::string xml_attr(const std::string& element, const std::string& name) {
 
 }  // namespace
 
-InternalLanes internal_lanes(const std::string& net_file, const sim::Layout& layout) {
+InternalLanes internal_lanes(const std::string& net_file, const sim::Layout& layout,
+                             const NodeEdges& edges) {
   std::ifstream in(net_file);
   if (!in) throw Error(net_file + ": cannot read the SUMO network");
   std::stringstream text;
@@ -164,7 +275,7 @@ InternalLanes internal_lanes(const std::string& net_file, const sim::Layout& lay
   }
   InternalLanes out;
   for (sim::MovementId m = 0; m < sim::kNumMovements; ++m) {
-    const Connection k = connection_of(layout, m);
+    const Connection k = connection_of(layout, m, edges);
     const auto it = via.find(k.from + ":" + std::to_string(k.from_lane) + ">" + k.to + ":" +
                              std::to_string(k.to_lane));
     if (it == via.end())
@@ -181,7 +292,7 @@ InternalLanes internal_lanes(const std::string& net_file, const sim::Layout& lay
 }
 
 std::string write_routes(const sim::ScenarioConfig& scenario, const sim::Layout& layout,
-                         const std::string& dir) {
+                         const std::string& dir, bool movement_routes) {
   const sim::IdmConfig& idm = scenario.idm;
   std::ostringstream r;
   r.precision(10);
@@ -192,7 +303,7 @@ std::string write_routes(const sim::ScenarioConfig& scenario, const sim::Layout&
     << "\" length=\"" << layout.config().vehicle_length_m << "\" width=\""
     << layout.config().vehicle_width_m << "\" maxSpeed=\"" << scenario.world.v_max_mps
     << "\" speedFactor=\"1\" speedDev=\"0\" sigma=\"0\" delta=\"4\"/>\n";
-  for (sim::MovementId m = 0; m < sim::kNumMovements; ++m) {
+  for (sim::MovementId m = 0; m < sim::kNumMovements && movement_routes; ++m) {
     const Connection k = connection_of(layout, m);
     r << "  <route id=\"" << route_id(m) << "\" edges=\"" << k.from << " " << k.to << "\"/>\n";
   }

@@ -88,6 +88,13 @@ void Session::add(const std::string& id, const std::string& route, int depart_la
   });
 }
 
+void Session::add_route(const std::string& id, const std::vector<std::string>& edges) {
+  guarded("adding a route", [&] {
+    libsumo::Route::add(id, edges);
+    return 0;
+  });
+}
+
 void Session::set_speed_mode(const std::string& id, int mode) {
   guarded("speed mode", [&] {
     libsumo::Vehicle::setSpeedMode(id, mode);

@@ -55,7 +55,7 @@ class NetworkControllers {
   // once); begin_episode() is called on each.
   NetworkControllers(const std::vector<Controller*>& controllers, const HumanConfig& human);
   // One decision interval of sub-steps; `after_substep` (may be empty) runs after each.
-  void decision(sim::Network& network, const std::function<void()>& after_substep = {});
+  void decision(sim::Grid& network, const std::function<void()>& after_substep = {});
 
  private:
   void attach(Controller& controller, const HumanConfig& human);
@@ -71,11 +71,11 @@ struct NetworkEpisodeResult {
 };
 
 // The same loop on a network, with NetworkControllers.
-NetworkEpisodeResult run_network_episode(sim::Network& network,
+NetworkEpisodeResult run_network_episode(sim::Grid& network,
                                          const std::function<std::unique_ptr<Controller>()>& make,
                                          const HumanConfig& human, const EpisodeOptions& options);
 // ... with borrowed controllers, one per intersection.
-NetworkEpisodeResult run_network_episode(sim::Network& network,
+NetworkEpisodeResult run_network_episode(sim::Grid& network,
                                          const std::vector<Controller*>& controllers,
                                          const HumanConfig& human, const EpisodeOptions& options);
 

@@ -37,12 +37,20 @@ std::string approach_edge(sim::Approach a);
 std::string exit_edge(sim::Approach a);
 // SUMO lane index (0 = rightmost) of a sim::Layout lane index (0 = next to the centre line).
 int sumo_lane(const sim::Layout& layout, int lane);
+// The edge ids of one intersection: its approach and exit edge on each side (a road between two
+// intersections is the exit edge of one and the approach edge of the other).
+struct NodeEdges {
+  std::array<std::string, sim::kNumApproaches> approach, exit;
+};
+// The single intersection's: approach_edge() and exit_edge() of each side.
+NodeEdges single_edges();
 // The connection of a movement: approach edge and lane, exit edge and lane.
 struct Connection {
   std::string from, to;
   int from_lane, to_lane;
 };
-Connection connection_of(const sim::Layout& layout, sim::MovementId m);
+Connection connection_of(const sim::Layout& layout, sim::MovementId m,
+                         const NodeEdges& edges = single_edges());
 
 // Writes net.nod.xml, net.edg.xml and net.con.xml into dir.
 void write_plain_xml(const sim::Layout& layout, double speed_limit_mps,
@@ -53,10 +61,26 @@ void write_plain_xml(const sim::Layout& layout, double speed_limit_mps,
 std::string build_network(const sim::Layout& layout, double speed_limit_mps,
                           const std::string& junction_type, const std::string& dir);
 
+// A grid of intersections (docs/sumo.md, "Grids"): intersection k (row-major) is junction
+// "kK" with the square shape of the single network's box, neighbours' junction borders
+// network.block_m apart; the road from k to its neighbour on side S is edge "kK_S_out" (S the
+// side's letter), boundary approaches "kK_S_in"; lanes and connections at every junction as in
+// the single network.
+std::string grid_junction(int node);
+std::vector<NodeEdges> grid_edges(const sim::NetworkConfig& net);
+void write_grid_xml(const sim::Layout& layout, const sim::NetworkConfig& net,
+                    double speed_limit_mps, const std::string& junction_type,
+                    const std::string& dir);
+// Writes the grid's plain XML and runs netconvert; returns the path of DIR/net.net.xml.
+std::string build_grid_network(const sim::Layout& layout, const sim::NetworkConfig& net,
+                               double speed_limit_mps, const std::string& junction_type,
+                               const std::string& dir);
+
 // Writes DIR/routes.rou.xml: the vehicle type from the scenario's IDM parameters (SUMO's IDM,
-// no driver imperfection) and one route "mM" per movement M; returns its path.
+// no driver imperfection) and one route "mM" per movement M (none when `movement_routes` is
+// false: a grid adds each trip's route as it starts); returns its path.
 std::string write_routes(const sim::ScenarioConfig& scenario, const sim::Layout& layout,
-                         const std::string& dir);
+                         const std::string& dir, bool movement_routes = true);
 inline constexpr const char* kVehicleType = "sacrwb_idm";
 std::string route_id(sim::MovementId m);
 // Movement of a route id, -1 when it is not one of ours.
@@ -71,6 +95,7 @@ struct InternalLane {
 using InternalLanes = std::array<std::vector<InternalLane>, sim::kNumMovements>;
 // Reads them from a network made by build_network; throws Error naming the file when a
 // movement has no path through the box.
-InternalLanes internal_lanes(const std::string& net_file, const sim::Layout& layout);
+InternalLanes internal_lanes(const std::string& net_file, const sim::Layout& layout,
+                             const NodeEdges& edges = single_edges());
 
 }  // namespace sacrwb::sumo

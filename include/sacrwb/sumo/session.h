@@ -61,6 +61,8 @@ class Session {
   // first edge (0 = rightmost), speed "max" when depart_speed_mps < 0.
   void add(const std::string& id, const std::string& route, int depart_lane,
            double depart_speed_mps, double depart_pos_m = 0.0);
+  // A route over `edges` (ids of consecutive edges), for vehicles added later.
+  void add_route(const std::string& id, const std::vector<std::string>& edges);
   void set_speed_mode(const std::string& id, int mode);
   // The speed to take over the next step (SUMO's safe speed still applies with bit 0 of the
   // speed mode); a negative speed hands the vehicle back to its car-following model.
