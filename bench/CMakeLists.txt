@@ -25,4 +25,4 @@ target_include_directories(allreduce PRIVATE ${PROJECT_SOURCE_DIR}/src/experimen
 target_precompile_headers(allreduce REUSE_FROM sacrwb_nn)
 
 add_executable(network_scale network_scale.cpp)
-target_link_libraries(network_scale PRIVATE sacrwb::control)
+target_link_libraries(network_scale PRIVATE sacrwb::control sacrwb::sumo)

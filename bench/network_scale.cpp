@@ -2,8 +2,10 @@
 // heap bytes per vehicle for 1x1 to 16x16 grids at medium demand with fcfs and aim. Each run
 // warms up (trips of a big grid take minutes to cross it), then measures a 1000 s window and
 // checks that the network flows in it: exited >= 0.8 x inserted and the insertion backlog at
-// most 5 % of the arrivals, so a gridlocked network cannot look cheap.
-//   build/bench/network_scale [REPETITIONS] [LARGEST_SIDE]
+// most 5 % of the arrivals, so a gridlocked network cannot look cheap. With `sumo` it also runs
+// fcfs on the same grids in SUMO (sumo/sumo_grid.h: same demand, routes and 0.1 s step) up to
+// 4x4, and prints the built-in simulator's speed over SUMO's.
+//   build/bench/network_scale [REPETITIONS] [LARGEST_SIDE] [sumo]
 #include <malloc.h>
 
 #include <algorithm>
@@ -17,6 +19,8 @@
 #include "sacrwb/control/controller.h"
 #include "sacrwb/control/runner.h"
 #include "sacrwb/sim/network.h"
+#include "sacrwb/sumo/session.h"
+#include "sacrwb/sumo/sumo_grid.h"
 
 namespace {
 
@@ -34,15 +38,9 @@ struct Totals {
   double vehicle_seconds = 0;
 };
 
-Totals totals(const sim::Network& net) {
-  Totals t;
-  t.inserted = net.inserted();
-  t.exited = net.exited();
-  for (int k = 0; k < net.size(); ++k) {
-    t.vehicle_seconds += net.node(k).recorder().vehicle_seconds;
-    t.backlog += net.node(k).metrics().backlog;
-  }
-  return t;
+Totals totals(const sim::Grid& net) {
+  const sim::Metrics m = net.metrics().totals;
+  return {m.inserted, m.exited, m.backlog, m.vehicle_seconds};
 }
 
 struct Run {
@@ -52,12 +50,17 @@ struct Run {
   bool flows = false;
 };
 
-Run run(int side, const std::string& controller, std::uint64_t seed) {
+Run run(int side, const std::string& controller, std::uint64_t seed, bool sumo = false) {
   sim::ScenarioConfig cfg;
   cfg.network.rows = cfg.network.cols = side;
   cfg.demand.profile = "medium";
   const control::ControlConfig control_cfg;
-  sim::Network net(cfg, seed);
+  std::unique_ptr<sim::Grid> grid;
+  if (sumo)
+    grid = std::make_unique<sumo::SumoGrid>(cfg, seed);
+  else
+    grid = std::make_unique<sim::Network>(cfg, seed);
+  sim::Grid& net = *grid;
   control::NetworkControllers controllers(
       net.size(), [&] { return control::make_rule_controller(controller, control_cfg); },
       control_cfg.human);
@@ -77,7 +80,7 @@ Run run(int side, const std::string& controller, std::uint64_t seed) {
   const double vehicle_s = b.vehicle_seconds - a.vehicle_seconds;
   r.veh_s_per_s = vehicle_s / wall_s;
   r.mean_vehicles = vehicle_s / kWindow_s;
-  const double present = static_cast<double>(net.present());
+  const double present = static_cast<double>(net.metrics().totals.present);
   r.bytes_per_vehicle =
       present > 0 ? (static_cast<double>(heap_bytes()) - static_cast<double>(heap_empty)) / present
                   : 0.0;
@@ -90,11 +93,41 @@ Run run(int side, const std::string& controller, std::uint64_t seed) {
   return r;
 }
 
+// fcfs on the same grids in the built-in simulator (median of `repetitions`) and in SUMO (one
+// run: its cost barely varies), up to 4x4.
+int compare_with_sumo(int repetitions, int largest) {
+  if (!sumo::Session::available()) {
+    std::printf("built without SUMO: no comparison\n");
+    return 1;
+  }
+  std::printf(
+      "\ngrid  backend   vehicles  veh-s/s     exited/inserted  backlog  flows  built-in / SUMO\n");
+  for (int side = 1; side <= std::min(largest, 4); side *= 2) {
+    std::vector<Run> runs;
+    for (int i = 0; i < repetitions; ++i)
+      runs.push_back(run(side, "fcfs", static_cast<std::uint64_t>(i + 1)));
+    std::sort(runs.begin(), runs.end(),
+              [](const Run& x, const Run& y) { return x.veh_s_per_s < y.veh_s_per_s; });
+    const Run& b = runs[runs.size() / 2];
+    const Run s = run(side, "fcfs", 1, true);
+    for (const auto& [name, r] : {std::pair<const char*, const Run*>{"builtin", &b}, {"sumo", &s}})
+      std::printf(
+          "%2dx%-2d %-8s  %8.0f  %9.0f   %5.3f            %5.3f    %-3s    %s\n", side, side, name,
+          r->mean_vehicles, r->veh_s_per_s, r->exited_share, r->backlog_share,
+          r->flows ? "yes" : "NO",
+          r == &s ? (std::to_string(static_cast<int>(b.veh_s_per_s / s.veh_s_per_s)) + "x").c_str()
+                  : "");
+    std::fflush(stdout);
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const int repetitions = argc > 1 ? std::max(1, std::atoi(argv[1])) : 3;
   const int largest = argc > 2 ? std::max(1, std::atoi(argv[2])) : 16;
+  if (argc > 3 && std::string(argv[3]) == "sumo") return compare_with_sumo(repetitions, largest);
   std::printf(
       "grid  controller  vehicles  veh-s/s (median of %d)  cost vs 1x1  bytes/vehicle  "
       "exited/inserted  backlog  collisions  flows\n",

@@ -59,7 +59,8 @@ Runner add_ablate(CLI::App& app) {
 Runner add_crosscheck(CLI::App& app) {
   struct Args {
     std::vector<std::string> controllers = {"fcfs", "human", "idm"}, demands = {"low", "medium"};
-    std::string out;
+    std::string out, config_path;
+    std::vector<std::string> overrides;
     std::int64_t seeds = 3, episodes = 1, steps = 1000;
   };
   auto a = std::make_shared<Args>();
@@ -75,6 +76,9 @@ Runner add_crosscheck(CLI::App& app) {
   sub->add_option("--episodes", a->episodes, "Episodes per seed")->capture_default_str();
   sub->add_option("--steps", a->steps, "Decision steps per episode")->capture_default_str();
   sub->add_option("--out", a->out, "Also write the table to this Markdown file");
+  sub->add_option("--config", a->config_path, "TOML scenario both backends run");
+  sub->add_option("--set", a->overrides,
+                  "Override a config key: section.key=value (network.rows=2 for a grid)");
   return [a] {
     std::ostringstream md;
     md << "| controller | demand | metric | built-in | SUMO | SUMO / built-in - 1 |\n"
@@ -85,6 +89,8 @@ Runner add_crosscheck(CLI::App& app) {
         for (int b = 0; b < 2; ++b) {
           experiment::EvalOptions o;
           o.controller = c;
+          o.config_path = a->config_path;
+          o.overrides = a->overrides;
           o.demand = d;
           o.seeds = a->seeds;
           o.episodes = a->episodes;
@@ -92,7 +98,10 @@ Runner add_crosscheck(CLI::App& app) {
           o.backend = b ? sim::BackendKind::kSumo : sim::BackendKind::kBuiltin;
           r[b] = experiment::evaluate(o);
         }
-        for (const char* key : {"awt_s", "aql_veh", "delay_s", "collision_rate_pct", "crossed"}) {
+        std::vector<const char*> keys = {"awt_s", "aql_veh", "delay_s", "collision_rate_pct",
+                                         "crossed"};
+        if (r[0].network != "1x1") keys.insert(keys.begin(), {"travel_time_s", "trip_delay_s"});
+        for (const char* key : keys) {
           const double x = r[0].metric(key).mean, y = r[1].metric(key).mean;
           md << "| " << c << " | " << d << " | " << key << " | " << format_number(x) << " | "
              << format_number(y) << " | "

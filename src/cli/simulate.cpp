@@ -16,6 +16,7 @@
 #include "sacrwb/sim/network.h"
 #include "sacrwb/sim/world.h"
 #include "sacrwb/sumo/backends.h"
+#include "sacrwb/sumo/sumo_grid.h"
 
 namespace sacrwb::cli {
 namespace {
@@ -87,23 +88,26 @@ int run_simulate(const SimulateArgs& a) {
   const sim::NetworkConfig& net = cfg.scenario.network;
   const bool network = net.nodes() > 1;
   const std::string grid = std::to_string(net.rows) + "x" + std::to_string(net.cols);
-  if (network && backend != sim::BackendKind::kBuiltin)
-    bad_value("--backend", a.backend,
-              "builtin (a " + grid + " network runs on the built-in simulator)");
-  for (const auto& c : controllers)
-    if (network && !sumo::sumo_junction_of(c).empty())
-      bad_value("--controller", c,
-                control::rule_controller_list(", ") + " (a network runs rule controllers)");
 
   std::vector<Row> rows;
   for (const auto& name : controllers) {
     if (network) {
-      sim::Network world(cfg.scenario, a.seed);
+      // SUMO's junction baselines: SUMO drives at every intersection.
+      const std::string junction = sumo::sumo_junction_of(name);
+      const bool on_sumo = backend == sim::BackendKind::kSumo || !junction.empty();
+      std::unique_ptr<sim::Grid> world;
+      if (on_sumo)
+        world = std::make_unique<sumo::SumoGrid>(cfg.scenario, a.seed, junction);
+      else
+        world = std::make_unique<sim::Network>(cfg.scenario, a.seed);
       control::EpisodeOptions opt;
       opt.decision_steps = a.steps;
       opt.trace_path = a.trace_path;
       const control::NetworkEpisodeResult r = control::run_network_episode(
-          world, [&] { return control::make_rule_controller(name, cfg.control); },
+          *world,
+          [&] {
+            return control::make_rule_controller(junction.empty() ? name : "idm", cfg.control);
+          },
           cfg.control.human, opt);
       Row row = r.metrics.items();
       row.push_back({"steps", static_cast<double>(a.steps)});
@@ -114,9 +118,9 @@ int run_simulate(const SimulateArgs& a) {
         const auto per_movement = r.metrics.totals.movement_items();
         json.insert(json.end(), per_movement.begin(), per_movement.end());
         std::vector<Row> nodes;
-        for (int k = 0; k < world.size(); ++k) {
-          Row node = {{"row", static_cast<double>(k / world.cols())},
-                      {"col", static_cast<double>(k % world.cols())}};
+        for (int k = 0; k < world->size(); ++k) {
+          Row node = {{"row", static_cast<double>(k / net.cols)},
+                      {"col", static_cast<double>(k % net.cols)}};
           const auto items = r.metrics.intersections[k].items();
           node.insert(node.end(), items.begin(), items.end());
           nodes.push_back(std::move(node));
@@ -124,7 +128,7 @@ int run_simulate(const SimulateArgs& a) {
         std::cout << to_json(json,
                              {{"controller", name},
                               {"demand", cfg.scenario.demand.profile},
-                              {"backend", "builtin"},
+                              {"backend", on_sumo ? "sumo" : "builtin"},
                               {"layout", layout},
                               {"network", grid}},
                              "intersections", nodes)

@@ -17,6 +17,7 @@
 #include "sacrwb/sim/network.h"
 #include "sacrwb/sim/world.h"
 #include "sacrwb/sumo/backends.h"
+#include "sacrwb/sumo/sumo_grid.h"
 
 namespace sacrwb::experiment {
 
@@ -113,11 +114,6 @@ EvalReport evaluate(const EvalOptions& o) {
   if (intersections > 1) {
     const std::string grid = std::to_string(cfg.scenario.network.rows) + " x " +
                              std::to_string(cfg.scenario.network.cols);
-    if (o.backend != sim::BackendKind::kBuiltin || !junction.empty())
-      throw ConfigError("", "--backend",
-                        "a " + grid +
-                            " network runs on the built-in simulator with our "
-                            "controllers (SUMO has one intersection)");
     if (o.record_series)
       throw ConfigError("", "",
                         "the dynamic series records one intersection; a " + grid + " network has " +
@@ -126,7 +122,8 @@ EvalReport evaluate(const EvalOptions& o) {
     for (int k = 1; k < intersections; ++k)
       node_controllers.push_back(!o.run_dir.empty()
                                      ? load_policy_controller(o.run_dir, cfg)
-                                     : control::make_rule_controller(o.controller, cfg.control));
+                                     : control::make_rule_controller(
+                                           junction.empty() ? o.controller : "idm", cfg.control));
   }
 
   auto layout = std::make_shared<const sim::Layout>(cfg.scenario.layout);
@@ -141,11 +138,15 @@ EvalReport evaluate(const EvalOptions& o) {
   std::int64_t episodes_run = 0;  // per seed
   using Extras = std::vector<std::pair<std::string, double>>;
   auto run_network_one = [&](std::uint64_t world_seed) {
-    sim::Network network(cfg.scenario, world_seed);
+    std::unique_ptr<sim::Grid> network;
+    if (o.backend == sim::BackendKind::kSumo || !junction.empty())
+      network = std::make_unique<sumo::SumoGrid>(cfg.scenario, world_seed, junction);
+    else
+      network = std::make_unique<sim::Network>(cfg.scenario, world_seed);
     std::vector<control::Controller*> borrowed;
     for (auto& c : node_controllers) borrowed.push_back(c.get());
     const sim::NetworkMetrics m =
-        control::run_network_episode(network, borrowed, cfg.control.human, opt).metrics;
+        control::run_network_episode(*network, borrowed, cfg.control.human, opt).metrics;
     // The network's own keys, then the controllers' figures: counts summed over the
     // intersections, rates averaged.
     auto items = m.items();

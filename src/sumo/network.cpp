@@ -250,8 +250,8 @@ std::string xml_attr(const std::string& element, const std::string& name) {
 
 }  // namespace
 
-InternalLanes internal_lanes(const std::string& net_file, const sim::Layout& layout,
-                             const NodeEdges& edges) {
+std::vector<InternalLanes> internal_lanes(const std::string& net_file, const sim::Layout& layout,
+                                          const std::vector<NodeEdges>& nodes) {
   std::ifstream in(net_file);
   if (!in) throw Error(net_file + ": cannot read the SUMO network");
   std::stringstream text;
@@ -273,22 +273,35 @@ InternalLanes internal_lanes(const std::string& net_file, const sim::Layout& lay
       via[from + ":" + xml_attr(e, "fromLane") + ">" + xml_attr(e, "to") + ":" +
           xml_attr(e, "toLane")] = v;
   }
-  InternalLanes out;
-  for (sim::MovementId m = 0; m < sim::kNumMovements; ++m) {
-    const Connection k = connection_of(layout, m, edges);
-    const auto it = via.find(k.from + ":" + std::to_string(k.from_lane) + ">" + k.to + ":" +
-                             std::to_string(k.to_lane));
-    if (it == via.end())
-      throw Error(net_file + ": no path through the box for " + sim::movement_name(m));
-    double offset = 0;
-    for (std::string lane = it->second; !lane.empty() && out[m].size() < 8;) {
-      out[m].push_back({lane, offset, length.at(lane)});
-      offset += length.at(lane);
-      const auto n = next.find(lane);
-      lane = n == next.end() ? "" : n->second;
+  std::vector<InternalLanes> out(nodes.size());
+  for (std::size_t k = 0; k < nodes.size(); ++k)
+    for (sim::MovementId m = 0; m < sim::kNumMovements; ++m) {
+      // Every path from the movement's approach lane onto its exit edge (a grid's inner exits
+      // connect to each lane of the road).
+      const Connection c = connection_of(layout, m, nodes[k]);
+      for (int to_lane = 0; to_lane < layout.lanes_per_road(); ++to_lane) {
+        const auto it = via.find(c.from + ":" + std::to_string(c.from_lane) + ">" + c.to + ":" +
+                                 std::to_string(to_lane));
+        if (it == via.end()) continue;
+        const std::size_t first = out[k][m].size();
+        double offset = 0;
+        for (std::string lane = it->second; !lane.empty() && out[k][m].size() - first < 8;) {
+          out[k][m].push_back({lane, offset, length.at(lane), 0.0});
+          offset += length.at(lane);
+          const auto n = next.find(lane);
+          lane = n == next.end() ? "" : n->second;
+        }
+        for (std::size_t i = first; i < out[k][m].size(); ++i) out[k][m][i].path_m = offset;
+      }
+      if (out[k][m].empty())
+        throw Error(net_file + ": no path through the box for " + sim::movement_name(m) +
+                    (nodes.size() > 1 ? " at junction " + grid_junction(static_cast<int>(k)) : ""));
     }
-  }
   return out;
+}
+
+InternalLanes internal_lanes(const std::string& net_file, const sim::Layout& layout) {
+  return internal_lanes(net_file, layout, std::vector<NodeEdges>{single_edges()}).front();
 }
 
 std::string write_routes(const sim::ScenarioConfig& scenario, const sim::Layout& layout,

@@ -102,6 +102,13 @@ void Session::set_speed_mode(const std::string& id, int mode) {
   });
 }
 
+void Session::set_lane_change_mode(const std::string& id, int mode) {
+  guarded("lane change mode", [&] {
+    libsumo::Vehicle::setLaneChangeMode(id, mode);
+    return 0;
+  });
+}
+
 void Session::set_speed(const std::string& id, double speed_mps) {
   guarded("speed", [&] {
     libsumo::Vehicle::setSpeed(id, speed_mps);

@@ -19,6 +19,7 @@ void Session::step() { unavailable(); }
 double Session::time_s() const { unavailable(); }
 void Session::add(const std::string&, const std::string&, int, double, double) { unavailable(); }
 void Session::set_speed_mode(const std::string&, int) { unavailable(); }
+void Session::set_lane_change_mode(const std::string&, int) { unavailable(); }
 void Session::add_route(const std::string&, const std::vector<std::string>&) { unavailable(); }
 void Session::set_speed(const std::string&, double) { unavailable(); }
 void Session::remove(const std::string&) { unavailable(); }

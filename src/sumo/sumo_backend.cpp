@@ -16,6 +16,65 @@ constexpr double kLeaderSearch_m = 150.0;
 
 }  // namespace
 
+double box_position_m(const sim::Route& r, const std::vector<InternalLane>& lanes,
+                      const std::string& lane, double lane_pos_m, double fallback_m) {
+  for (const auto& l : lanes)
+    if (l.id == lane) return r.box_entry_m + (l.offset_m + lane_pos_m) / l.path_m * r.box_length_m;
+  return fallback_m;
+}
+
+void mirror_motion(sim::Vehicle& v, const sim::Route& r, int link, double pos_m, double speed_mps,
+                   double dt_s) {
+  const double prev_speed = v.speed_mps;
+  v.link = link;
+  v.pos_m = pos_m;
+  v.link_start_m = link == r.approach_link ? 0.0
+                   : link == r.box_link    ? r.box_entry_m
+                                           : r.exit_start_m;
+  v.d_m = v.pos_m - r.box_entry_m;
+  v.speed_mps = speed_mps;
+  v.acc_mps2 = (speed_mps - prev_speed) / dt_s;
+  v.acc_integral += v.acc_mps2 * dt_s;
+  if (v.speed_mps < units::kStoppedSpeed_mps) {
+    if (v.stopped_for_s == 0.0) ++v.stops;
+    v.stopped_for_s += dt_s;
+    if (!v.crossed) v.waiting_s += dt_s;
+  } else {
+    v.stopped_for_s = 0;
+  }
+}
+
+bool on_own_path(const sim::Layout& layout, const sim::Vehicle& ego, const sim::Vehicle& u) {
+  const sim::Route &re = layout.route(ego.movement), &ru = layout.route(u.movement);
+  if (u.movement == ego.movement) return true;
+  if (!u.crossed) return ru.approach_link == re.approach_link;
+  if (u.link == ru.exit_link) return ru.exit_link == re.exit_link;
+  return layout.siblings(u.movement, ego.movement);  // in the box, not yet off the ego's lane
+}
+
+void apply_command(Session& session, const std::string& name, const sim::Vehicle& v,
+                   const sim::ScenarioConfig& cfg, const sim::IdmModel& idm, double dt_s) {
+  if (!v.in_control_zone(cfg.layout.control_distance_m) ||
+      v.command.kind == sim::Command::Kind::kFree) {
+    session.set_speed(name, -1.0);
+    if (v.command.reserved)
+      session.set_speed_mode(name, kSpeedModeIgnoreJunction);  // the manager keeps foes out
+    return;
+  }
+  double a = v.command.acc_mps2;
+  if (v.command.kind == sim::Command::Kind::kHold)
+    a = std::max(-cfg.idm.b_comfort_mps2,
+                 idm.accel(v.speed_mps, -v.d_m, 0.0, units::kHoldJamGap_m));
+  a = std::min(a, idm.accel(v.speed_mps, v.gap_m, v.leader_speed_mps));
+  session.set_speed(name, std::clamp(v.speed_mps + a * dt_s, 0.0, cfg.world.v_max_mps));
+}
+
+int speed_mode(const sim::ScenarioConfig& cfg, bool sumo_drives) {
+  return sumo_drives                 ? kSpeedModeSumo
+         : cfg.world.in_box_yielding ? kSpeedModeIgnoreRightOfWay
+                                     : kSpeedModeIgnoreJunction;
+}
+
 SumoBackend::SumoBackend(const sim::ScenarioConfig& cfg, std::uint64_t seed,
                          const SumoBackendOptions& options)
     : cfg_(cfg),
@@ -122,10 +181,7 @@ sim::VehicleId SumoBackend::add_vehicle(sim::MovementId m, double pos_m, double 
   v.tiebreak = rng_.uniform();
   const std::string name = std::to_string(v.id);
   session_->add(name, route_id(m), sumo_lane(layout_, layout_.link(v.link).lane), speed_mps, pos_m);
-  const int mode = options_.sumo_drives         ? kSpeedModeSumo
-                   : cfg_.world.in_box_yielding ? kSpeedModeIgnoreRightOfWay
-                                                : kSpeedModeIgnoreJunction;
-  session_->set_speed_mode(name, mode);
+  session_->set_speed_mode(name, speed_mode(cfg_, options_.sumo_drives));
   index_[v.id] = static_cast<int>(vehicles_.size());
   vehicles_.push_back(v);
   events_.inserted.push_back({time_s_, v.id, v.movement});
@@ -149,21 +205,8 @@ sim::VehicleId SumoBackend::spawn(const sim::SpawnSpec& spec) {
 // (its safe speed behind the leader still applies); everyone else follows SUMO's IDM.
 void SumoBackend::apply_commands() {
   if (options_.sumo_drives) return;
-  const double control = cfg_.layout.control_distance_m, b = cfg_.idm.b_comfort_mps2;
-  for (const auto& v : vehicles_) {
-    const std::string id = std::to_string(v.id);
-    if (!v.in_control_zone(control) || v.command.kind == sim::Command::Kind::kFree) {
-      session_->set_speed(id, -1.0);
-      if (v.command.reserved)
-        session_->set_speed_mode(id, kSpeedModeIgnoreJunction);  // the manager keeps foes out
-      continue;
-    }
-    double a = v.command.acc_mps2;
-    if (v.command.kind == sim::Command::Kind::kHold)
-      a = std::max(-b, idm_.accel(v.speed_mps, -v.d_m, 0.0, units::kHoldJamGap_m));
-    a = std::min(a, idm_.accel(v.speed_mps, v.gap_m, v.leader_speed_mps));
-    session_->set_speed(id, std::clamp(v.speed_mps + a * dt_, 0.0, cfg_.world.v_max_mps));
-  }
+  for (const auto& v : vehicles_)
+    apply_command(*session_, std::to_string(v.id), v, cfg_, idm_, dt_);
 }
 
 void SumoBackend::substep(sim::CommandSource& source) {
@@ -175,16 +218,6 @@ void SumoBackend::substep(sim::CommandSource& source) {
   time_s_ += dt_;
   ++substeps_;
   read_state();
-}
-
-// True when `u` drives ahead of `ego` on the same lanes: the same movement, the same approach
-// lane before the line, a movement sharing the ego's lane (shared layout), or the ego's exit.
-bool SumoBackend::on_own_path(const sim::Vehicle& ego, const sim::Vehicle& u) const {
-  const sim::Route &re = layout_.route(ego.movement), &ru = layout_.route(u.movement);
-  if (u.movement == ego.movement) return true;
-  if (!u.crossed) return ru.approach_link == re.approach_link;
-  if (u.link == ru.exit_link) return ru.exit_link == re.exit_link;
-  return layout_.siblings(u.movement, ego.movement);  // in the box, not yet off the ego's lane
 }
 
 void SumoBackend::read_state() {
@@ -234,34 +267,14 @@ void SumoBackend::read_state() {
     if (i < 0 || gone[i]) continue;
     sim::Vehicle& v = vehicles_[i];
     const sim::Route& r = layout_.route(v.movement);
-    const double prev_speed = v.speed_mps;
-    if (s.lane[0] == ':') {
-      const auto& lanes = internal_[v.movement];
-      const double total = lanes.back().offset_m + lanes.back().length_m;
-      for (const auto& l : lanes)
-        if (l.id == s.lane)
-          v.pos_m = r.box_entry_m + (l.offset_m + s.lane_pos_m) / total * r.box_length_m;
-      v.link = r.box_link;
-    } else if (s.lane.find("_in_") != std::string::npos) {
-      v.pos_m = s.lane_pos_m;
-      v.link = r.approach_link;
-    } else {
-      v.pos_m = r.exit_start_m + s.lane_pos_m;
-      v.link = r.exit_link;
-    }
-    v.link_start_m = v.link == r.approach_link ? 0.0
-                     : v.link == r.box_link    ? r.box_entry_m
-                                               : r.exit_start_m;
-    v.d_m = v.pos_m - r.box_entry_m;
-    v.speed_mps = s.speed_mps;
-    v.acc_mps2 = (s.speed_mps - prev_speed) / dt_;
-    v.acc_integral += v.acc_mps2 * dt_;
-    if (v.speed_mps < units::kStoppedSpeed_mps) {
-      v.stopped_for_s += dt_;
-      if (!v.crossed) v.waiting_s += dt_;
-    } else {
-      v.stopped_for_s = 0;
-    }
+    if (s.lane[0] == ':')
+      mirror_motion(v, r, r.box_link,
+                    box_position_m(r, internal_[v.movement], s.lane, s.lane_pos_m, v.pos_m),
+                    s.speed_mps, dt_);
+    else if (s.lane.find("_in_") != std::string::npos)
+      mirror_motion(v, r, r.approach_link, s.lane_pos_m, s.speed_mps, dt_);
+    else
+      mirror_motion(v, r, r.exit_link, r.exit_start_m + s.lane_pos_m, s.speed_mps, dt_);
     const auto [leader, gap] = session_->leader(s.id, kLeaderSearch_m);
     leaders.push_back({i, leader.empty() ? -1 : index_of_name(leader), gap});
 
@@ -283,7 +296,7 @@ void SumoBackend::read_state() {
   // the built-in model follows only vehicles on its own path, and so does the mirror.
   for (const auto& [i, li, gap] : leaders) {
     sim::Vehicle& v = vehicles_[i];
-    const bool follows = li >= 0 && !gone[li] && on_own_path(v, vehicles_[li]);
+    const bool follows = li >= 0 && !gone[li] && on_own_path(layout_, v, vehicles_[li]);
     v.leader = follows ? vehicles_[li].id : sim::kNoVehicle;
     v.gap_m = follows ? gap + cfg_.idm.s0_m : sim::kNoLeaderGap_m;  // SUMO's gap excludes minGap
     v.leader_speed_mps = follows ? vehicles_[li].speed_mps : 0.0;

@@ -86,9 +86,6 @@ TEST(NetworkEval, RefusesWhatRecordsOneIntersection) {
   o.steps = 10;
   o.record_series = true;
   EXPECT_THROW(evaluate(o), ConfigError);
-  o.record_series = false;
-  o.controller = "sumo:priority";
-  EXPECT_THROW(evaluate(o), ConfigError);
 }
 
 // compare.networks evaluates every controller and run on each grid; table.csv says which, and

@@ -12,11 +12,13 @@
 #include "sacrwb/control/runner.h"
 #include "sacrwb/core/error.h"
 #include "sacrwb/env/observation.h"
+#include "sacrwb/sim/network.h"
 #include "sacrwb/sim/world.h"
 #include "sacrwb/sumo/backends.h"
 #include "sacrwb/sumo/network.h"
 #include "sacrwb/sumo/session.h"
 #include "sacrwb/sumo/sumo_backend.h"
+#include "sacrwb/sumo/sumo_grid.h"
 
 namespace sacrwb::sumo {
 namespace {
@@ -370,6 +372,128 @@ TEST(SumoBackend, FollowsOnlyVehiclesOnItsOwnPath) {
   }
 }
 #endif
+
+// A grid in SUMO: the roads of the built-in grid (network.block_m between neighbours' junction
+// borders, the boundary approaches and exits of the layout), every movement's connection at
+// every junction, and the routes the built-in network draws from the same seed, each a chain of
+// edges that SUMO drives.
+TEST(SumoGrid, SameLinkLengthsConnectionsAndRoutesAsTheBuiltInGrid) {
+  sim::ScenarioConfig cfg;
+  cfg.network.rows = 2;
+  cfg.network.cols = 3;
+  cfg.demand.profile = "low";
+  SumoGrid grid(cfg, 5);
+  const Net n = parse(grid.net_file());
+  const sim::Layout layout(cfg.layout);
+  const std::vector<NodeEdges> edges = grid_edges(cfg.network);
+  for (int k = 0; k < grid.size(); ++k)
+    for (int a = 0; a < sim::kNumApproaches; ++a) {
+      const bool inner = sim::grid_neighbour(2, 3, k, static_cast<sim::Approach>(a)) >= 0;
+      const std::string exit = edges[k].exit[a] + "_0", in = edges[k].approach[a] + "_0";
+      EXPECT_NEAR(n.lane_len.at(exit), inner ? cfg.network.block_m : cfg.layout.exit_length_m, 0.01)
+          << exit;
+      EXPECT_NEAR(n.lane_len.at(in), inner ? cfg.network.block_m : cfg.layout.approach_length_m,
+                  0.01)
+          << in;
+      EXPECT_EQ(n.edge_lanes.at(edges[k].exit[a]), layout.lanes_per_road());
+    }
+  std::set<std::string> connected;
+  for (const auto& c : n.connections) connected.insert(c.substr(0, c.find('@')));
+  for (int k = 0; k < grid.size(); ++k)
+    for (sim::MovementId m = 0; m < sim::kNumMovements; ++m) {
+      const Connection c = connection_of(layout, m, edges[k]);
+      EXPECT_TRUE(connected.count(c.from + ":" + std::to_string(c.from_lane) + ">" + c.to + ":" +
+                                  std::to_string(c.to_lane)))
+          << "junction " << k << " " << sim::movement_name(m);
+    }
+
+  // The built-in grid of the same seed, run alongside: the routes its trips start with, in the
+  // order they start (at low demand nobody waits to enter, so both start trips alike).
+  sim::Network builtin(cfg, 5);
+  std::vector<std::vector<sim::Hop>> builtin_routes;
+  std::set<std::pair<int, sim::VehicleId>> seen;
+  control::ControlConfig cc;
+  control::NetworkControllers on_sumo(
+      grid.size(), [&] { return control::make_rule_controller("fcfs", cc); }, cc.human);
+  control::NetworkControllers on_builtin(
+      builtin.size(), [&] { return control::make_rule_controller("fcfs", cc); }, cc.human);
+  for (int step = 0; step < 200; ++step) {
+    on_sumo.decision(grid);
+    on_builtin.decision(builtin, [&] {
+      for (int k = 0; k < builtin.size(); ++k)
+        for (const sim::Vehicle& v : builtin.node(k).vehicle_records())
+          if (v.trip.hop == 0 && seen.insert({k, v.id}).second)
+            builtin_routes.push_back(builtin.route_of(v));
+    });
+  }
+  const auto& sumo_routes = grid.started_routes();
+  ASSERT_GT(sumo_routes.size(), 60u);
+  const std::size_t compared = std::min<std::size_t>(60, builtin_routes.size());
+  int multi_hop = 0;
+  for (std::size_t i = 0; i < compared; ++i) {
+    ASSERT_EQ(sumo_routes[i].size(), builtin_routes[i].size()) << "route " << i;
+    for (std::size_t h = 0; h < sumo_routes[i].size(); ++h) {
+      EXPECT_EQ(sumo_routes[i][h].node, builtin_routes[i][h].node) << "route " << i;
+      EXPECT_EQ(sumo_routes[i][h].movement, builtin_routes[i][h].movement) << "route " << i;
+    }
+    multi_hop += sumo_routes[i].size() > 1;
+    // Its edges chain: each exit is the next intersection's approach.
+    const std::vector<std::string> e = grid.route_edges(sumo_routes[i]);
+    ASSERT_EQ(e.size(), sumo_routes[i].size() + 1);
+    for (std::size_t h = 1; h < sumo_routes[i].size(); ++h)
+      EXPECT_EQ(e[h], edges[sumo_routes[i][h].node].approach[static_cast<int>(
+                          sim::movement_of(sumo_routes[i][h].movement).approach)]);
+  }
+  EXPECT_GT(multi_hop, 20);
+  // The trips flow through SUMO: most that started have left, none collided.
+  const sim::NetworkMetrics m = grid.metrics();
+  EXPECT_EQ(m.totals.collisions, 0);
+  EXPECT_GT(m.totals.exited, 0.7 * static_cast<double>(m.totals.inserted));
+  EXPECT_GT(m.crossings, m.totals.exited);
+}
+
+// fcfs at every intersection of a 2 x 2 grid: SUMO's network travel time is the built-in one's
+// within 20 % at medium demand, and vehicles are conserved at every intersection.
+TEST(SumoGrid, FcfsTravelTimeAgreesWithTheBuiltInGrid) {
+  sim::ScenarioConfig cfg;
+  cfg.network.rows = cfg.network.cols = 2;
+  control::ControlConfig cc;
+  control::EpisodeOptions opt;
+  opt.decision_steps = 600;
+  auto fcfs = [&] { return control::make_rule_controller("fcfs", cc); };
+  double sumo_s = 0, builtin_s = 0;
+  for (std::uint64_t seed : {2, 3}) {
+    SumoGrid grid(cfg, seed);
+    const sim::NetworkMetrics s = control::run_network_episode(grid, fcfs, cc.human, opt).metrics;
+    sim::Network net(cfg, seed);
+    const sim::NetworkMetrics b = control::run_network_episode(net, fcfs, cc.human, opt).metrics;
+    EXPECT_EQ(s.totals.collisions, 0);
+    EXPECT_EQ(s.totals.inserted, s.totals.exited + s.totals.removed + s.totals.present);
+    for (const sim::Metrics& node : s.intersections) EXPECT_GT(node.crossed, 50);
+    sumo_s += s.travel_time_s;
+    builtin_s += b.travel_time_s;
+  }
+  EXPECT_NEAR(sumo_s / builtin_s, 1.0, 0.2)
+      << "SUMO " << sumo_s / 2 << " s, built-in " << builtin_s / 2 << " s";
+}
+
+// SUMO's own junction types drive every intersection of a corridor.
+TEST(SumoGrid, SumoJunctionControlAtEveryIntersection) {
+  sim::ScenarioConfig cfg;
+  cfg.network.cols = 3;
+  control::ControlConfig cc;
+  control::EpisodeOptions opt;
+  opt.decision_steps = 400;
+  SumoGrid grid(cfg, 1, "allway_stop");
+  const sim::NetworkMetrics m =
+      control::run_network_episode(
+          grid, [&] { return control::make_rule_controller("idm", cc); }, cc.human, opt)
+          .metrics;
+  EXPECT_EQ(m.totals.collisions, 0);
+  EXPECT_GT(m.totals.crossed, 150);
+  EXPECT_GT(m.hops_per_trip, 1.3);
+  EXPECT_THROW(SumoGrid(cfg, 1, "roundabout"), Error);
+}
 
 }  // namespace
 }  // namespace sacrwb::sumo

@@ -91,11 +91,14 @@ sim::MovementId movement_of_route(const std::string& route);
 struct InternalLane {
   std::string id;
   double offset_m, length_m;
+  double path_m;  // length of the whole path this lane is on
 };
 using InternalLanes = std::array<std::vector<InternalLane>, sim::kNumMovements>;
 // Reads them from a network made by build_network; throws Error naming the file when a
 // movement has no path through the box.
-InternalLanes internal_lanes(const std::string& net_file, const sim::Layout& layout,
-                             const NodeEdges& edges = single_edges());
+InternalLanes internal_lanes(const std::string& net_file, const sim::Layout& layout);
+// ... of every intersection of a grid at once (every path onto a movement's exit edge).
+std::vector<InternalLanes> internal_lanes(const std::string& net_file, const sim::Layout& layout,
+                                          const std::vector<NodeEdges>& nodes);
 
 }  // namespace sacrwb::sumo

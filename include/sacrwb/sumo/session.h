@@ -32,6 +32,10 @@ struct SessionOptions {
 inline constexpr int kSpeedModeSumo = 31;
 inline constexpr int kSpeedModeIgnoreRightOfWay = 23;
 inline constexpr int kSpeedModeIgnoreJunction = 55;
+// SUMO's lane-change modes: 1621 is its default; 1541 keeps the strategic changes (to the lanes
+// of the route) and cooperation but drops changes for speed and for keeping right, so a
+// vehicle stays in the lane it took for its next movement.
+inline constexpr int kLaneChangeStrategicOnly = 1541;
 
 struct SumoVehicle {
   std::string id, lane;
@@ -64,6 +68,7 @@ class Session {
   // A route over `edges` (ids of consecutive edges), for vehicles added later.
   void add_route(const std::string& id, const std::vector<std::string>& edges);
   void set_speed_mode(const std::string& id, int mode);
+  void set_lane_change_mode(const std::string& id, int mode);
   // The speed to take over the next step (SUMO's safe speed still applies with bit 0 of the
   // speed mode); a negative speed hands the vehicle back to its car-following model.
   void set_speed(const std::string& id, double speed_mps);

@@ -23,6 +23,26 @@
 
 namespace sacrwb::sumo {
 
+// Pieces of the mirror every SUMO backend shares (the single intersection and the grid).
+//
+// The route position of a vehicle on one of its movement's internal lanes: SUMO's path
+// through the box scaled to the built-in length; `fallback_m` when the lane is not on it.
+double box_position_m(const sim::Route& r, const std::vector<InternalLane>& lanes,
+                      const std::string& lane, double lane_pos_m, double fallback_m);
+// Moves v's record to `link` at route position pos_m with SUMO's speed: acceleration, its
+// integral, standstills, waiting before the line.
+void mirror_motion(sim::Vehicle& v, const sim::Route& r, int link, double pos_m, double speed_mps,
+                   double dt_s);
+// True when `u` drives ahead of `ego` on the same lanes: the same movement, the same approach
+// lane before the line, a movement sharing the ego's lane (shared layout), or the ego's exit.
+bool on_own_path(const sim::Layout& layout, const sim::Vehicle& ego, const sim::Vehicle& u);
+// Hands SUMO vehicle `name` the command of its record v for the next step: in the control zone
+// a speed (SUMO's safe speed behind the leader still applies), elsewhere SUMO's own IDM.
+void apply_command(Session& session, const std::string& name, const sim::Vehicle& v,
+                   const sim::ScenarioConfig& cfg, const sim::IdmModel& idm, double dt_s);
+// The speed mode a vehicle is added with (session.h).
+int speed_mode(const sim::ScenarioConfig& cfg, bool sumo_drives);
+
 struct SumoBackendOptions {
   // Junction type of the generated network; controllers drive the vehicles unless
   // `sumo_drives` (the `sumo:TYPE` baselines: SUMO's own junction control, no commands).
@@ -67,7 +87,6 @@ class SumoBackend final : public sim::Backend {
   sim::VehicleId add_vehicle(sim::MovementId m, double pos_m, double speed_mps, double scheduled_s);
   void apply_commands();
   void read_state();
-  bool on_own_path(const sim::Vehicle& ego, const sim::Vehicle& u) const;
 
   sim::ScenarioConfig cfg_;
   sim::Layout layout_;
