@@ -132,8 +132,13 @@ EvalReport evaluate(const EvalOptions& o) {
   control::EpisodeOptions opt;
   opt.decision_steps = o.steps;
 
-  rep.demand_vph = profile->mean_total_vph(static_cast<double>(o.steps) *
-                                           cfg.scenario.world.decision_interval_s);
+  const double episode_s = static_cast<double>(o.steps) * cfg.scenario.world.decision_interval_s;
+  rep.demand_vph = profile->mean_total_vph(episode_s);
+  if (intersections > 1) {  // a grid: what enters on every boundary approach
+    rep.demand_vph = 0;
+    for (const sim::GridNode& g : sim::grid_nodes(cfg.scenario, *profile, 0, 0))
+      rep.demand_vph += g.demand->mean_total_vph(episode_s);
+  }
   const double lanes = static_cast<double>(layout->controlled_approach_links().size());
   std::int64_t episodes_run = 0;  // per seed
   using Extras = std::vector<std::pair<std::string, double>>;

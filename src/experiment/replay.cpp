@@ -12,6 +12,7 @@
 #include "sacrwb/core/units.h"
 #include "sacrwb/experiment/policy.h"
 #include "sacrwb/experiment/train_config.h"
+#include "sacrwb/sim/network.h"
 #include "sacrwb/sim/world.h"
 
 namespace sacrwb::experiment {
@@ -47,25 +48,20 @@ void validate(const ReplayOptions& o) {
     bad_value("--demand", o.demand, "low, medium, high, ramp, none or FILE.csv");
 }
 
-ReplayFrame take_frame(const sim::World& world) {
+// The vehicles of intersection `node` of `nodes` (one: the single intersection, ids as they
+// are), its box centre at `centre`.
+void add_vehicles(ReplayFrame& f, const sim::World& world, int node, int nodes, sim::Vec2 centre) {
   const sim::Layout& layout = world.layout();
   const double control_m = world.config().layout.control_distance_m;
-  const sim::Metrics m = world.metrics();
-  ReplayFrame f;
-  f.time_s = world.time_s();
-  f.awt_s = m.awt_s;
-  f.crossed = m.crossed;
-  f.collisions = m.collisions;
-  f.vehicles.reserve(world.vehicles().size());
   for (const sim::ObservedVehicle& v : world.vehicles()) {
     // The footprint is the trace's pose taken half a length back: the rectangle the
     // simulator itself tests for collisions, so curves in the box are drawn as simulated.
     const sim::Obb box = layout.footprint(v.movement, v.pos_m, v.length_m, v.width_m);
     ReplayVehicle r;
-    r.id = v.id;
+    r.id = v.id * nodes + node;
     r.movement = v.movement;
-    r.x_m = box.c.x;
-    r.y_m = box.c.y;
+    r.x_m = box.c.x + centre.x;
+    r.y_m = box.c.y + centre.y;
     r.heading_rad = std::atan2(box.u.y, box.u.x);
     r.length_m = v.length_m;
     r.width_m = v.width_m;
@@ -78,6 +74,30 @@ ReplayFrame take_frame(const sim::World& world) {
         v.speed_mps < units::kStoppedSpeed_mps)
       ++f.queued_veh;
   }
+}
+
+ReplayFrame take_frame(const sim::World& world) {
+  const sim::Metrics m = world.metrics();
+  ReplayFrame f;
+  f.time_s = world.time_s();
+  f.awt_s = m.awt_s;
+  f.crossed = m.crossed;
+  f.collisions = m.collisions;
+  f.vehicles.reserve(world.vehicles().size());
+  add_vehicles(f, world, 0, 1, {0.0, 0.0});
+  return f;
+}
+
+// A grid's frame: the network totals, every intersection's vehicles at its place.
+ReplayFrame take_frame(const sim::Network& net, const std::vector<report::ReplayNode>& nodes) {
+  const sim::Metrics m = net.metrics().totals;
+  ReplayFrame f;
+  f.time_s = net.time_s();
+  f.awt_s = m.awt_s;
+  f.crossed = m.crossed;
+  f.collisions = m.collisions;
+  for (int k = 0; k < net.size(); ++k)
+    add_vehicles(f, net.node(k), k, net.size(), {nodes[k].x_m, nodes[k].y_m});
   return f;
 }
 
@@ -115,10 +135,35 @@ Replay record_replay(const ReplayOptions& o) {
   rep.layout_config = cfg.scenario.layout;
   rep.frames.reserve(static_cast<std::size_t>(o.steps));
 
-  // The same world and seeding as `simulate --seed`, so its --trace shows the same episode.
-  sim::World world(cfg.scenario, o.seed);
   control::EpisodeOptions opt;
   opt.decision_steps = o.steps;
+  if (cfg.scenario.network.nodes() > 1) {
+    // The same network and seeding as `simulate --seed`; one controller per intersection.
+    sim::Network net(cfg.scenario, o.seed);
+    const double pitch = cfg.scenario.network.block_m + 2 * net.node(0).layout().box_half_size_m();
+    for (int k = 0; k < net.size(); ++k) {
+      report::ReplayNode n;
+      n.row = k / net.cols();
+      n.col = k % net.cols();
+      n.x_m = n.col * pitch;
+      n.y_m = -n.row * pitch;  // row 0 is the north edge
+      n.roads = net.node(k).layout().roads();
+      rep.nodes.push_back(n);
+    }
+    std::vector<std::unique_ptr<control::Controller>> controllers;
+    std::vector<control::Controller*> borrowed;
+    controllers.push_back(std::move(controller));
+    for (int k = 1; k < net.size(); ++k)
+      controllers.push_back(!o.run_dir.empty()
+                                ? load_policy_controller(o.run_dir, cfg)
+                                : control::make_rule_controller(o.controller, cfg.control));
+    for (auto& c : controllers) borrowed.push_back(c.get());
+    opt.on_step = [&](std::int64_t) { rep.frames.push_back(take_frame(net, rep.nodes)); };
+    control::run_network_episode(net, borrowed, cfg.control.human, opt);
+    return rep;
+  }
+  // The same world and seeding as `simulate --seed`, so its --trace shows the same episode.
+  sim::World world(cfg.scenario, o.seed);
   opt.on_step = [&](std::int64_t) { rep.frames.push_back(take_frame(world)); };
   control::run_episode(world, *controller, cfg.control.human, opt);
   return rep;

@@ -73,8 +73,10 @@ void write_segment(std::ostringstream& out, sim::Vec2 a, sim::Vec2 b) {
 
 // Lane centre lines (approach lanes from their upstream end to the stop line, exit lanes
 // from the box to their end), stop lines, control zones and paths through the box.
-void write_geometry(std::ostringstream& out, const sim::LayoutConfig& cfg) {
-  const sim::Layout layout(cfg);
+void write_geometry(std::ostringstream& out, const sim::Layout& base,
+                    const sim::RoadLengths& roads) {
+  const sim::LayoutConfig& cfg = base.config();
+  const sim::Layout layout = base.with_roads(roads);
   std::set<int> approach_links, exit_links;
   std::ostringstream approaches, exits, stops, zones, paths;
   for (sim::MovementId m = 0; m < sim::kNumMovements; ++m) {
@@ -93,7 +95,7 @@ void write_geometry(std::ostringstream& out, const sim::LayoutConfig& cfg) {
     }
     if (exit_links.insert(r.exit_link).second) {
       if (exit_links.size() > 1) exits << ',';
-      write_segment(exits, r.path.end(), r.path.end() + r.exit_dir * cfg.exit_length_m);
+      write_segment(exits, r.path.end(), r.path.end() + r.exit_dir * (r.end_m - r.exit_start_m));
     }
     if (m > 0) paths << ',';
     paths << '[';
@@ -105,7 +107,7 @@ void write_geometry(std::ostringstream& out, const sim::LayoutConfig& cfg) {
              << quantise(pts[i].y, kLengthStepsPerMetre);
     paths << ']';
   }
-  out << "\"geometry\":{\"lane_width\":" << quantise(cfg.lane_width_m, kLengthStepsPerMetre)
+  out << "{\"lane_width\":" << quantise(cfg.lane_width_m, kLengthStepsPerMetre)
       << ",\"box_half\":" << quantise(layout.box_half_size_m(), kLengthStepsPerMetre)
       << ",\"control\":" << quantise(cfg.control_distance_m, kLengthStepsPerMetre)
       << ",\"approach_lanes\":[" << approaches.str() << "],\"exit_lanes\":[" << exits.str()
@@ -136,8 +138,36 @@ std::string replay_json(const Replay& rep) {
   out << "{\"format\":\"sacrwb-replay-1\",\"controller\":" << json_string(rep.controller)
       << ",\"demand\":" << json_string(rep.demand) << ",\"layout\":" << json_string(rep.layout)
       << ",\"seed\":" << rep.seed
-      << ",\"decision_interval\":" << quantise(rep.decision_interval_s, kTimeStepsPerSecond) << ',';
-  write_geometry(out, rep.layout_config);
+      << ",\"decision_interval\":" << quantise(rep.decision_interval_s, kTimeStepsPerSecond)
+      << ",\"geometry\":";
+  const sim::Layout base(rep.layout_config);
+  write_geometry(
+      out, base,
+      rep.nodes.empty() ? sim::RoadLengths::uniform(rep.layout_config) : rep.nodes.front().roads);
+  if (!rep.nodes.empty()) {
+    // Each intersection: row, col, centre (cm) and the index of its geometry, one geometry per
+    // distinct set of road lengths.
+    std::vector<const sim::RoadLengths*> distinct;
+    std::ostringstream nodes, geometries;
+    for (std::size_t k = 0; k < rep.nodes.size(); ++k) {
+      const ReplayNode& n = rep.nodes[k];
+      std::size_t g = 0;
+      while (g < distinct.size() && (distinct[g]->approach_m != n.roads.approach_m ||
+                                     distinct[g]->exit_m != n.roads.exit_m))
+        ++g;
+      if (g == distinct.size()) {
+        if (g > 0) geometries << ',';
+        write_geometry(geometries, base, n.roads);
+        distinct.push_back(&n.roads);
+      }
+      if (k > 0) nodes << ',';
+      nodes << '[';
+      JsonInts(nodes) << n.row << n.col << quantise(n.x_m, kLengthStepsPerMetre)
+                      << quantise(n.y_m, kLengthStepsPerMetre) << static_cast<long long>(g);
+      nodes << ']';
+    }
+    out << ",\"geometries\":[" << geometries.str() << "],\"nodes\":[" << nodes.str() << ']';
+  }
 
   // Sizes and movements once per vehicle, not once per frame.
   out << ",\"vehicles\":[";

@@ -25,8 +25,8 @@ World::World(const ScenarioConfig& cfg, std::shared_ptr<const Layout> layout,
     throw ConfigError("", "network.rows",
                       "a " + std::to_string(cfg_.network.rows) + " x " +
                           std::to_string(cfg_.network.cols) +
-                          " network runs in `simulate` and `eval` on the built-in simulator (not "
-                          "yet in train, replay or on SUMO)");
+                          " network: this command takes one intersection (simulate, eval, compare, "
+                          "crosscheck, train and replay take grids)");
   idm_ = IdmModel({cfg.idm.a_max_mps2, cfg.idm.time_headway_s, cfg.idm.b_comfort_mps2, cfg.idm.s0_m,
                    cfg.world.v_max_mps});
   training_ = cfg.world.training();

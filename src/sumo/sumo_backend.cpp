@@ -69,6 +69,21 @@ void apply_command(Session& session, const std::string& name, const sim::Vehicle
   session.set_speed(name, std::clamp(v.speed_mps + a * dt_s, 0.0, cfg.world.v_max_mps));
 }
 
+sim::Vehicle entering_vehicle(const sim::Layout& layout, sim::MovementId m, sim::VehicleId id,
+                              double pos_m, double speed_mps) {
+  const sim::Route& r = layout.route(m);
+  sim::Vehicle v;
+  v.id = id;
+  v.movement = m;
+  v.link = r.approach_link;
+  v.pos_m = pos_m;
+  v.d_m = pos_m - r.box_entry_m;
+  v.speed_mps = speed_mps;
+  v.length_m = layout.config().vehicle_length_m;
+  v.width_m = layout.config().vehicle_width_m;
+  return v;
+}
+
 int speed_mode(const sim::ScenarioConfig& cfg, bool sumo_drives) {
   return sumo_drives                 ? kSpeedModeSumo
          : cfg.world.in_box_yielding ? kSpeedModeIgnoreRightOfWay
@@ -166,16 +181,7 @@ void SumoBackend::insert() {
 
 sim::VehicleId SumoBackend::add_vehicle(sim::MovementId m, double pos_m, double speed_mps,
                                         double scheduled_s) {
-  const sim::Route& r = layout_.route(m);
-  sim::Vehicle v;
-  v.id = next_id_++;
-  v.movement = m;
-  v.link = r.approach_link;
-  v.pos_m = pos_m;
-  v.d_m = pos_m - r.box_entry_m;
-  v.speed_mps = speed_mps;
-  v.length_m = cfg_.layout.vehicle_length_m;
-  v.width_m = cfg_.layout.vehicle_width_m;
+  sim::Vehicle v = entering_vehicle(layout_, m, next_id_++, pos_m, speed_mps);
   v.scheduled_s = scheduled_s;
   v.inserted_s = time_s_;
   v.tiebreak = rng_.uniform();

@@ -60,16 +60,7 @@ class SumoGrid::Node final : public sim::TrafficView {
   // A new record at this intersection on movement m's approach, front at pos_m.
   sim::Vehicle& add(sim::MovementId m, double pos_m, double speed_mps, double scheduled_s,
                     const std::string& name) {
-    const sim::Route& r = layout_->route(m);
-    sim::Vehicle v;
-    v.id = next_id++;
-    v.movement = m;
-    v.link = r.approach_link;
-    v.pos_m = pos_m;
-    v.d_m = pos_m - r.box_entry_m;
-    v.speed_mps = speed_mps;
-    v.length_m = cfg.layout.vehicle_length_m;
-    v.width_m = cfg.layout.vehicle_width_m;
+    sim::Vehicle v = entering_vehicle(*layout_, m, next_id++, pos_m, speed_mps);
     v.scheduled_s = v.inserted_s = scheduled_s;
     index[v.id] = static_cast<int>(vehicles.size());
     vehicles.push_back(v);

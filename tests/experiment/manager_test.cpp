@@ -44,24 +44,13 @@ std::string manager_config() {
 }
 
 std::string trained_run(const std::string& name, std::int64_t episodes) {
-  TrainOptions o;
-  o.config_path = manager_config();
-  o.out_dir = fresh_dir(name);
-  o.quiet = true;
-  o.overrides = {"train.episodes=" + std::to_string(episodes)};
-  train(o);
-  return o.out_dir;
+  return test_runs::trained_run(manager_config(), name, episodes);
 }
 
 TEST(Manager, TrainsOverTheCurriculumAndResumesBitIdentically) {
   const std::string full = trained_run("manager_full", 4);
   const std::string part = trained_run("manager_part", 2);
-  TrainOptions resume;
-  resume.out_dir = part;
-  resume.resume = true;
-  resume.quiet = true;
-  resume.overrides = {"train.episodes=4"};
-  train(resume);
+  test_runs::resume_run(part, 4);
   const std::vector<std::string> rows = deterministic_rows(full);
   ASSERT_EQ(rows.size(), 4u);
   EXPECT_EQ(rows, deterministic_rows(part));

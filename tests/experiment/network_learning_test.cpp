@@ -140,25 +140,10 @@ std::string grid_manager_config() {
   return path;
 }
 
-std::string trained_grid_run(const std::string& name, std::int64_t episodes) {
-  TrainOptions o;
-  o.config_path = grid_manager_config();
-  o.out_dir = test_runs::fresh_dir(name);
-  o.quiet = true;
-  o.overrides = {"train.episodes=" + std::to_string(episodes)};
-  train(o);
-  return o.out_dir;
-}
-
 TEST(NetworkTraining, ManagerTrainsOnTwoByTwoAndResumesBitIdentically) {
-  const std::string full = trained_grid_run("grid_full", 4);
-  const std::string part = trained_grid_run("grid_part", 2);
-  TrainOptions resume;
-  resume.out_dir = part;
-  resume.resume = true;
-  resume.quiet = true;
-  resume.overrides = {"train.episodes=4"};
-  train(resume);
+  const std::string full = test_runs::trained_run(grid_manager_config(), "grid_full", 4);
+  const std::string part = test_runs::trained_run(grid_manager_config(), "grid_part", 2);
+  test_runs::resume_run(part, 4);
   const std::vector<std::string> rows = test_runs::deterministic_rows(full);
   ASSERT_EQ(rows.size(), 4u);
   EXPECT_EQ(rows, test_runs::deterministic_rows(part));

@@ -316,4 +316,52 @@ TEST(Replay, HeadlessChromiumDrawsEveryVehicleAtTheSeekTime) {
   EXPECT_EQ(big_endian32(bytes, 20), static_cast<std::uint32_t>(kWindowPx));  // IHDR height
 }
 
+// A grid: every intersection drawn at its place, vehicle ids unique across intersections, the
+// counters the network's totals; the page opens 100 m around the central intersection, shows
+// every vehicle with zoom=all and zooms to the intersection node=K names.
+TEST(Replay, NetworkDrawsEveryIntersectionAndZoomsToOne) {
+  ReplayOptions o = fcfs_medium(kBrowserSteps);
+  o.overrides = {"network.rows=2", "network.cols=3"};
+  const Replay rep = record_replay(o);
+  ASSERT_EQ(rep.nodes.size(), 6u);
+  EXPECT_EQ(rep.nodes[4].row, 1);
+  EXPECT_EQ(rep.nodes[4].col, 1);
+  EXPECT_GT(rep.nodes[1].x_m, rep.nodes[0].x_m);
+  EXPECT_LT(rep.nodes[3].y_m, rep.nodes[0].y_m);  // row 1 lies south of row 0
+  const json data = json::parse(replay_json(rep));
+  ASSERT_EQ(data["nodes"].size(), 6u);
+  for (const json& n : data["nodes"]) EXPECT_LT(n[4].get<std::size_t>(), data["geometries"].size());
+  int expected = -1;
+  for (const json& f : data["frames"]) {
+    std::set<int> ids;
+    for (std::size_t i = 0; i < f[5].size(); i += kVehicleFields)
+      EXPECT_TRUE(ids.insert(f[5][i].get<int>()).second) << "two vehicles share an id";
+    if (f[0].get<int>() == kSeekTime_cs) expected = static_cast<int>(ids.size());
+  }
+  ASSERT_GT(expected, 20);
+  EXPECT_GT(rep.frames.back().crossed, 0);
+
+  const std::string chromium = find_chromium();
+  ASSERT_FALSE(chromium.empty()) << "chromium is not installed: run scripts/setup.sh";
+  TempDir dir;
+  const fs::path page = dir.path() / "grid.html";
+  sacrwb::report::write_replay_page(rep, page.string());
+  auto open = [&](const std::string& hash, const std::string& name) {
+    const BrowserRun r = run_chromium(chromium, "file://" + page.string() + "#" + hash,
+                                      "--virtual-time-budget=5000 --dump-dom", dir.path(), name);
+    EXPECT_EQ(r.status, 0) << r.log;
+    EXPECT_EQ(body_data(r.out, "errors"), "0") << hash;
+    return r.out;
+  };
+  const std::string all = open("t=100&zoom=all", "all");
+  EXPECT_EQ(body_data(all, "drawn"), std::to_string(expected));
+  const std::string near = open("t=100", "default");
+  EXPECT_EQ(body_data(near, "zoom"), "100");
+  EXPECT_EQ(body_data(near, "node"), "4");  // (1, 1): the middle of a 2 x 3 grid, rounded down
+  EXPECT_LT(std::stoi(body_data(near, "drawn")), expected);
+  const std::string box = open("t=100&node=2&zoom=box", "box");
+  EXPECT_EQ(body_data(box, "node"), "2");
+  EXPECT_LE(std::stoi(body_data(box, "drawn")), std::stoi(body_data(all, "drawn")));
+}
+
 }  // namespace

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "sacrwb/core/csv.h"
+#include "sacrwb/experiment/train.h"
 
 namespace sacrwb::experiment::test_runs {
 
@@ -28,6 +29,28 @@ inline std::vector<std::string> deterministic_rows(const std::string& dir) {
     rows.push_back(s);
   }
   return rows;
+}
+
+// Trains `config_path` quietly for `episodes` episodes into the fresh directory `name`.
+inline std::string trained_run(const std::string& config_path, const std::string& name,
+                               std::int64_t episodes) {
+  TrainOptions o;
+  o.config_path = config_path;
+  o.out_dir = fresh_dir(name);
+  o.quiet = true;
+  o.overrides = {"train.episodes=" + std::to_string(episodes)};
+  train(o);
+  return o.out_dir;
+}
+
+// Resumes the run in `dir` until it has `episodes` episodes.
+inline void resume_run(const std::string& dir, std::int64_t episodes) {
+  TrainOptions resume;
+  resume.out_dir = dir;
+  resume.resume = true;
+  resume.quiet = true;
+  resume.overrides = {"train.episodes=" + std::to_string(episodes)};
+  train(resume);
 }
 
 }  // namespace sacrwb::experiment::test_runs

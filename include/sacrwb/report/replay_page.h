@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "sacrwb/sim/config.h"
+#include "sacrwb/sim/layout.h"
 #include "sacrwb/sim/vehicle.h"
 
 namespace sacrwb::report {
@@ -35,11 +36,23 @@ struct ReplayFrame {
   std::vector<ReplayVehicle> vehicles;
 };
 
+// An intersection of a grid (sim/network.h): where it is in the grid and on the page, and the
+// lengths of its roads (inner roads are network.block_m long and split after their first
+// kWeaveLength_m between the two intersections).
+struct ReplayNode {
+  int row = 0, col = 0;
+  double x_m = 0, y_m = 0;  // box centre
+  sim::RoadLengths roads;
+};
+
 struct Replay {
   std::string controller, demand, layout;
   std::uint64_t seed = 0;
   double decision_interval_s = 1.0;
   sim::LayoutConfig layout_config;  // the geometry to draw
+  // A grid's intersections, row-major; empty for one intersection (at the origin). Vehicle
+  // ids and positions in the frames are then network-wide: id x intersections + intersection.
+  std::vector<ReplayNode> nodes;
   std::vector<ReplayFrame> frames;  // one per decision step, taken after it
 };
 

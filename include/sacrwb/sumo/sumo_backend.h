@@ -40,6 +40,10 @@ bool on_own_path(const sim::Layout& layout, const sim::Vehicle& ego, const sim::
 // a speed (SUMO's safe speed behind the leader still applies), elsewhere SUMO's own IDM.
 void apply_command(Session& session, const std::string& name, const sim::Vehicle& v,
                    const sim::ScenarioConfig& cfg, const sim::IdmModel& idm, double dt_s);
+// A new record of a vehicle entering on movement m's approach, its front at route position
+// pos_m.
+sim::Vehicle entering_vehicle(const sim::Layout& layout, sim::MovementId m, sim::VehicleId id,
+                              double pos_m, double speed_mps);
 // The speed mode a vehicle is added with (session.h).
 int speed_mode(const sim::ScenarioConfig& cfg, bool sumo_drives);
 

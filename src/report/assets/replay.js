@@ -1,6 +1,11 @@
 "use strict";
 (function () {
   const D = JSON.parse(document.getElementById("replay-data").textContent);
+  // A grid: intersections [row, col, x, y, geometry] and their geometries; one intersection:
+  // the geometry at the origin.
+  const network = Array.isArray(D.nodes);
+  const nodes = network ? D.nodes : [[0, 0, 0, 0, 0]];
+  const geometries = network ? D.geometries : [D.geometry];
   const G = D.geometry;
   const CM = 0.01, MRAD = 0.001, CS = 0.01;  // units of the embedded integers
   const FIELDS = 6;  // per vehicle in a frame: id, x, y, heading, acc, controlled
@@ -23,23 +28,49 @@
   const canvas = document.getElementById("view"), ctx = canvas.getContext("2d");
   const slider = document.getElementById("slider"), playButton = document.getElementById("play");
   const speedSelect = document.getElementById("speed");
-  const zoomSelect = document.getElementById("zoom");
+  const zoomSelect = document.getElementById("zoom"), nodeSelect = document.getElementById("node");
   slider.max = String(frames.length - 1);
+  let rows = 1, cols = 1;
+  nodes.forEach(function (n) { rows = Math.max(rows, n[0] + 1); cols = Math.max(cols, n[1] + 1); });
   document.getElementById("info").textContent = "controller " + D.controller + ", demand " +
-      D.demand + ", layout " + D.layout + ", seed " + D.seed + ", " + frames.length +
-      " decision steps; open with #t=SECONDS to start paused at a time";
+      D.demand + ", layout " + D.layout + (network ? ", " + rows + " x " + cols + " network" : "") +
+      ", seed " + D.seed + ", " + frames.length + " decision steps; open with #t=SECONDS to " +
+      "start paused at a time" + (network ? "; click an intersection to zoom to it" : "");
+  if (network) {
+    nodes.forEach(function (n, k) {
+      const o = document.createElement("option");
+      o.value = String(k);
+      o.textContent = "intersection (" + n[0] + ", " + n[1] + ")";
+      nodeSelect.appendChild(o);
+    });
+    nodeSelect.hidden = false;
+    // Readable vehicles by default: 100 m around the intersection nearest the grid's centre.
+    nodeSelect.value = String(Math.floor(rows / 2) * cols + Math.floor(cols / 2));
+    zoomSelect.value = "100";
+  }
   document.title = "sacrwb replay: " + D.controller + ", " + D.demand + ", seed " + D.seed;
 
-  let extentAll = 0;
-  G.approach_lanes.concat(G.exit_lanes).forEach(function (s) {
-    s.forEach(function (c) { extentAll = Math.max(extentAll, Math.abs(c * CM)); });
+  // The bounding box of every intersection's roads.
+  let minX = Infinity, maxX = -Infinity, minY = Infinity, maxY = -Infinity;
+  nodes.forEach(function (n) {
+    const g = geometries[n[4]];
+    g.approach_lanes.concat(g.exit_lanes).forEach(function (s) {
+      for (let k = 0; k < 4; k += 2) {
+        minX = Math.min(minX, (n[2] + s[k]) * CM);
+        maxX = Math.max(maxX, (n[2] + s[k]) * CM);
+        minY = Math.min(minY, (n[3] + s[k + 1]) * CM);
+        maxY = Math.max(maxY, (n[3] + s[k + 1]) * CM);
+      }
+    });
   });
-  extentAll += G.lane_width * CM;
-  function extent() {
-    const z = zoomSelect.value;
-    if (z === "box") return G.box_half * CM + G.control * CM + 10;
-    if (z === "100") return 100;
-    return extentAll;
+  const margin = G.lane_width * CM;
+  // Centre and half-width of the view, metres.
+  function view() {
+    const z = zoomSelect.value, n = nodes[Number(nodeSelect.value) || 0];
+    if (z === "box") return [n[2] * CM, n[3] * CM, G.box_half * CM + G.control * CM + 10];
+    if (z === "100") return [n[2] * CM, n[3] * CM, 100];
+    return [(minX + maxX) / 2, (minY + maxY) / 2,
+            Math.max(maxX - minX, maxY - minY) / 2 + margin];
   }
 
   let t = times[0], playing = false, lastTs = null;
@@ -67,38 +98,31 @@
   }
   function counter(id, text) { document.getElementById(id).textContent = text; }
 
-  function draw() {
-    const i = frameAt(t), j = Math.min(i + 1, frames.length - 1);
-    const alpha = j > i ? Math.max(0, Math.min(1, (t - times[i]) / (times[j] - times[i]))) : 0;
-    const w = canvas.width, h = canvas.height, half = extent(), scale = w / (2 * half);
-    ctx.setTransform(1, 0, 0, 1, 0, 0);
-    ctx.fillStyle = "#dfe6d6";
-    ctx.fillRect(0, 0, w, h);
-    // World coordinates from here on: metres, y up.
-    ctx.setTransform(scale, 0, 0, -scale, w / 2, h / 2);
-    const lane = G.lane_width * CM, px = 1 / scale;
+  // One intersection's roads, box, control zones, stop lines and paths, in its own frame.
+  function drawGeometry(g, px) {
+    const lane = g.lane_width * CM;
     ctx.lineCap = "butt";
     ctx.strokeStyle = "#4a4a4a";
-    G.approach_lanes.concat(G.exit_lanes).forEach(function (s) { strip(s, lane); });
+    g.approach_lanes.concat(g.exit_lanes).forEach(function (s) { strip(s, lane); });
     ctx.fillStyle = "#4a4a4a";
-    const b = G.box_half * CM;
+    const b = g.box_half * CM;
     ctx.fillRect(-b, -b, 2 * b, 2 * b);
     ctx.strokeStyle = "rgba(255,190,0,0.45)";
-    G.control_zones.forEach(function (s) { strip(s, lane); });
+    g.control_zones.forEach(function (s) { strip(s, lane); });
     ctx.strokeStyle = "rgba(255,255,255,0.35)";  // lane edges
-    G.approach_lanes.concat(G.exit_lanes).forEach(function (s) {
+    g.approach_lanes.concat(g.exit_lanes).forEach(function (s) {
       const dx = s[2] - s[0], dy = s[3] - s[1], n = Math.hypot(dx, dy) || 1;
-      const ox = -dy / n * G.lane_width / 2, oy = dx / n * G.lane_width / 2;
+      const ox = -dy / n * g.lane_width / 2, oy = dx / n * g.lane_width / 2;
       [1, -1].forEach(function (side) {
         strip([s[0] + side * ox, s[1] + side * oy, s[2] + side * ox, s[3] + side * oy], px);
       });
     });
     ctx.strokeStyle = "#ffffff";
-    G.stop_lines.forEach(function (s) { strip(s, Math.max(0.4, 2 * px)); });
+    g.stop_lines.forEach(function (s) { strip(s, Math.max(0.4, 2 * px)); });
     ctx.strokeStyle = "rgba(255,255,255,0.3)";
     ctx.lineWidth = px;
     ctx.setLineDash([1, 1]);
-    G.paths.forEach(function (p) {
+    g.paths.forEach(function (p) {
       ctx.beginPath();
       for (let k = 0; k + 1 < p.length; k += 2) {
         if (k === 0) ctx.moveTo(p[0] * CM, p[1] * CM); else ctx.lineTo(p[k] * CM, p[k + 1] * CM);
@@ -106,6 +130,27 @@
       ctx.stroke();
     });
     ctx.setLineDash([]);
+  }
+
+  function draw() {
+    const i = frameAt(t), j = Math.min(i + 1, frames.length - 1);
+    const alpha = j > i ? Math.max(0, Math.min(1, (t - times[i]) / (times[j] - times[i]))) : 0;
+    const v = view(), cx = v[0], cy = v[1], half = v[2];
+    const w = canvas.width, h = canvas.height, scale = w / (2 * half);
+    ctx.setTransform(1, 0, 0, 1, 0, 0);
+    ctx.fillStyle = "#dfe6d6";
+    ctx.fillRect(0, 0, w, h);
+    // World coordinates from here on: metres, y up, the view's centre in the middle.
+    ctx.setTransform(scale, 0, 0, -scale, w / 2 - cx * scale, h / 2 + cy * scale);
+    const px = 1 / scale;
+    nodes.forEach(function (n) {
+      const nx = n[2] * CM, ny = n[3] * CM, g = geometries[n[4]];
+      if (Math.abs(nx - cx) > half + 400 || Math.abs(ny - cy) > half + 400) return;  // off view
+      ctx.save();
+      ctx.translate(nx, ny);
+      drawGeometry(g, px);
+      ctx.restore();
+    });
 
     // Vehicles: interpolated towards the next frame while playing, exact on a frame.
     const a = frames[i][5], next = frames[j][5], nextAt = alpha > 0 ? offsets(j) : null;
@@ -121,7 +166,7 @@
         dh = Math.atan2(Math.sin(dh), Math.cos(dh));
         heading += dh * alpha;
       }
-      if (Math.abs(x) > half + size[0] || Math.abs(y) > half + size[0]) continue;  // off view
+      if (Math.abs(x - cx) > half + size[0] || Math.abs(y - cy) > half + size[0]) continue;
       ctx.save();
       ctx.translate(x, y);
       ctx.rotate(heading);
@@ -150,6 +195,8 @@
     document.body.dataset.time = String(Math.round(t * 100) / 100);
     document.body.dataset.frame = String(i);
     document.body.dataset.drawn = String(drawn);
+    document.body.dataset.zoom = zoomSelect.value;
+    document.body.dataset.node = nodeSelect.value || "0";
   }
 
   function tick(ts) {
@@ -175,9 +222,13 @@
     t = Math.max(times[0], Math.min(times[times.length - 1], time));
     draw();
   }
-  function fromHash() {  // "#t=120": seek to 120 s and pause; "&zoom=box" or "&zoom=100"
+  // "#t=120": seek to 120 s and pause; "&zoom=box" or "&zoom=100"; "&node=K": intersection K
+  function fromHash() {
     const z = /(?:^#|&)zoom=(all|100|box)(?:&|$)/.exec(location.hash);
     if (z) zoomSelect.value = z[1];
+    const k = /(?:^#|&)node=([0-9]+)(?:&|$)/.exec(location.hash);
+    if (k && Number(k[1]) < nodes.length) nodeSelect.value = k[1];
+    if (k && !z) draw();
     const m = /(?:^#|&)t=([0-9]+(?:\.[0-9]*)?)/.exec(location.hash);
     if (!m) { if (z) draw(); return false; }
     playing = false;
@@ -196,6 +247,25 @@
   playButton.addEventListener("click", function () { if (playing) pause(); else play(); });
   slider.addEventListener("input", function () { seek(times[Number(slider.value)]); });
   zoomSelect.addEventListener("change", draw);
+  nodeSelect.addEventListener("change", function () {
+    if (zoomSelect.value === "all") zoomSelect.value = "100";
+    draw();
+  });
+  // A click on a grid zooms to the intersection nearest to it.
+  canvas.addEventListener("click", function (e) {
+    if (!network) return;
+    const v = view(), r = canvas.getBoundingClientRect(), scale = r.width / (2 * v[2]);
+    const x = v[0] + (e.clientX - r.left - r.width / 2) / scale;
+    const y = v[1] - (e.clientY - r.top - r.height / 2) / scale;
+    let best = 0, bestD = Infinity;
+    nodes.forEach(function (n, k) {
+      const d = Math.hypot(n[2] * CM - x, n[3] * CM - y);
+      if (d < bestD) { bestD = d; best = k; }
+    });
+    nodeSelect.value = String(best);
+    if (zoomSelect.value === "all") zoomSelect.value = "100";
+    draw();
+  });
   window.addEventListener("resize", resize);
   window.addEventListener("hashchange", fromHash);
   document.addEventListener("keydown", function (e) {
