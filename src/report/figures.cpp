@@ -452,14 +452,19 @@ Figure delay_vs_collisions(const std::vector<fs::path>& inputs) {
     order.push_back(v);
     return order.size() - 1;
   };
+  // Grids of several sizes share a panel: their arrival rates differ, so the title has none.
+  const bool several_networks = std::any_of(
+      network.begin(), network.end(), [&](const std::string& n) { return n != network.front(); });
   std::vector<std::string> panels, controllers, scenarios;
   std::vector<std::size_t> panel_of, controller_of, scenario_of;
   std::vector<std::string> panel_title;
   for (std::size_t r = 0; r < t.rows.size(); ++r) {
     const std::size_t p = first_seen(panels, demand[r] + "\n" + rv[r]);
     if (p == panel_title.size())
-      panel_title.push_back(demand[r] + " demand (" + number(std::round(demand_vph[r])) +
-                            " veh/h)" + (rv[r] == "1" ? "" : ", rv_rate " + rv[r]));
+      panel_title.push_back(
+          demand[r] + " demand" +
+          (several_networks ? "" : " (" + number(std::round(demand_vph[r])) + " veh/h)") +
+          (rv[r] == "1" ? "" : ", rv_rate " + rv[r]));
     panel_of.push_back(p);
     controller_of.push_back(first_seen(controllers, controller[r]));
     scenario_of.push_back(first_seen(

@@ -14,7 +14,7 @@ set xrange [0:*]
 set yrange [0:*]
 set offsets 0, graph 0.08, graph 0.3, 0
 set multiplot layout 2,3 title 'Delay (waiting vehicles included) against collision rate'
-set title 'low demand (1500 veh/h)'
+set title 'low demand'
 plot data index 0 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#0072B2' pt 7 ps 1.2 lw 1.5 title 'idm', \
      data index 1 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#D55E00' pt 7 ps 1.2 lw 1.5 title 'human', \
      data index 2 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#009E73' pt 7 ps 1.2 lw 1.5 title 'fcfs', \
@@ -34,7 +34,7 @@ plot data index 0 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#0072B2' pt 7 ps 1.
      keyentry with points lc rgb '#444444' pt 7 title 'dedicated layout, paper IDM, 1x4 network', \
      keyentry with points lc rgb '#444444' pt 5 title 'dedicated layout, paper IDM, 4x4 network'
 unset key
-set title 'medium demand (3000 veh/h)'
+set title 'medium demand'
 plot data index 16 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#0072B2' pt 7 ps 1.2 lw 1.5 notitle, \
      data index 17 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#D55E00' pt 7 ps 1.2 lw 1.5 notitle, \
      data index 18 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#009E73' pt 7 ps 1.2 lw 1.5 notitle, \
@@ -52,7 +52,7 @@ plot data index 16 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#0072B2' pt 7 ps 1
      data index 30 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#F0E442' pt 5 ps 1.2 lw 1.5 notitle, \
      data index 31 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#000000' pt 5 ps 1.2 lw 1.5 notitle
 unset key
-set title 'high demand (6000 veh/h)'
+set title 'high demand'
 plot data index 32 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#0072B2' pt 7 ps 1.2 lw 1.5 notitle, \
      data index 33 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#D55E00' pt 7 ps 1.2 lw 1.5 notitle, \
      data index 34 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#009E73' pt 7 ps 1.2 lw 1.5 notitle, \
@@ -70,7 +70,7 @@ plot data index 32 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#0072B2' pt 7 ps 1
      data index 46 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#F0E442' pt 5 ps 1.2 lw 1.5 notitle, \
      data index 47 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#000000' pt 5 ps 1.2 lw 1.5 notitle
 unset key
-set title 'low demand (1500 veh/h), rv_rate 0.5'
+set title 'low demand, rv_rate 0.5'
 plot data index 48 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#0072B2' pt 7 ps 1.2 lw 1.5 notitle, \
      data index 49 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#D55E00' pt 7 ps 1.2 lw 1.5 notitle, \
      data index 50 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#009E73' pt 7 ps 1.2 lw 1.5 notitle, \
@@ -88,7 +88,7 @@ plot data index 48 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#0072B2' pt 7 ps 1
      data index 62 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#F0E442' pt 5 ps 1.2 lw 1.5 notitle, \
      data index 63 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#000000' pt 5 ps 1.2 lw 1.5 notitle
 unset key
-set title 'medium demand (3000 veh/h), rv_rate 0.5'
+set title 'medium demand, rv_rate 0.5'
 plot data index 64 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#0072B2' pt 7 ps 1.2 lw 1.5 notitle, \
      data index 65 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#D55E00' pt 7 ps 1.2 lw 1.5 notitle, \
      data index 66 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#009E73' pt 7 ps 1.2 lw 1.5 notitle, \
@@ -106,7 +106,7 @@ plot data index 64 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#0072B2' pt 7 ps 1
      data index 78 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#F0E442' pt 5 ps 1.2 lw 1.5 notitle, \
      data index 79 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#000000' pt 5 ps 1.2 lw 1.5 notitle
 unset key
-set title 'high demand (6000 veh/h), rv_rate 0.5'
+set title 'high demand, rv_rate 0.5'
 plot data index 80 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#0072B2' pt 7 ps 1.2 lw 1.5 notitle, \
      data index 81 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#D55E00' pt 7 ps 1.2 lw 1.5 notitle, \
      data index 82 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#009E73' pt 7 ps 1.2 lw 1.5 notitle, \
@@ -128,7 +128,7 @@ set key top right font ',8'
 set terminal svg size 1320,760 noenhanced font 'sans,10' background '#ffffff'
 set output 'delay_vs_collisions.svg'
 set multiplot layout 2,3 title 'Delay (waiting vehicles included) against collision rate'
-set title 'low demand (1500 veh/h)'
+set title 'low demand'
 plot data index 0 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#0072B2' pt 7 ps 1.2 lw 1.5 title 'idm', \
      data index 1 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#D55E00' pt 7 ps 1.2 lw 1.5 title 'human', \
      data index 2 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#009E73' pt 7 ps 1.2 lw 1.5 title 'fcfs', \
@@ -148,7 +148,7 @@ plot data index 0 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#0072B2' pt 7 ps 1.
      keyentry with points lc rgb '#444444' pt 7 title 'dedicated layout, paper IDM, 1x4 network', \
      keyentry with points lc rgb '#444444' pt 5 title 'dedicated layout, paper IDM, 4x4 network'
 unset key
-set title 'medium demand (3000 veh/h)'
+set title 'medium demand'
 plot data index 16 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#0072B2' pt 7 ps 1.2 lw 1.5 notitle, \
      data index 17 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#D55E00' pt 7 ps 1.2 lw 1.5 notitle, \
      data index 18 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#009E73' pt 7 ps 1.2 lw 1.5 notitle, \
@@ -166,7 +166,7 @@ plot data index 16 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#0072B2' pt 7 ps 1
      data index 30 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#F0E442' pt 5 ps 1.2 lw 1.5 notitle, \
      data index 31 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#000000' pt 5 ps 1.2 lw 1.5 notitle
 unset key
-set title 'high demand (6000 veh/h)'
+set title 'high demand'
 plot data index 32 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#0072B2' pt 7 ps 1.2 lw 1.5 notitle, \
      data index 33 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#D55E00' pt 7 ps 1.2 lw 1.5 notitle, \
      data index 34 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#009E73' pt 7 ps 1.2 lw 1.5 notitle, \
@@ -184,7 +184,7 @@ plot data index 32 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#0072B2' pt 7 ps 1
      data index 46 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#F0E442' pt 5 ps 1.2 lw 1.5 notitle, \
      data index 47 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#000000' pt 5 ps 1.2 lw 1.5 notitle
 unset key
-set title 'low demand (1500 veh/h), rv_rate 0.5'
+set title 'low demand, rv_rate 0.5'
 plot data index 48 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#0072B2' pt 7 ps 1.2 lw 1.5 notitle, \
      data index 49 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#D55E00' pt 7 ps 1.2 lw 1.5 notitle, \
      data index 50 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#009E73' pt 7 ps 1.2 lw 1.5 notitle, \
@@ -202,7 +202,7 @@ plot data index 48 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#0072B2' pt 7 ps 1
      data index 62 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#F0E442' pt 5 ps 1.2 lw 1.5 notitle, \
      data index 63 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#000000' pt 5 ps 1.2 lw 1.5 notitle
 unset key
-set title 'medium demand (3000 veh/h), rv_rate 0.5'
+set title 'medium demand, rv_rate 0.5'
 plot data index 64 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#0072B2' pt 7 ps 1.2 lw 1.5 notitle, \
      data index 65 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#D55E00' pt 7 ps 1.2 lw 1.5 notitle, \
      data index 66 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#009E73' pt 7 ps 1.2 lw 1.5 notitle, \
@@ -220,7 +220,7 @@ plot data index 64 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#0072B2' pt 7 ps 1
      data index 78 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#F0E442' pt 5 ps 1.2 lw 1.5 notitle, \
      data index 79 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#000000' pt 5 ps 1.2 lw 1.5 notitle
 unset key
-set title 'high demand (6000 veh/h), rv_rate 0.5'
+set title 'high demand, rv_rate 0.5'
 plot data index 80 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#0072B2' pt 7 ps 1.2 lw 1.5 notitle, \
      data index 81 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#D55E00' pt 7 ps 1.2 lw 1.5 notitle, \
      data index 82 using 1:2:3:4:5:6 with xyerrorbars lc rgb '#009E73' pt 7 ps 1.2 lw 1.5 notitle, \
