@@ -409,7 +409,8 @@ void ZoneGuard::break_cycles(const sim::TrafficView& view) {
     std::vector<sim::VehicleId> waiting;
     for (sim::VehicleId hid : humans) {
       const int hi = view.index_of(hid);
-      if (hi < 0 || !standing(vs[hi])) break;
+      // A driver held for room beyond the box (a network's queue) waits for that, not for c.
+      if (hi < 0 || !standing(vs[hi]) || !rules::exit_room(view, hi)) break;
       // With c left out, even the most cautious driver would go (ties with anyone else that
       // only the coin breaks count against it): c is what it waits for. In a standstill, c
       // is what they all wait for, directly or through one another.

@@ -370,7 +370,8 @@ void SumoGrid::read_state() {
     auto it = travellers_.find(s.id);
     if (it == travellers_.end()) continue;
     Traveller& tr = it->second;
-    auto [k, i] = record_of(s.id);
+    const std::pair<int, int> at = record_of(s.id);
+    int k = at.first, i = at.second;  // plain ints: the progress lambda below captures i
     if (i < 0) continue;
     const Place place = locate(s.lane, s.lane_pos_m);
     if (place.node >= 0 && place.node != k) {

@@ -16,6 +16,7 @@
 #include "sacrwb/control/controller.h"
 #include "sacrwb/control/runner.h"
 #include "sacrwb/core/error.h"
+#include "sacrwb/core/rng.h"
 
 namespace sacrwb {
 namespace {
@@ -202,6 +203,23 @@ TEST_P(GridFlows, NoCollisionAndTheNetworkFlows) {
 }
 
 INSTANTIATE_TEST_SUITE_P(All, GridFlows, ::testing::Values("fcfs", "aim"));
+
+// With human drivers, aim's safety layer at every intersection: a human driver held at its line
+// for room beyond the box is waiting for that room, not for a controlled vehicle, so the layer
+// must not let the controlled one go ahead of it (it did, and the driver set off into it when
+// the room came: two collisions in this episode).
+TEST(Network, SafetyLayerKeepsHumanDriversAndAimApartOnAGrid) {
+  sim::ScenarioConfig cfg = grid(4, 4);
+  cfg.world.rv_rate = 0.5;
+  sim::Network net(cfg, derive_seed(1003, 0));
+  control::EpisodeOptions opt;
+  opt.decision_steps = 1000;
+  const control::ControlConfig ccfg;
+  const auto r = control::run_network_episode(
+      net, [&] { return control::make_rule_controller("aim", ccfg); }, ccfg.human, opt);
+  EXPECT_EQ(r.metrics.totals.collisions, 0);
+  EXPECT_GT(r.metrics.totals.crossed, 1000);
+}
 
 TEST(Network, EveryRuleControllerRunsAtEveryIntersection) {
   for (const std::string& name : control::rule_controller_names()) {

@@ -139,6 +139,12 @@ namespace rules {
 template <class Decide>
 void for_each_lane(const sim::TrafficView& view, sim::CommandSink& sink, Decide&& decide);
 
+// True when the road beyond the box has room for vehicle `index` at IDM's spacing at the speed
+// limit (its length, the jam distance and T x v_max), so it can leave the box without braking
+// for the queue ahead: in a network the next intersection's queue may reach back. Every rule
+// controller lets a lane head go only then; always true off a network.
+bool exit_room(const sim::TrafficView& view, int index);
+
 // True in the first sub-step of a decision interval: when a controller that runs every
 // sub-step but decides once per interval ('aim's requests, the learned manager) decides.
 bool decision_due(const sim::TrafficView& view);
