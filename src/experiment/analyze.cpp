@@ -264,6 +264,9 @@ RiskEvalReport analyze_risk_eval(const std::string& run_dir, const RiskEvalOptio
     throw InputError(run_dir + ": risk-eval is for algorithm = \"sac\" runs (SAC-RWB)");
   // The labels' world: a stop in the box ends the vehicle as a collision (paper IV).
   cfg.scenario.world.mode = sim::WorldMode::kTraining;
+  // Branching copies one world: a run trained on a grid is judged on one intersection, which is
+  // all its predictor ever observes.
+  cfg.scenario.network = sim::NetworkConfig{};
   if (o.steps > 0) cfg.env.episode_steps = o.steps;
   // No decision shield: the predictor is judged on the policy it was trained with.
   cfg.env.shield.mode = env::ShieldMode::kOff;

@@ -14,6 +14,7 @@
 #include "sacrwb/core/csv.h"
 #include "sacrwb/core/error.h"
 #include "sacrwb/core/rng.h"
+#include "sacrwb/experiment/analyze.h"
 #include "sacrwb/experiment/compare.h"
 #include "sacrwb/experiment/evaluate.h"
 #include "sacrwb/experiment/train.h"
@@ -171,6 +172,24 @@ TEST(NetworkTraining, ManagerTrainsOnTwoByTwoAndResumesBitIdentically) {
   e.episodes = 1;
   e.steps = 100;
   EXPECT_GT(evaluate(e).metric("crossings").mean, 20.0);
+}
+
+// SAC-RWB (with its risk predictor) trains on a grid too; risk-eval, which branches one world,
+// judges the run's predictor on one intersection.
+TEST(NetworkTraining, SacRwbTrainsOnAGridAndItsPredictorIsJudgedOnOneIntersection) {
+  TrainOptions o;
+  o.out_dir = test_runs::fresh_dir("grid_sac_rwb");
+  o.quiet = true;
+  o.overrides = {"network.rows=2",   "network.cols=2",      "train.episodes=2",
+                 "episode.steps=60", "sac.warmup_steps=40", "sac.hidden=32",
+                 "sac.batch=32",     "risk.batch=16",       "risk.train_every=10"};
+  train(o);
+  RiskEvalOptions e;
+  e.episodes = 1;
+  e.steps = 60;
+  e.progress = false;
+  const RiskEvalReport r = analyze_risk_eval(o.out_dir, e);
+  EXPECT_GT(r.situations, 0);
 }
 
 TEST(NetworkTraining, WhatWorksOnOneIntersectionOnlyIsRefusedWithTheKey) {
