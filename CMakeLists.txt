@@ -56,11 +56,34 @@ if(SACRWB_FUZZ)
   target_compile_options(sacrwb_options INTERFACE -fsanitize=fuzzer-no-link)
 endif()
 
+# The Python module (python/): Debian's pybind11 and its Python; not in sanitizer or fuzzer
+# builds (the interpreter would need the sanitizer runtime preloaded).
+find_program(SACRWB_PYTHON_EXECUTABLE python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(SACRWB_PYTHON_EXECUTABLE AND NOT DEFINED PYTHON_EXECUTABLE)
+  set(PYTHON_EXECUTABLE ${SACRWB_PYTHON_EXECUTABLE})  # the one Debian's numpy and pytest serve
+endif()
+find_package(pybind11 CONFIG QUIET)
+if(pybind11_FOUND AND SACRWB_PYTHON_EXECUTABLE AND NOT SACRWB_SANITIZE AND NOT SACRWB_FUZZ)
+  set(SACRWB_PYTHON_DEFAULT ON)
+else()
+  set(SACRWB_PYTHON_DEFAULT OFF)
+endif()
+option(SACRWB_PYTHON "Build the sacrwb Python module into build/python" ${SACRWB_PYTHON_DEFAULT})
+if(SACRWB_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)  # the libraries are linked into a shared module
+  # Executables reuse the libraries' precompiled LibTorch header, which needs the same -fPIC.
+  set(CMAKE_CXX_COMPILE_OPTIONS_PIE ${CMAKE_CXX_COMPILE_OPTIONS_PIC})
+endif()
 # LibTorch (Debian libtorch-dev); imported here so tests and benchmarks see its targets.
 find_package(Torch REQUIRED)
 add_subdirectory(src)
 if(SACRWB_BUILD_TESTS)
   enable_testing()
+endif()
+if(SACRWB_PYTHON)
+  add_subdirectory(python)
+endif()
+if(SACRWB_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 if(SACRWB_BUILD_BENCH)

@@ -13,6 +13,7 @@ packages=(
   gnuplot-nox                         # figures
   chromium                            # browser test of the replay page
   clang libclang-rt-14-dev llvm       # sanitizer build and libFuzzer (scripts/sanitize.sh)
+  pybind11-dev python3-dev python3-numpy python3-pytest   # the Python module (docs/python.md)
 )
 
 missing=()
