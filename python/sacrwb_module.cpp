@@ -17,6 +17,7 @@
 #include "sacrwb/control/runner.h"
 #include "sacrwb/core/error.h"
 #include "sacrwb/env/environment.h"
+#include "sacrwb/experiment/policy.h"
 #include "sacrwb/experiment/train_config.h"
 #include "sacrwb/sim/network.h"
 #include "sacrwb/sim/world.h"
@@ -149,6 +150,42 @@ class ParallelEnv {
   std::unique_ptr<env::Environment> env_;
 };
 
+// A shipped model's or trained run's actor on numpy observations: (obs_dim,) -> (1,),
+// (n, obs_dim) -> (n,), or a dict of observations -> a dict of actions.
+class Policy {
+ public:
+  explicit Policy(const std::string& run_dir)
+      : cfg_(load_config(run_dir + "/config.toml", {})),
+        fn_(experiment::load_policy_function(run_dir, cfg_)) {}
+
+  py::object call(const py::object& obs) const {
+    if (py::isinstance<py::dict>(obs)) {
+      py::dict out;
+      for (auto item : py::reinterpret_borrow<py::dict>(obs))
+        out[item.first] = act(py::reinterpret_borrow<py::object>(item.second));
+      return out;
+    }
+    return act(obs);
+  }
+  int obs_dim() const { return fn_.obs_dim; }
+
+ private:
+  py::array_t<float> act(const py::object& obs) const {
+    const auto x = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(obs);
+    if (!x || (x.ndim() != 1 && x.ndim() != 2) || x.shape(x.ndim() - 1) != fn_.obs_dim)
+      throw py::value_error("policy: observations must have shape (" + std::to_string(fn_.obs_dim) +
+                            ",) or (n, " + std::to_string(fn_.obs_dim) + ")");
+    const std::int64_t n = x.ndim() == 1 ? 1 : x.shape(0);
+    const std::vector<float> a = fn_.act(x.data(), n);
+    py::array_t<float> out(static_cast<py::ssize_t>(n));
+    std::copy(a.begin(), a.end(), out.mutable_data());
+    return out;
+  }
+
+  experiment::TrainConfig cfg_;
+  experiment::PolicyFunction fn_;
+};
+
 // A rule controller for an episode of `steps` decision steps, as `sacrwb simulate`: the metrics.
 py::dict simulate(const std::string& controller, const std::optional<std::string>& config,
                   const std::vector<std::string>& overrides, std::uint64_t seed,
@@ -204,6 +241,15 @@ PYBIND11_MODULE(sacrwb, m) {
         py::arg("overrides") = std::vector<std::string>{}, py::arg("seed") = 1,
         py::arg("steps") = 1000,
         "One episode of a rule controller, as `sacrwb simulate`; returns its metrics.");
+  py::class_<Policy>(m, "Policy")
+      .def("__call__", &Policy::call, py::arg("obs"),
+           "Deterministic actions in [-1, 1]: (obs_dim,) -> (1,), (n, obs_dim) -> (n,), or a "
+           "dict of observations -> a dict of actions.")
+      .def_property_readonly("obs_dim", &Policy::obs_dim);
+  m.def(
+      "load_policy", [](const std::string& run_dir) { return Policy(run_dir); }, py::arg("run_dir"),
+      "A trained run's (or shipped model's) actor, callable on numpy observations; the actions "
+      "before any shield or safety layer.");
   m.def("rule_controllers", &sacrwb::control::rule_controller_names,
         "The registered rule controllers.");
 }

@@ -87,3 +87,28 @@ def test_rule_controllers_run_from_python_like_simulate():
     assert m == sacrwb.simulate("fcfs", steps=200, seed=1)
     grid = sacrwb.simulate("aim", overrides=["network.rows=2", "network.cols=2"], steps=200)
     assert grid["crossings"] > grid["crossed"]
+
+
+def test_a_shipped_policy_drives_the_environment_from_python():
+    import os
+    root = os.path.join(os.path.dirname(__file__), "..", "..")
+    policy = sacrwb.load_policy(os.path.join(root, "models", "sac-rwb-medium"))
+    assert policy.obs_dim == 98
+    env = sacrwb.ParallelEnv(overrides=["episode.steps=60"])
+    obs, _ = env.reset(seed=2)
+    acted = 0
+    while env.steps < 60:
+        actions = policy(obs)
+        assert set(actions) == set(obs)
+        for a in actions.values():
+            assert a.shape == (1,) and -1.0 <= a[0] <= 1.0
+        if obs:  # batched equals one by one
+            batch = np.stack(list(obs.values()))
+            np.testing.assert_array_equal(policy(batch), np.concatenate(list(actions.values())))
+            acted += len(obs)
+        obs, _, _, _, _ = env.step(actions)
+    assert acted > 20
+    with pytest.raises(ValueError):
+        policy(np.zeros(5, dtype=np.float32))
+    with pytest.raises(ValueError):
+        sacrwb.load_policy(os.path.join(root, "models", "wang-medium"))

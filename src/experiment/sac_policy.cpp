@@ -206,4 +206,18 @@ std::unique_ptr<control::Controller> load_policy_controller(const std::string& r
   });
 }
 
+PolicyFunction load_policy_function(const std::string& run_dir, const TrainConfig& cfg) {
+  if (cfg.algorithm == Algorithm::kWang)
+    throw InputError(run_dir + ": a Wang run has a go/stop Q-network, not an actor");
+  if (cfg.algorithm == Algorithm::kSafeSac && cfg.manager.policy == ManagerPolicy::kFixed)
+    throw InputError(run_dir + ": manager.policy = \"fixed\" has no actor");
+  const std::string path = (std::filesystem::path(run_dir) / kCheckpointFile).string();
+  std::shared_ptr<agents::Sac> sac = read_checkpoint(
+      path, [&](torch::serialize::InputArchive& in) -> std::shared_ptr<agents::Sac> {
+        return load_actor(in, run_dir, cfg);
+      });
+  return {env::obs_dim(cfg.env.obs),
+          [sac](const float* obs, std::int64_t n) { return sac->act(obs, n, true); }};
+}
+
 }  // namespace sacrwb::experiment

@@ -3,8 +3,10 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "sacrwb/control/controller.h"
 #include "sacrwb/experiment/train_config.h"
@@ -15,6 +17,16 @@ namespace sacrwb::experiment {
 // missing, corrupt or does not match the config.
 std::unique_ptr<control::Controller> load_policy_controller(const std::string& run_dir,
                                                             const TrainConfig& cfg);
+
+// A trained SAC run's actor as a plain function (the Python module's load_policy): n x obs_dim
+// observations -> n actions in [-1, 1], the deterministic tanh(mean) a learned controller
+// applies before its shield or safety layer. Throws InputError for a run without an actor (Wang's
+// go/stop network, safe-sac's fixed ablation) and as load_policy_controller otherwise.
+struct PolicyFunction {
+  int obs_dim = 0;
+  std::function<std::vector<float>(const float* obs, std::int64_t n)> act;
+};
+PolicyFunction load_policy_function(const std::string& run_dir, const TrainConfig& cfg);
 
 // Writes an evaluation-only copy of a trained run into out_dir: config.toml, metrics.csv and
 // a checkpoint with the policy network alone (no critics, optimisers, predictor or replay),
