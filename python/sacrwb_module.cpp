@@ -7,20 +7,27 @@
 #include <pybind11/stl.h>
 
 #include <algorithm>
+#include <exception>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
+#include <thread>
+#include <unordered_map>
 #include <vector>
 
 #include "sacrwb/control/controller.h"
 #include "sacrwb/control/human.h"
 #include "sacrwb/control/runner.h"
 #include "sacrwb/core/error.h"
+#include "sacrwb/core/rng.h"
 #include "sacrwb/env/environment.h"
 #include "sacrwb/experiment/policy.h"
 #include "sacrwb/experiment/train_config.h"
 #include "sacrwb/sim/network.h"
 #include "sacrwb/sim/world.h"
+#include "sacrwb/sumo/network.h"
+#include "training_env.h"
 
 namespace py = pybind11;
 
@@ -39,26 +46,45 @@ py::dict metrics_dict(const std::vector<std::pair<std::string, double>>& items) 
   return d;
 }
 
+// The trainer's environment of a resolved config (src/experiment/training_env.h): the built-in
+// simulator, 'human' driving the vehicles the learner does not, the safety layer of safe-sac or
+// of the kinematic shield modes at every intersection, the curriculum's draws.
+std::unique_ptr<experiment::TrainingEnv> make_environment(const experiment::TrainConfig& cfg) {
+  return std::make_unique<experiment::TrainingEnv>(cfg, sim::BackendKind::kBuiltin);
+}
+
+// A Box space: gymnasium.spaces.Box when gymnasium is importable, else a dict of the same.
+py::object box_space(int dim, double low, double high) {
+  try {
+    const py::module_ spaces = py::module_::import("gymnasium.spaces");
+    return spaces.attr("Box")(low, high, py::make_tuple(dim),
+                              py::module_::import("numpy").attr("float32"));
+  } catch (const py::error_already_set&) {
+    py::dict d;
+    d["shape"] = py::make_tuple(dim);
+    d["low"] = low;
+    d["high"] = high;
+    d["dtype"] = "float32";
+    return d;
+  }
+}
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
 // One episode of the multi-agent environment: every controlled vehicle in the control zone is
 // an agent; vehicles the controller does not drive follow the 'human' model.
 class ParallelEnv {
  public:
   ParallelEnv(const std::optional<std::string>& config, const std::vector<std::string>& overrides,
               std::optional<std::uint64_t> seed)
-      : cfg_(load_config(config, overrides)), human_(cfg_.control.human), seed_(seed.value_or(1)) {
-    if (cfg_.scenario.network.nodes() > 1)
-      throw ConfigError("", "network.rows",
-                        "ParallelEnv takes one intersection (grids: the C++ environment)");
-    env_ = std::make_unique<env::Environment>(
-        cfg_.env, [this](std::uint64_t s) -> std::unique_ptr<sim::Backend> {
-          return std::make_unique<sim::World>(cfg_.scenario, s);
-        });
-    if (cfg_.scenario.world.rv_rate < 1.0) env_->set_background(&human_);
-  }
+      : cfg_(load_config(config, overrides)),
+        seed_(seed.value_or(1)),
+        training_(make_environment(cfg_)),
+        env_(&training_->env) {}
 
   py::tuple reset(std::optional<std::uint64_t> seed) {
     if (seed) seed_ = *seed;
-    env_->reset(seed_);
+    training_->reset(seed_);
+    outcomes_ = py::dict();
     py::dict infos;
     for (sim::VehicleId id : env_->agent_ids()) infos[py::int_(id)] = py::dict();
     return py::make_tuple(observations(), infos);
@@ -83,7 +109,7 @@ class ParallelEnv {
       throw py::key_error("step: actions for vehicles that are not agents now");
     // Outcomes of this step by agent (an agent ends when it crosses its stop line; its
     // outcome comes when it leaves the box or collides, often a step or more later).
-    const env::StepResult& r = env_->step(a);
+    const env::StepResult& r = training_->step(a);
     py::dict rewards, terminations, truncations, infos;
     for (const env::Transition& t : r.transitions) {
       const py::int_ key(t.id);
@@ -98,11 +124,11 @@ class ParallelEnv {
       info["acc_mps2"] = t.acc_mps2;
       infos[key] = info;
     }
-    py::dict outcomes;
-    for (const env::Outcome& o : r.outcomes) outcomes[py::int_(o.id)] = o.collision;
+    outcomes_ = py::dict();
+    for (const env::Outcome& o : r.outcomes) outcomes_[py::int_(o.id)] = o.collision;
     for (auto item : infos) {
       py::dict info = py::reinterpret_borrow<py::dict>(item.second);
-      info["outcomes"] = outcomes;  // every vehicle whose outcome arrived this step
+      info["outcomes"] = outcomes_;  // every vehicle whose outcome arrived this step
     }
     return py::make_tuple(observations(), rewards, terminations, truncations, infos);
   }
@@ -112,21 +138,11 @@ class ParallelEnv {
     return env_->done() ? std::vector<sim::VehicleId>{} : env_->agent_ids();
   }
   int obs_dim() const { return env::obs_dim(cfg_.env.obs); }
-  py::dict observation_space(py::object) const {
-    py::dict d;
-    d["shape"] = py::make_tuple(obs_dim());
-    d["dtype"] = "float32";
-    return d;
-  }
-  py::dict action_space(py::object) const {
-    py::dict d;
-    d["shape"] = py::make_tuple(1);
-    d["low"] = -1.0;
-    d["high"] = 1.0;
-    d["dtype"] = "float32";
-    return d;
-  }
+  py::object observation_space(py::object) const { return box_space(obs_dim(), -kInf, kInf); }
+  py::object action_space(py::object) const { return box_space(1, -1.0, 1.0); }
   std::int64_t steps() const { return env_->steps(); }
+  // The last step's outcomes, also when no agent is left to carry them in its infos.
+  py::dict outcomes() const { return outcomes_; }
   py::dict metrics() const { return metrics_dict(env_->metrics().items()); }
 
  private:
@@ -145,9 +161,238 @@ class ParallelEnv {
   }
 
   experiment::TrainConfig cfg_;
-  control::HumanController human_;
   std::uint64_t seed_;
-  std::unique_ptr<env::Environment> env_;
+  std::unique_ptr<experiment::TrainingEnv> training_;
+  env::Environment* env_;
+  py::dict outcomes_;
+};
+
+// n worlds stepped in C++ with the GIL released (EnvPool-style): every array is padded to
+// (n, max_agents) slots with masks. An agent keeps its slot from its first observation to the
+// step it terminates; a slot freed in a step is reused from the next one. A world whose episode
+// ends is reset in the same step (its final metrics in infos), so step() never stops.
+class VectorEnv {
+ public:
+  VectorEnv(int n, const std::optional<std::string>& config,
+            const std::vector<std::string>& overrides, std::optional<std::uint64_t> seed,
+            int max_agents, int threads)
+      : cfg_(load_config(config, overrides)),
+        n_(n),
+        slots_(max_agents),
+        dim_(env::obs_dim(cfg_.env.obs)),
+        threads_(threads),
+        seed_(seed.value_or(1)) {
+    if (n < 1) throw ConfigError("", "", "VectorEnv: n must be at least 1");
+    if (max_agents < 1) throw ConfigError("", "", "VectorEnv: max_agents must be at least 1");
+    if (threads < 1) throw ConfigError("", "", "VectorEnv: threads must be at least 1");
+    worlds_.resize(static_cast<std::size_t>(n));
+    for (World& w : worlds_) {
+      w.training = make_environment(cfg_);
+      w.env = &w.training->env;
+      w.slot_id.assign(static_cast<std::size_t>(slots_), -1);
+      w.freed.assign(static_cast<std::size_t>(slots_), 0);
+    }
+    const std::size_t cells = static_cast<std::size_t>(n_) * static_cast<std::size_t>(slots_);
+    obs_.assign(cells * static_cast<std::size_t>(dim_), 0.0f);
+    mask_.assign(cells, 0);
+    ids_.assign(cells, -1);
+    rewards_.assign(cells, 0.0);
+    terminated_.assign(cells, 0);
+    truncated_.assign(cells, 0);
+    collisions_.assign(static_cast<std::size_t>(n_), 0);
+    episode_done_.assign(static_cast<std::size_t>(n_), 0);
+  }
+
+  // World i's episode e runs on seed + i + n e (episode 0: ParallelEnv(seed=seed + i)).
+  py::tuple reset(std::optional<std::uint64_t> seed) {
+    if (seed) seed_ = *seed;
+    std::fill(obs_.begin(), obs_.end(), 0.0f);
+    for (int i = 0; i < n_; ++i) {
+      World& w = worlds_[static_cast<std::size_t>(i)];
+      w.episode = 0;
+      std::fill(w.slot_id.begin(), w.slot_id.end(), -1);
+      w.slot_of.clear();
+      w.training->reset(world_seed(i, 0));
+      place(i);
+    }
+    return py::make_tuple(obs_array(), infos(false));
+  }
+
+  py::tuple step(const py::array& actions) {
+    const auto a = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(actions);
+    const bool shaped = a && ((a.ndim() == 2) || (a.ndim() == 3 && a.shape(2) == 1)) &&
+                        a.shape(0) == n_ && a.shape(1) == slots_;
+    if (!shaped)
+      throw py::value_error("VectorEnv.step: actions must have shape (" + std::to_string(n_) +
+                            ", " + std::to_string(slots_) + ") or (" + std::to_string(n_) + ", " +
+                            std::to_string(slots_) + ", 1)");
+    actions_.assign(a.data(), a.data() + static_cast<std::ptrdiff_t>(n_) * slots_);
+    {
+      py::gil_scoped_release release;
+      run_worlds([this](int i) { step_world(i); });
+    }
+    return py::make_tuple(obs_array(), array(rewards_, {n_, slots_}),
+                          array(terminated_, {n_, slots_}), array(truncated_, {n_, slots_}),
+                          infos(true));
+  }
+
+  int num_envs() const { return n_; }
+  int max_agents() const { return slots_; }
+  py::object single_observation_space() const { return box_space(dim_, -kInf, kInf); }
+  py::object single_action_space() const { return box_space(1, -1.0, 1.0); }
+  py::list metrics() const {
+    py::list out;
+    for (const World& w : worlds_) out.append(metrics_dict(w.env->metrics().items()));
+    return out;
+  }
+
+ private:
+  struct World {
+    std::unique_ptr<experiment::TrainingEnv> training;
+    env::Environment* env = nullptr;
+    std::vector<std::int64_t> slot_id;  // agent id per slot, -1 free
+    std::vector<char> freed;            // freed this step: not reused before the next
+    std::unordered_map<sim::VehicleId, int> slot_of;
+    std::vector<float> acts;
+    std::int64_t episode = 0;
+    std::optional<sim::Metrics> final_metrics;
+    std::string error;
+  };
+
+  std::uint64_t world_seed(int i, std::int64_t episode) const {
+    return seed_ + static_cast<std::uint64_t>(i) +
+           static_cast<std::uint64_t>(n_) * static_cast<std::uint64_t>(episode);
+  }
+  std::size_t cell(int i, int slot) const {
+    return static_cast<std::size_t>(i) * static_cast<std::size_t>(slots_) +
+           static_cast<std::size_t>(slot);
+  }
+
+  // Runs f(i) for every world, on `threads_` threads; rethrows the first failure.
+  template <class F>
+  void run_worlds(F f) {
+    const int t = std::min(threads_, n_);
+    std::vector<std::exception_ptr> errors(static_cast<std::size_t>(t));
+    auto chunk = [&](int k) {
+      try {
+        for (int i = k; i < n_; i += t) f(i);
+      } catch (...) {
+        errors[static_cast<std::size_t>(k)] = std::current_exception();
+      }
+    };
+    if (t == 1) {
+      chunk(0);
+    } else {
+      std::vector<std::thread> pool;
+      for (int k = 1; k < t; ++k) pool.emplace_back(chunk, k);
+      chunk(0);
+      for (std::thread& th : pool) th.join();
+    }
+    for (const std::exception_ptr& e : errors)
+      if (e) std::rethrow_exception(e);
+  }
+
+  void step_world(int i) {
+    World& w = worlds_[static_cast<std::size_t>(i)];
+    const std::vector<sim::VehicleId>& agents = w.env->agent_ids();
+    w.acts.clear();
+    for (sim::VehicleId id : agents) w.acts.push_back(actions_[cell(i, w.slot_of.at(id))]);
+    const env::StepResult& r = w.training->step(w.acts);
+    for (int s = 0; s < slots_; ++s) {
+      rewards_[cell(i, s)] = 0.0;
+      terminated_[cell(i, s)] = truncated_[cell(i, s)] = 0;
+    }
+    for (const env::Transition& t : r.transitions) {
+      const int s = w.slot_of.at(t.id);
+      rewards_[cell(i, s)] = t.parts.total(cfg_.env.reward);
+      terminated_[cell(i, s)] = t.terminated;
+      truncated_[cell(i, s)] = !t.terminated && r.truncated;
+      if (t.terminated || r.truncated) {  // padding reads zero
+        const auto row = obs_.begin() + static_cast<std::ptrdiff_t>(cell(i, s) * dim_);
+        std::fill(row, row + dim_, 0.0f);
+        w.slot_id[static_cast<std::size_t>(s)] = -1;
+        w.freed[static_cast<std::size_t>(s)] = 1;
+        w.slot_of.erase(t.id);
+      }
+    }
+    int collisions = 0;
+    for (const env::Outcome& o : r.outcomes) collisions += o.collision;
+    collisions_[static_cast<std::size_t>(i)] = collisions;
+    episode_done_[static_cast<std::size_t>(i)] = r.truncated;
+    w.final_metrics.reset();
+    if (r.truncated) {
+      w.final_metrics = w.env->metrics();
+      w.training->reset(world_seed(i, ++w.episode));
+    }
+    place(i);
+  }
+
+  // Gives every new agent of world i a free slot and writes the observations and masks.
+  void place(int i) {
+    World& w = worlds_[static_cast<std::size_t>(i)];
+    const std::vector<sim::VehicleId>& agents = w.env->agent_ids();
+    int next = 0;
+    for (sim::VehicleId id : agents) {
+      if (w.slot_of.count(id)) continue;
+      while (next < slots_ && (w.slot_id[static_cast<std::size_t>(next)] >= 0 ||
+                               w.freed[static_cast<std::size_t>(next)]))
+        ++next;
+      if (next == slots_)
+        throw Error("VectorEnv: world " + std::to_string(i) + " has more than max_agents = " +
+                    std::to_string(slots_) + " agents; pass a larger max_agents");
+      w.slot_id[static_cast<std::size_t>(next)] = id;
+      w.slot_of[id] = next;
+    }
+    std::fill(w.freed.begin(), w.freed.end(), 0);
+    for (int s = 0; s < slots_; ++s) {
+      mask_[cell(i, s)] = w.slot_id[static_cast<std::size_t>(s)] >= 0;
+      ids_[cell(i, s)] = w.slot_id[static_cast<std::size_t>(s)];
+    }
+    const std::vector<float>& o = w.env->observations();
+    for (std::size_t k = 0; k < agents.size(); ++k)
+      std::copy(o.begin() + static_cast<std::ptrdiff_t>(k * dim_),
+                o.begin() + static_cast<std::ptrdiff_t>((k + 1) * dim_),
+                obs_.begin() + static_cast<std::ptrdiff_t>(cell(i, w.slot_of.at(agents[k])) *
+                                                           static_cast<std::size_t>(dim_)));
+  }
+
+  template <class T>
+  static py::array array(const std::vector<T>& v, std::vector<py::ssize_t> shape) {
+    py::array_t<T> a(shape);
+    std::copy(v.begin(), v.end(), a.mutable_data());
+    return std::move(a);
+  }
+  static py::array array(const std::vector<char>& v, std::vector<py::ssize_t> shape) {
+    py::array_t<bool> a(shape);
+    std::transform(v.begin(), v.end(), a.mutable_data(), [](char c) { return c != 0; });
+    return std::move(a);
+  }
+  py::array obs_array() const { return array(obs_, {n_, slots_, dim_}); }
+
+  py::dict infos(bool stepped) const {
+    py::dict d;
+    d["mask"] = array(mask_, {n_, slots_});
+    d["agent_ids"] = array(ids_, {n_, slots_});
+    if (!stepped) return d;
+    d["collisions"] = array(collisions_, {n_});
+    d["episode_done"] = array(episode_done_, {n_});
+    py::list finals;
+    for (const World& w : worlds_)
+      finals.append(w.final_metrics ? py::object(metrics_dict(w.final_metrics->items()))
+                                    : py::object(py::none()));
+    d["final_metrics"] = finals;
+    return d;
+  }
+
+  experiment::TrainConfig cfg_;
+  int n_, slots_, dim_, threads_;
+  std::uint64_t seed_;
+  std::vector<World> worlds_;
+  std::vector<float> actions_, obs_;
+  std::vector<char> mask_, terminated_, truncated_, episode_done_;
+  std::vector<std::int64_t> ids_;
+  std::vector<double> rewards_;
+  std::vector<std::int32_t> collisions_;
 };
 
 // A shipped model's or trained run's actor on numpy observations: (obs_dim,) -> (1,),
@@ -235,7 +480,44 @@ PYBIND11_MODULE(sacrwb, m) {
       .def("observation_space", &ParallelEnv::observation_space, py::arg("agent") = py::none())
       .def("action_space", &ParallelEnv::action_space, py::arg("agent") = py::none())
       .def_property_readonly("steps", &ParallelEnv::steps)
+      .def_property_readonly("outcomes", &ParallelEnv::outcomes,
+                             "The last step's outcomes {vehicle id: collided}: vehicles that "
+                             "were agents, when they leave the box (False) or collide (True).")
       .def("metrics", &ParallelEnv::metrics, "The episode's metrics so far (as `simulate`).");
+
+  py::class_<VectorEnv>(m, "VectorEnv")
+      .def(py::init<int, const std::optional<std::string>&, const std::vector<std::string>&,
+                    std::optional<std::uint64_t>, int, int>(),
+           py::arg("n"), py::arg("config") = py::none(),
+           py::arg("overrides") = std::vector<std::string>{}, py::arg("seed") = py::none(),
+           py::arg("max_agents") = 64, py::arg("threads") = 1,
+           "n worlds of the scenario ParallelEnv(config, overrides) builds, stepped in C++ with "
+           "the GIL released on `threads` threads; arrays padded to max_agents slots.")
+      .def("reset", &VectorEnv::reset, py::arg("seed") = py::none(),
+           "Starts every world (world i on seed + i); returns (obs (n, max_agents, obs_dim), "
+           "infos with 'mask' and 'agent_ids' (n, max_agents)).")
+      .def("step", &VectorEnv::step, py::arg("actions"),
+           "actions (n, max_agents) in [-1, 1], read where infos['mask'] is set; returns (obs, "
+           "rewards, terminations, truncations, infos), the last three (n, max_agents) for the "
+           "slots that acted; a world whose episode ended is reset in the same step.")
+      .def_property_readonly("num_envs", &VectorEnv::num_envs)
+      .def_property_readonly("max_agents", &VectorEnv::max_agents)
+      .def_property_readonly("single_observation_space", &VectorEnv::single_observation_space)
+      .def_property_readonly("single_action_space", &VectorEnv::single_action_space)
+      .def("metrics", &VectorEnv::metrics, "Each world's metrics of its current episode.");
+
+  m.def(
+      "write_sumo_scenario",
+      [](const std::string& dir, const std::optional<std::string>& config,
+         const std::vector<std::string>& overrides, std::uint64_t seed, double horizon_s) {
+        const sacrwb::experiment::TrainConfig cfg = load_config(config, overrides);
+        return sacrwb::sumo::write_scenario_files(cfg.scenario, seed, horizon_s, dir);
+      },
+      py::arg("dir"), py::arg("config") = py::none(),
+      py::arg("overrides") = std::vector<std::string>{}, py::arg("seed") = 1,
+      py::arg("horizon_s") = 1000.0,
+      "Writes net.net.xml, routes.rou.xml and vehicles.rou.xml (the seed's arrivals) into dir "
+      "for a SUMO run of one's own; returns the number of vehicles.");
 
   m.def("simulate", &simulate, py::arg("controller"), py::arg("config") = py::none(),
         py::arg("overrides") = std::vector<std::string>{}, py::arg("seed") = 1,
@@ -250,6 +532,9 @@ PYBIND11_MODULE(sacrwb, m) {
       "load_policy", [](const std::string& run_dir) { return Policy(run_dir); }, py::arg("run_dir"),
       "A trained run's (or shipped model's) actor, callable on numpy observations; the actions "
       "before any shield or safety layer.");
+  m.def("derive_seed", &sacrwb::derive_seed, py::arg("seed"), py::arg("stream"),
+        "The seed of stream `stream` of `seed`: `sacrwb eval` runs episode e of seed s on "
+        "derive_seed(s, e).");
   m.def("rule_controllers", &sacrwb::control::rule_controller_names,
         "The registered rule controllers.");
 }

@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # Installs every Debian package sacrwb needs (docs/architecture.md). Idempotent and
 # non-interactive: packages already present are skipped, so a second run is quick.
+#   bash scripts/setup.sh          what the build, the tests and the main job need
+#   bash scripts/setup.sh python   that, plus torch for Python and SUMO's TraCI client for the
+#                                  Python examples and bench/python_steps.py (docs/python.md)
 set -euo pipefail
 
 packages=(
@@ -15,6 +18,11 @@ packages=(
   clang libclang-rt-14-dev llvm       # sanitizer build and libFuzzer (scripts/sanitize.sh)
   pybind11-dev python3-dev python3-numpy python3-pytest   # the Python module (docs/python.md)
 )
+case "${1:-}" in
+  "") ;;
+  python) packages+=(python3-torch sumo-tools) ;;
+  *) echo "setup: unknown argument '$1' (allowed: python)" >&2; exit 2 ;;
+esac
 
 missing=()
 for p in "${packages[@]}"; do

@@ -137,7 +137,7 @@ add_library(sacrwb_experiment
 )
 add_library(sacrwb::experiment ALIAS sacrwb_experiment)
 target_link_libraries(sacrwb_experiment PUBLIC sacrwb::agents sacrwb::env sacrwb::control sacrwb::sumo
-                      sacrwb::report)
+                      sacrwb::report PRIVATE nlohmann_json::nlohmann_json)
 target_precompile_headers(sacrwb_experiment REUSE_FROM sacrwb_nn)
 
 add_library(sacrwb_cli_lib

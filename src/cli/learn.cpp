@@ -156,16 +156,26 @@ Runner add_eval(CLI::App& app) {
 
 Runner add_export(CLI::App& app) {
   struct Args {
-    std::string run, out;
+    std::string run, out, format = "checkpoint";
   };
   auto a = std::make_shared<Args>();
   CLI::App* sub = app.add_subcommand(
       "export", "Copy a trained run's policy alone (no critics, optimisers or replay) to ship it");
   sub->add_option("--run", a->run, "Run directory")->required();
   sub->add_option("--out", a->out, "Directory of the exported model")->required();
+  sub->add_option("--format", a->format,
+                  "checkpoint (for eval, compare, replay) | safetensors (the actor for Python: "
+                  "docs/python.md)")
+      ->capture_default_str();
   return [a] {
-    const auto bytes = experiment::export_policy(a->run, a->out);
-    std::cout << "exported the policy of " << a->run << " to " << a->out << " (checkpoint "
+    if (a->format != "checkpoint" && a->format != "safetensors")
+      throw ConfigError(
+          "", "", "--format: '" + a->format + "' is not allowed; allowed: checkpoint, safetensors");
+    const bool tensors = a->format == "safetensors";
+    const auto bytes = tensors ? experiment::export_safetensors(a->run, a->out)
+                               : experiment::export_policy(a->run, a->out);
+    std::cout << "exported the policy of " << a->run << " to " << a->out << " ("
+              << (tensors ? "policy.safetensors " : "checkpoint ")
               << format_number(static_cast<double>(bytes) / 1024.0) << " KiB)\n";
     return kExitOk;
   };

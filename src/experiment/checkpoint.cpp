@@ -1,8 +1,11 @@
-// Run checkpoints: atomic archive I/O, the trained networks of a checkpoint, and export.
+// Run checkpoints: atomic archive I/O, the trained networks of a checkpoint, and export (as a
+// checkpoint, or the actor as safetensors).
 #include "checkpoint.h"
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "sacrwb/agents/archive_io.h"
@@ -10,8 +13,10 @@
 #include "sacrwb/agents/sac.h"
 #include "sacrwb/core/checkpoint_file.h"
 #include "sacrwb/core/error.h"
+#include "sacrwb/core/files.h"
 #include "sacrwb/env/observation.h"
 #include "sacrwb/experiment/policy.h"
+#include "sacrwb/nn/sac_nets.h"
 
 namespace sacrwb::experiment {
 
@@ -118,6 +123,74 @@ std::uintmax_t export_policy(const std::string& run_dir, const std::string& out_
     if (fs::exists(src / f)) fs::copy_file(src / f, dst / f, fs::copy_options::overwrite_existing);
   save_archive_atomically(out, (dst / kCheckpointFile).string());
   return fs::file_size(dst / kCheckpointFile);
+}
+
+// safetensors (docs/python.md): an 8-byte little-endian header length, a JSON header naming
+// each tensor's dtype, shape and byte range, then the raw little-endian data. The architecture
+// and the run's config go into the header's string-valued __metadata__.
+std::uintmax_t export_safetensors(const std::string& run_dir, const std::string& out_dir) {
+  namespace fs = std::filesystem;
+  static_assert(sizeof(float) == 4, "safetensors F32");
+  const fs::path src(run_dir), dst(out_dir);
+  if (!fs::exists(src / kConfigFile))
+    throw ConfigError("", "", "--run: " + run_dir + " is not a run directory (no config.toml)");
+  const TrainConfig cfg = load_train_config((src / kConfigFile).string(), {});
+  if (cfg.algorithm == Algorithm::kWang)
+    throw InputError(run_dir + ": --format safetensors exports a SAC actor; a Wang run has a " +
+                     "go/stop Q-network (use --format checkpoint)");
+  if (cfg.algorithm == Algorithm::kSafeSac && cfg.manager.policy == ManagerPolicy::kFixed)
+    throw InputError(run_dir + ": manager.policy = \"fixed\" has no actor to export");
+  std::unique_ptr<agents::Sac> sac;
+  read_checkpoint((src / kCheckpointFile).string(),
+                  [&](torch::serialize::InputArchive& in) { sac = load_actor(in, run_dir, cfg); });
+  const nn::SquashedGaussianActor& actor = sac->actor();
+
+  nlohmann::ordered_json header;
+  std::string data;
+  std::vector<std::string> layers;
+  for (const auto& item : actor->named_parameters()) {
+    const torch::Tensor t = item.value().detach().to(torch::kFloat32).contiguous();
+    const std::string name = "actor." + item.key();
+    const std::size_t begin = data.size(), bytes = static_cast<std::size_t>(t.numel()) * 4;
+    data.append(static_cast<const char*>(t.data_ptr()), bytes);
+    header[name] = {
+        {"dtype", "F32"}, {"shape", t.sizes().vec()}, {"data_offsets", {begin, begin + bytes}}};
+    if (name.size() > 7 && name.compare(name.size() - 7, 7, ".weight") == 0)
+      layers.push_back(name.substr(0, name.size() - 7));
+  }
+  const nlohmann::ordered_json arch = {
+      {"kind", "squashed_gaussian_mlp"},
+      {"obs_dim", sac->obs_dim()},
+      {"hidden", cfg.sac.hidden},
+      {"activation", "relu"},
+      {"layers", layers},  // Linear layers in order, ReLU between them
+      {"output",
+       "mean = y[:, 0], log_std = clip(y[:, 1], log_std_min, log_std_max); "
+       "deterministic action = tanh(mean), scaled by acc_max_mps2"},
+      {"log_std_min", cfg.sac.log_std_min},
+      {"log_std_max", cfg.sac.log_std_max},
+      {"acc_max_mps2", cfg.env.reward.acc_max_mps2}};
+  std::ifstream config_in(src / kConfigFile);
+  std::ostringstream config_text;
+  config_text << config_in.rdbuf();
+  header["__metadata__"] = {{"format", "sacrwb-policy"},
+                            {"algorithm", to_string(cfg.algorithm)},
+                            {"architecture", arch.dump()},
+                            {"config", config_text.str()}};
+  std::string json = header.dump();
+  json.append((8 - json.size() % 8) % 8, ' ');  // the data starts 8-byte aligned
+  std::string file(8, '\0');
+  std::uint64_t n = json.size();
+  for (int k = 0; k < 8; ++k, n >>= 8)
+    file[static_cast<std::size_t>(k)] = static_cast<char>(n & 0xff);
+  file += json;
+  file += data;
+  fs::create_directories(dst);
+  for (const char* f : {kConfigFile, kMetricsFile})
+    if (fs::exists(src / f)) fs::copy_file(src / f, dst / f, fs::copy_options::overwrite_existing);
+  const fs::path out = dst / kSafetensorsFile;
+  write_file_atomically(out.string(), file);
+  return fs::file_size(out);
 }
 
 }  // namespace sacrwb::experiment

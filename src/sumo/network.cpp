@@ -13,6 +13,8 @@
 #include <sstream>
 
 #include "sacrwb/core/error.h"
+#include "sacrwb/core/rng.h"
+#include "sacrwb/sim/demand.h"
 #include "sacrwb/sim/network.h"
 
 namespace sacrwb::sumo {
@@ -324,6 +326,34 @@ std::string write_routes(const sim::ScenarioConfig& scenario, const sim::Layout&
   const fs::path path = fs::path(dir) / "routes.rou.xml";
   std::ofstream(path) << r.str();
   return path.string();
+}
+
+int write_scenario_files(const sim::ScenarioConfig& scenario, std::uint64_t seed, double horizon_s,
+                         const std::string& dir) {
+  scenario.validate();
+  if (!(horizon_s > 0)) throw ConfigError("", "", "horizon: must be positive");
+  fs::create_directories(dir);
+  const sim::Layout layout(scenario.layout);
+  build_network(layout, scenario.world.v_max_mps, "priority", dir);
+  write_routes(scenario, layout, dir);
+  // The same arrival streams as sim::World with this seed.
+  const sim::DemandProfile profile = sim::DemandProfile::from_config(scenario.demand);
+  sim::DemandGenerator demand(&profile, derive_seed(seed, 0));
+  std::vector<sim::DemandGenerator::Arrival> arrivals;
+  demand.generate(horizon_s, arrivals);
+  std::ostringstream v;
+  v.precision(10);
+  v << "<routes>\n";
+  int n = 0;
+  for (const auto& a : arrivals) {
+    const int lane = sumo_lane(layout, layout.link(layout.route(a.movement).approach_link).lane);
+    v << "  <vehicle id=\"" << n++ << "\" type=\"" << kVehicleType << "\" route=\""
+      << route_id(a.movement) << "\" depart=\"" << a.time_s << "\" departLane=\"" << lane
+      << "\" departPos=\"base\" departSpeed=\"max\"/>\n";
+  }
+  v << "</routes>\n";
+  std::ofstream(fs::path(dir) / "vehicles.rou.xml") << v.str();
+  return n;
 }
 
 }  // namespace sacrwb::sumo

@@ -32,6 +32,11 @@ PolicyFunction load_policy_function(const std::string& run_dir, const TrainConfi
 // a checkpoint with the policy network alone (no critics, optimisers, predictor or replay),
 // which `eval`, `compare` and `replay` read like the full one. Returns the checkpoint's size.
 std::uintmax_t export_policy(const std::string& run_dir, const std::string& out_dir);
+// The same for a Python stack: out_dir/policy.safetensors holds the SAC actor's weights by name
+// (F32), the architecture and the run's config in its metadata (docs/python.md; the numpy
+// reader and forward pass: python/sacrwb_numpy.py), next to config.toml and metrics.csv.
+// Throws InputError for a run without an actor. Returns the file's size.
+std::uintmax_t export_safetensors(const std::string& run_dir, const std::string& out_dir);
 
 // Warns on stderr when LibTorch computes on the reference BLAS (about 4x slower than
 // OpenBLAS, docs/architecture.md). Returns the BLAS library found, or "".

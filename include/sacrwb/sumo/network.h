@@ -6,6 +6,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -85,6 +86,14 @@ inline constexpr const char* kVehicleType = "sacrwb_idm";
 std::string route_id(sim::MovementId m);
 // Movement of a route id, -1 when it is not one of ours.
 sim::MovementId movement_of_route(const std::string& route);
+
+// The scenario as files for a SUMO run of one's own (a TraCI loop, bench/python_steps.py):
+// DIR/net.net.xml (build_network, priority junction), DIR/routes.rou.xml (write_routes) and
+// DIR/vehicles.rou.xml with one vehicle per arrival of `seed` in [0, horizon_s] (the arrival
+// streams sim::World and the SUMO backend draw), departing on its movement's lane at the
+// lane start as fast as it can safely be inserted. Returns the number of vehicles.
+int write_scenario_files(const sim::ScenarioConfig& scenario, std::uint64_t seed, double horizon_s,
+                         const std::string& dir);
 
 // The internal lanes a movement crosses the box on, in order (netconvert splits left turns at
 // internal junctions), with their offsets from the stop line along SUMO's path.
