@@ -69,7 +69,7 @@ def bench_parallel(overrides, episode_steps, seconds):
 
 
 def bench_vector(overrides, n, threads, seconds):
-    vec = sacrwb.VectorEnv(n, config=None, overrides=overrides, seed=1, max_agents=64,
+    vec = sacrwb.VectorEnv(n, config=None, overrides=overrides, seed=1,
                            threads=threads)
     _, info = vec.reset()
     actions = np.full((n, vec.max_agents), ACTION, dtype=np.float32)  # allocated once
@@ -185,6 +185,11 @@ def main():
     p.add_argument("--skip-traci", action="store_true", help="leave out the SUMO rows")
     args = p.parse_args()
     overrides = overrides_for(args.demand, args.steps)
+    if not args.skip_traci:
+        import importlib.util
+        if importlib.util.find_spec("traci") is None:  # SUMO's client, Debian's sumo-tools
+            p.error("SUMO's traci module is missing: bash scripts/setup.sh python installs it "
+                    "(or pass --skip-traci)")
 
     rows = {}
     rows["ParallelEnv"] = bench_parallel(overrides, args.steps, args.seconds)

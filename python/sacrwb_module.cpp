@@ -7,9 +7,12 @@
 #include <pybind11/stl.h>
 
 #include <algorithm>
+#include <condition_variable>
 #include <exception>
+#include <functional>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <thread>
@@ -141,6 +144,7 @@ class ParallelEnv {
   py::object observation_space(py::object) const { return box_space(obs_dim(), -kInf, kInf); }
   py::object action_space(py::object) const { return box_space(1, -1.0, 1.0); }
   std::int64_t steps() const { return env_->steps(); }
+  bool done() const { return env_->done(); }
   // The last step's outcomes, also when no agent is left to carry them in its infos.
   py::dict outcomes() const { return outcomes_; }
   py::dict metrics() const { return metrics_dict(env_->metrics().items()); }
@@ -167,6 +171,65 @@ class ParallelEnv {
   py::dict outcomes_;
 };
 
+// Worker threads that live as long as their VectorEnv: run(t, job) calls job(0) on the caller
+// and job(1) .. job(t - 1) on the workers, and returns when all are done (a thread started per
+// step would cost about as much as stepping a few worlds).
+class WorkerPool {
+ public:
+  ~WorkerPool() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    wake_.notify_all();
+    for (std::thread& w : workers_) w.join();
+  }
+
+  void run(int t, const std::function<void(int)>& job) {
+    while (static_cast<int>(workers_.size()) < t - 1) {
+      const int k = static_cast<int>(workers_.size()) + 1;
+      workers_.emplace_back([this, k] { work(k); });
+    }
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      job_ = &job;
+      active_ = t;
+      pending_ = t - 1;
+      ++generation_;
+    }
+    wake_.notify_all();
+    job(0);
+    std::unique_lock<std::mutex> lock(mutex_);
+    done_.wait(lock, [this] { return pending_ == 0; });
+    job_ = nullptr;
+  }
+
+ private:
+  void work(int k) {
+    std::uint64_t seen = 0;
+    std::unique_lock<std::mutex> lock(mutex_);
+    for (;;) {
+      wake_.wait(lock, [&] { return stop_ || generation_ != seen; });
+      if (stop_) return;
+      seen = generation_;
+      if (k >= active_) continue;  // this call needs fewer threads
+      const std::function<void(int)>* job = job_;
+      lock.unlock();
+      (*job)(k);
+      lock.lock();
+      if (--pending_ == 0) done_.notify_one();
+    }
+  }
+
+  std::vector<std::thread> workers_;
+  std::mutex mutex_;
+  std::condition_variable wake_, done_;
+  const std::function<void(int)>* job_ = nullptr;
+  std::uint64_t generation_ = 0;
+  int active_ = 0, pending_ = 0;
+  bool stop_ = false;
+};
+
 // n worlds stepped in C++ with the GIL released (EnvPool-style): every array is padded to
 // (n, max_agents) slots with masks. An agent keeps its slot from its first observation to the
 // step it terminates; a slot freed in a step is reused from the next one. A world whose episode
@@ -175,15 +238,16 @@ class VectorEnv {
  public:
   VectorEnv(int n, const std::optional<std::string>& config,
             const std::vector<std::string>& overrides, std::optional<std::uint64_t> seed,
-            int max_agents, int threads)
+            std::optional<int> max_agents, int threads)
       : cfg_(load_config(config, overrides)),
         n_(n),
-        slots_(max_agents),
+        slots_(max_agents.value_or(kSlotsPerIntersection *
+                                   static_cast<int>(cfg_.scenario.network.nodes()))),
         dim_(env::obs_dim(cfg_.env.obs)),
         threads_(threads),
         seed_(seed.value_or(1)) {
     if (n < 1) throw ConfigError("", "", "VectorEnv: n must be at least 1");
-    if (max_agents < 1) throw ConfigError("", "", "VectorEnv: max_agents must be at least 1");
+    if (slots_ < 1) throw ConfigError("", "", "VectorEnv: max_agents must be at least 1");
     if (threads < 1) throw ConfigError("", "", "VectorEnv: threads must be at least 1");
     worlds_.resize(static_cast<std::size_t>(n));
     for (World& w : worlds_) {
@@ -192,30 +256,24 @@ class VectorEnv {
       w.slot_id.assign(static_cast<std::size_t>(slots_), -1);
       w.freed.assign(static_cast<std::size_t>(slots_), 0);
     }
-    const std::size_t cells = static_cast<std::size_t>(n_) * static_cast<std::size_t>(slots_);
-    obs_.assign(cells * static_cast<std::size_t>(dim_), 0.0f);
-    mask_.assign(cells, 0);
-    ids_.assign(cells, -1);
-    rewards_.assign(cells, 0.0);
-    terminated_.assign(cells, 0);
-    truncated_.assign(cells, 0);
-    collisions_.assign(static_cast<std::size_t>(n_), 0);
-    episode_done_.assign(static_cast<std::size_t>(n_), 0);
   }
 
   // World i's episode e runs on seed + i + n e (episode 0: ParallelEnv(seed=seed + i)).
   py::tuple reset(std::optional<std::uint64_t> seed) {
     if (seed) seed_ = *seed;
-    std::fill(obs_.begin(), obs_.end(), 0.0f);
-    for (int i = 0; i < n_; ++i) {
-      World& w = worlds_[static_cast<std::size_t>(i)];
-      w.episode = 0;
-      std::fill(w.slot_id.begin(), w.slot_id.end(), -1);
-      w.slot_of.clear();
-      w.training->reset(world_seed(i, 0));
-      place(i);
+    Out out(n_, slots_, dim_, false);
+    {
+      py::gil_scoped_release release;
+      run_worlds([&](int i) {
+        World& w = worlds_[static_cast<std::size_t>(i)];
+        w.episode = 0;
+        std::fill(w.slot_id.begin(), w.slot_id.end(), -1);
+        w.slot_of.clear();
+        w.training->reset(world_seed(i, 0));
+        place(i, out);
+      });
     }
-    return py::make_tuple(obs_array(), infos(false));
+    return py::make_tuple(out.obs, infos(out, false));
   }
 
   py::tuple step(const py::array& actions) {
@@ -226,14 +284,13 @@ class VectorEnv {
       throw py::value_error("VectorEnv.step: actions must have shape (" + std::to_string(n_) +
                             ", " + std::to_string(slots_) + ") or (" + std::to_string(n_) + ", " +
                             std::to_string(slots_) + ", 1)");
-    actions_.assign(a.data(), a.data() + static_cast<std::ptrdiff_t>(n_) * slots_);
+    Out out(n_, slots_, dim_, true);
+    const float* acts = a.data();
     {
       py::gil_scoped_release release;
-      run_worlds([this](int i) { step_world(i); });
+      run_worlds([&](int i) { step_world(i, acts, out); });
     }
-    return py::make_tuple(obs_array(), array(rewards_, {n_, slots_}),
-                          array(terminated_, {n_, slots_}), array(truncated_, {n_, slots_}),
-                          infos(true));
+    return py::make_tuple(out.obs, out.rewards, out.terminated, out.truncated, infos(out, true));
   }
 
   int num_envs() const { return n_; }
@@ -256,7 +313,42 @@ class VectorEnv {
     std::vector<float> acts;
     std::int64_t episode = 0;
     std::optional<sim::Metrics> final_metrics;
-    std::string error;
+  };
+
+  // The arrays a call returns, allocated with the GIL held; the worlds write their own rows
+  // into them through the raw pointers without it, each thread a block of worlds.
+  struct Out {
+    Out(int n, int slots, int dim, bool stepped)
+        : obs({n, slots, dim}), mask({n, slots}), ids({n, slots}) {
+      p.obs = obs.mutable_data();
+      p.mask = mask.mutable_data();
+      p.ids = ids.mutable_data();
+      if (!stepped) return;
+      rewards = py::array_t<double>({n, slots});
+      terminated = py::array_t<bool>({n, slots});
+      truncated = py::array_t<bool>({n, slots});
+      collisions = py::array_t<std::int32_t>(n);
+      done = py::array_t<bool>(n);
+      p.rewards = rewards.mutable_data();
+      p.terminated = terminated.mutable_data();
+      p.truncated = truncated.mutable_data();
+      p.collisions = collisions.mutable_data();
+      p.done = done.mutable_data();
+    }
+    py::array_t<float> obs;
+    py::array_t<bool> mask;
+    py::array_t<std::int64_t> ids;
+    py::array_t<double> rewards;
+    py::array_t<bool> terminated, truncated;
+    py::array_t<std::int32_t> collisions;
+    py::array_t<bool> done;
+    struct {
+      float* obs = nullptr;
+      bool *mask = nullptr, *terminated = nullptr, *truncated = nullptr, *done = nullptr;
+      std::int64_t* ids = nullptr;
+      double* rewards = nullptr;
+      std::int32_t* collisions = nullptr;
+    } p;
   };
 
   std::uint64_t world_seed(int i, std::int64_t episode) const {
@@ -268,48 +360,45 @@ class VectorEnv {
            static_cast<std::size_t>(slot);
   }
 
-  // Runs f(i) for every world, on `threads_` threads; rethrows the first failure.
-  template <class F>
-  void run_worlds(F f) {
+  // Runs f(i) for every world, contiguous blocks of worlds on `threads_` threads (they write
+  // apart in the output arrays); rethrows the first failure.
+  void run_worlds(const std::function<void(int)>& f) {
     const int t = std::min(threads_, n_);
     std::vector<std::exception_ptr> errors(static_cast<std::size_t>(t));
-    auto chunk = [&](int k) {
+    auto block = [&](int k) {
       try {
-        for (int i = k; i < n_; i += t) f(i);
+        for (int i = k * n_ / t; i < (k + 1) * n_ / t; ++i) f(i);
       } catch (...) {
         errors[static_cast<std::size_t>(k)] = std::current_exception();
       }
     };
     if (t == 1) {
-      chunk(0);
+      block(0);
     } else {
-      std::vector<std::thread> pool;
-      for (int k = 1; k < t; ++k) pool.emplace_back(chunk, k);
-      chunk(0);
-      for (std::thread& th : pool) th.join();
+      pool_.run(t, block);
     }
     for (const std::exception_ptr& e : errors)
       if (e) std::rethrow_exception(e);
   }
 
-  void step_world(int i) {
+  void step_world(int i, const float* actions, Out& out) {
     World& w = worlds_[static_cast<std::size_t>(i)];
-    const std::vector<sim::VehicleId>& agents = w.env->agent_ids();
     w.acts.clear();
-    for (sim::VehicleId id : agents) w.acts.push_back(actions_[cell(i, w.slot_of.at(id))]);
+    for (sim::VehicleId id : w.env->agent_ids())
+      w.acts.push_back(actions[cell(i, w.slot_of.at(id))]);
     const env::StepResult& r = w.training->step(w.acts);
-    for (int s = 0; s < slots_; ++s) {
-      rewards_[cell(i, s)] = 0.0;
-      terminated_[cell(i, s)] = truncated_[cell(i, s)] = 0;
-    }
+    double* rewards = out.p.rewards + cell(i, 0);
+    bool* terminated = out.p.terminated + cell(i, 0);
+    bool* truncated = out.p.truncated + cell(i, 0);
+    std::fill(rewards, rewards + slots_, 0.0);
+    std::fill(terminated, terminated + slots_, false);
+    std::fill(truncated, truncated + slots_, false);
     for (const env::Transition& t : r.transitions) {
       const int s = w.slot_of.at(t.id);
-      rewards_[cell(i, s)] = t.parts.total(cfg_.env.reward);
-      terminated_[cell(i, s)] = t.terminated;
-      truncated_[cell(i, s)] = !t.terminated && r.truncated;
-      if (t.terminated || r.truncated) {  // padding reads zero
-        const auto row = obs_.begin() + static_cast<std::ptrdiff_t>(cell(i, s) * dim_);
-        std::fill(row, row + dim_, 0.0f);
+      rewards[s] = t.parts.total(cfg_.env.reward);
+      terminated[s] = t.terminated;
+      truncated[s] = !t.terminated && r.truncated;
+      if (t.terminated || r.truncated) {
         w.slot_id[static_cast<std::size_t>(s)] = -1;
         w.freed[static_cast<std::size_t>(s)] = 1;
         w.slot_of.erase(t.id);
@@ -317,18 +406,19 @@ class VectorEnv {
     }
     int collisions = 0;
     for (const env::Outcome& o : r.outcomes) collisions += o.collision;
-    collisions_[static_cast<std::size_t>(i)] = collisions;
-    episode_done_[static_cast<std::size_t>(i)] = r.truncated;
+    out.p.collisions[i] = collisions;
+    out.p.done[i] = r.truncated;
     w.final_metrics.reset();
     if (r.truncated) {
       w.final_metrics = w.env->metrics();
       w.training->reset(world_seed(i, ++w.episode));
     }
-    place(i);
+    place(i, out);
   }
 
-  // Gives every new agent of world i a free slot and writes the observations and masks.
-  void place(int i) {
+  // Gives every new agent of world i a free slot and writes its rows of observations (zero
+  // where no agent is), masks and ids.
+  void place(int i, Out& out) {
     World& w = worlds_[static_cast<std::size_t>(i)];
     const std::vector<sim::VehicleId>& agents = w.env->agent_ids();
     int next = 0;
@@ -344,38 +434,28 @@ class VectorEnv {
       w.slot_of[id] = next;
     }
     std::fill(w.freed.begin(), w.freed.end(), 0);
+    bool* mask = out.p.mask + cell(i, 0);
+    std::int64_t* ids = out.p.ids + cell(i, 0);
     for (int s = 0; s < slots_; ++s) {
-      mask_[cell(i, s)] = w.slot_id[static_cast<std::size_t>(s)] >= 0;
-      ids_[cell(i, s)] = w.slot_id[static_cast<std::size_t>(s)];
+      ids[s] = w.slot_id[static_cast<std::size_t>(s)];
+      mask[s] = ids[s] >= 0;
     }
+    float* obs = out.p.obs + cell(i, 0) * static_cast<std::size_t>(dim_);
+    std::fill(obs, obs + static_cast<std::ptrdiff_t>(slots_) * dim_, 0.0f);
     const std::vector<float>& o = w.env->observations();
     for (std::size_t k = 0; k < agents.size(); ++k)
       std::copy(o.begin() + static_cast<std::ptrdiff_t>(k * dim_),
                 o.begin() + static_cast<std::ptrdiff_t>((k + 1) * dim_),
-                obs_.begin() + static_cast<std::ptrdiff_t>(cell(i, w.slot_of.at(agents[k])) *
-                                                           static_cast<std::size_t>(dim_)));
+                obs + static_cast<std::ptrdiff_t>(w.slot_of.at(agents[k])) * dim_);
   }
 
-  template <class T>
-  static py::array array(const std::vector<T>& v, std::vector<py::ssize_t> shape) {
-    py::array_t<T> a(shape);
-    std::copy(v.begin(), v.end(), a.mutable_data());
-    return std::move(a);
-  }
-  static py::array array(const std::vector<char>& v, std::vector<py::ssize_t> shape) {
-    py::array_t<bool> a(shape);
-    std::transform(v.begin(), v.end(), a.mutable_data(), [](char c) { return c != 0; });
-    return std::move(a);
-  }
-  py::array obs_array() const { return array(obs_, {n_, slots_, dim_}); }
-
-  py::dict infos(bool stepped) const {
+  py::dict infos(const Out& out, bool stepped) const {
     py::dict d;
-    d["mask"] = array(mask_, {n_, slots_});
-    d["agent_ids"] = array(ids_, {n_, slots_});
+    d["mask"] = out.mask;
+    d["agent_ids"] = out.ids;
     if (!stepped) return d;
-    d["collisions"] = array(collisions_, {n_});
-    d["episode_done"] = array(episode_done_, {n_});
+    d["collisions"] = out.collisions;
+    d["episode_done"] = out.done;
     py::list finals;
     for (const World& w : worlds_)
       finals.append(w.final_metrics ? py::object(metrics_dict(w.final_metrics->items()))
@@ -384,15 +464,15 @@ class VectorEnv {
     return d;
   }
 
+  // The default slots: a full control zone of the default layout holds 16 agents, and slots
+  // freed in a step wait a step.
+  static constexpr int kSlotsPerIntersection = 32;
+
   experiment::TrainConfig cfg_;
   int n_, slots_, dim_, threads_;
   std::uint64_t seed_;
   std::vector<World> worlds_;
-  std::vector<float> actions_, obs_;
-  std::vector<char> mask_, terminated_, truncated_, episode_done_;
-  std::vector<std::int64_t> ids_;
-  std::vector<double> rewards_;
-  std::vector<std::int32_t> collisions_;
+  WorkerPool pool_;  // last: its threads stop before the worlds go
 };
 
 // A shipped model's or trained run's actor on numpy observations: (obs_dim,) -> (1,),
@@ -479,7 +559,9 @@ PYBIND11_MODULE(sacrwb, m) {
       .def_property_readonly("agents", &ParallelEnv::agents, "The current agents' ids.")
       .def("observation_space", &ParallelEnv::observation_space, py::arg("agent") = py::none())
       .def("action_space", &ParallelEnv::action_space, py::arg("agent") = py::none())
-      .def_property_readonly("steps", &ParallelEnv::steps)
+      .def_property_readonly("steps", &ParallelEnv::steps, "Decision steps of this episode.")
+      .def_property_readonly("done", &ParallelEnv::done,
+                             "The episode has ended (episode.steps decision steps): reset().")
       .def_property_readonly("outcomes", &ParallelEnv::outcomes,
                              "The last step's outcomes {vehicle id: collided}: vehicles that "
                              "were agents, when they leave the box (False) or collide (True).")
@@ -487,12 +569,13 @@ PYBIND11_MODULE(sacrwb, m) {
 
   py::class_<VectorEnv>(m, "VectorEnv")
       .def(py::init<int, const std::optional<std::string>&, const std::vector<std::string>&,
-                    std::optional<std::uint64_t>, int, int>(),
+                    std::optional<std::uint64_t>, std::optional<int>, int>(),
            py::arg("n"), py::arg("config") = py::none(),
            py::arg("overrides") = std::vector<std::string>{}, py::arg("seed") = py::none(),
-           py::arg("max_agents") = 64, py::arg("threads") = 1,
+           py::arg("max_agents") = py::none(), py::arg("threads") = 1,
            "n worlds of the scenario ParallelEnv(config, overrides) builds, stepped in C++ with "
-           "the GIL released on `threads` threads; arrays padded to max_agents slots.")
+           "the GIL released on `threads` threads; arrays padded to max_agents slots (default 32 "
+           "per intersection).")
       .def("reset", &VectorEnv::reset, py::arg("seed") = py::none(),
            "Starts every world (world i on seed + i); returns (obs (n, max_agents, obs_dim), "
            "infos with 'mask' and 'agent_ids' (n, max_agents)).")

@@ -32,7 +32,7 @@ def test_reset_and_step_have_the_parallel_api_shapes():
         if env.agents or not any(truncs.values()):  # at truncation: the final observations
             assert set(obs) == set(env.agents)
     assert len(seen) > 10 and ended, "agents appear and leave"
-    assert env.agents == [], "the end of the episode truncates every agent"
+    assert env.agents == [] and env.done, "the end of the episode truncates every agent"
     assert truncs and any(truncs.values())
     assert all(truncs[a] != terms[a] for a in truncs), "each agent ends one way"
     with pytest.raises(ValueError):

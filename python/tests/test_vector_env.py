@@ -76,7 +76,9 @@ def test_each_world_is_the_parallel_env_of_its_seed_across_resets():
 def test_bad_actions_and_too_few_slots_raise():
     vec = sacrwb.VectorEnv(2, overrides=OVERRIDES)
     vec.reset()
-    with pytest.raises(ValueError, match=r"\(2, 64\)"):
+    assert vec.max_agents == 32
+    assert sacrwb.VectorEnv(1, overrides=["network.rows=2", "network.cols=2"]).max_agents == 128
+    with pytest.raises(ValueError, match=r"\(2, 32\)"):
         vec.step(np.zeros((2, 3), dtype=np.float32))
     with pytest.raises(ValueError, match="at least 1"):
         sacrwb.VectorEnv(0)
@@ -108,3 +110,17 @@ def test_spaces_are_gymnasiums_when_it_is_importable(monkeypatch):
     assert box.dtype is np.float32
     vec_box = sacrwb.VectorEnv(1).single_observation_space
     assert isinstance(vec_box, Box) and vec_box.shape == (98,)
+
+
+def test_threads_step_the_same_worlds():
+    runs = []
+    for threads in (1, 3):
+        vec = sacrwb.VectorEnv(5, overrides=OVERRIDES, seed=2, threads=threads)
+        obs, info = vec.reset()
+        out = [obs]
+        for step in range(130):
+            actions = np.where(info["mask"], np.float32((step % 7 - 3) / 3), 0).astype(np.float32)
+            obs, rewards, terms, truncs, info = vec.step(actions)
+            out += [obs, rewards, terms, truncs, info["mask"], info["agent_ids"]]
+        runs.append(out)
+    assert all(np.array_equal(a, b) for a, b in zip(*runs))
