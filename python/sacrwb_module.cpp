@@ -62,7 +62,8 @@ py::object box_space(int dim, double low, double high) {
     const py::module_ spaces = py::module_::import("gymnasium.spaces");
     return spaces.attr("Box")(low, high, py::make_tuple(dim),
                               py::module_::import("numpy").attr("float32"));
-  } catch (const py::error_already_set&) {
+  } catch (const py::error_already_set& e) {
+    if (!e.matches(PyExc_ImportError)) throw;
     py::dict d;
     d["shape"] = py::make_tuple(dim);
     d["low"] = low;
