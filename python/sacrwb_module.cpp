@@ -148,7 +148,7 @@ class ParallelEnv {
   bool done() const { return env_->done(); }
   // The last step's outcomes, also when no agent is left to carry them in its infos.
   py::dict outcomes() const { return outcomes_; }
-  py::dict metrics() const { return metrics_dict(env_->metrics().items()); }
+  py::dict metrics() const { return metrics_dict(env_->metric_items()); }
 
  private:
   py::dict observations() const {
@@ -300,7 +300,7 @@ class VectorEnv {
   py::object single_action_space() const { return box_space(1, -1.0, 1.0); }
   py::list metrics() const {
     py::list out;
-    for (const World& w : worlds_) out.append(metrics_dict(w.env->metrics().items()));
+    for (const World& w : worlds_) out.append(metrics_dict(w.env->metric_items()));
     return out;
   }
 
@@ -313,7 +313,7 @@ class VectorEnv {
     std::unordered_map<sim::VehicleId, int> slot_of;
     std::vector<float> acts;
     std::int64_t episode = 0;
-    std::optional<sim::Metrics> final_metrics;
+    std::optional<std::vector<std::pair<std::string, double>>> final_metrics;
   };
 
   // The arrays a call returns, allocated with the GIL held; the worlds write their own rows
@@ -411,7 +411,7 @@ class VectorEnv {
     out.p.done[i] = r.truncated;
     w.final_metrics.reset();
     if (r.truncated) {
-      w.final_metrics = w.env->metrics();
+      w.final_metrics = w.env->metric_items();
       w.training->reset(world_seed(i, ++w.episode));
     }
     place(i, out);
@@ -459,7 +459,7 @@ class VectorEnv {
     d["episode_done"] = out.done;
     py::list finals;
     for (const World& w : worlds_)
-      finals.append(w.final_metrics ? py::object(metrics_dict(w.final_metrics->items()))
+      finals.append(w.final_metrics ? py::object(metrics_dict(*w.final_metrics))
                                     : py::object(py::none()));
     d["final_metrics"] = finals;
     return d;

@@ -89,6 +89,18 @@ def test_rule_controllers_run_from_python_like_simulate():
     assert grid["crossings"] > grid["crossed"]
 
 
+def test_a_grid_is_one_environment_with_network_wide_agents_and_metrics():
+    env = sacrwb.ParallelEnv(overrides=["network.rows=2", "network.cols=2", "episode.steps=120"])
+    obs, _ = env.reset(seed=1)
+    nodes = set()
+    while not env.done:
+        nodes.update(a % 4 for a in env.agents)  # agent id = vehicle id x 4 + intersection
+        obs, *_ = env.step({a: 0.5 for a in env.agents})
+    m = env.metrics()
+    assert nodes == {0, 1, 2, 3}
+    assert m["crossings"] >= m["crossed"] > 0 and m["travel_time_s"] > 0
+
+
 def test_a_shipped_policy_drives_the_environment_from_python():
     import os
     root = os.path.join(os.path.dirname(__file__), "..", "..")

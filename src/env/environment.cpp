@@ -62,6 +62,10 @@ sim::Metrics Environment::metrics() const {
   return backend_->metrics();
 }
 
+std::vector<std::pair<std::string, double>> Environment::metric_items() const {
+  return network_ ? network_->metrics().items() : metrics().items();
+}
+
 sim::World& Environment::world(const char* what) const {
   auto* w = dynamic_cast<sim::World*>(backend_.get());
   if (!w)

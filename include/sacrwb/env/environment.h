@@ -14,7 +14,9 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <string>
 #include <unordered_set>
+#include <utility>
 #include <vector>
 
 #include "sacrwb/env/config.h"
@@ -72,6 +74,9 @@ class Environment {
   const sim::Backend& node(int k) const { return network_ ? network_->node(k) : *backend_; }
   // The episode's metrics so far: the backend's, or the network's totals.
   sim::Metrics metrics() const;
+  // The same as named values; on a network the totals followed by the network's own figures
+  // (travel time, trip delay, crossings: sim::NetworkMetrics).
+  std::vector<std::pair<std::string, double>> metric_items() const;
 
   // Starts an episode on a fresh backend and observes the first agents.
   void reset(std::uint64_t seed);
