@@ -98,14 +98,31 @@ std::unique_ptr<agents::Sac> load_actor(torch::serialize::InputArchive& in,
   return sac;
 }
 
-std::uintmax_t export_policy(const std::string& run_dir, const std::string& out_dir) {
-  namespace fs = std::filesystem;
-  const fs::path src(run_dir), dst(out_dir);
+namespace {
+namespace fs = std::filesystem;
+
+// The config of the run an export reads, once both directories are checked.
+TrainConfig export_source(const fs::path& src, const fs::path& dst) {
   if (!fs::exists(src / kConfigFile))
-    throw ConfigError("", "", "--run: " + run_dir + " is not a run directory (no config.toml)");
+    throw ConfigError("", "",
+                      "--run: " + src.string() + " is not a run directory (no config.toml)");
   if (fs::weakly_canonical(src) == fs::weakly_canonical(dst))
     throw ConfigError("", "", "--out: must differ from --run");
-  const TrainConfig cfg = load_train_config((src / kConfigFile).string(), {});
+  return load_train_config((src / kConfigFile).string(), {});
+}
+
+// The run's config.toml and metrics.csv, beside the exported policy.
+void copy_run_files(const fs::path& src, const fs::path& dst) {
+  fs::create_directories(dst);
+  for (const char* f : {kConfigFile, kMetricsFile})
+    if (fs::exists(src / f)) fs::copy_file(src / f, dst / f, fs::copy_options::overwrite_existing);
+}
+
+}  // namespace
+
+std::uintmax_t export_policy(const std::string& run_dir, const std::string& out_dir) {
+  const fs::path src(run_dir), dst(out_dir);
+  const TrainConfig cfg = export_source(src, dst);
   torch::serialize::OutputArchive out, agent;
   read_checkpoint((src / kCheckpointFile).string(), [&](torch::serialize::InputArchive& in) {
     if (cfg.algorithm == Algorithm::kWang) {
@@ -118,9 +135,7 @@ std::uintmax_t export_policy(const std::string& run_dir, const std::string& out_
       out.write("sac", agent);
     }
   });
-  fs::create_directories(dst);
-  for (const char* f : {kConfigFile, kMetricsFile})
-    if (fs::exists(src / f)) fs::copy_file(src / f, dst / f, fs::copy_options::overwrite_existing);
+  copy_run_files(src, dst);
   save_archive_atomically(out, (dst / kCheckpointFile).string());
   return fs::file_size(dst / kCheckpointFile);
 }
@@ -129,12 +144,9 @@ std::uintmax_t export_policy(const std::string& run_dir, const std::string& out_
 // each tensor's dtype, shape and byte range, then the raw little-endian data. The architecture
 // and the run's config go into the header's string-valued __metadata__.
 std::uintmax_t export_safetensors(const std::string& run_dir, const std::string& out_dir) {
-  namespace fs = std::filesystem;
   static_assert(sizeof(float) == 4, "safetensors F32");
   const fs::path src(run_dir), dst(out_dir);
-  if (!fs::exists(src / kConfigFile))
-    throw ConfigError("", "", "--run: " + run_dir + " is not a run directory (no config.toml)");
-  const TrainConfig cfg = load_train_config((src / kConfigFile).string(), {});
+  const TrainConfig cfg = export_source(src, dst);
   if (cfg.algorithm == Algorithm::kWang)
     throw InputError(run_dir + ": --format safetensors exports a SAC actor; a Wang run has a " +
                      "go/stop Q-network (use --format checkpoint)");
@@ -185,9 +197,7 @@ std::uintmax_t export_safetensors(const std::string& run_dir, const std::string&
     file[static_cast<std::size_t>(k)] = static_cast<char>(n & 0xff);
   file += json;
   file += data;
-  fs::create_directories(dst);
-  for (const char* f : {kConfigFile, kMetricsFile})
-    if (fs::exists(src / f)) fs::copy_file(src / f, dst / f, fs::copy_options::overwrite_existing);
+  copy_run_files(src, dst);
   const fs::path out = dst / kSafetensorsFile;
   write_file_atomically(out.string(), file);
   return fs::file_size(out);

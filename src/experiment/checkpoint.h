@@ -22,8 +22,8 @@ namespace sacrwb::experiment {
 inline constexpr const char* kCheckpointFile = "checkpoint.pt";
 inline constexpr const char* kConfigFile = "config.toml";
 inline constexpr const char* kMetricsFile = "metrics.csv";
-inline constexpr const char* kSafetensorsFile =
-    "policy.safetensors";  // export --format safetensors
+// The actor that `export --format safetensors` writes.
+inline constexpr const char* kSafetensorsFile = "policy.safetensors";
 
 // Throws Error naming the file when it cannot be written; the previous file is kept.
 void save_archive_atomically(torch::serialize::OutputArchive& archive, const std::string& path);

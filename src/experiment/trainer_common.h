@@ -1,5 +1,6 @@
-// Pieces shared by the SAC and Wang training loops: the training environment, the run
-// directory a training process writes, and the per-episode sums behind each metrics.csv row.
+// Pieces shared by the SAC and Wang training loops: the training environment
+// (training_env.h), the run directory a training process writes, and the per-episode sums
+// behind each metrics.csv row.
 #pragma once
 
 #include <filesystem>
