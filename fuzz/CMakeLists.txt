@@ -38,7 +38,8 @@ target_include_directories(fuzz_archive PRIVATE ${PROJECT_SOURCE_DIR}/src/experi
 target_precompile_headers(fuzz_archive REUSE_FROM sacrwb_nn)
 set(SACRWB_FUZZ_ARCHIVE_RUNS 2000 CACHE STRING "Mutated archives in the ctest run")
 add_test(NAME Fuzz.fuzz_archive_mutated
-         COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh ${SACRWB_FUZZ_ARCHIVE_RUNS} fuzz_archive)
+         COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh ${SACRWB_FUZZ_ARCHIVE_RUNS}
+                 fuzz_archive)
 set_tests_properties(
   Fuzz.fuzz_archive_mutated
   PROPERTIES LABELS fuzz ENVIRONMENT

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Runs the libFuzzer harnesses of fuzz/ for RUNS inputs each (default 1,000,000) and prints how
 # many each ran, in how long, and what it found (docs/checkpoints.md). Uses build-san/
-# (scripts/sanitize.sh builds it). New inputs go to build-san/fuzz/grown/NAME, the input of a
-# finding to build-san/fuzz/findings/, each run's log to build-san/fuzz/NAME.log.
+# (scripts/sanitize.sh builds it). New inputs go to OUT/grown/NAME, the input of a finding to
+# OUT/findings/, each run's log to OUT/NAME.log (OUT: build-san/fuzz unless SACRWB_FUZZ_OUT).
 #
 # fuzz_archive feeds LibTorch's archive loader, which crashes on some inputs: it runs in
 # libFuzzer's -fork mode, which replaces a worker after a crash, for at most ARCHIVE_SECONDS
@@ -87,7 +87,8 @@ for n in "${names[@]}"; do
   skips="$out/$n.skips"
   : >"$skips"
   rm -f "$findings/$n-"*
-  SACRWB_FUZZ_SKIPS="$(realpath "$skips")" ASAN_OPTIONS="$ASAN_OPTIONS:malloc_context_size=2:symbolize=0" \
+  SACRWB_FUZZ_SKIPS="$(realpath "$skips")" \
+    ASAN_OPTIONS="$ASAN_OPTIONS:malloc_context_size=2:symbolize=0" \
     fuzz_once "$n" "$runs" "$log" -seed=1 -fork="${SACRWB_JOBS:-2}" -ignore_crashes=1 \
     -ignore_ooms=1 -ignore_timeouts=1 -max_total_time="$budget" || true
   total=$(executed "$log")
