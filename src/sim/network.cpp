@@ -257,27 +257,54 @@ void Network::substep(const std::vector<CommandSource*>& sources) {
   if (sources.size() != nodes_.size())
     throw Error("network: " + std::to_string(sources.size()) + " command sources for " +
                 std::to_string(nodes_.size()) + " intersections");
-  // Stages that read only their own intersection's state, or what the others have not yet
-  // changed, run one intersection at a time (its data stays in cache): insertion happens on
-  // boundary approaches, which no neighbour reads; leaders and commands read neighbours'
-  // positions, which change only in integrate.
+  // Insertion draws routes from the network's RNG, so it runs in intersection order. Every
+  // other stage reads only its own intersection's state, or neighbours' state that no
+  // intersection changes in that stage (leaders and commands read positions, which change only
+  // in integrate), so its order is free: each sweep over the grid runs in the direction opposite
+  // to the previous one, and starts with the intersections whose data the last sweep left in
+  // the cache (a grid's state is larger than a core's L2: sweeps in one direction would reload
+  // all of it every time; docs/performance.md).
   const int n = size();
   for (int k = 0; k < n; ++k) {
     World& w = *nodes_[k];
     const std::size_t before = w.s_.vehicles.size();
     w.stage_insert();
     for (std::size_t i = before; i < w.s_.vehicles.size(); ++i) start_trip(k, w.s_.vehicles[i]);
+  }
+  const bool backward = (nodes_.front()->steps() & 1) != 0;
+  auto sweep = [n](bool reverse, auto&& stage) {
+    if (reverse) {
+      for (int k = n - 1; k >= 0; --k) stage(k);
+    } else {
+      for (int k = 0; k < n; ++k) stage(k);
+    }
+  };
+  sweep(backward, [&](int k) {
+    World& w = *nodes_[k];
     w.stage_observe();
     CommandSink sink(w.s_.vehicles);
     sources[k]->command(w, sink);
-  }
-  for (auto& w : nodes_) {
-    w->stage_integrate();
-    w->stage_detect_collisions();
-  }
+  });
+  sweep(!backward, [&](int k) {
+    nodes_[k]->stage_integrate();
+    nodes_[k]->stage_detect_collisions();
+  });
   // Rear-end checks across a hand-over need both sides integrated and neither advanced.
   for (auto& w : nodes_) w->detect_remote_collisions();
-  for (auto& w : nodes_) w->stage_advance();
+  sweep(backward, [&](int k) { nodes_[k]->stage_advance(); });
+  // Hand-overs append to the receiving intersection's vehicles: in intersection order. An
+  // intersection has all of this sub-step's arrivals once the loop has passed its farthest
+  // neighbour (`lag` further on); then its sub-step is recorded and its vehicles counted, while
+  // its data is still in the cache.
+  const int lag = rows_ > 1 ? cols_ : 1;
+  std::int64_t in = 0, out = 0;
+  auto finish_node = [&](int j) {
+    World& w = *nodes_[j];
+    w.stage_record();
+    check_conservation(j);
+    in += w.recorder().transfers_in;
+    out += w.recorder().transfers_out;
+  };
   for (int k = 0; k < n; ++k) {
     World& w = *nodes_[k];
     for (const Vehicle& v : w.outbound_) hand_over(k, v);
@@ -286,28 +313,23 @@ void Network::substep(const std::vector<CommandSource*>& sources) {
     w.outbound_.clear();
     w.finished_.clear();
     w.dropped_trips_.clear();
+    if (k >= lag) finish_node(k - lag);
   }
-  for (auto& w : nodes_) w->stage_record();
-  check_conservation();
-}
-
-void Network::check_conservation() const {
-  std::int64_t in = 0, out = 0;
-  for (int k = 0; k < size(); ++k) {
-    const MetricsRecorder& r = nodes_[k]->recorder();
-    const auto present = static_cast<std::int64_t>(nodes_[k]->vehicle_records().size());
-    if (r.inserted != r.exited + r.removed + present)
-      throw Error("network: intersection (" + std::to_string(k / cols_) + ", " +
-                  std::to_string(k % cols_) + ") does not conserve vehicles: inserted " +
-                  std::to_string(r.inserted) + " != exited " + std::to_string(r.exited) +
-                  " + removed " + std::to_string(r.removed) + " + present " +
-                  std::to_string(present));
-    in += r.transfers_in;
-    out += r.transfers_out;
-  }
+  for (int j = std::max(0, n - lag); j < n; ++j) finish_node(j);
   if (in != out)
     throw Error("network: " + std::to_string(out) + " vehicles handed over but " +
                 std::to_string(in) + " taken over");
+}
+
+void Network::check_conservation(int node) const {
+  const MetricsRecorder& r = nodes_[node]->recorder();
+  const auto present = static_cast<std::int64_t>(nodes_[node]->vehicle_records().size());
+  if (r.inserted != r.exited + r.removed + present)
+    throw Error("network: intersection (" + std::to_string(node / cols_) + ", " +
+                std::to_string(node % cols_) + ") does not conserve vehicles: inserted " +
+                std::to_string(r.inserted) + " != exited " + std::to_string(r.exited) +
+                " + removed " + std::to_string(r.removed) + " + present " +
+                std::to_string(present));
 }
 
 void Network::begin_decision_interval() {

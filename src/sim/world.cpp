@@ -18,7 +18,7 @@ World::World(const ScenarioConfig& cfg, std::uint64_t seed, std::uint64_t world_
 World::World(const ScenarioConfig& cfg, std::shared_ptr<const Layout> layout,
              std::shared_ptr<const DemandProfile> demand, std::uint64_t seed,
              std::uint64_t world_index)
-    : cfg_(cfg), layout_(std::move(layout)), demand_(std::move(demand)) {
+    : layout_(std::move(layout)), cfg_(cfg), demand_(std::move(demand)) {
   cfg_.validate();
   // A world is one intersection; sim::Network builds grids (and gives its worlds 1 x 1).
   if (cfg_.network.nodes() > 1)
@@ -34,11 +34,18 @@ World::World(const ScenarioConfig& cfg, std::shared_ptr<const Layout> layout,
   const std::uint64_t world_seed = derive_seed(seed, world_index);
   s_.rng = Rng(world_seed, 1);
   s_.demand = DemandGenerator(demand_.get(), world_seed);
+  // Stages visit only the links that hold a vehicle (State::occupied_links).
+  if (layout_->num_links() > 64)
+    throw Error("world: a layout of " + std::to_string(layout_->num_links()) +
+                " links (at most 64)");
   s_.link_members.resize(layout_->num_links());
   s_.backlog.resize(layout_->num_links());
   s_.metrics.window_start_s = cfg.world.warmup_s;
   s_.last_clear_s.assign(kNumMovements * kNumMovements, -1.0);
-  occupants_.resize(kNumMovements);
+  in_box_yielding_ = cfg_.world.in_box_yielding;
+  emergency_decel_mps2_ = cfg_.idm.emergency_decel_mps2;
+  deadlock_timeout_s_ = cfg_.world.deadlock_timeout_s;
+  progress_ = ProgressParams(cfg_);
 }
 
 int World::index_of(VehicleId id) const {
@@ -137,12 +144,18 @@ void World::add_to_link(int link, VehicleId id) {
     --it;
   }
   members.insert(it, id);
+  s_.occupied_links |= std::uint64_t{1} << link;
+}
+
+void World::leave_link(int link, VehicleId id) {
+  auto& members = s_.link_members[link];
+  members.erase(std::find(members.begin(), members.end(), id));
+  if (members.empty()) s_.occupied_links &= ~(std::uint64_t{1} << link);
 }
 
 void World::remove_vehicle(int index) {
   Vehicle& v = s_.vehicles[index];
-  auto& members = s_.link_members[v.link];
-  members.erase(std::find(members.begin(), members.end(), v.id));
+  leave_link(v.link, v.id);
   s_.index_of_id[v.id] = -1;
   const int last = static_cast<int>(s_.vehicles.size()) - 1;
   if (index != last) {

@@ -87,16 +87,15 @@ void World::stage_observe() {
     std::fill(committed_.begin(), committed_.end(), 0);
     std::fill(merging_lanes_.begin(), merging_lanes_.end(), 0);
     for (const Vehicle& v : s_.vehicles) {
-      if (!transfer_[v.movement] || v.trip.next_lane < 0 || !(v.crossed || v.command.reserved))
+      if (!(v.crossed || v.command.reserved) || !transfer_[v.movement] || v.trip.next_lane < 0)
         continue;
       const int k = exit_slot_[v.movement] + v.trip.next_lane;
       ++committed_[k];
       merging_lanes_[k] |= exit_lane_bit_[v.movement];
     }
   }
-  const int links = layout_->num_links();
-  for (int link = 0; link < links; ++link) {
-    const auto& members = s_.link_members[link];
+  for (std::uint64_t links = s_.occupied_links; links != 0; links &= links - 1) {
+    const auto& members = s_.link_members[__builtin_ctzll(links)];
     const int n = static_cast<int>(members.size());
     for (int k = 0; k < n; ++k) find_leader(s_.vehicles[s_.index_of_id[members[k]]], k);
   }
@@ -111,13 +110,21 @@ void World::stage_observe() {
 }
 
 void World::rebuild_occupants() {
-  for (auto& o : occupants_) o.clear();
-  const double len = cfg_.layout.vehicle_length_m;
+  // A counting sort by movement, in vehicle order within each.
+  std::array<std::uint16_t, kNumMovements + 1> count{};
+  occupant_scratch_.clear();
+  const double len = progress_.vehicle_length_m;
   for (int i = 0; i < static_cast<int>(s_.vehicles.size()); ++i) {
     const Vehicle& v = s_.vehicles[i];
-    if (v.d_m >= 0 && v.d_m < layout_->route(v.movement).box_length_m + len)
-      occupants_[v.movement].push_back(i);
+    if (v.d_m >= 0 && v.d_m < layout_->route(v.movement).box_length_m + len) {
+      occupant_scratch_.push_back(i);
+      ++count[v.movement + 1];
+    }
   }
+  for (MovementId m = 0; m < kNumMovements; ++m) count[m + 1] += count[m];
+  occupant_start_ = count;
+  occupant_index_.resize(occupant_scratch_.size());
+  for (int i : occupant_scratch_) occupant_index_[count[s_.vehicles[i].movement]++] = i;
 }
 
 void World::find_leader(Vehicle& v, int rank_in_link) {
@@ -158,8 +165,8 @@ void World::find_leader(Vehicle& v, int rank_in_link) {
   // every rule controller lets it in only with room to stop beyond the box
   // (TrafficView::exit_space_m), and braking inside would hold up the foes planned after it.
   const bool clearing_box = v.d_m - v.length_m < r.box_length_m;
-  if (node_links_ && transfer_[v.movement] && v.trip.next_lane >= 0 && v.link != r.approach_link &&
-      !clearing_box) {
+  if (node_links_ && v.link != r.approach_link && !clearing_box && transfer_[v.movement] &&
+      v.trip.next_lane >= 0) {
     // Weaving section: a vehicle in another lane of the exit road that is bound for the same
     // next lane and ahead of this one merges in front of it (ties: the lane nearer the centre
     // line goes first).
@@ -198,7 +205,7 @@ void World::find_leader(Vehicle& v, int rank_in_link) {
   if (!v.crossed && rank_in_link > 0) return;
   for (MovementId s = 0; s < kNumMovements; ++s) {
     if (!layout_->siblings(s, v.movement)) continue;
-    for (int idx : occupants_[s]) {
+    for (int idx : box_occupants(s)) {
       const Vehicle& u = s_.vehicles[idx];
       if (u.d_m <= v.d_m || u.d_m >= layout_->sibling_end_m(s, v.movement)) continue;
       const double gap = u.d_m - u.length_m - v.d_m;
@@ -214,11 +221,11 @@ void World::find_leader(Vehicle& v, int rank_in_link) {
 void World::find_yield_target(Vehicle& v) {
   v.yielding = false;
   v.yield_to = kNoVehicle;
-  if (!cfg_.world.in_box_yielding || !v.crossed || v.ignore_yield || v.command.reserved) return;
+  if (!in_box_yielding_ || !v.crossed || v.ignore_yield || v.command.reserved) return;
   double best = kNoLeaderGap_m;
   for (const ConflictZone& z : layout_->zones(v.movement)) {
     if (z.begin_m <= v.d_m || z.begin_m - v.d_m >= best) continue;
-    for (int idx : occupants_[z.other]) {
+    for (int idx : box_occupants(z.other)) {
       const Vehicle& u = s_.vehicles[idx];
       if (u.d_m >= z.other_begin_m && u.d_m < z.other_end_m) {
         best = z.begin_m - v.d_m;
@@ -235,10 +242,10 @@ void World::find_yield_target(Vehicle& v) {
 
 // ---- integrate: IDM, commands, yielding; ballistic update of speed and position.
 void World::stage_integrate() {
-  const double control = cfg_.layout.control_distance_m;
+  const double control = progress_.control_distance_m;
   const double b = idm_.p.b_comfort_mps2;
-  const double emergency = cfg_.idm.emergency_decel_mps2;
-  const double v_max = cfg_.world.v_max_mps;
+  const double emergency = emergency_decel_mps2_;
+  const double v_max = progress_.v_max_mps;
   prev_pos_.resize(s_.vehicles.size());
   longest_yield_stop_s_ = 0.0;
   for (std::size_t i = 0; i < s_.vehicles.size(); ++i) {
@@ -368,7 +375,7 @@ void World::stage_advance() {
     const Route& r = layout_->route(v.movement);
     const double prev_d = prev_pos_[i] - r.box_entry_m;
     record_progress(
-        v, r, t, in_window, cfg_, [&] { return s_.link_members[v.link].front() == v.id; },
+        v, r, t, in_window, progress_, [&] { return s_.link_members[v.link].front() == v.id; },
         s_.events, s_.metrics);
     if (v.crossed && prev_d < r.box_length_m + v.length_m) update_pet(v, prev_d);
 
@@ -380,8 +387,7 @@ void World::stage_advance() {
       if (next < 0) break;
       const double next_start = link_offset(v.movement, next);
       if (v.pos_m < next_start) break;
-      auto& members = s_.link_members[v.link];
-      members.erase(std::find(members.begin(), members.end(), v.id));
+      leave_link(v.link, v.id);
       v.link = next;
       v.link_start_m = next_start;
       add_to_link(next, v.id);
@@ -439,7 +445,7 @@ void World::update_pet(Vehicle& v, double prev_d) {
       s_.last_clear_s[v.movement * kNumMovements + z.other] = t;
     if (!(prev_d < z.begin_m && v.d_m >= z.begin_m)) continue;
     double pet = -1;
-    for (int idx : occupants_[z.other]) {
+    for (int idx : box_occupants(z.other)) {
       const Vehicle& u = s_.vehicles[idx];
       if (u.id != v.id && u.d_m >= z.other_begin_m && u.d_m < z.other_end_m) pet = 0.0;
     }
@@ -454,7 +460,7 @@ void World::update_pet(Vehicle& v, double prev_d) {
 // Vehicles stopped in the box, each yielding to a foe that is itself stuck: the one that
 // entered first stops yielding (SUMO's teleport plays this role there).
 void World::break_deadlocks() {
-  const double timeout = cfg_.world.deadlock_timeout_s;
+  const double timeout = deadlock_timeout_s_;
   if (longest_yield_stop_s_ < timeout) return;
   int chosen = -1;
   for (std::size_t i = 0; i < s_.vehicles.size(); ++i) {

@@ -285,7 +285,8 @@ void SumoBackend::read_state() {
     leaders.push_back({i, leader.empty() ? -1 : index_of_name(leader), gap});
 
     sim::record_progress(
-        v, r, t, in_window, cfg_, [&] { return lane_head(v.link) == i; }, events_, metrics_);
+        v, r, t, in_window, sim::ProgressParams(cfg_), [&] { return lane_head(v.link) == i; },
+        events_, metrics_);
     if (cfg_.world.training() && v.in_box && v.speed_mps < units::kStoppedSpeed_mps) {
       session_->remove(s.id);  // paper section IV: a stop in the box is a conflict
       ++metrics_.stopped_in_box;

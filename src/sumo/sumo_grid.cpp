@@ -42,7 +42,9 @@ class SumoGrid::Node final : public sim::TrafficView {
     const auto it = index.find(id);
     return it == index.end() ? -1 : it->second;
   }
-  const std::vector<int>& box_occupants(sim::MovementId m) const override { return occupants[m]; }
+  sim::IndexRange box_occupants(sim::MovementId m) const override {
+    return sim::IndexRange::of(occupants[m]);
+  }
   // The front-most vehicle of the link already in its lane: one still changing into it waits
   // behind (a rule controller holds every vehicle but the head).
   int lane_head(int approach_link) const override {
@@ -422,7 +424,8 @@ void SumoGrid::read_state() {
     const auto [leader, gap] = session_->leader(s.id, kLeaderSearch_m);
     leaders.push_back({k, i, leader, gap});
     sim::record_progress(
-        v, r, t, in_window, n.cfg, [&] { return n.lane_head(v.link) == i; }, n.events, n.metrics);
+        v, r, t, in_window, sim::ProgressParams(n.cfg), [&] { return n.lane_head(v.link) == i; },
+        n.events, n.metrics);
   }
   // The leader on the vehicle's own path at its intersection (a leader past the hand-over is
   // SUMO's to keep: its safe speed applies).

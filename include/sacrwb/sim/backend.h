@@ -68,6 +68,19 @@ struct Leader {
   double speed_mps = 0;
 };
 
+// Indices into a backend's vehicles (TrafficView::box_occupants): a view of the backend's own
+// storage, valid until its next sub-step.
+struct IndexRange {
+  const int* first = nullptr;
+  const int* last = nullptr;
+  static IndexRange of(const std::vector<int>& v) { return {v.data(), v.data() + v.size()}; }
+  const int* begin() const { return first; }
+  const int* end() const { return last; }
+  std::size_t size() const { return static_cast<std::size_t>(last - first); }
+  bool empty() const { return first == last; }
+  int operator[](std::size_t i) const { return first[i]; }
+};
+
 class TrafficView {
  public:
   virtual ~TrafficView() = default;
@@ -90,7 +103,7 @@ class TrafficView {
   virtual int index_of(VehicleId id) const = 0;
   // Indices of the vehicles of movement m whose front is in [0, box length + vehicle length):
   // everything that may occupy one of m's conflict zones.
-  virtual const std::vector<int>& box_occupants(MovementId m) const = 0;
+  virtual IndexRange box_occupants(MovementId m) const = 0;
   // Index of the first vehicle on an approach link that has not crossed, or -1.
   virtual int lane_head(int approach_link) const = 0;
   // Road beyond the box on the exit of vehicle `index` that is still free, m: up to the rear

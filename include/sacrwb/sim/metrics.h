@@ -41,6 +41,12 @@ struct MovementCounts {
 
 struct MetricsRecorder {
   double window_start_s = 0;  // warm-up: sums below ignore earlier events
+  // Added to every sub-step (first, so that they share a cache line).
+  double vehicle_seconds = 0;  // simulated vehicle-seconds
+  double window_s = 0;         // simulated seconds inside the window
+  double queued_integral = 0;  // sum over sub-steps of queued vehicles x dt
+  double speed_integral = 0;   // sum of speed x dt (window)
+  double window_vehicle_seconds = 0;
   // Totals since the start (conservation: inserted = exited + removed + present).
   std::int64_t inserted = 0, exited = 0, removed = 0;
   // In a network (sim/network.h) a node also counts, inside inserted and exited, the vehicles
@@ -61,12 +67,7 @@ struct MetricsRecorder {
   std::int64_t deadlock_breaks = 0;
   std::int64_t pet_events = 0;  // conflicting pairs with PET < kPetThreshold_s
   double min_pet_s = -1;        // -1: no pair passed through a shared zone
-  double queued_integral = 0;   // sum over sub-steps of queued vehicles x dt
-  double vehicle_seconds = 0;   // simulated vehicle-seconds
-  double speed_integral = 0;    // sum of speed x dt (window)
-  double window_vehicle_seconds = 0;
-  double window_s = 0;         // simulated seconds inside the window
-  MovementCounts by_movement;  // the window's cohort (see MovementCounts)
+  MovementCounts by_movement;   // the window's cohort (see MovementCounts)
 
   // Counts a scheduled arrival of movement m at scheduled_s (one that will enter, or entered,
   // before the stop line).

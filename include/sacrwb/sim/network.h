@@ -151,7 +151,7 @@ class Network final : public Grid, private NodeLinks {
   int neighbour(int node, Approach side) const { return grid_neighbour(rows_, cols_, node, side); }
   // Vehicle::next_* for the hop `after` of its route (none past the end).
   void set_next(Vehicle& v, const std::vector<Hop>& route, std::size_t after) const;
-  void check_conservation() const;
+  void check_conservation(int node) const;  // throws when node loses or makes vehicles
 
   ScenarioConfig cfg_;
   int rows_ = 1, cols_ = 1;

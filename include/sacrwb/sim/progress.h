@@ -24,13 +24,29 @@ inline double free_flow_time_s(const Route& r, const ScenarioConfig& sc) {
   return free_flow_time_s(r.exit_start_m + sc.layout.vehicle_length_m, sc);
 }
 
+// The scenario's numbers the progress rules read, copied out of the config so that a
+// backend keeps them beside its hot state.
+struct ProgressParams {
+  double control_distance_m = 0, at_line_m = 0, vehicle_length_m = 0, v_max_mps = 1;
+  ProgressParams() = default;
+  explicit ProgressParams(const ScenarioConfig& sc)
+      : control_distance_m(sc.layout.control_distance_m),
+        at_line_m(sc.world.at_line_m),
+        vehicle_length_m(sc.layout.vehicle_length_m),
+        v_max_mps(sc.world.v_max_mps) {}
+  // free_flow_time_s(r, sc) of the config these came from.
+  double free_flow_time_s(const Route& r) const {
+    return (r.exit_start_m + vehicle_length_m) / v_max_mps;
+  }
+};
+
 // `heads_lane()` says whether v is the first vehicle on its approach link (asked only when it
 // matters); sums count only `in_window`, the per-movement crossings only the window's cohort
 // (MovementCounts).
 template <class HeadsLane>
-void record_progress(Vehicle& v, const Route& r, double t, bool in_window, const ScenarioConfig& sc,
+void record_progress(Vehicle& v, const Route& r, double t, bool in_window, const ProgressParams& p,
                      HeadsLane&& heads_lane, StepEvents& events, MetricsRecorder& m) {
-  const double control_distance_m = sc.layout.control_distance_m, at_line_m = sc.world.at_line_m;
+  const double control_distance_m = p.control_distance_m, at_line_m = p.at_line_m;
   if (v.zone_entered_s < 0 && v.d_m >= -control_distance_m) {
     v.zone_entered_s = t;
     events.entered_zone.push_back({t, v.id, v.movement});
@@ -56,7 +72,7 @@ void record_progress(Vehicle& v, const Route& r, double t, bool in_window, const
     v.left_box = true;
     events.left_box.push_back({t, v.id, v.movement});
     if (in_window) {
-      const double delay_s = (t - v.scheduled_s) - free_flow_time_s(r, sc);
+      const double delay_s = (t - v.scheduled_s) - p.free_flow_time_s(r);
       ++m.left_box;
       m.delay_sum_s += delay_s;
       ++(v.rl ? m.left_box_controlled : m.left_box_human);

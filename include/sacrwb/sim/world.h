@@ -18,6 +18,7 @@
 #include "sacrwb/sim/backend.h"
 #include "sacrwb/sim/demand.h"
 #include "sacrwb/sim/idm.h"
+#include "sacrwb/sim/progress.h"
 
 namespace sacrwb::sim {
 
@@ -63,7 +64,10 @@ class World final : public Backend {
   double time_s() const override { return s_.time_s; }
   const std::vector<Vehicle>& vehicle_records() const override { return s_.vehicles; }
   int index_of(VehicleId id) const override;
-  const std::vector<int>& box_occupants(MovementId m) const override { return occupants_[m]; }
+  IndexRange box_occupants(MovementId m) const override {
+    const int* base = occupant_index_.data();
+    return {base + occupant_start_[m], base + occupant_start_[m + 1]};
+  }
   int lane_head(int approach_link) const override;
   double exit_space_m(int index) const override;
   bool merge_pending(int index) const override;
@@ -87,21 +91,23 @@ class World final : public Backend {
     double scheduled_s;
     MovementId movement;
   };
+  // Members are grouped by how often a sub-step touches them, hot first (docs/performance.md).
   struct State {
     double time_s = 0;
     std::int64_t substeps = 0;
+    std::vector<Vehicle> vehicles;
+    std::vector<std::int32_t> index_of_id;             // id -> index in vehicles, -1 when gone
+    std::vector<std::vector<VehicleId>> link_members;  // per link, front-most first
+    std::uint64_t occupied_links = 0;                  // bit l set: link_members[l] not empty
+    std::int64_t backlogged = 0;                       // vehicles in the backlog
+    VehicleId next_id = 0;
+    MetricsRecorder metrics;
+    StepEvents events;
+    // PET bookkeeping: last time a vehicle of movement a left its interval of zone(a, b).
+    std::vector<double> last_clear_s;          // kNumMovements^2, -1 = never
+    std::vector<std::deque<Pending>> backlog;  // per approach link, in arrival order
     Rng rng;
     DemandGenerator demand;
-    std::vector<Vehicle> vehicles;
-    std::vector<std::int32_t> index_of_id;  // id -> index in vehicles, -1 when gone
-    VehicleId next_id = 0;
-    std::vector<std::vector<VehicleId>> link_members;  // per link, front-most first
-    std::vector<std::deque<Pending>> backlog;          // per approach link, in arrival order
-    std::int64_t backlogged = 0;                       // their total
-    StepEvents events;
-    MetricsRecorder metrics;
-    // PET bookkeeping: last time a vehicle of movement a left its interval of zone(a, b).
-    std::vector<double> last_clear_s;  // kNumMovements^2, -1 = never
   };
   using Snapshot = State;
   Snapshot snapshot() const { return s_; }
@@ -133,47 +139,58 @@ class World final : public Backend {
   void find_leader(Vehicle& v, int rank_in_link);
   void find_yield_target(Vehicle& v);
   void add_to_link(int link, VehicleId id);
+  void leave_link(int link, VehicleId id);
   void remove_vehicle(int index);
   void record_collision(int ia, int ib, bool in_box);
   void update_pet(Vehicle& v, double prev_d);
   void break_deadlocks();
   double link_offset(MovementId m, int link) const;
 
-  ScenarioConfig cfg_;
+  // Read by every sub-step's stages; grouped, hot first (docs/performance.md).
   std::shared_ptr<const Layout> layout_;
-  std::shared_ptr<const DemandProfile> demand_;
-  IdmModel idm_;
+  const NodeLinks* node_links_ = nullptr;  // network wiring (none for a standalone world)
   double dt_ = 0.1;
   bool training_ = false;
+  bool in_box_yielding_ = true;
+  double emergency_decel_mps2_ = 0;
+  double deadlock_timeout_s_ = 0;
+  ProgressParams progress_;
+  IdmModel idm_;
   State s_;
   // Derived each sub-step (not part of the snapshot).
-  std::vector<std::vector<int>> occupants_;
-  std::vector<double> prev_pos_;
-  double longest_yield_stop_s_ = 0;
+  double longest_yield_stop_s_ = 0;  // longest standstill of a yielding vehicle this sub-step
   double speed_sum_ = 0;  // over the vehicles that stay this sub-step (advance -> record)
-  int queued_ = 0;        // longest standstill of a yielding vehicle this sub-step
+  int queued_ = 0;
+  // Box occupants (box_occupants) grouped by movement: those of m are occupant_index_[
+  // occupant_start_[m] .. occupant_start_[m + 1]), in vehicle order.
+  std::array<std::uint16_t, kNumMovements + 1> occupant_start_{};
+  std::vector<int> occupant_index_;
+  std::vector<int> occupant_scratch_;
+  std::vector<double> prev_pos_;
   std::vector<char> collided_;
   std::vector<int> in_box_scratch_;
-  std::vector<DemandGenerator::Arrival> arrivals_scratch_;
+  std::vector<Obb> obb_scratch_;
   std::vector<int> removal_scratch_;
   std::vector<RemovalReason> reason_scratch_;
-  std::vector<Obb> obb_scratch_;
   // Network wiring (empty for a standalone world).
-  const NodeLinks* node_links_ = nullptr;
-  std::array<bool, kNumMovements> transfer_{};           // the movement's exit leads to a neighbour
-  std::array<int, kNumMovements> exit_slot_{};           // exit road x lanes: committed_ index base
-  std::array<unsigned, kNumMovements> exit_lane_bit_{};  // bit of the exit lane
   struct RemoteLeader {
     int follower;
     World* node;
     int index;
   };
-  std::vector<RemoteLeader> remote_leaders_;  // this sub-step's leaders on a neighbour's lane
-  std::vector<int> committed_;                // per (exit road, next lane): vehicles bound there
-  std::vector<unsigned> merging_lanes_;       // ... and the exit lanes they drive in (bit mask)
-  std::vector<Vehicle> outbound_;             // handed to a neighbour this sub-step
-  std::vector<Vehicle> finished_;             // trips that left the network this sub-step
-  std::vector<std::int32_t> dropped_trips_;   // trips of vehicles removed this sub-step
+  std::vector<int> committed_;                  // per (exit road, next lane): vehicles bound there
+  std::vector<unsigned> merging_lanes_;         // ... and the exit lanes they drive in (bit mask)
+  std::vector<RemoteLeader> remote_leaders_;    // this sub-step's leaders on a neighbour's lane
+  std::vector<Vehicle> outbound_;               // handed to a neighbour this sub-step
+  std::vector<Vehicle> finished_;               // trips that left the network this sub-step
+  std::vector<std::int32_t> dropped_trips_;     // trips of vehicles removed this sub-step
+  std::array<bool, kNumMovements> transfer_{};  // the movement's exit leads to a neighbour
+  std::array<int, kNumMovements> exit_slot_{};  // exit road x lanes: committed_ index base
+  std::array<unsigned, kNumMovements> exit_lane_bit_{};  // bit of the exit lane
+  // Read less often: at insertion, by record_progress and controllers.
+  std::vector<DemandGenerator::Arrival> arrivals_scratch_;
+  ScenarioConfig cfg_;
+  std::shared_ptr<const DemandProfile> demand_;
 };
 
 }  // namespace sacrwb::sim

@@ -66,7 +66,9 @@ class SumoBackend final : public sim::Backend {
   double time_s() const override { return time_s_; }
   const std::vector<sim::Vehicle>& vehicle_records() const override { return vehicles_; }
   int index_of(sim::VehicleId id) const override;
-  const std::vector<int>& box_occupants(sim::MovementId m) const override { return occupants_[m]; }
+  sim::IndexRange box_occupants(sim::MovementId m) const override {
+    return sim::IndexRange::of(occupants_[m]);
+  }
   int lane_head(int approach_link) const override;
 
   // Backend
