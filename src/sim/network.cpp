@@ -257,46 +257,44 @@ void Network::substep(const std::vector<CommandSource*>& sources) {
   if (sources.size() != nodes_.size())
     throw Error("network: " + std::to_string(sources.size()) + " command sources for " +
                 std::to_string(nodes_.size()) + " intersections");
-  // Insertion draws routes from the network's RNG, so it runs in intersection order. Every
-  // other stage reads only its own intersection's state, or neighbours' state that no
-  // intersection changes in that stage (leaders and commands read positions, which change only
-  // in integrate), so its order is free: each sweep over the grid runs in the direction opposite
-  // to the previous one, and starts with the intersections whose data the last sweep left in
-  // the cache (a grid's state is larger than a core's L2: sweeps in one direction would reload
-  // all of it every time; docs/performance.md).
+  // Two sweeps over the grid do the work, the second backward, so that it starts with the
+  // intersections whose data the first left in the cache (a grid's state is larger than a
+  // core's L2; docs/performance.md); a third, light one hands vehicles over. First insertion,
+  // leaders and commands, one intersection at a time:
+  // insertion happens on boundary approaches, which no neighbour reads, and draws routes from
+  // the network's RNG in intersection order; leaders and commands read neighbours' positions,
+  // which change only in integrate.
   const int n = size();
   for (int k = 0; k < n; ++k) {
     World& w = *nodes_[k];
     const std::size_t before = w.s_.vehicles.size();
     w.stage_insert();
     for (std::size_t i = before; i < w.s_.vehicles.size(); ++i) start_trip(k, w.s_.vehicles[i]);
-  }
-  const bool backward = (nodes_.front()->steps() & 1) != 0;
-  auto sweep = [n](bool reverse, auto&& stage) {
-    if (reverse) {
-      for (int k = n - 1; k >= 0; --k) stage(k);
-    } else {
-      for (int k = 0; k < n; ++k) stage(k);
-    }
-  };
-  sweep(backward, [&](int k) {
-    World& w = *nodes_[k];
     w.stage_observe();
     CommandSink sink(w.s_.vehicles);
     sources[k]->command(w, sink);
-  });
-  sweep(!backward, [&](int k) {
-    nodes_[k]->stage_integrate();
-    nodes_[k]->stage_detect_collisions();
-  });
-  // Rear-end checks across a hand-over need both sides integrated and neither advanced.
-  for (auto& w : nodes_) w->detect_remote_collisions();
-  sweep(backward, [&](int k) { nodes_[k]->stage_advance(); });
+  }
+  // Integrate, collisions and advance in one sweep, the later stages `lag` intersections (the
+  // farthest neighbour) behind: the rear-end check across a hand-over needs both sides
+  // integrated and neither advanced, and advance needs every check that may mark one of its
+  // vehicles. What a stage of one intersection reads of another is then exactly what it read
+  // when each stage swept the whole grid, and the sweep's working set is a few rows.
+  const int lag = rows_ > 1 ? cols_ : 1;
+  {
+    auto at = [&](int p) -> World& { return *nodes_[n - 1 - p]; };
+    for (int p = 0; p < n + 2 * lag; ++p) {
+      if (p < n) {
+        at(p).stage_integrate();
+        at(p).stage_detect_collisions();
+      }
+      if (p >= lag && p - lag < n) at(p - lag).detect_remote_collisions();
+      if (p >= 2 * lag && p - 2 * lag < n) at(p - 2 * lag).stage_advance();
+    }
+  }
   // Hand-overs append to the receiving intersection's vehicles: in intersection order. An
   // intersection has all of this sub-step's arrivals once the loop has passed its farthest
   // neighbour (`lag` further on); then its sub-step is recorded and its vehicles counted, while
   // its data is still in the cache.
-  const int lag = rows_ > 1 ? cols_ : 1;
   std::int64_t in = 0, out = 0;
   auto finish_node = [&](int j) {
     World& w = *nodes_[j];

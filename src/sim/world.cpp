@@ -65,10 +65,11 @@ void World::set_node_links(const NodeLinks* links,
     const Link& exit = layout_->link(layout_->route(m).exit_link);
     transfer_[m] = internal[static_cast<int>(exit.road)];
     exit_slot_[m] = static_cast<int>(exit.road) * layout_->lanes_per_road();
-    exit_lane_bit_[m] = 1u << exit.lane;
+    exit_lane_bit_[m] = static_cast<std::uint8_t>(1u << exit.lane);
   }
-  committed_.assign(kNumApproaches * layout_->lanes_per_road(), 0);
-  merging_lanes_.assign(committed_.size(), 0);
+  if (kNumApproaches * layout_->lanes_per_road() > kMaxExitSlots)
+    throw Error("world: a network's roads have at most " +
+                std::to_string(kMaxExitSlots / kNumApproaches) + " lanes");
 }
 
 double World::exit_space_m(int index) const {

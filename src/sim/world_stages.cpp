@@ -84,8 +84,8 @@ void World::stage_observe() {
   if (s_.vehicles.empty()) return;  // an idle intersection of a network costs next to nothing
   if (node_links_) {
     // Vehicles in the box, granted, or on the weaving section, by the lane they will take.
-    std::fill(committed_.begin(), committed_.end(), 0);
-    std::fill(merging_lanes_.begin(), merging_lanes_.end(), 0);
+    committed_.fill(0);
+    merging_lanes_.fill(0);
     for (const Vehicle& v : s_.vehicles) {
       if (!(v.crossed || v.command.reserved) || !transfer_[v.movement] || v.trip.next_lane < 0)
         continue;

@@ -178,15 +178,17 @@ class World final : public Backend {
     World* node;
     int index;
   };
-  std::vector<int> committed_;                  // per (exit road, next lane): vehicles bound there
-  std::vector<unsigned> merging_lanes_;         // ... and the exit lanes they drive in (bit mask)
+  // Per (exit road, next lane): vehicles bound there, and the exit lanes they drive in (bits).
+  static constexpr int kMaxExitSlots = kNumApproaches * 3;  // layouts have at most 3 lanes
+  std::array<std::int32_t, kMaxExitSlots> committed_{};
+  std::array<std::uint8_t, kMaxExitSlots> merging_lanes_{};
   std::vector<RemoteLeader> remote_leaders_;    // this sub-step's leaders on a neighbour's lane
   std::vector<Vehicle> outbound_;               // handed to a neighbour this sub-step
   std::vector<Vehicle> finished_;               // trips that left the network this sub-step
   std::vector<std::int32_t> dropped_trips_;     // trips of vehicles removed this sub-step
   std::array<bool, kNumMovements> transfer_{};  // the movement's exit leads to a neighbour
   std::array<int, kNumMovements> exit_slot_{};  // exit road x lanes: committed_ index base
-  std::array<unsigned, kNumMovements> exit_lane_bit_{};  // bit of the exit lane
+  std::array<std::uint8_t, kNumMovements> exit_lane_bit_{};  // bit of the exit lane
   // Read less often: at insertion, by record_progress and controllers.
   std::vector<DemandGenerator::Arrival> arrivals_scratch_;
   ScenarioConfig cfg_;
