@@ -280,16 +280,14 @@ void Network::substep(const std::vector<CommandSource*>& sources) {
   // vehicles. What a stage of one intersection reads of another is then exactly what it read
   // when each stage swept the whole grid, and the sweep's working set is a few rows.
   const int lag = rows_ > 1 ? cols_ : 1;
-  {
-    auto at = [&](int p) -> World& { return *nodes_[n - 1 - p]; };
-    for (int p = 0; p < n + 2 * lag; ++p) {
-      if (p < n) {
-        at(p).stage_integrate();
-        at(p).stage_detect_collisions();
-      }
-      if (p >= lag && p - lag < n) at(p - lag).detect_remote_collisions();
-      if (p >= 2 * lag && p - 2 * lag < n) at(p - 2 * lag).stage_advance();
+  auto at = [&](int p) -> World& { return *nodes_[n - 1 - p]; };  // p-th of the sweep
+  for (int p = 0; p < n + 2 * lag; ++p) {
+    if (p < n) {
+      at(p).stage_integrate();
+      at(p).stage_detect_collisions();
     }
+    if (p >= lag && p - lag < n) at(p - lag).detect_remote_collisions();
+    if (p >= 2 * lag && p - 2 * lag < n) at(p - 2 * lag).stage_advance();
   }
   // Hand-overs append to the receiving intersection's vehicles: in intersection order. An
   // intersection has all of this sub-step's arrivals once the loop has passed its farthest
