@@ -18,4 +18,5 @@ cmake --build build-san --parallel "${SACRWB_JOBS:-2}"
 # LibTorch is not instrumented: its one-time allocations at exit are not our leaks.
 export ASAN_OPTIONS="detect_leaks=0:strict_string_checks=1:detect_stack_use_after_return=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-ctest --test-dir build-san --output-on-failure --parallel "${SACRWB_JOBS:-2}" "$@"
+# A test that hangs fails after 10 minutes with its name and output, as in scripts/test.sh.
+ctest --test-dir build-san --output-on-failure --timeout 600 --parallel "${SACRWB_JOBS:-2}" "$@"

@@ -7,7 +7,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 bash scripts/build.sh
-ctest --test-dir build --output-on-failure --parallel "${SACRWB_JOBS:-2}" "$@"
+# A test that hangs fails after 10 minutes with its name and output (the longest takes ~45 s).
+ctest --test-dir build --output-on-failure --timeout 600 --parallel "${SACRWB_JOBS:-2}" "$@"
 if [ "$#" -eq 0 ] && [ "${SACRWB_SANITIZE:-1}" != 0 ]; then
   bash scripts/sanitize.sh -LE slow
 fi

@@ -3,12 +3,23 @@
 #include <malloc.h>
 #include <torch/torch.h>
 
+#include <mutex>
+
 #include "sacrwb/experiment/policy.h"
 
 namespace sacrwb::experiment {
 
 void set_torch_threads(int threads) {
+  // OpenMP's thread count is a setting of the calling thread: every thread that runs LibTorch
+  // sets its own (compare and ablate evaluate on several).
   torch::set_num_threads(threads);
+  // The rest is process-wide and not safe to change while another thread computes (OpenBLAS
+  // resizes the pool its running calls use): changed once per value, under a lock.
+  static std::mutex mutex;
+  static int process_threads = 0;
+  const std::lock_guard<std::mutex> lock(mutex);
+  if (threads == process_threads) return;
+  process_threads = threads;
   // glibc hands freed blocks above 128 KB straight back to the kernel, so every forward pass
   // page-faults its activations in again (a fifth of the predictor's time); keep them.
   mallopt(M_MMAP_THRESHOLD, 256 << 20);
