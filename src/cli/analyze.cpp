@@ -13,6 +13,7 @@
 namespace sacrwb::cli {
 
 constexpr long long kMaxSweepPoints = 1001;  // points of a sensitivity sweep
+constexpr long long kMaxResamples = 1000;    // futures per decisive candidate of risk-eval
 
 Runner add_analyze(CLI::App& app) {
   struct Args {
@@ -52,6 +53,16 @@ Runner add_analyze(CLI::App& app) {
   ev->add_option("--points", a->eval.points, "Points of the sensitivity sweep")
       ->capture_default_str()
       ->check(integer_in(2, kMaxSweepPoints));
+  ev->add_option("--resamples", a->eval.resamples,
+                 "Branches of each decisive candidate in other futures, for the oracle's bound "
+                 "(0: none)")
+      ->capture_default_str()
+      ->check(integer_in(0, kMaxResamples));
+  ev->add_option("--resample-speed-sd", a->eval.resample_speed_sd_mps,
+                 "With --resamples: every other vehicle's speed also drawn with this deviation "
+                 "(m/s)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 10.0));
   ev->add_option("--out", a->eval.out_dir, "Output directory (default: RUN/analysis)");
   ev->add_option("--format", a->format, "table | json")->capture_default_str();
   return [a, att, ev] {
@@ -74,14 +85,20 @@ Runner add_analyze(CLI::App& app) {
                 << " steps), a branch every " << format_number(a->eval.branch_every)
                 << " decision steps, " << r.candidates
                 << " candidate actions, no post-hoc calibration\n";
-      print_table(std::cout, {"value"},
-                  {{{"auc", r.auc},
-                    {"safe_ranked_lower", r.safe_ranked_lower},
-                    {"ece", r.ece},
-                    {"decisive_situations", static_cast<double>(r.decisive_situations)},
-                    {"branched_situations", static_cast<double>(r.situations)},
-                    {"auc_all_situations", r.auc_all},
-                    {"unseen_partner_share", r.unseen_partner_share}}});
+      std::vector<std::pair<std::string, double>> rows = {
+          {"auc", r.auc},
+          {"safe_ranked_lower", r.safe_ranked_lower},
+          {"ece", r.ece},
+          {"decisive_situations", static_cast<double>(r.decisive_situations)},
+          {"branched_situations", static_cast<double>(r.situations)},
+          {"auc_all_situations", r.auc_all},
+          {"unseen_partner_share", r.unseen_partner_share}};
+      if (a->eval.resamples > 0) {
+        rows.push_back({"oracle_auc", r.oracle_auc});
+        rows.push_back({"oracle_safe_ranked_lower", r.oracle_safe_ranked_lower});
+        rows.push_back({"outcome_agreement", r.outcome_agreement});
+      }
+      print_table(std::cout, {"value"}, {rows});
       std::cout << "wrote " << r.json_path << ", " << r.reliability_path << " and "
                 << r.sensitivity_path << "\n";
       return kExitOk;

@@ -226,6 +226,7 @@ struct Situation {
   BoolBuffer valid;            // candidates x N
   std::vector<float> p;
   std::vector<char> collision;
+  std::vector<float> oracle_p;  // per candidate: share of resampled futures with a collision
   bool decisive() const {
     const auto hits = std::count_if(collision.begin(), collision.end(), [](char c) { return c; });
     return hits > 0 && hits < static_cast<std::ptrdiff_t>(collision.size());
@@ -258,6 +259,9 @@ RiskEvalReport analyze_risk_eval(const std::string& run_dir, const RiskEvalOptio
   if (o.steps < 0) throw ConfigError("", "", "--steps: must be at least 0 (0: the run's length)");
   if (o.branch_every < 1.0) throw ConfigError("", "", "--branch-every: must be at least 1");
   if (o.points < 2) throw ConfigError("", "", "--points: must be at least 2");
+  if (o.resamples < 0) throw ConfigError("", "", "--resamples: must be at least 0");
+  if (!(o.resample_speed_sd_mps >= 0.0 && o.resample_speed_sd_mps <= 10.0))
+    throw ConfigError("", "", "--resample-speed-sd: must be in [0, 10] m/s");
   TrainConfig cfg = load_train_config((dir / kConfigFile).string(), {});
   if (!cfg.uses_risk()) throw InputError(run_dir + ": variant no-risk has no risk predictor");
   if (cfg.algorithm != Algorithm::kSac)
@@ -293,7 +297,7 @@ RiskEvalReport analyze_risk_eval(const std::string& run_dir, const RiskEvalOptio
   std::vector<Situation> decisive;
   std::vector<float> every_p;  // every branched (situation, candidate), decisive or not
   std::vector<char> every_y;
-  std::int64_t unseen = 0;
+  std::int64_t unseen = 0, agreeing = 0, resampled = 0;
   const double control_m = cfg.scenario.layout.control_distance_m;
   RiskEvalReport r;
   r.episodes = o.episodes;
@@ -340,6 +344,23 @@ RiskEvalReport analyze_risk_eval(const std::string& run_dir, const RiskEvalOptio
         every_p.insert(every_p.end(), s.p.begin(), s.p.end());
         every_y.insert(every_y.end(), s.collision.begin(), s.collision.end());
         if (s.decisive()) {
+          // The oracle: each candidate again from the same present in other futures.
+          s.oracle_p.assign(static_cast<std::size_t>(nc), 0.0f);
+          for (std::int64_t b = 0; b < o.resamples; ++b) {
+            const TrainingEnv::Snapshot alt = with_resampled_future(
+                from,
+                derive_seed(derive_seed(o.seed, 50000 + static_cast<std::uint64_t>(r.situations)),
+                            static_cast<std::uint64_t>(b)),
+                o.resample_speed_sd_mps, ego, cfg.scenario.world.v_max_mps);
+            for (std::int64_t c = 0; c < nc; ++c) {
+              const bool hit =
+                  run_branch(branch, alt, k, candidates[c], actions, policy, rc.branch_horizon)
+                      .collision;
+              s.oracle_p[c] += hit ? 1.0f / static_cast<float>(o.resamples) : 0.0f;
+              agreeing += hit == (s.collision[c] != 0) ? 1 : 0;
+              ++resampled;
+            }
+          }
           decisive.push_back(std::move(s));
         }
       }
@@ -355,12 +376,29 @@ RiskEvalReport analyze_risk_eval(const std::string& run_dir, const RiskEvalOptio
 
   std::vector<float> all_p;
   std::vector<char> all_y;
+  std::vector<float> oracle_p;
   std::int64_t safe_lowest = 0;
+  double oracle_safe_lowest = 0;
   for (const Situation& s : decisive) {
     all_p.insert(all_p.end(), s.p.begin(), s.p.end());
     all_y.insert(all_y.end(), s.collision.begin(), s.collision.end());
+    oracle_p.insert(oracle_p.end(), s.oracle_p.begin(), s.oracle_p.end());
     const auto lowest = std::min_element(s.p.begin(), s.p.end()) - s.p.begin();
     safe_lowest += s.collision[lowest] ? 0 : 1;
+    // The oracle's scores tie often: a tie at the lowest is broken at random (its expectation).
+    const float low = *std::min_element(s.oracle_p.begin(), s.oracle_p.end());
+    int tied = 0, tied_safe = 0;
+    for (std::size_t c = 0; c < s.oracle_p.size(); ++c)
+      if (s.oracle_p[c] == low) {
+        ++tied;
+        tied_safe += s.collision[c] ? 0 : 1;
+      }
+    oracle_safe_lowest += static_cast<double>(tied_safe) / static_cast<double>(tied);
+  }
+  if (o.resamples > 0 && !decisive.empty()) {
+    r.oracle_auc = roc_auc(oracle_p, all_y);
+    r.oracle_safe_ranked_lower = oracle_safe_lowest / static_cast<double>(decisive.size());
+    r.outcome_agreement = static_cast<double>(agreeing) / static_cast<double>(resampled);
   }
   r.decisive_situations = static_cast<std::int64_t>(decisive.size());
   r.auc = roc_auc(all_p, all_y);

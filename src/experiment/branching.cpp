@@ -1,5 +1,7 @@
 #include "branching.h"
 
+#include <algorithm>
+
 #include "sacrwb/core/error.h"
 
 namespace sacrwb::experiment {
@@ -36,6 +38,22 @@ BranchOutcome run_branch(TrainingEnv& branch, const TrainingEnv::Snapshot& from,
       }
   }
   return out;
+}
+
+TrainingEnv::Snapshot with_resampled_future(const TrainingEnv::Snapshot& from, std::uint64_t seed,
+                                            double speed_sd_mps, sim::VehicleId keep,
+                                            double v_max_mps) {
+  TrainingEnv::Snapshot s = from;
+  sim::World::State& w = s.env.world;
+  w.rng = Rng(seed, 1);
+  w.demand.resample_after(w.time_s, derive_seed(seed, 2));
+  if (speed_sd_mps > 0.0) {
+    Rng noise(seed, 3);
+    for (sim::Vehicle& v : w.vehicles)
+      if (v.id != keep)
+        v.speed_mps = std::clamp(v.speed_mps + speed_sd_mps * noise.normal(), 0.0, v_max_mps);
+  }
+  return s;
 }
 
 int pick_branch_agent(const std::vector<char>& conflict_flags, double every, double conflict_weight,

@@ -31,6 +31,17 @@ BranchOutcome run_branch(TrainingEnv& branch, const TrainingEnv::Snapshot& from,
                          float action, const std::vector<float>& chosen, const BranchPolicy& policy,
                          std::int64_t horizon);
 
+// `from` with another future: the arrivals after its time and every later random draw of its
+// world (a new vehicle's tie-break and driver type) come from streams seeded with `seed`; what
+// is in the world or already due is kept. Branching from several such copies estimates the
+// probability of an outcome given everything the present holds (docs/risk-eval.md). With
+// speed_sd_mps > 0 the present is also known only that well: every vehicle but `keep` has
+// normal noise of that deviation added to its speed (kept within [0, v_max_mps]).
+TrainingEnv::Snapshot with_resampled_future(const TrainingEnv::Snapshot& from, std::uint64_t seed,
+                                            double speed_sd_mps = 0.0,
+                                            sim::VehicleId keep = sim::kNoVehicle,
+                                            double v_max_mps = 0.0);
+
 // The agent to branch at this decision step, or -1 (none this step): a step is branched with
 // probability 1 / every; its ego is drawn with weight `conflict_weight` where a conflicting foe
 // is active (conflict flag), else 1.

@@ -140,6 +140,15 @@ DemandGenerator::DemandGenerator(const DemandProfile* profile, std::uint64_t see
   earliest_s_ = *std::min_element(next_s_.begin(), next_s_.end());
 }
 
+void DemandGenerator::resample_after(double now_s, std::uint64_t seed) {
+  for (int m = 0; m < kNumMovements; ++m) {
+    rng_[m] = Rng(seed, 100 + m);
+    next_s_[m] = now_s;
+    draw_next(m);
+  }
+  earliest_s_ = *std::min_element(next_s_.begin(), next_s_.end());
+}
+
 DemandProfile DemandProfile::entering_from(const std::array<bool, kNumApproaches>& boundary) const {
   DemandProfile p = *this;
   for (MovementId m = 0; m < kNumMovements; ++m) {

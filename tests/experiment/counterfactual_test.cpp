@@ -89,6 +89,47 @@ TEST(Counterfactual, BranchEqualsTheRealContinuationWithTheSameAction) {
   }
 }
 
+// A resampled future keeps the present: with nothing left to arrive a branch from it is the
+// branch from the snapshot itself; with traffic arriving, later arrivals differ, the same for
+// the same seed.
+TEST(Counterfactual, ResampledFutureKeepsThePresentAndRedrawsLaterArrivals) {
+  for (const std::string demand : {"high", "none"}) {
+    const TrainConfig cfg = training_config(demand);
+    TrainingEnv real(cfg, sim::BackendKind::kBuiltin), branch(cfg, sim::BackendKind::kBuiltin);
+    real.reset(5);
+    branch.reset(5);
+    auto& world = dynamic_cast<sim::World&>(real.env.backend());
+    if (demand == "none") {  // a hand-placed pair: nothing else ever arrives
+      world.spawn({sim::movement_id(sim::Approach::kSouth, sim::Turn::kStraight), -28.0, 8.0});
+      world.spawn({sim::movement_id(sim::Approach::kWest, sim::Turn::kStraight), -27.0, 8.0});
+    }
+    const int dim = real.obs_dim;
+    const BranchPolicy policy = [dim](const float* obs, int n) { return rule_policy(obs, n, dim); };
+    const int warm = demand == "none" ? 1 : 20;
+    for (int k = 0; k < 200 && (real.env.steps() < warm || real.env.num_agents() < 2); ++k)
+      real.step(policy(real.env.observations().data(), real.env.num_agents()));
+    ASSERT_GE(real.env.num_agents(), 2) << demand;
+    const std::vector<float> chosen = policy(real.env.observations().data(), real.env.num_agents());
+    const TrainingEnv::Snapshot from = real.snapshot();
+    auto hash_after = [&](const TrainingEnv::Snapshot& s) {
+      // Long enough for vehicles that arrive after the snapshot to reach the stop line.
+      const auto& agents = s.env.agents;
+      run_branch(branch, s, 0, -1.0f, chosen, policy, 1);
+      for (int k = 0; k < 40 && !branch.env.done(); ++k)
+        branch.step(policy(branch.env.observations().data(), branch.env.num_agents()));
+      EXPECT_EQ(agents.size(), chosen.size());
+      return dynamic_cast<const sim::World&>(branch.env.backend()).state_hash();
+    };
+    const std::uint64_t same = hash_after(from);
+    const std::uint64_t resampled = hash_after(with_resampled_future(from, 3));
+    EXPECT_EQ(hash_after(with_resampled_future(from, 3)), resampled) << demand;
+    if (demand == "none")
+      EXPECT_EQ(resampled, same);
+    else
+      EXPECT_NE(resampled, same);
+  }
+}
+
 // Two controlled vehicles timed to meet in their shared zone at full acceleration: the ego's
 // full acceleration is labelled a collision, its full braking (then the same policy) safe.
 TEST(Counterfactual, ScriptedConflictLabelsBrakingSafeAndAcceleratingRisky) {
@@ -223,6 +264,23 @@ TEST(Counterfactual, TrainsResumesAndEvaluates) {
     EXPECT_GE(r.ece, 0.0);
     EXPECT_EQ(r.sensitivity.size(), 13u);
   }
+  EXPECT_TRUE(std::isnan(r.oracle_auc));
+  // The oracle's branches leave the evaluation itself as it was.
+  o.resamples = 2;
+  o.resample_speed_sd_mps = 0.2;
+  o.out_dir = fresh_dir("cf_oracle");
+  const RiskEvalReport with = analyze_risk_eval(full, o);
+  EXPECT_EQ(with.situations, r.situations);
+  EXPECT_EQ(with.decisive_situations, r.decisive_situations);
+  EXPECT_EQ(with.auc, r.auc);
+  if (with.decisive_situations > 0) {
+    EXPECT_GE(with.outcome_agreement, 0.0);
+    EXPECT_LE(with.outcome_agreement, 1.0);
+    EXPECT_GE(with.oracle_safe_ranked_lower, 0.0);
+    EXPECT_LE(with.oracle_safe_ranked_lower, 1.0);
+  }
+  o.resample_speed_sd_mps = -1;
+  EXPECT_THROW(analyze_risk_eval(full, o), ConfigError);
 }
 
 TEST(Counterfactual, ConfigRefusesLabelsWithoutAPredictorOrWithTheHeuristic) {

@@ -44,6 +44,40 @@ TEST(Demand, PresetRatesArePoisson) {
   EXPECT_NEAR(p.mean_total_vph(1000), 1200.0, 1e-9);
 }
 
+// Another future from a point in time: what was drawn up to it stays, what follows is a new
+// draw of the same process (same rates), the same for the same seed.
+TEST(Demand, ResampleAfterKeepsThePastAndRedrawsTheFutureAtTheSameRates) {
+  DemandConfig cfg;
+  cfg.profile = "medium";
+  const DemandProfile p = DemandProfile::from_config(cfg);
+  DemandGenerator original(&p, 9);
+  std::vector<DemandGenerator::Arrival> past, future;
+  original.generate(600.0, past);
+  ASSERT_FALSE(past.empty());
+  DemandGenerator other = original, again = original;
+  original.generate(4000.0, future);
+  other.resample_after(600.0, 31);
+  again.resample_after(600.0, 31);
+  std::vector<DemandGenerator::Arrival> a, b;
+  other.generate(4000.0, a);
+  again.generate(4000.0, b);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].time_s, b[i].time_s);
+    EXPECT_GT(a[i].time_s, 600.0);
+  }
+  ASSERT_FALSE(a.empty());
+  EXPECT_NE(a.front().time_s, future.front().time_s);
+  // Rates: 8 controlled movements at 150 veh/h over a long horizon after the resample.
+  DemandGenerator longer = original;
+  longer.resample_after(4000.0, 5);
+  std::vector<DemandGenerator::Arrival> many;
+  const double horizon = 50000.0;
+  longer.generate(4000.0 + horizon, many);
+  const double expected = 8 * 150.0 * horizon / 3600.0;
+  EXPECT_NEAR(static_cast<double>(many.size()), expected, 4 * std::sqrt(expected));
+}
+
 TEST(Demand, RampRisesFromLowToHigh) {
   DemandConfig cfg;
   cfg.profile = "ramp";

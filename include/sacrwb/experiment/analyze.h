@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <utility>
@@ -57,8 +58,13 @@ struct RiskEvalOptions {
   std::uint64_t seed = 7001;   // held-out seeds derive from this (training uses the run's seed)
   double branch_every = 1.0;   // mean decision steps between branched situations
   std::int64_t points = 13;    // of the sensitivity sweep
-  std::string out_dir;         // empty: RUN/analysis
-  bool progress = true;        // progress lines on stderr
+  // Branches of each decisive (situation, candidate) from the same present with another future
+  // (with_resampled_future): 0 skips the oracle below.
+  std::int64_t resamples = 0;
+  // ... and every other vehicle's speed known only to this deviation (m/s; 0: exactly).
+  double resample_speed_sd_mps = 0.0;
+  std::string out_dir;   // empty: RUN/analysis
+  bool progress = true;  // progress lines on stderr
 };
 
 struct RiskEvalReport {
@@ -70,6 +76,12 @@ struct RiskEvalReport {
   // (beyond the control zone or not yet in the world) when the decision was taken.
   double auc_all = 0, unseen_partner_share = 0;
   std::int64_t candidate_collisions = 0;
+  // With resamples: the oracle that knows the whole present world and the policy and scores a
+  // candidate by the share of resampled futures in which it collides. Its `auc` and
+  // `safe_ranked_lower` over the decisive situations bound what any predictor of that present
+  // can reach; `outcome_agreement` is the share of resampled outcomes equal to the label.
+  double oracle_auc = std::nan(""), oracle_safe_ranked_lower = std::nan("");
+  double outcome_agreement = std::nan("");
   std::vector<ReliabilityBin> bins;
   // Over the decisive situations, the last action swept: (acc m/s^2, mean, 10th, 90th pct).
   std::vector<std::array<double, 4>> sensitivity;

@@ -67,6 +67,9 @@ class DemandGenerator {
   };
   // Appends the arrivals scheduled in [.., until_s] in time order.
   void generate(double until_s, std::vector<Arrival>& out);
+  // Replaces every arrival after now_s by a fresh draw from streams seeded with `seed`: the
+  // same process (Poisson is memoryless), another future. Arrivals up to now_s are untouched.
+  void resample_after(double now_s, std::uint64_t seed);
 
  private:
   void draw_next(MovementId m);
