@@ -92,7 +92,8 @@ Runner add_analyze(CLI::App& app) {
           {"decisive_situations", static_cast<double>(r.decisive_situations)},
           {"branched_situations", static_cast<double>(r.situations)},
           {"auc_all_situations", r.auc_all},
-          {"unseen_partner_share", r.unseen_partner_share}};
+          {"unseen_partner_share", r.unseen_partner_share},
+          {"stopped_in_box_share", r.stopped_in_box_share}};
       if (a->eval.resamples > 0) {
         rows.push_back({"oracle_auc", r.oracle_auc});
         rows.push_back({"oracle_safe_ranked_lower", r.oracle_safe_ranked_lower});

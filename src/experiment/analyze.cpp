@@ -297,7 +297,7 @@ RiskEvalReport analyze_risk_eval(const std::string& run_dir, const RiskEvalOptio
   std::vector<Situation> decisive;
   std::vector<float> every_p;  // every branched (situation, candidate), decisive or not
   std::vector<char> every_y;
-  std::int64_t unseen = 0, agreeing = 0, resampled = 0;
+  std::int64_t unseen = 0, stopped = 0, agreeing = 0, resampled = 0;
   const double control_m = cfg.scenario.layout.control_distance_m;
   RiskEvalReport r;
   r.episodes = o.episodes;
@@ -332,6 +332,7 @@ RiskEvalReport analyze_risk_eval(const std::string& run_dir, const RiskEvalOptio
             // control zone, or not yet in the world) when the decision was taken?
             const int pi = main.env.backend().index_of(out.partner);
             ++r.candidate_collisions;
+            stopped += out.stopped_in_box ? 1 : 0;
             if (!out.stopped_in_box &&
                 (pi < 0 || main.env.backend().vehicles()[pi].d_m < -control_m))
               ++unseen;
@@ -406,6 +407,10 @@ RiskEvalReport analyze_risk_eval(const std::string& run_dir, const RiskEvalOptio
   r.unseen_partner_share =
       r.candidate_collisions > 0
           ? static_cast<double>(unseen) / static_cast<double>(r.candidate_collisions)
+          : std::nan("");
+  r.stopped_in_box_share =
+      r.candidate_collisions > 0
+          ? static_cast<double>(stopped) / static_cast<double>(r.candidate_collisions)
           : std::nan("");
   const Reliability rel = reliability(all_p, all_y, 10);
   r.bins = rel.bins;

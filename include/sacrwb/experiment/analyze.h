@@ -74,7 +74,8 @@ struct RiskEvalReport {
   // Context: the AUC over every branched (situation, candidate), decisive or not; and of the
   // candidates that collide, the share whose partner was out of the observation's reach
   // (beyond the control zone or not yet in the world) when the decision was taken.
-  double auc_all = 0, unseen_partner_share = 0;
+  // And the share of those that are a stop inside the box rather than a contact.
+  double auc_all = 0, unseen_partner_share = 0, stopped_in_box_share = 0;
   std::int64_t candidate_collisions = 0;
   // With resamples: the oracle that knows the whole present world and the policy and scores a
   // candidate by the share of resampled futures in which it collides. Its `auc` and
