@@ -5,7 +5,9 @@
 // most 5 % of the arrivals, so a gridlocked network cannot look cheap. With `sumo` it also runs
 // fcfs on the same grids in SUMO (sumo/sumo_grid.h: same demand, routes and 0.1 s step) up to
 // 4x4, and prints the built-in simulator's speed over SUMO's.
-//   build/bench/network_scale [REPETITIONS] [LARGEST_SIDE] [sumo]
+// `ns/node-step` is the wall time per intersection and sub-step; a demand SCALE (< 1: fewer
+// vehicles per intersection) compares a single intersection with a grid at equal load.
+//   build/bench/network_scale [REPETITIONS] [LARGEST_SIDE] [sumo | SCALE]
 #include <malloc.h>
 
 #include <algorithm>
@@ -45,15 +47,17 @@ Totals totals(const sim::Grid& net) {
 
 struct Run {
   double veh_s_per_s = 0, bytes_per_vehicle = 0, mean_vehicles = 0, exited_share = 0;
-  double backlog_share = 0;
+  double backlog_share = 0, ns_per_node_step = 0;
   std::int64_t collisions = 0;
   bool flows = false;
 };
 
-Run run(int side, const std::string& controller, std::uint64_t seed, bool sumo = false) {
+Run run(int side, const std::string& controller, std::uint64_t seed, bool sumo = false,
+        double scale = 1.0) {
   sim::ScenarioConfig cfg;
   cfg.network.rows = cfg.network.cols = side;
   cfg.demand.profile = "medium";
+  cfg.demand.scale = scale;
   const control::ControlConfig control_cfg;
   std::unique_ptr<sim::Grid> grid;
   if (sumo)
@@ -79,6 +83,8 @@ Run run(int side, const std::string& controller, std::uint64_t seed, bool sumo =
   Run r;
   const double vehicle_s = b.vehicle_seconds - a.vehicle_seconds;
   r.veh_s_per_s = vehicle_s / wall_s;
+  r.ns_per_node_step =
+      wall_s * 1e9 / (static_cast<double>(net.size()) * kWindow_s / cfg.world.dt_s);
   r.mean_vehicles = vehicle_s / kWindow_s;
   const double present = static_cast<double>(net.metrics().totals.present);
   r.bytes_per_vehicle =
@@ -128,16 +134,21 @@ int main(int argc, char** argv) {
   const int repetitions = argc > 1 ? std::max(1, std::atoi(argv[1])) : 3;
   const int largest = argc > 2 ? std::max(1, std::atoi(argv[2])) : 16;
   if (argc > 3 && std::string(argv[3]) == "sumo") return compare_with_sumo(repetitions, largest);
+  const double scale = argc > 3 ? std::atof(argv[3]) : 1.0;
+  if (!(scale > 0.0)) {
+    std::fprintf(stderr, "network_scale: SCALE must be a positive number, got '%s'\n", argv[3]);
+    return 2;
+  }
   std::printf(
-      "grid  controller  vehicles  veh-s/s (median of %d)  cost vs 1x1  bytes/vehicle  "
-      "exited/inserted  backlog  collisions  flows\n",
-      repetitions);
+      "grid  controller  vehicles  veh-s/s (median of %d)  cost vs 1x1  ns/node-step  "
+      "bytes/vehicle  exited/inserted  backlog  collisions  flows  (demand scale %g)\n",
+      repetitions, scale);
   for (const char* controller : {"fcfs", "aim"}) {
     double base_cost = 0;
     for (int side = 1; side <= largest; side *= 2) {
       std::vector<Run> runs;
       for (int i = 0; i < repetitions; ++i)
-        runs.push_back(run(side, controller, static_cast<std::uint64_t>(i + 1)));
+        runs.push_back(run(side, controller, static_cast<std::uint64_t>(i + 1), false, scale));
       std::sort(runs.begin(), runs.end(),
                 [](const Run& x, const Run& y) { return x.veh_s_per_s < y.veh_s_per_s; });
       const Run& m = runs[runs.size() / 2];
@@ -150,11 +161,11 @@ int main(int argc, char** argv) {
         collisions += r.collisions;
       }
       std::printf(
-          "%2dx%-2d %-10s  %8.0f  %10.2f M            %5.2fx       %8.0f       %5.3f          "
-          "%5.3f  %6lld      %s\n",
+          "%2dx%-2d %-10s  %8.0f  %10.2f M            %5.2fx       %8.0f      %8.0f       "
+          "%5.3f          %5.3f  %6lld      %s\n",
           side, side, controller, m.mean_vehicles, m.veh_s_per_s / 1e6, cost / base_cost,
-          m.bytes_per_vehicle, m.exited_share, m.backlog_share, static_cast<long long>(collisions),
-          flows ? "yes" : "NO");
+          m.ns_per_node_step, m.bytes_per_vehicle, m.exited_share, m.backlog_share,
+          static_cast<long long>(collisions), flows ? "yes" : "NO");
       std::fflush(stdout);
     }
   }
