@@ -383,9 +383,10 @@ RiskEvalReport analyze_risk_eval(const std::string& run_dir, const RiskEvalOptio
   for (const Situation& s : decisive) {
     all_p.insert(all_p.end(), s.p.begin(), s.p.end());
     all_y.insert(all_y.end(), s.collision.begin(), s.collision.end());
-    oracle_p.insert(oracle_p.end(), s.oracle_p.begin(), s.oracle_p.end());
     const auto lowest = std::min_element(s.p.begin(), s.p.end()) - s.p.begin();
     safe_lowest += s.collision[lowest] ? 0 : 1;
+    if (o.resamples == 0) continue;
+    oracle_p.insert(oracle_p.end(), s.oracle_p.begin(), s.oracle_p.end());
     // The oracle's scores tie often: a tie at the lowest is broken at random (its expectation).
     const float low = *std::min_element(s.oracle_p.begin(), s.oracle_p.end());
     int tied = 0, tied_safe = 0;
@@ -404,14 +405,13 @@ RiskEvalReport analyze_risk_eval(const std::string& run_dir, const RiskEvalOptio
   r.decisive_situations = static_cast<std::int64_t>(decisive.size());
   r.auc = roc_auc(all_p, all_y);
   r.auc_all = roc_auc(every_p, every_y);
-  r.unseen_partner_share =
-      r.candidate_collisions > 0
-          ? static_cast<double>(unseen) / static_cast<double>(r.candidate_collisions)
-          : std::nan("");
-  r.stopped_in_box_share =
-      r.candidate_collisions > 0
-          ? static_cast<double>(stopped) / static_cast<double>(r.candidate_collisions)
-          : std::nan("");
+  auto of_collisions = [&r](std::int64_t n) {
+    return r.candidate_collisions > 0
+               ? static_cast<double>(n) / static_cast<double>(r.candidate_collisions)
+               : std::nan("");
+  };
+  r.unseen_partner_share = of_collisions(unseen);
+  r.stopped_in_box_share = of_collisions(stopped);
   const Reliability rel = reliability(all_p, all_y, 10);
   r.bins = rel.bins;
   r.ece = decisive.empty() ? std::nan("") : rel.ece;

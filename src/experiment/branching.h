@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <vector>
 
 #include "sacrwb/core/rng.h"
@@ -31,6 +32,8 @@ BranchOutcome run_branch(TrainingEnv& branch, const TrainingEnv::Snapshot& from,
                          float action, const std::vector<float>& chosen, const BranchPolicy& policy,
                          std::int64_t horizon);
 
+inline constexpr double kNoSpeedLimit = std::numeric_limits<double>::infinity();
+
 // `from` with another future: the arrivals after its time and every later random draw of its
 // world (a new vehicle's tie-break and driver type) come from streams seeded with `seed`; what
 // is in the world or already due is kept. Branching from several such copies estimates the
@@ -40,7 +43,7 @@ BranchOutcome run_branch(TrainingEnv& branch, const TrainingEnv::Snapshot& from,
 TrainingEnv::Snapshot with_resampled_future(const TrainingEnv::Snapshot& from, std::uint64_t seed,
                                             double speed_sd_mps = 0.0,
                                             sim::VehicleId keep = sim::kNoVehicle,
-                                            double v_max_mps = 0.0);
+                                            double v_max_mps = kNoSpeedLimit);
 
 // The agent to branch at this decision step, or -1 (none this step): a step is branched with
 // probability 1 / every; its ego is drawn with weight `conflict_weight` where a conflicting foe
