@@ -149,9 +149,10 @@ void Environment::observe() {
     if (n.ask) n.ask(view);
     n.summary = n.builder->summarize(view);
     const double control = view.config().layout.control_distance_m;
+    const double reach = cfg_.reward.social_reach_m > 0.0 ? cfg_.reward.social_reach_m : control;
     n.near_box.clear();
     for (const sim::ObservedVehicle& v : view.vehicles())
-      if (v.d_m >= -control && !v.left_box) n.near_box.push_back({v.id, v.pos_m});
+      if (v.d_m >= -reach && !v.left_box) n.near_box.push_back({v.id, v.pos_m});
     for (const sim::ObservedVehicle& v : view.vehicles())
       if (v.rl && v.movement < kDirections && v.in_control_zone(control))
         agents_.push_back(agent_id(k, v.id));

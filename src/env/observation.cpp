@@ -54,6 +54,9 @@ void RewardConfig::visit(config::Visitor& v) {
   v.real("lambda_override", lambda_override, 0.0, 1e3,
          "Weight of the override penalty: -1 when the safety layer braked the agent against "
          "its proposal during the interval (not in the paper; 0 = the paper).");
+  v.real("social_reach_m", social_reach_m, 0.0, 1e4,
+         "The social reward counts every vehicle this far before the stop line and in the box, "
+         "m; 0 = the control zone (queues beyond it count with a longer reach).");
 }
 
 void EnvConfig::visit(config::Visitor& v) {

@@ -104,7 +104,8 @@ class SacPolicyController final : public LearnedController {
 // The learned intersection manager (algorithm safe-sac, docs/manager.md): before each decision
 // it asks the safety layer for reservations for every controlled lane head (as 'aim' does);
 // the policy then picks every agent's acceleration, which the layer overrides where a
-// reservation or a hold decides. manager.policy = fixed drives full acceleration instead.
+// reservation or a hold decides. manager.policy = fixed drives one constant action instead,
+// manager.fixed_action (1: full acceleration).
 class ManagerController final : public LearnedController {
  public:
   // `sac` is null for the fixed policy.
@@ -114,7 +115,10 @@ class ManagerController final : public LearnedController {
         guard_({cfg.manager.buffer_s, cfg.manager.max_plan_s}, cfg.control.guard,
                cfg.control.human),
         drive_(cfg.env.reward.acc_max_mps2),
-        blend_(sac_ && cfg.manager.action == ManagerAction::kHoldToFull) {}
+        fixed_action_(static_cast<float>(cfg.manager.fixed_action)),
+        // Full acceleration is commanded directly (the blend's end, without its rounding).
+        blend_((sac_ || fixed_action_ < 1.0f) && cfg.manager.action == ManagerAction::kHoldToFull) {
+  }
   std::string name() const override { return sac_ ? "safe-sac" : "safe-sac-fixed"; }
   control::ZoneGuard* guard() override { return &guard_; }
   // The blend follows the vehicle every sub-step; the policy still decides once per interval.
@@ -139,7 +143,7 @@ class ManagerController final : public LearnedController {
     decisions_ += n;
     const double acc_max = cfg_.env.reward.acc_max_mps2;
     const std::vector<float> a =
-        sac_ ? sac_->act(batch.obs.data(), n, true) : std::vector<float>(n, 1.0f);
+        sac_ ? sac_->act(batch.obs.data(), n, true) : std::vector<float>(n, fixed_action_);
     if (blend_) {
       std::vector<sim::VehicleId> ids;
       for (int i : batch.index) ids.push_back(view.vehicles()[i].id);
@@ -169,7 +173,8 @@ class ManagerController final : public LearnedController {
   std::unique_ptr<agents::Sac> sac_;
   control::ZoneGuard guard_;
   ManagerDrive drive_;
-  const bool blend_;  // the learned policy with manager.action = hold-to-full
+  const float fixed_action_;  // the fixed policy's action
+  const bool blend_;          // manager.action = hold-to-full, unless fixed at full acceleration
   std::int64_t decisions_ = 0, overrides_ = 0;  // agent decisions; of them braked by the layer
 };
 

@@ -28,6 +28,9 @@ void ManagerConfig::visit(config::Visitor& v) {
          "Reservation buffer on both sides of every reserved window, s (aim's default).");
   v.real("max_plan_s", max_plan_s, 5.0, 300.0,
          "A plan that does not clear its zones within this time is not granted, s.");
+  v.real("fixed_action", fixed_action, -1.0, 1.0,
+         "With policy = fixed: the constant action a of every controlled vehicle (1 = full "
+         "acceleration; with hold-to-full, -1 = aim's hold toward the line).");
 }
 
 void CurriculumConfig::visit(config::Visitor& v) {
@@ -97,6 +100,8 @@ void TrainConfig::validate() const {
                           "section); use off");
   if (algorithm != Algorithm::kSafeSac && manager.policy != ManagerPolicy::kLearned)
     throw ConfigError("", "manager.policy", "'fixed' is for algorithm = \"safe-sac\"");
+  if (manager.policy != ManagerPolicy::kFixed && manager.fixed_action != 1.0)
+    throw ConfigError("", "manager.fixed_action", "is the action of manager.policy = \"fixed\"");
   if (risk.labels == agents::RiskLabels::kCounterfactual && !uses_risk())
     throw ConfigError("", "risk.labels",
                       "'counterfactual' labels the risk predictor's data; variant '" +

@@ -225,6 +225,35 @@ TEST(Environment, RewardUsesTheAppliedAcceleration) {
   EXPECT_LT(follower.parts.safe, 0.1);
 }
 
+// r_social averages the lost time of the vehicles near the box: by default the control zone,
+// with reward.social_reach_m also the queue beyond it.
+TEST(Environment, SocialRewardReachesAsFarAsConfigured) {
+  auto social_of = [](double reach_m) {
+    EnvConfig cfg;
+    cfg.episode_steps = 2;
+    cfg.reward.social_reach_m = reach_m;
+    sim::ScenarioConfig sc = empty_scenario();
+    Environment env(cfg, [sc](std::uint64_t seed) {
+      auto w = std::make_unique<sim::World>(sc, seed);
+      w->spawn({movement_id(Approach::kSouth, Turn::kStraight), -20.0, 10.0});  // the agent
+      w->spawn({movement_id(Approach::kWest, Turn::kStraight), -100.0, 0.0});   // standing, far
+      return w;
+    });
+    env.reset(1);
+    EXPECT_EQ(env.num_agents(), 1);
+    const StepResult& r = env.step({1.0f});
+    EXPECT_EQ(r.transitions.size(), 1u);
+    return r.transitions.empty()
+               ? std::make_pair(0.0, 0.0)
+               : std::make_pair(r.transitions[0].parts.delay, r.transitions[0].parts.social);
+  };
+  const auto [delay, zone_only] = social_of(0.0);
+  EXPECT_DOUBLE_EQ(zone_only, delay);               // the agent is the only vehicle in the zone
+  EXPECT_DOUBLE_EQ(social_of(90.0).second, delay);  // 100 m out: still beyond the reach
+  // The standing vehicle lost most of the interval: the mean drops well below the agent's.
+  EXPECT_LT(social_of(150.0).second, delay - 0.2);
+}
+
 }  // namespace
 }  // namespace sacrwb::env
 

@@ -14,6 +14,7 @@
 #include "sacrwb/core/config.h"
 #include "sacrwb/core/csv.h"
 #include "sacrwb/core/error.h"
+#include "sacrwb/env/observation.h"
 #include "sacrwb/experiment/compare.h"
 #include "sacrwb/experiment/evaluate.h"
 #include "sacrwb/experiment/policy.h"
@@ -148,6 +149,77 @@ TEST(Manager, FixedPolicyIsTheSafetyLayerAtFullAcceleration) {
     for (std::size_t k = 0; k < a.vehicles().size() && k < b.vehicles().size(); ++k)
       EXPECT_DOUBLE_EQ(a.vehicles()[k].pos_m, b.vehicles()[k].pos_m) << drivers << " " << k;
   }
+}
+
+// What manager.fixed_action = a < 1 must be: the manager's requests and the safety layer, with
+// every agent given the constant blend a (ManagerDrive) for every decision.
+class ConstantBlendBehindTheLayer final : public control::Controller {
+ public:
+  ConstantBlendBehindTheLayer(const TrainConfig& cfg, float a)
+      : a_(a),
+        guard_({cfg.manager.buffer_s, cfg.manager.max_plan_s}, cfg.control.guard,
+               cfg.control.human),
+        drive_(cfg.env.reward.acc_max_mps2) {}
+  std::string name() const override { return "constant-blend"; }
+  bool every_substep() const override { return true; }
+  void command(const sim::TrafficView& view, sim::CommandSink& sink) override {
+    if (control::rules::decision_due(view)) {
+      guard_.ask_ahead(view);
+      const double control = view.config().layout.control_distance_m;
+      std::vector<sim::VehicleId> ids;
+      for (int i = 0; i < static_cast<int>(view.vehicles().size()); ++i) {
+        const sim::ObservedVehicle& v = view.vehicles()[i];
+        if (!v.in_control_zone(control)) continue;
+        if (v.movement >= env::kDirections)
+          sink.set(i, sim::Command::free());
+        else
+          ids.push_back(v.id);
+      }
+      drive_.set(ids, std::vector<float>(ids.size(), a_));
+    }
+    drive_.command(view, sink);
+  }
+  control::ZoneGuard* guard() override { return &guard_; }
+  void begin_episode() override {
+    guard_.reset();
+    drive_.clear();
+  }
+
+ private:
+  float a_;
+  control::ZoneGuard guard_;
+  ManagerDrive drive_;
+};
+
+TEST(Manager, FixedActionIsTheSafetyLayerWithAConstantBlend) {
+  const std::string dir = fixed_run("manager_fixed_blend");
+  TrainConfig c = load_train_config(dir + "/config.toml", {"manager.fixed_action=-0.5"});
+  c.scenario.world.rv_rate = 0.5;
+  c.scenario.demand.profile = "high";
+  auto fixed = load_policy_controller(dir, c);
+  ConstantBlendBehindTheLayer reference(c, -0.5f);
+  control::EpisodeOptions eo;
+  eo.decision_steps = 300;
+  sim::World a(c.scenario, 11), b(c.scenario, 11), full(c.scenario, 11);
+  fixed->begin_episode();
+  reference.begin_episode();
+  const sim::Metrics ma = control::run_episode(a, *fixed, c.control.human, eo).metrics;
+  const sim::Metrics mb = control::run_episode(b, reference, c.control.human, eo).metrics;
+  EXPECT_GT(ma.crossed, 100);
+  EXPECT_EQ(ma.crossed, mb.crossed);
+  EXPECT_DOUBLE_EQ(ma.delay_s, mb.delay_s);
+  ASSERT_EQ(a.vehicles().size(), b.vehicles().size());
+  for (std::size_t k = 0; k < a.vehicles().size(); ++k)
+    EXPECT_DOUBLE_EQ(a.vehicles()[k].pos_m, b.vehicles()[k].pos_m) << k;
+  // It is not full acceleration.
+  c.manager.fixed_action = 1.0;
+  auto at_full = load_policy_controller(dir, c);
+  at_full->begin_episode();
+  const sim::Metrics mf = control::run_episode(full, *at_full, c.control.human, eo).metrics;
+  EXPECT_NE(ma.delay_s, mf.delay_s);
+  // Only the fixed policy has a fixed action.
+  EXPECT_THROW((void)load_train_config(manager_config(), {"manager.fixed_action=-0.5"}),
+               ConfigError);
 }
 
 TEST(Manager, CompareRunsTheAblationOnItsOwnLayoutOrEverywhereWithTransfer) {

@@ -9,7 +9,8 @@
 //   r_delay    = distance driven over the interval / (v_max interval) - 1, in [-1, 0]: the
 //                share of the interval lost against free flow (its sum is minus the delay
 //                accrued in the zone, in intervals)
-//   r_social   = the mean r_delay over every vehicle in the control zone or the box at s_t,
+//   r_social   = the mean r_delay over every vehicle in the control zone (or within
+//                social_reach_m of the line) or the box at s_t,
 //                human drivers included (the same for every agent of a step)
 //   r_override = -1 when the safety layer braked the agent against its proposal
 // acc_i is the acceleration actually applied, averaged over the decision interval; the rank

@@ -47,8 +47,9 @@ inline constexpr config::EnumNames<ManagerAction, 2> kManagerActions{
 struct ManagerConfig {
   ManagerPolicy policy = ManagerPolicy::kLearned;
   ManagerAction action = ManagerAction::kHoldToFull;
-  double buffer_s = 0.5;     // reservation buffer on both sides of every window (aim's default)
-  double max_plan_s = 60.0;  // a plan that does not clear its zones within this is not granted
+  double buffer_s = 0.5;      // reservation buffer on both sides of every window (aim's default)
+  double max_plan_s = 60.0;   // a plan that does not clear its zones within this is not granted
+  double fixed_action = 1.0;  // the fixed policy's action a in [-1, 1] (1: full acceleration)
 
   void visit(config::Visitor& v);
 };
