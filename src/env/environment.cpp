@@ -251,7 +251,8 @@ const StepResult& Environment::step_commands(const std::vector<sim::Command>& co
       social += lost_time_reward(b.vehicles()[i].pos_m - pos, free_flow_m);
       ++counted;
     }
-    n.social = counted > 0 ? social / counted : 0.0;
+    const double scale = cfg_.reward.social_scale_veh;
+    n.social = scale > 0.0 ? social / scale : counted > 0 ? social / counted : 0.0;
     const sim::StepEvents& ev = b.events();
     for (const auto& r : ev.removed)
       if (n.controlled.erase(r.id)) result_.outcomes.push_back({agent_id(k, r.id), true});

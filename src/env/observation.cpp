@@ -57,6 +57,9 @@ void RewardConfig::visit(config::Visitor& v) {
   v.real("social_reach_m", social_reach_m, 0.0, 1e4,
          "The social reward counts every vehicle this far before the stop line and in the box, "
          "m; 0 = the control zone (queues beyond it count with a longer reach).");
+  v.real("social_scale_veh", social_scale_veh, 0.0, 1e4,
+         "0 = the social reward is the mean over the vehicles it counts; above 0, their sum "
+         "divided by this many vehicles, so that a longer queue costs more.");
 }
 
 void EnvConfig::visit(config::Visitor& v) {

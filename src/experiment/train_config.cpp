@@ -31,6 +31,10 @@ void ManagerConfig::visit(config::Visitor& v) {
   v.real("fixed_action", fixed_action, -1.0, 1.0,
          "With policy = fixed: the constant action a of every controlled vehicle (1 = full "
          "acceleration; with hold-to-full, -1 = aim's hold toward the line).");
+  v.real("action_offset", action_offset, -1.0, 1.0,
+         "With action = hold-to-full: the learned policy's action plus this offset (clamped to "
+         "[-1, 1]) drives the blend, so that an untrained policy starts at that constant blend "
+         "(a residual around manager.fixed_action's rule); 0 = the action itself.");
 }
 
 void CurriculumConfig::visit(config::Visitor& v) {
@@ -102,6 +106,10 @@ void TrainConfig::validate() const {
     throw ConfigError("", "manager.policy", "'fixed' is for algorithm = \"safe-sac\"");
   if (manager.policy != ManagerPolicy::kFixed && manager.fixed_action != 1.0)
     throw ConfigError("", "manager.fixed_action", "is the action of manager.policy = \"fixed\"");
+  if (manager.action_offset != 0.0 &&
+      (algorithm != Algorithm::kSafeSac || manager.action != ManagerAction::kHoldToFull))
+    throw ConfigError("", "manager.action_offset",
+                      "shifts the blend of algorithm = \"safe-sac\" with action = hold-to-full");
   if (risk.labels == agents::RiskLabels::kCounterfactual && !uses_risk())
     throw ConfigError("", "risk.labels",
                       "'counterfactual' labels the risk predictor's data; variant '" +

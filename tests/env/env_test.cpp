@@ -226,12 +226,14 @@ TEST(Environment, RewardUsesTheAppliedAcceleration) {
 }
 
 // r_social averages the lost time of the vehicles near the box: by default the control zone,
-// with reward.social_reach_m also the queue beyond it.
+// with reward.social_reach_m also the queue beyond it; with reward.social_scale_veh it is their
+// sum over that many vehicles.
 TEST(Environment, SocialRewardReachesAsFarAsConfigured) {
-  auto social_of = [](double reach_m) {
+  auto social_of = [](double reach_m, double scale_veh = 0.0) {
     EnvConfig cfg;
     cfg.episode_steps = 2;
     cfg.reward.social_reach_m = reach_m;
+    cfg.reward.social_scale_veh = scale_veh;
     sim::ScenarioConfig sc = empty_scenario();
     Environment env(cfg, [sc](std::uint64_t seed) {
       auto w = std::make_unique<sim::World>(sc, seed);
@@ -251,7 +253,10 @@ TEST(Environment, SocialRewardReachesAsFarAsConfigured) {
   EXPECT_DOUBLE_EQ(zone_only, delay);               // the agent is the only vehicle in the zone
   EXPECT_DOUBLE_EQ(social_of(90.0).second, delay);  // 100 m out: still beyond the reach
   // The standing vehicle lost most of the interval: the mean drops well below the agent's.
-  EXPECT_LT(social_of(150.0).second, delay - 0.2);
+  const double mean = social_of(150.0).second;
+  EXPECT_LT(mean, delay - 0.2);
+  EXPECT_DOUBLE_EQ(social_of(150.0, 1.0).second, 2.0 * mean);  // two vehicles, summed
+  EXPECT_DOUBLE_EQ(social_of(150.0, 4.0).second, 0.5 * mean);
 }
 
 }  // namespace

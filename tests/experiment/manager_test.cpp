@@ -222,6 +222,34 @@ TEST(Manager, FixedActionIsTheSafetyLayerWithAConstantBlend) {
                ConfigError);
 }
 
+// manager.action_offset shifts the learned policy's action before the blend: the drive of
+// action a with offset o is the drive of a + o (clamped), and an untrained policy centred on 0
+// starts at the constant blend o.
+TEST(Manager, ActionOffsetShiftsTheBlend) {
+  sim::ScenarioConfig sc;
+  sc.demand.profile = "none";
+  sim::World w(sc, 1);
+  const sim::VehicleId id =
+      w.spawn({sim::movement_id(sim::Approach::kSouth, sim::Turn::kStraight), -20.0, 8.0, true});
+  const int i = w.index_of(id);
+  auto command_of = [&](double offset, float a) {
+    ManagerDrive drive(3.0, offset);
+    drive.set({id}, {a});
+    std::vector<sim::Vehicle> records = w.vehicle_records();
+    sim::CommandSink sink(records);
+    drive.command(w, sink);
+    return records[static_cast<std::size_t>(i)].command.acc_mps2;
+  };
+  EXPECT_DOUBLE_EQ(command_of(-0.25, 0.0f), command_of(0.0, -0.25f));
+  EXPECT_DOUBLE_EQ(command_of(-0.25, 0.5f), command_of(0.0, 0.25f));
+  EXPECT_DOUBLE_EQ(command_of(-0.25, -1.0f), command_of(0.0, -1.0f));  // clamped
+  EXPECT_NE(command_of(-0.25, 0.0f), command_of(0.0, 0.0f));
+  EXPECT_NO_THROW((void)load_train_config(manager_config(), {"manager.action_offset=-0.25"}));
+  EXPECT_THROW((void)load_train_config(manager_config(), {"manager.action=acceleration",
+                                                          "manager.action_offset=-0.25"}),
+               ConfigError);
+}
+
 TEST(Manager, CompareRunsTheAblationOnItsOwnLayoutOrEverywhereWithTransfer) {
   const std::string run = fixed_run("manager_compare_run");
   CompareOptions o;

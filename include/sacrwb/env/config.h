@@ -39,6 +39,9 @@ struct RewardConfig {
   double lambda_override = 0.0;
   // r_social counts the vehicles this far before the stop line, m (0: the control zone).
   double social_reach_m = 0.0;
+  // > 0: r_social is the sum over those vehicles divided by this many, not their mean, so that
+  // a longer queue costs more (0: the mean).
+  double social_scale_veh = 0.0;
 
   void visit(config::Visitor& v);
 };
