@@ -30,7 +30,7 @@ void ManagerConfig::visit(config::Visitor& v) {
          "A plan that does not clear its zones within this time is not granted, s.");
   v.real("fixed_action", fixed_action, -1.0, 1.0,
          "With policy = fixed: the constant action a of every controlled vehicle (1 = full "
-         "acceleration; with hold-to-full, -1 = aim's hold toward the line).");
+         "acceleration; with hold-to-full, -1 = the hold toward the line).");
   v.real("action_offset", action_offset, -1.0, 1.0,
          "With action = hold-to-full: the learned policy's action plus this offset (clamped to "
          "[-1, 1]) drives the blend, so that an untrained policy starts at that constant blend "
