@@ -7,8 +7,12 @@
 // 4x4, and prints the built-in simulator's speed over SUMO's.
 // `ns/node-step` is the wall time per intersection and sub-step; a demand SCALE (< 1: fewer
 // vehicles per intersection) compares a single intersection with a grid at equal load.
-//   build/bench/network_scale [REPETITIONS] [LARGEST_SIDE] [sumo | SCALE]
+// THREADS sets network.threads (a single intersection always runs on one); `cpu cost` is the
+// process's CPU time per vehicle-second against the single intersection's, a waiting thread's
+// spinning included.
+//   build/bench/network_scale [REPETITIONS] [LARGEST_SIDE] [sumo | SCALE] [THREADS]
 #include <malloc.h>
+#include <time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -35,6 +39,12 @@ constexpr double kMaxBacklogShare = 0.05;
 
 std::size_t heap_bytes() { return mallinfo2().uordblks; }
 
+double cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 struct Totals {
   std::int64_t inserted = 0, exited = 0, backlog = 0;
   double vehicle_seconds = 0;
@@ -47,15 +57,16 @@ Totals totals(const sim::Grid& net) {
 
 struct Run {
   double veh_s_per_s = 0, bytes_per_vehicle = 0, mean_vehicles = 0, exited_share = 0;
-  double backlog_share = 0, ns_per_node_step = 0;
+  double backlog_share = 0, ns_per_node_step = 0, cpu_s_per_veh_s = 0;
   std::int64_t collisions = 0;
   bool flows = false;
 };
 
 Run run(int side, const std::string& controller, std::uint64_t seed, bool sumo = false,
-        double scale = 1.0) {
+        double scale = 1.0, int threads = 1) {
   sim::ScenarioConfig cfg;
   cfg.network.rows = cfg.network.cols = side;
+  cfg.network.threads = threads;
   cfg.demand.profile = "medium";
   cfg.demand.scale = scale;
   const control::ControlConfig control_cfg;
@@ -76,13 +87,16 @@ Run run(int side, const std::string& controller, std::uint64_t seed, bool sumo =
   advance(kWarmup_s);
   const Totals a = totals(net);
   const auto start = std::chrono::steady_clock::now();
+  const double cpu_start_s = cpu_seconds();
   advance(kWindow_s);
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double cpu_s = cpu_seconds() - cpu_start_s;
   const Totals b = totals(net);
   Run r;
   const double vehicle_s = b.vehicle_seconds - a.vehicle_seconds;
   r.veh_s_per_s = vehicle_s / wall_s;
+  r.cpu_s_per_veh_s = cpu_s / vehicle_s;
   r.ns_per_node_step =
       wall_s * 1e9 / (static_cast<double>(net.size()) * kWindow_s / cfg.world.dt_s);
   r.mean_vehicles = vehicle_s / kWindow_s;
@@ -139,21 +153,32 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "network_scale: SCALE must be a positive number, got '%s'\n", argv[3]);
     return 2;
   }
+  const int threads = argc > 4 ? std::atoi(argv[4]) : 1;
+  if (threads < 1 || threads > sim::kMaxNetworkThreads) {
+    std::fprintf(stderr, "network_scale: THREADS must be 1 to %lld, got '%s'\n",
+                 static_cast<long long>(sim::kMaxNetworkThreads), argv[4]);
+    return 2;
+  }
   std::printf(
-      "grid  controller  vehicles  veh-s/s (median of %d)  cost vs 1x1  ns/node-step  "
-      "bytes/vehicle  exited/inserted  backlog  collisions  flows  (demand scale %g)\n",
-      repetitions, scale);
+      "grid  controller  vehicles  veh-s/s (median of %d)  cost vs 1x1  cpu cost vs 1x1  "
+      "ns/node-step  bytes/vehicle  exited/inserted  backlog  collisions  flows  (demand scale "
+      "%g, %d threads)\n",
+      repetitions, scale, threads);
   for (const char* controller : {"fcfs", "aim"}) {
-    double base_cost = 0;
+    double base_cost = 0, base_cpu = 0;
     for (int side = 1; side <= largest; side *= 2) {
       std::vector<Run> runs;
       for (int i = 0; i < repetitions; ++i)
-        runs.push_back(run(side, controller, static_cast<std::uint64_t>(i + 1), false, scale));
+        runs.push_back(
+            run(side, controller, static_cast<std::uint64_t>(i + 1), false, scale, threads));
       std::sort(runs.begin(), runs.end(),
                 [](const Run& x, const Run& y) { return x.veh_s_per_s < y.veh_s_per_s; });
       const Run& m = runs[runs.size() / 2];
       const double cost = 1.0 / m.veh_s_per_s;
-      if (side == 1) base_cost = cost;
+      if (side == 1) {
+        base_cost = cost;
+        base_cpu = m.cpu_s_per_veh_s;
+      }
       bool flows = true;
       std::int64_t collisions = 0;
       for (const Run& r : runs) {
@@ -161,11 +186,11 @@ int main(int argc, char** argv) {
         collisions += r.collisions;
       }
       std::printf(
-          "%2dx%-2d %-10s  %8.0f  %10.2f M            %5.2fx       %8.0f      %8.0f       "
-          "%5.3f          %5.3f  %6lld      %s\n",
+          "%2dx%-2d %-10s  %8.0f  %10.2f M            %5.2fx       %5.2fx            %8.0f      "
+          "%8.0f       %5.3f          %5.3f  %6lld      %s\n",
           side, side, controller, m.mean_vehicles, m.veh_s_per_s / 1e6, cost / base_cost,
-          m.ns_per_node_step, m.bytes_per_vehicle, m.exited_share, m.backlog_share,
-          static_cast<long long>(collisions), flows ? "yes" : "NO");
+          m.cpu_s_per_veh_s / base_cpu, m.ns_per_node_step, m.bytes_per_vehicle, m.exited_share,
+          m.backlog_share, static_cast<long long>(collisions), flows ? "yes" : "NO");
       std::fflush(stdout);
     }
   }

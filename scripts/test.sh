@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Sets up the machine, builds, and runs the whole test suite (the README's second command);
 # then, given no arguments, the unit tests again under AddressSanitizer + UndefinedBehavior-
-# Sanitizer with every fuzzer's short run (scripts/sanitize.sh -LE slow, docs/checkpoints.md).
+# Sanitizer with every fuzzer's short run (scripts/sanitize.sh -LE slow, docs/checkpoints.md),
+# and the threaded grid's tests under ThreadSanitizer (scripts/tsan.sh).
 # Arguments go to ctest and skip the sanitizer pass; SACRWB_SANITIZE=0 skips it too.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -11,4 +12,5 @@ bash scripts/build.sh
 ctest --test-dir build --output-on-failure --timeout 600 --parallel "${SACRWB_JOBS:-2}" "$@"
 if [ "$#" -eq 0 ] && [ "${SACRWB_SANITIZE:-1}" != 0 ]; then
   bash scripts/sanitize.sh -LE slow
+  bash scripts/tsan.sh
 fi

@@ -1,6 +1,7 @@
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(Threads REQUIRED)
 
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/core/version.h.in
                ${CMAKE_CURRENT_BINARY_DIR}/generated/sacrwb/core/version.h @ONLY)
@@ -14,12 +15,13 @@ add_library(sacrwb_core
   core/progress_meter.cpp
   core/rng.cpp
   core/subprocess.cpp
+  core/thread_team.cpp
   core/training_log.cpp
 )
 add_library(sacrwb::core ALIAS sacrwb_core)
 target_include_directories(sacrwb_core PUBLIC ${PROJECT_SOURCE_DIR}/include
                            ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(sacrwb_core PUBLIC sacrwb_options PRIVATE tomlplusplus::tomlplusplus)
+target_link_libraries(sacrwb_core PUBLIC sacrwb_options Threads::Threads PRIVATE tomlplusplus::tomlplusplus)
 
 add_library(sacrwb_sim
   sim/config.cpp

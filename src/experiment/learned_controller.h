@@ -33,6 +33,8 @@ class LearnedController : public control::Controller {
  public:
   explicit LearnedController(const TrainConfig& cfg) : cfg_(cfg) {}
   bool every_substep() const override { return false; }
+  // The intersections of a grid share one policy network: their commands run one at a time.
+  bool concurrent() const override { return false; }
 
  protected:
   // Builds this step's agent batch (the builder is made on first use, from the view's layout).

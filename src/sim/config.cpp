@@ -106,6 +106,9 @@ void NetworkConfig::visit(config::Visitor& v) {
   v.text("turning", turning,
          "Turning ratios per intersection: empty = the demand's movement shares everywhere, or "
          "the path of a CSV with columns row,col,straight,left,right.");
+  v.integer("threads", threads, 1, kMaxNetworkThreads,
+            "Threads that step a grid's intersections in the built-in simulator (SUMO steps its "
+            "own); any value gives the same results, bit for bit.");
 }
 
 void NetworkConfig::validate(const LayoutConfig& layout) const {

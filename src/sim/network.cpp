@@ -7,6 +7,7 @@
 
 #include "sacrwb/core/csv.h"
 #include "sacrwb/core/error.h"
+#include "sacrwb/core/thread_team.h"
 #include "sacrwb/core/units.h"
 #include "sacrwb/sim/progress.h"
 
@@ -14,6 +15,10 @@ namespace sacrwb::sim {
 namespace {
 
 constexpr std::uint64_t kRouteStream = 0x726f757465;  // "route": the network's own RNG stream
+
+// The sides of an intersection in the order of their neighbours' indices (row-major grid).
+constexpr Approach kByIndex[] = {Approach::kNorth, Approach::kWest, Approach::kEast,
+                                 Approach::kSouth};
 
 Approach opposite(Approach a) {
   return static_cast<Approach>((static_cast<int>(a) + 2) % kNumApproaches);
@@ -130,8 +135,17 @@ Network::Network(const ScenarioConfig& cfg, std::uint64_t seed, std::uint64_t wo
   for (const GridNode& g : grid_nodes(cfg_, demand, seed, world_index)) {
     nodes_.push_back(std::make_unique<World>(node_cfg, g.layout, g.demand, g.seed, g.world_index));
     nodes_.back()->set_node_links(this, g.inner);
+    if (!std::all_of(g.inner.begin(), g.inner.end(), [](bool inner) { return inner; }))
+      boundary_nodes_.push_back(size() - 1);
+  }
+  const int threads = static_cast<int>(std::min<std::int64_t>(cfg_.network.threads, rows_));
+  if (threads > 1) {
+    team_ = std::make_unique<ThreadTeam>(threads);
+    ending_.resize(static_cast<std::size_t>(threads));
   }
 }
+
+Network::~Network() = default;
 
 int grid_neighbour(int rows, int cols, int node, Approach side) {
   const int r = node / cols, c = node % cols;
@@ -257,6 +271,10 @@ void Network::substep(const std::vector<CommandSource*>& sources) {
   if (sources.size() != nodes_.size())
     throw Error("network: " + std::to_string(sources.size()) + " command sources for " +
                 std::to_string(nodes_.size()) + " intersections");
+  if (team_) {
+    substep_parallel(sources);
+    return;
+  }
   // Two sweeps over the grid do the work, the second backward, so that it starts with the
   // intersections whose data the first left in the cache (a grid's state is larger than a
   // core's L2; docs/performance.md); a third, light one hands vehicles over. First insertion,
@@ -312,6 +330,123 @@ void Network::substep(const std::vector<CommandSource*>& sources) {
     if (k >= lag) finish_node(k - lag);
   }
   for (int j = std::max(0, n - lag); j < n; ++j) finish_node(j);
+  if (in != out)
+    throw Error("network: " + std::to_string(out) + " vehicles handed over but " +
+                std::to_string(in) + " taken over");
+}
+
+void Network::substep_parallel(const std::vector<CommandSource*>& sources) {
+  // The same stages as substep(), each on every intersection before the next starts, so each
+  // reads of its neighbours what it reads there and the trajectories are the same bit for bit.
+  // A member of the team takes a band of whole rows, the same band every stage, so that its
+  // intersections stay in its core's caches. What must keep intersection order runs on this
+  // thread and touches only the intersections concerned: insertion (on boundary approaches,
+  // drawing routes from the network's stream) and the trips that end.
+  const int members = team_->size();
+  auto band = [&](int member, int& begin, int& end) {
+    begin = member * rows_ / members * cols_;
+    end = (member + 1) * rows_ / members * cols_;
+  };
+  for (int k : boundary_nodes_) {
+    World& w = *nodes_[k];
+    const std::size_t before = w.s_.vehicles.size();
+    w.stage_insert();
+    for (std::size_t i = before; i < w.s_.vehicles.size(); ++i) start_trip(k, w.s_.vehicles[i]);
+  }
+  // Leaders and commands read neighbours' positions, which change only in integrate.
+  const bool concurrent = std::all_of(sources.begin(), sources.end(),
+                                      [](const CommandSource* s) { return s->concurrent(); });
+  auto observe = [&](int member) {
+    int begin, end;
+    band(member, begin, end);
+    for (int k = begin; k < end; ++k) {
+      World& w = *nodes_[k];
+      w.stage_observe();
+      if (!concurrent) continue;
+      CommandSink sink(w.s_.vehicles);
+      sources[k]->command(w, sink);
+    }
+  };
+  team_->run(observe);
+  if (!concurrent) {
+    for (int k = 0; k < size(); ++k) {
+      CommandSink sink(nodes_[k]->s_.vehicles);
+      sources[k]->command(*nodes_[k], sink);
+    }
+  }
+  auto integrate = [&](int member) {
+    int begin, end;
+    band(member, begin, end);
+    for (int k = end - 1; k >= begin; --k) {  // backward: the band's last rows are in the cache
+      nodes_[k]->stage_integrate();
+      nodes_[k]->stage_detect_collisions();
+    }
+  };
+  team_->run(integrate);
+  // The rear-end check across a hand-over needs both sides integrated and neither advanced; a
+  // leader it marks is marked by its own intersection before advance.
+  auto remote = [&](int member) {
+    int begin, end;
+    band(member, begin, end);
+    for (int k = end - 1; k >= begin; --k) nodes_[k]->detect_remote_collisions(true);
+  };
+  team_->run(remote);
+  auto advance = [&](int member) {
+    int begin, end;
+    band(member, begin, end);
+    std::vector<int>& ending = ending_[static_cast<std::size_t>(member)];
+    ending.clear();
+    for (int k = begin; k < end; ++k) {
+      World& w = *nodes_[k];
+      for (Approach side : kByIndex) {
+        const int j = neighbour(k, side);
+        if (j < 0) continue;
+        for (const World::LeaderMark& m : nodes_[j]->leader_marks_)
+          if (m.node == &w) w.collided_[m.index] = 1;
+      }
+      w.outbound_.clear();  // every neighbour has taken over last sub-step's
+      w.stage_advance();
+      if (!w.finished_.empty() || !w.dropped_trips_.empty()) ending.push_back(k);
+    }
+  };
+  team_->run(advance);
+  for (const std::vector<int>& ending : ending_) {
+    for (int k : ending) {
+      World& w = *nodes_[k];
+      for (const Vehicle& v : w.finished_) finish_trip(v);
+      for (std::int32_t trip : w.dropped_trips_) free_slots_.push_back(trip);
+      w.finished_.clear();
+      w.dropped_trips_.clear();
+    }
+  }
+  // An intersection takes over its neighbours' vehicles bound for it in the order substep()
+  // hands them over (neighbours by index, each in its order), then records its sub-step.
+  std::vector<std::array<std::int64_t, 2>> transfers(static_cast<std::size_t>(members));
+  auto take_over = [&](int member) {
+    int begin, end;
+    band(member, begin, end);
+    std::int64_t in = 0, out = 0;
+    for (int k = begin; k < end; ++k) {
+      for (Approach side : kByIndex) {
+        const int j = neighbour(k, side);
+        if (j < 0) continue;
+        for (const Vehicle& v : nodes_[j]->outbound_)
+          if (routes_[v.trip.slot][v.trip.hop + 1].node == k) hand_over(j, v);
+      }
+      World& w = *nodes_[k];
+      w.stage_record();
+      check_conservation(k);
+      in += w.recorder().transfers_in;
+      out += w.recorder().transfers_out;
+    }
+    transfers[static_cast<std::size_t>(member)] = {in, out};
+  };
+  team_->run(take_over);
+  std::int64_t in = 0, out = 0;
+  for (const auto& t : transfers) {
+    in += t[0];
+    out += t[1];
+  }
   if (in != out)
     throw Error("network: " + std::to_string(out) + " vehicles handed over but " +
                 std::to_string(in) + " taken over");

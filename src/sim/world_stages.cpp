@@ -330,7 +330,8 @@ void World::stage_detect_collisions() {
   }
 }
 
-void World::detect_remote_collisions() {
+void World::detect_remote_collisions(bool defer) {
+  leader_marks_.clear();
   for (const RemoteLeader& rl : remote_leaders_) {
     const Vehicle& v = s_.vehicles[rl.follower];
     const Vehicle& u = rl.node->s_.vehicles[rl.index];
@@ -342,7 +343,10 @@ void World::detect_remote_collisions() {
     const Vec2 where = layout_->pose(v.movement, v.pos_m).p;
     s_.events.collisions.push_back({s_.time_s, v.id, u.id, v.movement, u.movement, where, false});
     collided_[rl.follower] = 1;
-    rl.node->collided_[rl.index] = 1;
+    if (defer)
+      leader_marks_.push_back({rl.node, rl.index});
+    else
+      rl.node->collided_[rl.index] = 1;
     s_.metrics.record_collision(s_.time_s, v.rl, u.rl);
   }
 }

@@ -235,6 +235,71 @@ TEST(Network, EveryRuleControllerRunsAtEveryIntersection) {
   }
 }
 
+TEST(Network, ThreadsStepTheSameTrajectoriesBitForBit) {
+  // Four rows in bands of whole rows for two threads and for three (uneven): every rule
+  // controller, mixed traffic, high demand.
+  for (const std::string& name : control::rule_controller_names()) {
+    sim::ScenarioConfig cfg = grid(4, 3, "high");
+    cfg.world.rv_rate = 0.5;
+    sim::Network serial(cfg, 11);
+    Controllers c_serial(serial, name);
+    std::vector<std::unique_ptr<sim::Network>> parallel;
+    std::vector<std::unique_ptr<Controllers>> c_parallel;
+    for (int threads : {2, 3}) {
+      cfg.network.threads = threads;
+      parallel.push_back(std::make_unique<sim::Network>(cfg, 11));
+      c_parallel.push_back(std::make_unique<Controllers>(*parallel.back(), name));
+    }
+    for (int step = 0; step < 250; ++step) {
+      c_serial.decision(serial);
+      for (std::size_t i = 0; i < parallel.size(); ++i) {
+        c_parallel[i]->decision(*parallel[i]);
+        ASSERT_EQ(serial.state_hash(), parallel[i]->state_hash())
+            << name << ", " << (i + 2) << " threads, step " << step;
+      }
+    }
+    const sim::NetworkMetrics a = serial.metrics();
+    for (const auto& net : parallel) EXPECT_EQ(a.items(), net->metrics().items()) << name;
+    EXPECT_GT(a.totals.crossed, 50) << name;
+  }
+}
+
+// Every vehicle drives on, or holds at the line.
+class AllOf final : public sim::CommandSource {
+ public:
+  explicit AllOf(sim::Command c) : c_(c) {}
+  void command(const sim::TrafficView& view, sim::CommandSink& sink) override {
+    for (int i = 0; i < static_cast<int>(view.vehicles().size()); ++i) sink.set(i, c_);
+  }
+  bool concurrent() const override { return true; }
+
+ private:
+  sim::Command c_;
+};
+
+TEST(Network, ThreadsKeepRearEndCollisionsAcrossAHandOver) {
+  // The second intersection of a corridor holds everyone, the first lets everyone through,
+  // and brakes are weak: the queue spills back to the first, and vehicles there hit leaders
+  // already handed to the second (and the second marks those leaders from the first's check).
+  sim::ScenarioConfig cfg = grid(2, 1, "high");
+  cfg.idm.b_comfort_mps2 = 1.0;
+  cfg.idm.emergency_decel_mps2 = 1.5;
+  sim::Network serial(cfg, 3);
+  cfg.network.threads = 2;
+  sim::Network parallel(cfg, 3);
+  AllOf go(sim::Command::free()), hold(sim::Command::hold());
+  const std::vector<sim::CommandSource*> sources = {&go, &hold};
+  for (int k = 0; k < 3000; ++k) {
+    serial.substep(sources);
+    parallel.substep(sources);
+    serial.clear_events();
+    parallel.clear_events();
+    ASSERT_EQ(serial.state_hash(), parallel.state_hash()) << "sub-step " << k;
+  }
+  EXPECT_EQ(serial.metrics().items(), parallel.metrics().items());
+  EXPECT_GT(serial.metrics().totals.collisions, 0);
+}
+
 TEST(Network, TurningCsvErrorsNameTheFileAndLine) {
   sim::ScenarioConfig cfg = grid(2, 2);
   cfg.network.turning =

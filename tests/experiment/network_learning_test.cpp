@@ -73,6 +73,14 @@ TEST(NetworkEval, PolicyTrainedOnOneIntersectionRunsUnchangedOnTwoByTwo) {
   EXPECT_GT(r.crossed, 150);
   EXPECT_GT(r.metric("crossings").mean, 1.5 * static_cast<double>(r.crossed));
   EXPECT_EQ(r.metric("backlog").mean, 0);
+  // On two threads (one row each; the policy commands the intersections one at a time) the
+  // same figures.
+  EvalOptions threaded = o;
+  threaded.overrides.push_back("network.threads=2");
+  const EvalReport t = evaluate(threaded);
+  EXPECT_EQ(t.crossed, r.crossed);
+  EXPECT_EQ(t.metric("trip_delay_s").mean, r.metric("trip_delay_s").mean);
+  EXPECT_EQ(t.metric("crossings").mean, r.metric("crossings").mean);
   // It moves traffic: a trip's delay far below the all-stop rule's on the same grid.
   EvalOptions fcfs = o;
   fcfs.run_dir.clear();

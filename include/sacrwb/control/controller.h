@@ -105,6 +105,9 @@ class Controller : public sim::CommandSource {
   // The safety layer this controller drives behind (control/zone_guard.h), run last in every
   // sub-step by the runner; nullptr: none.
   virtual ZoneGuard* guard() { return nullptr; }
+  // A rule controller keeps its own intersection's state only (its safety layer included);
+  // learned controllers, which share a policy, say otherwise.
+  bool concurrent() const override { return true; }
 };
 
 // ---- Registry of rule controllers --------------------------------------------------------

@@ -23,6 +23,7 @@ class MixedTraffic final : public sim::CommandSource {
   // Rule controllers act every sub-step; learned ones only when a decision is due.
   void set_decision_due(bool due) { decision_due_ = due; }
   void command(const sim::TrafficView& view, sim::CommandSink& sink) override;
+  bool concurrent() const override { return primary_.concurrent(); }
 
  private:
   Controller& primary_;

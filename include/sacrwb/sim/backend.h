@@ -153,6 +153,9 @@ class CommandSource {
  public:
   virtual ~CommandSource() = default;
   virtual void command(const TrafficView& traffic, CommandSink& sink) = 0;
+  // True when command() touches nothing but this source's own state, the view and the sink, so
+  // that the sources of a grid's intersections may run at once (network.threads).
+  virtual bool concurrent() const { return false; }
 };
 
 // Holds the commands already given (learned controllers act at decision steps only).

@@ -92,6 +92,7 @@ struct WorldConfig {
 
 // Largest grid side: 64 x 64 intersections.
 inline constexpr std::int64_t kMaxGridSide = 64;
+inline constexpr std::int64_t kMaxNetworkThreads = 64;
 // The first metres of every road between two intersections, where each vehicle moves to the
 // lane of its next movement (docs/simulator.md): the exit road of the upstream intersection.
 inline constexpr double kWeaveLength_m = 25.0;
@@ -104,6 +105,9 @@ struct NetworkConfig {
   // Turning ratios per intersection: empty = the demand's movement shares at every node, or
   // the path of a CSV (docs/adding-a-scenario.md).
   std::string turning;
+  // Threads that step the grid's intersections (built-in simulator); every value gives the
+  // same trajectories, bit for bit.
+  std::int64_t threads = 1;
 
   void visit(config::Visitor& v);
   void validate(const LayoutConfig& layout) const;

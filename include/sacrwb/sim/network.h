@@ -19,6 +19,10 @@
 #include "sacrwb/core/rng.h"
 #include "sacrwb/sim/world.h"
 
+namespace sacrwb {
+class ThreadTeam;
+}
+
 namespace sacrwb::sim {
 
 // Probabilities of the three turns at an intersection (they sum to 1).
@@ -117,6 +121,7 @@ class Grid {
 class Network final : public Grid, private NodeLinks {
  public:
   Network(const ScenarioConfig& cfg, std::uint64_t seed, std::uint64_t world_index = 0);
+  ~Network() override;
 
   int rows() const { return rows_; }
   int cols() const { return cols_; }
@@ -145,6 +150,8 @@ class Network final : public Grid, private NodeLinks {
 
  private:
   Beyond beyond(const World& from, const Vehicle& v) const override;
+  // substep() on network.threads threads: each stage on every intersection at once.
+  void substep_parallel(const std::vector<CommandSource*>& sources);
   void start_trip(int node, Vehicle& v);
   void hand_over(int from, const Vehicle& v);
   void finish_trip(const Vehicle& v);
@@ -162,6 +169,10 @@ class Network final : public Grid, private NodeLinks {
   std::vector<std::int32_t> free_slots_;
 
   TripSums trips_;  // trips that left the network in the window
+  // network.threads > 1 only: the team, and per member the intersections where trips ended.
+  std::unique_ptr<ThreadTeam> team_;
+  std::vector<std::vector<int>> ending_;
+  std::vector<int> boundary_nodes_;  // intersections with a boundary approach (they insert)
 };
 
 }  // namespace sacrwb::sim

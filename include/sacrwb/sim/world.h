@@ -125,7 +125,9 @@ class World final : public Backend {
   // front at route position pos_m.
   void accept(const Vehicle& from, MovementId m, double pos_m);
   // Rear-end collisions with leaders on a neighbour's lane (after every node's integrate).
-  void detect_remote_collisions();
+  // `defer`: the leaders' collision marks go to leader_marks_ for their own intersection to
+  // set, so that intersections may check at once (network.threads).
+  void detect_remote_collisions(bool defer = false);
 
   // Stages of one sub-step, in order.
   void stage_insert();
@@ -182,7 +184,12 @@ class World final : public Backend {
   static constexpr int kMaxExitSlots = kNumApproaches * 3;  // layouts have at most 3 lanes
   std::array<std::int32_t, kMaxExitSlots> committed_{};
   std::array<std::uint8_t, kMaxExitSlots> merging_lanes_{};
-  std::vector<RemoteLeader> remote_leaders_;    // this sub-step's leaders on a neighbour's lane
+  std::vector<RemoteLeader> remote_leaders_;  // this sub-step's leaders on a neighbour's lane
+  struct LeaderMark {
+    World* node;
+    int index;
+  };
+  std::vector<LeaderMark> leader_marks_;        // of those, the ones hit (deferred check only)
   std::vector<Vehicle> outbound_;               // handed to a neighbour this sub-step
   std::vector<Vehicle> finished_;               // trips that left the network this sub-step
   std::vector<std::int32_t> dropped_trips_;     // trips of vehicles removed this sub-step

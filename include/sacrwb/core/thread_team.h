@@ -1,0 +1,55 @@
+// A fixed team of threads that runs one job on every member at once and returns when all have
+// finished (fork-join). Built for jobs of tens of microseconds, many times a second: members
+// spin briefly between jobs, then sleep, so a team costs nothing while its owner does other
+// work. Used by sim::Network to step a grid's intersections on several cores
+// (docs/simulator.md, "Networks").
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <exception>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace sacrwb {
+
+class ThreadTeam {
+ public:
+  // `size` members: the calling thread and size - 1 workers.
+  explicit ThreadTeam(int size);
+  ~ThreadTeam();
+  ThreadTeam(const ThreadTeam&) = delete;
+  ThreadTeam& operator=(const ThreadTeam&) = delete;
+
+  int size() const { return size_; }
+
+  // Calls job(member) for every member in [0, size) at once, member 0 on the calling thread;
+  // returns when every call has returned and rethrows the exception of the lowest member that
+  // threw. `job` must not call run() of the same team.
+  template <class Job>
+  void run(Job& job) {
+    run_erased([](void* j, int member) { (*static_cast<Job*>(j))(member); }, &job);
+  }
+
+ private:
+  using Call = void (*)(void*, int);
+  void run_erased(Call call, void* job);
+  void work(int member);
+  void call_member(int member);
+
+  const int size_;
+  Call call_ = nullptr;
+  void* job_ = nullptr;
+  std::vector<std::exception_ptr> errors_;
+  std::atomic<std::uint64_t> generation_{0};  // one more per job; workers wait for a change
+  std::atomic<int> pending_{0};               // workers still running the current job
+  std::atomic<int> sleeping_{0};
+  std::atomic<bool> stop_{false};
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  std::vector<std::thread> workers_;
+};
+
+}  // namespace sacrwb

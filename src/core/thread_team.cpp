@@ -1,0 +1,93 @@
+#include "sacrwb/core/thread_team.h"
+
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#define SACRWB_CPU_RELAX() _mm_pause()
+#else
+#define SACRWB_CPU_RELAX() std::this_thread::yield()
+#endif
+
+#include "sacrwb/core/error.h"
+
+namespace sacrwb {
+namespace {
+
+// A waiting thread pauses for about 2,000 spins, then yields its core (a machine with fewer
+// cores than threads makes progress), and a worker sleeps after 20,000: longer than the serial
+// work between two jobs of a network sub-step, far shorter than a decision step's other work.
+constexpr int kSpinsBeforeYield = 2000;
+constexpr int kSpinsBeforeSleep = 20000;
+
+void relax(int spins) {
+  if (spins < kSpinsBeforeYield)
+    SACRWB_CPU_RELAX();
+  else
+    std::this_thread::yield();
+}
+
+}  // namespace
+
+ThreadTeam::ThreadTeam(int size) : size_(size), errors_(static_cast<std::size_t>(size)) {
+  if (size < 1) throw Error("thread team: size " + std::to_string(size) + " is below 1");
+  workers_.reserve(static_cast<std::size_t>(size - 1));
+  for (int m = 1; m < size; ++m) workers_.emplace_back([this, m] { work(m); });
+}
+
+ThreadTeam::~ThreadTeam() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_.store(true);
+    generation_.fetch_add(1);
+  }
+  wake_.notify_all();
+  for (std::thread& w : workers_) w.join();
+}
+
+void ThreadTeam::call_member(int member) {
+  try {
+    call_(job_, member);
+  } catch (...) {
+    errors_[static_cast<std::size_t>(member)] = std::current_exception();
+  }
+}
+
+void ThreadTeam::run_erased(Call call, void* job) {
+  call_ = call;
+  job_ = job;
+  if (size_ > 1) {
+    pending_.store(size_ - 1, std::memory_order_relaxed);
+    generation_.fetch_add(1);  // seq_cst: ordered against a worker's sleeping_ increment
+    if (sleeping_.load() > 0) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      wake_.notify_all();
+    }
+  }
+  call_member(0);
+  for (int spins = 0; pending_.load(std::memory_order_acquire) > 0; ++spins) relax(spins);
+  for (std::exception_ptr& e : errors_) {
+    if (!e) continue;
+    std::exception_ptr first = e;
+    for (std::exception_ptr& rest : errors_) rest = nullptr;
+    std::rethrow_exception(first);
+  }
+}
+
+void ThreadTeam::work(int member) {
+  std::uint64_t seen = 0;
+  for (;;) {
+    int spins = 0;
+    while (generation_.load() == seen && spins < kSpinsBeforeSleep) relax(spins++);
+    if (generation_.load() == seen) {
+      std::unique_lock<std::mutex> lock(mutex_);
+      sleeping_.fetch_add(1);  // seq_cst: the owner sees it, or this thread sees the new job
+      wake_.wait(lock, [&] { return generation_.load() != seen; });
+      sleeping_.fetch_sub(1);
+    }
+    seen = generation_.load();
+    if (stop_.load()) return;
+    call_member(member);
+    pending_.fetch_sub(1, std::memory_order_release);
+  }
+}
+
+}  // namespace sacrwb
