@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# The tests of the threaded grid stepping (network.threads, docs/simulator.md "Networks") under
-# ThreadSanitizer: builds the one test binary that holds them with clang in build-tsan/ and
-# runs them; any data race fails. Arguments replace the default gtest filter.
+# The tests of the thread team and of the threaded grid stepping (network.threads,
+# docs/simulator.md "Networks") under ThreadSanitizer: builds the two test binaries that hold
+# them with clang in build-tsan/ and runs those tests; any data race fails.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -13,6 +13,7 @@ if [ ! -f build-tsan/build.ninja ] && [ ! -f build-tsan/Makefile ]; then
     -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE="-O1 -g1" \
     -DSACRWB_SANITIZE=thread -DSACRWB_BUILD_BENCH=OFF
 fi
-cmake --build build-tsan --target test_control --parallel "${SACRWB_JOBS:-2}"
+cmake --build build-tsan --target test_core test_control --parallel "${SACRWB_JOBS:-2}"
 export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1"
-build-tsan/tests/test_control --gtest_filter="${1:-Network.Threads*}"
+build-tsan/tests/test_core --gtest_filter='ThreadTeam.*'
+build-tsan/tests/test_control --gtest_filter='Network.Threads*'

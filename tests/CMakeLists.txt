@@ -33,7 +33,7 @@ endfunction()
 
 sacrwb_test(test_core
   SOURCES core/checkpoint_file_test.cpp core/config_test.cpp core/rng_test.cpp core/subprocess_test.cpp
-          core/training_log_test.cpp
+          core/thread_team_test.cpp core/training_log_test.cpp
   LIBS sacrwb::core)
 sacrwb_test(test_sim
   SOURCES sim/idm_test.cpp sim/geometry_test.cpp sim/world_test.cpp sim/demand_test.cpp

@@ -12,11 +12,12 @@
 namespace sacrwb {
 namespace {
 
-// A waiting thread pauses for about 2,000 spins, then yields its core (a machine with fewer
-// cores than threads makes progress), and a worker sleeps after 20,000: longer than the serial
-// work between two jobs of a network sub-step, far shorter than a decision step's other work.
+// A waiting thread pauses for 2,000 spins (tens of microseconds: longer than the serial work
+// between two jobs of a network sub-step), then yields its core at each spin, so that a machine
+// with fewer cores than threads makes progress; a worker sleeps after 4,000 spins (well under a
+// millisecond), so a team does not hold a core while its owner does other work.
 constexpr int kSpinsBeforeYield = 2000;
-constexpr int kSpinsBeforeSleep = 20000;
+constexpr int kSpinsBeforeSleep = 4000;
 
 void relax(int spins) {
   if (spins < kSpinsBeforeYield)

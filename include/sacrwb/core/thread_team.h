@@ -1,7 +1,7 @@
 // A fixed team of threads that runs one job on every member at once and returns when all have
 // finished (fork-join). Built for jobs of tens of microseconds, many times a second: members
-// spin briefly between jobs, then sleep, so a team costs nothing while its owner does other
-// work. Used by sim::Network to step a grid's intersections on several cores
+// spin briefly between jobs, then sleep, so that a team holds no core for long while its owner
+// does other work. Used by sim::Network to step a grid's intersections on several cores
 // (docs/simulator.md, "Networks").
 #pragma once
 

@@ -1,0 +1,70 @@
+// ThreadTeam (core/thread_team.h): every member runs each job once, at once, and a member's
+// exception reaches the caller without breaking the team.
+#include "sacrwb/core/thread_team.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <stdexcept>
+#include <thread>
+#include <vector>
+
+namespace sacrwb {
+namespace {
+
+TEST(ThreadTeam, EveryMemberRunsEveryJobOnce) {
+  for (int size : {1, 2, 3}) {
+    ThreadTeam team(size);
+    std::vector<int> calls(static_cast<std::size_t>(size), 0);
+    std::vector<std::thread::id> threads(static_cast<std::size_t>(size));
+    for (int job = 0; job < 500; ++job) {
+      auto count = [&](int member) {
+        ++calls[static_cast<std::size_t>(member)];
+        threads[static_cast<std::size_t>(member)] = std::this_thread::get_id();
+      };
+      team.run(count);
+      // Everything a member wrote is visible here, after run() returns.
+      for (int m = 0; m < size; ++m) ASSERT_EQ(calls[static_cast<std::size_t>(m)], job + 1);
+    }
+    EXPECT_EQ(threads[0], std::this_thread::get_id());
+    for (int m = 1; m < size; ++m) EXPECT_NE(threads[static_cast<std::size_t>(m)], threads[0]);
+  }
+}
+
+TEST(ThreadTeam, MembersRunAtOnce) {
+  // Each member waits until every member has arrived: it returns only if they run together.
+  ThreadTeam team(3);
+  std::atomic<int> arrived{0};
+  auto meet = [&](int) {
+    arrived.fetch_add(1);
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    while (arrived.load() < 3 && std::chrono::steady_clock::now() < until)
+      std::this_thread::yield();
+  };
+  team.run(meet);
+  EXPECT_EQ(arrived.load(), 3);
+}
+
+TEST(ThreadTeam, TheLowestMembersExceptionReachesTheCallerAndTheTeamGoesOn) {
+  ThreadTeam team(3);
+  auto fail = [](int member) {
+    if (member >= 1) throw std::runtime_error("member " + std::to_string(member));
+  };
+  try {
+    team.run(fail);
+    FAIL() << "no exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(), "member 1");
+  }
+  // A worker that slept between jobs wakes for the next one.
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  std::atomic<int> ran{0};
+  auto count = [&](int) { ran.fetch_add(1); };
+  team.run(count);
+  EXPECT_EQ(ran.load(), 3);
+  EXPECT_THROW(ThreadTeam(0), std::exception);
+}
+
+}  // namespace
+}  // namespace sacrwb
