@@ -8,8 +8,8 @@
 // `ns/node-step` is the wall time per intersection and sub-step; a demand SCALE (< 1: fewer
 // vehicles per intersection) compares a single intersection with a grid at equal load.
 // THREADS sets network.threads (a single intersection always runs on one); `cpu cost` is the
-// process's CPU time per vehicle-second against the single intersection's, a waiting thread's
-// spinning included.
+// process's CPU time per vehicle-second against the single intersection's wall time per
+// vehicle-second, a waiting thread's spinning included.
 //   build/bench/network_scale [REPETITIONS] [LARGEST_SIDE] [sumo | SCALE] [THREADS]
 #include <malloc.h>
 #include <time.h>
@@ -175,10 +175,9 @@ int main(int argc, char** argv) {
                 [](const Run& x, const Run& y) { return x.veh_s_per_s < y.veh_s_per_s; });
       const Run& m = runs[runs.size() / 2];
       const double cost = 1.0 / m.veh_s_per_s;
-      if (side == 1) {
-        base_cost = cost;
-        base_cpu = m.cpu_s_per_veh_s;
-      }
+      // The single intersection runs on one thread: its CPU time is its wall time (its 1000 s
+      // window takes milliseconds, too short for the process's CPU clock).
+      if (side == 1) base_cost = base_cpu = cost;
       bool flows = true;
       std::int64_t collisions = 0;
       for (const Run& r : runs) {
@@ -189,8 +188,9 @@ int main(int argc, char** argv) {
           "%2dx%-2d %-10s  %8.0f  %10.2f M            %5.2fx       %5.2fx            %8.0f      "
           "%8.0f       %5.3f          %5.3f  %6lld      %s\n",
           side, side, controller, m.mean_vehicles, m.veh_s_per_s / 1e6, cost / base_cost,
-          m.cpu_s_per_veh_s / base_cpu, m.ns_per_node_step, m.bytes_per_vehicle, m.exited_share,
-          m.backlog_share, static_cast<long long>(collisions), flows ? "yes" : "NO");
+          side == 1 ? 1.0 : m.cpu_s_per_veh_s / base_cpu, m.ns_per_node_step, m.bytes_per_vehicle,
+          m.exited_share, m.backlog_share, static_cast<long long>(collisions),
+          flows ? "yes" : "NO");
       std::fflush(stdout);
     }
   }
