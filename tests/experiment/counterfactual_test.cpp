@@ -201,15 +201,14 @@ TEST(RiskEval, EceMatchesHandComputedValues) {
 }
 
 std::string small_config() {
-  const std::string path = ::testing::TempDir() + "counterfactual_small.toml";
-  std::ofstream(path) << "[demand]\nprofile = \"high\"\n"
-                         "[episode]\nsteps = 80\n"
-                         "[train]\nepisodes = 2\ncheckpoint_every = 1\n"
-                         "[sac]\nhidden = 32\nbatch = 32\nreplay_capacity = 20000\n"
-                         "warmup_steps = 40\nupdates_per_step = 0.5\n"
-                         "[risk]\nd_model = 16\nheads = 2\nffn = 32\nbatch = 16\n"
-                         "min_per_buffer = 2\ntrain_every = 10\nbatches = 2\n";
-  return path;
+  return test_runs::scratch_config("counterfactual_small",
+                                   "[demand]\nprofile = \"high\"\n"
+                                   "[episode]\nsteps = 80\n"
+                                   "[train]\nepisodes = 2\ncheckpoint_every = 1\n"
+                                   "[sac]\nhidden = 32\nbatch = 32\nreplay_capacity = 20000\n"
+                                   "warmup_steps = 40\nupdates_per_step = 0.5\n"
+                                   "[risk]\nd_model = 16\nheads = 2\nffn = 32\nbatch = 16\n"
+                                   "min_per_buffer = 2\ntrain_every = 10\nbatches = 2\n");
 }
 
 std::string train_small(const std::string& name, const std::vector<std::string>& overrides,

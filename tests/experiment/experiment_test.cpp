@@ -21,12 +21,11 @@ using test_runs::deterministic_rows;
 using test_runs::fresh_dir;
 
 std::string tiny_config() {
-  const std::string path = ::testing::TempDir() + "tiny.toml";
-  std::ofstream(path) << "[episode]\nsteps = 60\n"
-                         "[train]\nepisodes = 4\ncheckpoint_every = 2\n"
-                         "[sac]\nhidden = 32\nbatch = 32\nreplay_capacity = 20000\n"
-                         "warmup_steps = 40\nupdates_per_step = 1.0\n";
-  return path;
+  return test_runs::scratch_config("tiny",
+                                   "[episode]\nsteps = 60\n"
+                                   "[train]\nepisodes = 4\ncheckpoint_every = 2\n"
+                                   "[sac]\nhidden = 32\nbatch = 32\nreplay_capacity = 20000\n"
+                                   "warmup_steps = 40\nupdates_per_step = 1.0\n");
 }
 
 TEST(Train, WritesConfigMetricsAndCheckpoint) {

@@ -30,18 +30,18 @@ using test_runs::deterministic_rows;
 using test_runs::fresh_dir;
 
 std::string manager_config() {
-  const std::string path = ::testing::TempDir() + "manager.toml";
-  std::ofstream(path) << "algorithm = \"safe-sac\"\nvariant = \"no-risk\"\n"
-                         "[obs]\nmanager_features = true\n"
-                         "[reward]\nlambda_eff = 0\nlambda_risk = 0\nlambda_safe = 0\n"
-                         "lambda_delay = 1\nlambda_social = 1\nlambda_override = 0.5\n"
-                         "[curriculum]\nrv_rates = \"0.25,0.5,0.75,1\"\n"
-                         "demands = \"medium,high\"\ndrivers = \"identical,heterogeneous\"\n"
-                         "[episode]\nsteps = 60\n"
-                         "[train]\nepisodes = 4\ncheckpoint_every = 2\n"
-                         "[sac]\nhidden = 32\nbatch = 32\nreplay_capacity = 20000\n"
-                         "warmup_steps = 40\nupdates_per_step = 1.0\n";
-  return path;
+  return test_runs::scratch_config(
+      "manager",
+      "algorithm = \"safe-sac\"\nvariant = \"no-risk\"\n"
+      "[obs]\nmanager_features = true\n"
+      "[reward]\nlambda_eff = 0\nlambda_risk = 0\nlambda_safe = 0\n"
+      "lambda_delay = 1\nlambda_social = 1\nlambda_override = 0.5\n"
+      "[curriculum]\nrv_rates = \"0.25,0.5,0.75,1\"\n"
+      "demands = \"medium,high\"\ndrivers = \"identical,heterogeneous\"\n"
+      "[episode]\nsteps = 60\n"
+      "[train]\nepisodes = 4\ncheckpoint_every = 2\n"
+      "[sac]\nhidden = 32\nbatch = 32\nreplay_capacity = 20000\n"
+      "warmup_steps = 40\nupdates_per_step = 1.0\n");
 }
 
 std::string trained_run(const std::string& name, std::int64_t episodes) {

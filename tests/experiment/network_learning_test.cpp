@@ -135,18 +135,17 @@ TEST(NetworkEval, CompareEvaluatesEveryEntryOnEachNetwork) {
 
 // The learned manager on a 2 x 2 grid, behind a safety layer per intersection.
 std::string grid_manager_config() {
-  const std::string path = ::testing::TempDir() + "grid_manager.toml";
-  std::ofstream(path) << "algorithm = \"safe-sac\"\nvariant = \"no-risk\"\n"
-                         "[obs]\nmanager_features = true\n"
-                         "[reward]\nlambda_eff = 0\nlambda_risk = 0\nlambda_safe = 0\n"
-                         "lambda_delay = 1\nlambda_social = 1\nlambda_override = 1\n"
-                         "[network]\nrows = 2\ncols = 2\n"
-                         "[world]\nrv_rate = 0.5\n"
-                         "[episode]\nsteps = 60\n"
-                         "[train]\nepisodes = 4\ncheckpoint_every = 2\n"
-                         "[sac]\nhidden = 32\nbatch = 32\nreplay_capacity = 20000\n"
-                         "warmup_steps = 40\nupdates_per_step = 1.0\n";
-  return path;
+  return test_runs::scratch_config("grid_manager",
+                                   "algorithm = \"safe-sac\"\nvariant = \"no-risk\"\n"
+                                   "[obs]\nmanager_features = true\n"
+                                   "[reward]\nlambda_eff = 0\nlambda_risk = 0\nlambda_safe = 0\n"
+                                   "lambda_delay = 1\nlambda_social = 1\nlambda_override = 1\n"
+                                   "[network]\nrows = 2\ncols = 2\n"
+                                   "[world]\nrv_rate = 0.5\n"
+                                   "[episode]\nsteps = 60\n"
+                                   "[train]\nepisodes = 4\ncheckpoint_every = 2\n"
+                                   "[sac]\nhidden = 32\nbatch = 32\nreplay_capacity = 20000\n"
+                                   "warmup_steps = 40\nupdates_per_step = 1.0\n");
 }
 
 TEST(NetworkTraining, ManagerTrainsOnTwoByTwoAndResumesBitIdentically) {

@@ -1,10 +1,12 @@
-// Helpers of the tests that train and compare runs: a fresh scratch directory, and the rows of
-// a run's metrics.csv without the wall-clock columns (what two equal runs must share).
+// Helpers of the tests that train and compare runs: a fresh scratch directory, a scratch config
+// file, and the rows of a run's metrics.csv without the wall-clock columns (what two equal runs
+// must share).
 #pragma once
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -17,6 +19,20 @@ inline std::string fresh_dir(const std::string& name) {
   const std::string dir = ::testing::TempDir() + name;
   std::filesystem::remove_all(dir);
   return dir;
+}
+
+// Writes `text` to a config file of the running test's own: ctest runs each test in its own
+// process, in parallel, so a file shared by two tests can be read half rewritten (an empty file
+// is a valid config of defaults). The file is written beside its final name and renamed onto it.
+inline std::string scratch_config(const std::string& stem, const std::string& text) {
+  const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  std::string path = ::testing::TempDir() + stem;
+  if (info != nullptr) path += std::string("_") + info->test_suite_name() + "_" + info->name();
+  path += ".toml";
+  const std::string part = path + ".part";
+  std::ofstream(part) << text;
+  std::filesystem::rename(part, path);
+  return path;
 }
 
 inline std::vector<std::string> deterministic_rows(const std::string& dir) {

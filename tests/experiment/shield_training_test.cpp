@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "checkpoint.h"
+#include "run_dirs.h"
 #include "sacrwb/core/csv.h"
 #include "sacrwb/core/error.h"
 #include "sacrwb/experiment/evaluate.h"
@@ -22,14 +23,13 @@ namespace fs = std::filesystem;
 
 // Short episodes, small networks, a risk predictor that starts training within the run.
 std::string small_config() {
-  const std::string path = ::testing::TempDir() + "shield_small.toml";
-  std::ofstream(path) << "[episode]\nsteps = 80\n"
-                         "[train]\nepisodes = 3\ncheckpoint_every = 3\n"
-                         "[sac]\nhidden = 32\nbatch = 32\nreplay_capacity = 20000\n"
-                         "warmup_steps = 40\nupdates_per_step = 0.5\n"
-                         "[risk]\nd_model = 16\nheads = 2\nffn = 32\nbatch = 16\n"
-                         "min_per_buffer = 2\ntrain_every = 10\nbatches = 2\n";
-  return path;
+  return test_runs::scratch_config("shield_small",
+                                   "[episode]\nsteps = 80\n"
+                                   "[train]\nepisodes = 3\ncheckpoint_every = 3\n"
+                                   "[sac]\nhidden = 32\nbatch = 32\nreplay_capacity = 20000\n"
+                                   "warmup_steps = 40\nupdates_per_step = 0.5\n"
+                                   "[risk]\nd_model = 16\nheads = 2\nffn = 32\nbatch = 16\n"
+                                   "min_per_buffer = 2\ntrain_every = 10\nbatches = 2\n");
 }
 
 std::string train_run(const std::string& name, const std::vector<std::string>& overrides) {
