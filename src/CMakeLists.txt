@@ -41,6 +41,7 @@ add_library(sacrwb_env
   env/environment.cpp
   env/observation.cpp
   env/outcome_credit.cpp
+  env/social_tail.cpp
   env/reward.cpp
   env/shield.cpp
   env/wang.cpp

@@ -60,6 +60,11 @@ void RewardConfig::visit(config::Visitor& v) {
   v.real("social_scale_veh", social_scale_veh, 0.0, 1e4,
          "0 = the social reward is the mean over the vehicles it counts; above 0, their sum "
          "divided by this many vehicles, so that a longer queue costs more.");
+  v.integer("social_tail_steps", social_tail_steps, 0, 100000,
+            "0 = an agent's social reward ends when it leaves the box; above 0, its terminal "
+            "transition goes on receiving its intersection's social reward, discounted, for "
+            "this many decision steps and then the last value for ever in closed form, so that "
+            "leaving early does not end the penalty.");
 }
 
 void EnvConfig::visit(config::Visitor& v) {

@@ -110,6 +110,15 @@ void TrainConfig::validate() const {
       (algorithm != Algorithm::kSafeSac || manager.action != ManagerAction::kHoldToFull))
     throw ConfigError("", "manager.action_offset",
                       "shifts the blend of algorithm = \"safe-sac\" with action = hold-to-full");
+  if (env.reward.social_tail_steps > 0 && env.reward.lambda_social <= 0.0)
+    throw ConfigError("", "reward.social_tail_steps",
+                      "continues the social reward after an agent's exit; set "
+                      "reward.lambda_social > 0");
+  if (env.reward.social_tail_steps > 0 && env.reward.outcome_penalty > 0.0)
+    throw ConfigError("", "reward.social_tail_steps",
+                      "and reward.outcome_penalty both hold terminal transitions; use one");
+  if (env.reward.social_tail_steps > 0 && algorithm == Algorithm::kWang)
+    throw ConfigError("", "reward.social_tail_steps", "is for the SAC algorithms");
   if (risk.labels == agents::RiskLabels::kCounterfactual && !uses_risk())
     throw ConfigError("", "risk.labels",
                       "'counterfactual' labels the risk predictor's data; variant '" +

@@ -25,6 +25,7 @@
 #include "sacrwb/core/training_log.h"
 #include "sacrwb/env/environment.h"
 #include "sacrwb/env/outcome_credit.h"
+#include "sacrwb/env/social_tail.h"
 #include "sacrwb/experiment/policy.h"
 #include "sacrwb/experiment/train.h"
 #include "sacrwb/sim/world.h"
@@ -417,6 +418,8 @@ class SacTraining {
         shield_(cfg_.env.shield, cfg_.env.reward.acc_max_mps2, risk_model()),
         no_history_(risk_cfg_.history, risk_dim_),
         outcome_credit_(cfg_.env.reward.outcome_penalty),
+        social_tail_(cfg_.env.reward.social_tail_steps, cfg_.sac.gamma,
+                     cfg_.env.reward.lambda_social),
         reward_cfg_(cfg_.env.reward),
         manager_(cfg_.algorithm == Algorithm::kSafeSac),
         branch_rng_(seed_, 23) {
@@ -600,6 +603,10 @@ class SacTraining {
 
   void store_transitions(const env::StepResult& r, EpisodeTotals& t) {
     const float* next_obs = env_.observations().data();
+    if (social_tail_.active()) {
+      take_node_social();
+      for (const env::HeldTransition& h : social_tail_.advance(node_social_)) add_held(h);
+    }
     for (std::size_t k = 0; k < r.transitions.size(); ++k) {
       env::Transition tr = r.transitions[k];
       if (risk_) tr.parts.risk = -risk_p_[k];
@@ -608,6 +615,10 @@ class SacTraining {
       const float* obs = r.prev_obs.data() + tr.obs_row * dim_;
       if (outcome_credit_.active() && tr.terminated)
         outcome_credit_.hold(
+            {tr.id, std::vector<float>(obs, obs + dim_), {}, tr.action, reward, true, false});
+      else if (social_tail_.active() && tr.terminated)
+        social_tail_.hold(
+            env_.node_of(tr.id),
             {tr.id, std::vector<float>(obs, obs + dim_), {}, tr.action, reward, true, false});
       else
         sac_.replay().add(obs, tr.action, static_cast<float>(reward),
@@ -621,6 +632,12 @@ class SacTraining {
     }
     if (outcome_credit_.active())
       for (const env::HeldTransition& h : outcome_credit_.resolve(r.outcomes)) add_held(h);
+  }
+
+  void take_node_social() {
+    node_social_.resize(static_cast<std::size_t>(env_.intersections()));
+    for (int k = 0; k < env_.intersections(); ++k)
+      node_social_[static_cast<std::size_t>(k)] = env_.social_reward(k);
   }
 
   void add_held(const env::HeldTransition& h) {
@@ -698,6 +715,10 @@ class SacTraining {
   // the networks are checked; the world's metrics join the totals.
   void finish_episode(std::int64_t ep, EpisodeTotals& t) {
     for (const env::HeldTransition& h : outcome_credit_.release_all()) add_held(h);
+    if (social_tail_.active()) {
+      take_node_social();
+      for (const env::HeldTransition& h : social_tail_.release_all(node_social_)) add_held(h);
+    }
     if (risk_) {
       risk_->log().clear();  // outcomes after the episode's end are never known
       if (!risk_->parameters_finite())
@@ -737,6 +758,8 @@ class SacTraining {
   const agents::TrajectoryLog no_history_;
   bool risk_trained_ = false;  // the risk rule waits for the predictor's first training round
   env::OutcomeCredit outcome_credit_;
+  env::SocialTail social_tail_;
+  std::vector<double> node_social_;  // r_social of each intersection over the last step
   env::RewardConfig reward_cfg_;
   const bool manager_;                      // safe-sac: the layer's overrides are penalised
   std::vector<sim::VehicleId> overridden_;  // this step's, sorted

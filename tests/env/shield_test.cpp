@@ -9,6 +9,7 @@
 #include "sacrwb/core/error.h"
 #include "sacrwb/core/units.h"
 #include "sacrwb/env/outcome_credit.h"
+#include "sacrwb/env/social_tail.h"
 #include "sacrwb/sim/world.h"
 
 namespace sacrwb::env {
@@ -124,6 +125,47 @@ TEST(OutcomeCredit, HeldUntilTheOutcomeAndPenalisedOnlyForCollisions) {
   EXPECT_EQ(credit.held(), 0u);
   credit.hold({3, {}, {}, 0.0f, 0.0, true, false});
   EXPECT_THROW(credit.hold({3, {}, {}, 0.0f, 0.0, true, false}), Error);
+}
+
+// ---- Social tail -------------------------------------------------------------------------
+
+// gamma 0.5, lambda_social 2, two steps: a transition of reward 1 held at intersection 1 adds
+// 2 (0.5 s1 + 0.25 s2) and then 2 0.125 / 0.5 s2; one at intersection 0 sees only its own.
+TEST(SocialTail, DiscountedSocialRewardsThenTheClosedForm) {
+  SocialTail tail(2, 0.5, 2.0);
+  ASSERT_TRUE(tail.active());
+  EXPECT_FALSE(SocialTail(0, 0.5, 2.0).active());
+  EXPECT_FALSE(SocialTail(2, 0.5, 0.0).active());
+  EXPECT_THROW(SocialTail(2, 1.0, 1.0), Error);
+  tail.hold(1, {5, {1.0f}, {}, 0.5f, 1.0, true, false});
+  EXPECT_TRUE(tail.advance({-8.0, -1.0}).empty());
+  tail.hold(0, {6, {2.0f}, {}, -0.5f, 0.0, true, false});
+  const auto first = tail.advance({-4.0, -2.0});
+  ASSERT_EQ(first.size(), 1u);
+  EXPECT_EQ(first[0].id, 5);
+  EXPECT_DOUBLE_EQ(first[0].reward, 1.0 + 2.0 * (0.5 * -1.0 + 0.25 * -2.0) + 2.0 * 0.25 * -2.0);
+  EXPECT_TRUE(first[0].terminated);
+  EXPECT_EQ(tail.held(), 1u);
+  // The episode ends after one step of 6: the closed form from intersection 0's last value.
+  const auto rest = tail.release_all({-3.0, -100.0});
+  ASSERT_EQ(rest.size(), 1u);
+  EXPECT_EQ(rest[0].id, 6);
+  EXPECT_DOUBLE_EQ(rest[0].reward, 2.0 * 0.5 * -4.0 + 2.0 * 0.25 / 0.5 * -3.0);
+  EXPECT_EQ(tail.held(), 0u);
+}
+
+// A constant r_social s: with or without the tail the terminal transition's return is the
+// same as an agent that never left, s / (1 - gamma) from its last interval on.
+TEST(SocialTail, AConstantSocialRewardGivesTheReturnOfAnAgentThatStays) {
+  const double gamma = 0.9, s = -0.7;
+  for (std::int64_t steps : {1, 3, 40}) {
+    SocialTail tail(steps, gamma, 1.0);
+    tail.hold(0, {1, {}, {}, 0.0f, s, true, false});
+    std::vector<HeldTransition> out;
+    for (int k = 0; k < 100 && out.empty(); ++k) out = tail.advance({s});
+    ASSERT_EQ(out.size(), 1u) << steps;
+    EXPECT_NEAR(out[0].reward, s / (1.0 - gamma), 1e-9) << steps;
+  }
 }
 
 // Through the environment: the scripted pair enters at full throttle and collides in the box

@@ -66,6 +66,41 @@ TEST(Manager, TrainsOverTheCurriculumAndResumesBitIdentically) {
   EXPECT_GT(crossed, 20.0);
 }
 
+// The social tail holds terminal transitions past the agent's exit: it changes learning and
+// the run still resumes bit for bit (nothing is held across an episode's end).
+TEST(Manager, SocialTailChangesLearningAndResumesBitIdentically) {
+  const std::string cfg = manager_config();
+  const std::vector<std::string> tail = {"reward.social_tail_steps=5"};
+  auto run = [&](const std::string& name, std::int64_t episodes,
+                 const std::vector<std::string>& overrides) {
+    TrainOptions o;
+    o.config_path = cfg;
+    o.out_dir = fresh_dir(name);
+    o.quiet = true;
+    o.overrides = overrides;
+    o.overrides.push_back("train.episodes=" + std::to_string(episodes));
+    train(o);
+    return o.out_dir;
+  };
+  const std::string full = run("manager_tail_full", 4, tail);
+  const std::string part = run("manager_tail_part", 2, tail);
+  test_runs::resume_run(part, 4);
+  EXPECT_EQ(deterministic_rows(full), deterministic_rows(part));
+  EXPECT_NE(deterministic_rows(full), deterministic_rows(run("manager_tail_off", 4, {})));
+  for (const std::vector<std::string>& bad :
+       {std::vector<std::string>{"reward.social_tail_steps=5", "reward.lambda_social=0"},
+        std::vector<std::string>{"reward.social_tail_steps=5", "reward.outcome_penalty=3"},
+        std::vector<std::string>{"reward.social_tail_steps=-1"}}) {
+    try {
+      (void)load_train_config(cfg, bad);
+      FAIL() << bad[1];
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("reward.social_tail_steps"), std::string::npos)
+          << e.what();
+    }
+  }
+}
+
 TEST(Manager, ConfigErrorsNameTheKey) {
   for (const char* bad :
        {"curriculum.rv_rates=1.5", "curriculum.drivers=bold", "shield.mode=kinematic"}) {

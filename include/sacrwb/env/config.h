@@ -42,6 +42,9 @@ struct RewardConfig {
   // > 0: r_social is the sum over those vehicles divided by this many, not their mean, so that
   // a longer queue costs more (0: the mean).
   double social_scale_veh = 0.0;
+  // > 0: an agent's terminal transition goes on receiving r_social for this many decision
+  // steps and then in closed form (social_tail.h), so that leaving early does not end it.
+  std::int64_t social_tail_steps = 0;
 
   void visit(config::Visitor& v);
 };

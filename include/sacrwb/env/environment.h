@@ -88,6 +88,8 @@ class Environment {
                                   const std::vector<float>& recorded);
   // The summary the current agents' observations were built from (intersection 0's).
   const TrafficSummary& summary() const { return nodes_.front().summary; }
+  // r_social of intersection `node` over the last step.
+  double social_reward(int node) const { return nodes_.at(static_cast<std::size_t>(node)).social; }
 
   int obs_dim() const { return env::obs_dim(cfg_.obs); }
   int num_agents() const { return static_cast<int>(agents_.size()); }
