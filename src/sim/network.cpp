@@ -142,6 +142,7 @@ Network::Network(const ScenarioConfig& cfg, std::uint64_t seed, std::uint64_t wo
   if (threads > 1) {
     team_ = std::make_unique<ThreadTeam>(threads);
     ending_.resize(static_cast<std::size_t>(threads));
+    transfers_.resize(static_cast<std::size_t>(threads));
   }
 }
 
@@ -421,7 +422,6 @@ void Network::substep_parallel(const std::vector<CommandSource*>& sources) {
   }
   // An intersection takes over its neighbours' vehicles bound for it in the order substep()
   // hands them over (neighbours by index, each in its order), then records its sub-step.
-  std::vector<std::array<std::int64_t, 2>> transfers(static_cast<std::size_t>(members));
   auto take_over = [&](int member) {
     int begin, end;
     band(member, begin, end);
@@ -439,11 +439,11 @@ void Network::substep_parallel(const std::vector<CommandSource*>& sources) {
       in += w.recorder().transfers_in;
       out += w.recorder().transfers_out;
     }
-    transfers[static_cast<std::size_t>(member)] = {in, out};
+    transfers_[static_cast<std::size_t>(member)] = {in, out};
   };
   team_->run(take_over);
   std::int64_t in = 0, out = 0;
-  for (const auto& t : transfers) {
+  for (const auto& t : transfers_) {
     in += t[0];
     out += t[1];
   }

@@ -169,9 +169,11 @@ class Network final : public Grid, private NodeLinks {
   std::vector<std::int32_t> free_slots_;
 
   TripSums trips_;  // trips that left the network in the window
-  // network.threads > 1 only: the team, and per member the intersections where trips ended.
+  // network.threads > 1 only: the team, and per member the intersections where trips ended
+  // and the vehicles its band took over and handed over in the sub-step.
   std::unique_ptr<ThreadTeam> team_;
   std::vector<std::vector<int>> ending_;
+  std::vector<std::array<std::int64_t, 2>> transfers_;
   std::vector<int> boundary_nodes_;  // intersections with a boundary approach (they insert)
 };
 
