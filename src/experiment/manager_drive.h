@@ -2,8 +2,9 @@
 // docs/manager.md): a in [-1, 1] blends, every sub-step, between the hold toward the stop line
 // ('aim's approach without a reservation: IDM toward a standing obstacle at the line, capped
 // at b) at a = -1 and full acceleration (acc_max) at a = 1. The world still applies no more
-// than IDM allows behind the leader, and the safety layer runs after this. An offset
-// (manager.action_offset) shifts every action before the blend, clamped to [-1, 1].
+// than IDM allows behind the leader, and the safety layer runs after this. A scale and an
+// offset (manager.action_scale, manager.action_offset) map every action to offset + scale a
+// before the blend, clamped to [-1, 1].
 #pragma once
 
 #include <algorithm>
@@ -18,15 +19,15 @@ namespace sacrwb::experiment {
 
 class ManagerDrive final : public sim::CommandSource {
  public:
-  explicit ManagerDrive(double acc_max_mps2, double offset = 0.0)
-      : acc_max_mps2_(acc_max_mps2), offset_(offset) {}
+  explicit ManagerDrive(double acc_max_mps2, double offset = 0.0, double scale = 1.0)
+      : acc_max_mps2_(acc_max_mps2), offset_(offset), scale_(scale) {}
 
   // This decision's actions of the agents `ids`; the others keep their commands.
   void set(const std::vector<sim::VehicleId>& ids, const std::vector<float>& actions) {
     weight_.clear();
     for (std::size_t k = 0; k < ids.size(); ++k)
       weight_[ids[k]] =
-          0.5 * (std::clamp(static_cast<double>(actions[k]) + offset_, -1.0, 1.0) + 1.0);
+          0.5 * (std::clamp(scale_ * static_cast<double>(actions[k]) + offset_, -1.0, 1.0) + 1.0);
   }
   void clear() { weight_.clear(); }
 
@@ -58,6 +59,7 @@ class ManagerDrive final : public sim::CommandSource {
  private:
   double acc_max_mps2_;
   double offset_;
+  double scale_;
   std::unordered_map<sim::VehicleId, double> weight_;
 };
 

@@ -114,7 +114,8 @@ class ManagerController final : public LearnedController {
         sac_(std::move(sac)),
         guard_({cfg.manager.buffer_s, cfg.manager.max_plan_s}, cfg.control.guard,
                cfg.control.human),
-        drive_(cfg.env.reward.acc_max_mps2, sac_ ? cfg.manager.action_offset : 0.0),
+        drive_(cfg.env.reward.acc_max_mps2, sac_ ? cfg.manager.action_offset : 0.0,
+               sac_ ? cfg.manager.action_scale : 1.0),
         fixed_action_(static_cast<float>(cfg.manager.fixed_action)),
         // Full acceleration is commanded directly (the blend's end, without its rounding).
         blend_((sac_ || fixed_action_ < 1.0f) && cfg.manager.action == ManagerAction::kHoldToFull) {

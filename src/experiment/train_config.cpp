@@ -35,6 +35,10 @@ void ManagerConfig::visit(config::Visitor& v) {
          "With action = hold-to-full: the learned policy's action plus this offset (clamped to "
          "[-1, 1]) drives the blend, so that an untrained policy starts at that constant blend "
          "(a residual around manager.fixed_action's rule); 0 = the action itself.");
+  v.real("action_scale", action_scale, 0.0, 1.0,
+         "With action = hold-to-full: the learned policy's action is multiplied by this before "
+         "the offset, so that the policy only moves the blend this far either side of "
+         "manager.action_offset; 1 = the action itself.");
 }
 
 void CurriculumConfig::visit(config::Visitor& v) {
@@ -110,6 +114,10 @@ void TrainConfig::validate() const {
       (algorithm != Algorithm::kSafeSac || manager.action != ManagerAction::kHoldToFull))
     throw ConfigError("", "manager.action_offset",
                       "shifts the blend of algorithm = \"safe-sac\" with action = hold-to-full");
+  if (manager.action_scale != 1.0 &&
+      (algorithm != Algorithm::kSafeSac || manager.action != ManagerAction::kHoldToFull))
+    throw ConfigError("", "manager.action_scale",
+                      "scales the blend of algorithm = \"safe-sac\" with action = hold-to-full");
   if (env.reward.social_tail_steps > 0 && env.reward.lambda_social <= 0.0)
     throw ConfigError("", "reward.social_tail_steps",
                       "continues the social reward after an agent's exit; set "

@@ -148,8 +148,8 @@ void TrainingEnv::build_guards() {
     guards.push_back(std::move(g));
     if (blend) {
       if (static_cast<int>(drives.size()) <= k)
-        drives.push_back(std::make_unique<ManagerDrive>(cfg_.env.reward.acc_max_mps2,
-                                                        cfg_.manager.action_offset));
+        drives.push_back(std::make_unique<ManagerDrive>(
+            cfg_.env.reward.acc_max_mps2, cfg_.manager.action_offset, cfg_.manager.action_scale));
       last_words_.push_back(
           std::make_unique<Both>(drives[static_cast<std::size_t>(k)].get(), layer));
       env.set_last_word(last_words_.back().get(), k);

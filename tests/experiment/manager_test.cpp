@@ -257,9 +257,9 @@ TEST(Manager, FixedActionIsTheSafetyLayerWithAConstantBlend) {
                ConfigError);
 }
 
-// manager.action_offset shifts the learned policy's action before the blend: the drive of
-// action a with offset o is the drive of a + o (clamped), and an untrained policy centred on 0
-// starts at the constant blend o.
+// manager.action_offset shifts and manager.action_scale scales the learned policy's action
+// before the blend: the drive of action a with offset o and scale k is the drive of o + k a
+// (clamped), and an untrained policy centred on 0 starts at the constant blend o.
 TEST(Manager, ActionOffsetShiftsTheBlend) {
   sim::ScenarioConfig sc;
   sc.demand.profile = "none";
@@ -267,8 +267,8 @@ TEST(Manager, ActionOffsetShiftsTheBlend) {
   const sim::VehicleId id =
       w.spawn({sim::movement_id(sim::Approach::kSouth, sim::Turn::kStraight), -20.0, 8.0, true});
   const int i = w.index_of(id);
-  auto command_of = [&](double offset, float a) {
-    ManagerDrive drive(3.0, offset);
+  auto command_of = [&](double offset, float a, double scale = 1.0) {
+    ManagerDrive drive(3.0, offset, scale);
     drive.set({id}, {a});
     std::vector<sim::Vehicle> records = w.vehicle_records();
     sim::CommandSink sink(records);
@@ -279,6 +279,15 @@ TEST(Manager, ActionOffsetShiftsTheBlend) {
   EXPECT_DOUBLE_EQ(command_of(-0.25, 0.5f), command_of(0.0, 0.25f));
   EXPECT_DOUBLE_EQ(command_of(-0.25, -1.0f), command_of(0.0, -1.0f));  // clamped
   EXPECT_NE(command_of(-0.25, 0.0f), command_of(0.0, 0.0f));
+  EXPECT_DOUBLE_EQ(command_of(-0.25, 1.0f, 0.25), command_of(0.0, 0.0f));
+  EXPECT_DOUBLE_EQ(command_of(-0.25, -1.0f, 0.25), command_of(0.0, -0.5f));
+  EXPECT_DOUBLE_EQ(command_of(-0.25, 0.6f, 0.0), command_of(0.0, -0.25f));
+  EXPECT_NO_THROW((void)load_train_config(manager_config(), {"manager.action_scale=0.25"}));
+  EXPECT_THROW((void)load_train_config(
+                   manager_config(), {"manager.action=acceleration", "manager.action_scale=0.25"}),
+               ConfigError);
+  EXPECT_THROW((void)load_train_config(manager_config(), {"manager.action_scale=1.5"}),
+               ConfigError);
   EXPECT_NO_THROW((void)load_train_config(manager_config(), {"manager.action_offset=-0.25"}));
   EXPECT_THROW((void)load_train_config(manager_config(), {"manager.action=acceleration",
                                                           "manager.action_offset=-0.25"}),

@@ -51,6 +51,7 @@ struct ManagerConfig {
   double max_plan_s = 60.0;    // a plan that does not clear its zones within this is not granted
   double fixed_action = 1.0;   // the fixed policy's action a in [-1, 1] (1: full acceleration)
   double action_offset = 0.0;  // added to the learned policy's action before the blend
+  double action_scale = 1.0;   // the learned policy's action times this, before the offset
 
   void visit(config::Visitor& v);
 };
