@@ -6,14 +6,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
-generator=()
-command -v ninja >/dev/null 2>&1 && generator=(-G Ninja)
-if [ ! -f build-san/build.ninja ] && [ ! -f build-san/Makefile ]; then
-  rm -f build-san/CMakeCache.txt
-  cmake -S . -B build-san "${generator[@]}" -DCMAKE_CXX_COMPILER=clang++ \
-    -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE="-O1 -g1" \
-    -DSACRWB_SANITIZE=address,undefined -DSACRWB_FUZZ=ON -DSACRWB_BUILD_BENCH=OFF
-fi
+bash scripts/clang_configure.sh build-san -DSACRWB_SANITIZE=address,undefined -DSACRWB_FUZZ=ON
 cmake --build build-san --parallel "${SACRWB_JOBS:-2}"
 # LibTorch is not instrumented: its one-time allocations at exit are not our leaks.
 export ASAN_OPTIONS="detect_leaks=0:strict_string_checks=1:detect_stack_use_after_return=1"

@@ -5,14 +5,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
-generator=()
-command -v ninja >/dev/null 2>&1 && generator=(-G Ninja)
-if [ ! -f build-tsan/build.ninja ] && [ ! -f build-tsan/Makefile ]; then
-  rm -f build-tsan/CMakeCache.txt
-  cmake -S . -B build-tsan "${generator[@]}" -DCMAKE_CXX_COMPILER=clang++ \
-    -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE="-O1 -g1" \
-    -DSACRWB_SANITIZE=thread -DSACRWB_BUILD_BENCH=OFF
-fi
+bash scripts/clang_configure.sh build-tsan -DSACRWB_SANITIZE=thread
 cmake --build build-tsan --target test_core test_control --parallel "${SACRWB_JOBS:-2}"
 export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1"
 build-tsan/tests/test_core --gtest_filter='ThreadTeam.*'
