@@ -73,14 +73,7 @@ TEST(Manager, SocialTailChangesLearningAndResumesBitIdentically) {
   const std::vector<std::string> tail = {"reward.social_tail_steps=5"};
   auto run = [&](const std::string& name, std::int64_t episodes,
                  const std::vector<std::string>& overrides) {
-    TrainOptions o;
-    o.config_path = cfg;
-    o.out_dir = fresh_dir(name);
-    o.quiet = true;
-    o.overrides = overrides;
-    o.overrides.push_back("train.episodes=" + std::to_string(episodes));
-    train(o);
-    return o.out_dir;
+    return test_runs::trained_run(cfg, name, episodes, overrides);
   };
   const std::string full = run("manager_tail_full", 4, tail);
   const std::string part = run("manager_tail_part", 2, tail);

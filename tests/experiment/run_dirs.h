@@ -47,14 +47,17 @@ inline std::vector<std::string> deterministic_rows(const std::string& dir) {
   return rows;
 }
 
-// Trains `config_path` quietly for `episodes` episodes into the fresh directory `name`.
+// Trains `config_path` (with `overrides`) quietly for `episodes` episodes into the fresh
+// directory `name`.
 inline std::string trained_run(const std::string& config_path, const std::string& name,
-                               std::int64_t episodes) {
+                               std::int64_t episodes,
+                               const std::vector<std::string>& overrides = {}) {
   TrainOptions o;
   o.config_path = config_path;
   o.out_dir = fresh_dir(name);
   o.quiet = true;
-  o.overrides = {"train.episodes=" + std::to_string(episodes)};
+  o.overrides = overrides;
+  o.overrides.push_back("train.episodes=" + std::to_string(episodes));
   train(o);
   return o.out_dir;
 }
