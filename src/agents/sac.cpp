@@ -41,6 +41,10 @@ void SacConfig::visit(config::Visitor& v) {
             "Env steps of uniform random actions before learning starts.");
   v.real("updates_per_step", updates_per_step, 0.0, 64.0,
          "SAC updates per env (decision) step; each step gives one transition per agent.");
+  v.integer("shared_noise_steps", shared_noise_steps, 0, 100000,
+            "0: every agent draws its own exploration noise each decision; N: the agents of one "
+            "intersection share one standard normal draw, held for N decisions (correlated "
+            "exploration for a shared reward).");
   v.real("log_std_min", log_std_min, -30.0, 0.0, "Lower clamp of the actor's log-std.");
   v.real("log_std_max", log_std_max, -5.0, 5.0, "Upper clamp of the actor's log-std.");
 }
@@ -88,6 +92,17 @@ std::vector<float> Sac::act(const float* obs, std::int64_t n, bool deterministic
   torch::NoGradGuard no_grad;
   const torch::Tensor x = torch::from_blob(const_cast<float*>(obs), {n, obs_dim_}, torch::kFloat32);
   const torch::Tensor a = deterministic ? actor_->deterministic(x) : actor_->sample(x, gen_).first;
+  std::memcpy(out.data(), a.contiguous().data_ptr<float>(), sizeof(float) * n);
+  return out;
+}
+
+std::vector<float> Sac::act_with_noise(const float* obs, std::int64_t n, const float* noise) {
+  std::vector<float> out(static_cast<std::size_t>(n));
+  if (n == 0) return out;
+  torch::NoGradGuard no_grad;
+  const torch::Tensor x = torch::from_blob(const_cast<float*>(obs), {n, obs_dim_}, torch::kFloat32);
+  const torch::Tensor e = torch::from_blob(const_cast<float*>(noise), {n, 1}, torch::kFloat32);
+  const torch::Tensor a = actor_->with_noise(x, e);
   std::memcpy(out.data(), a.contiguous().data_ptr<float>(), sizeof(float) * n);
   return out;
 }

@@ -422,7 +422,8 @@ class SacTraining {
                      cfg_.env.reward.lambda_social),
         reward_cfg_(cfg_.env.reward),
         manager_(cfg_.algorithm == Algorithm::kSafeSac),
-        branch_rng_(seed_, 23) {
+        branch_rng_(seed_, 23),
+        noise_rng_(seed_, 29) {
     if (!risk_) reward_cfg_.lambda_risk = 0.0;
     if (risk_ && risk_cfg_.labels == agents::RiskLabels::kCounterfactual) {
       branch_ = std::make_unique<TrainingEnv>(cfg_, o.backend);
@@ -461,6 +462,8 @@ class SacTraining {
       explore_ = agents::rng_from_tensor(rng);
       if (torch::Tensor branch_rng; in.try_read("branch_rng", branch_rng))
         branch_rng_ = agents::rng_from_tensor(branch_rng);
+      if (torch::Tensor noise_rng; in.try_read("noise_rng", noise_rng))
+        noise_rng_ = agents::rng_from_tensor(noise_rng);
       // The predictor's dropout draws from LibTorch's global generator.
       if (torch::Tensor torch_rng; in.try_read("torch_rng", torch_rng))
         at::Generator(at::detail::getDefaultCPUGenerator()).set_state(torch_rng);
@@ -497,12 +500,14 @@ class SacTraining {
     training_.reset(episode_seed);
     if (branch_) branch_->reset(episode_seed);
     shield_.reset_counts();
+    episode_step_ = 0;
     EpisodeTotals t;
     while (!env_.done()) {
       choose_actions();
       if (branch_) label_counterfactuals();
       const env::StepResult& r = step_world();
       ++env_steps_;
+      ++episode_step_;
       if (manager_) take_overrides(r, t);
       if (risk_) score_risk(r);
       store_transitions(r, t);
@@ -527,6 +532,7 @@ class SacTraining {
     write_run_counters(out, {episodes_done, env_steps_, credit_, wall});
     out.write("explore_rng", agents::rng_to_tensor(explore_));
     out.write("branch_rng", agents::rng_to_tensor(branch_rng_));
+    out.write("noise_rng", agents::rng_to_tensor(noise_rng_));
     out.write("torch_rng", at::detail::getDefaultCPUGenerator().get_state());
     out.write("ranks", torch::tensor({static_cast<std::int64_t>(run_.rank),
                                       static_cast<std::int64_t>(run_.world)},
@@ -550,14 +556,27 @@ class SacTraining {
            "; the last good checkpoint is " + run_.checkpoint.string();
   }
 
-  // Uniform random actions during warm-up, then the stochastic policy.
+  // Uniform random actions during warm-up, then the stochastic policy: each agent's own noise,
+  // or (sac.shared_noise_steps) one draw per intersection held for that many decisions.
   void choose_actions() {
     const int n = env_.num_agents();
+    const std::int64_t hold = cfg_.sac.shared_noise_steps;
     if (env_steps_ < cfg_.sac.warmup_steps) {
       actions_.resize(n);
       for (auto& a : actions_) a = static_cast<float>(explore_.uniform(-1.0, 1.0));
-    } else {
+    } else if (hold == 0) {
       actions_ = sac_.act(env_.observations().data(), n, false);
+    } else {
+      const auto nodes = static_cast<std::size_t>(env_.intersections());
+      // A new draw every `hold` decisions of the episode, and at the first after warm-up.
+      if (episode_step_ % hold == 0 || shared_noise_.size() != nodes) {
+        shared_noise_.resize(nodes);
+        for (float& e : shared_noise_) e = static_cast<float>(noise_rng_.normal());
+      }
+      noise_.resize(static_cast<std::size_t>(n));
+      const std::vector<sim::VehicleId>& ids = env_.agent_ids();
+      for (int k = 0; k < n; ++k) noise_[k] = shared_noise_[env_.node_of(ids[k])];
+      actions_ = sac_.act_with_noise(env_.observations().data(), n, noise_.data());
     }
   }
 
@@ -767,6 +786,9 @@ class SacTraining {
   std::unique_ptr<TrainingEnv> branch_;
   std::vector<float> candidates_;
   Rng branch_rng_;
+  Rng noise_rng_;                            // shared exploration noise (sac.shared_noise_steps)
+  std::vector<float> shared_noise_, noise_;  // per intersection; per agent
+  std::int64_t episode_step_ = 0;            // decisions so far in this episode
   std::int64_t first_episode_ = 0, env_steps_ = 0;
   double credit_ = 0.0, wall_before_ = 0.0;
   // Per-step buffers, kept to avoid reallocation.

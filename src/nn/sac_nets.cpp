@@ -50,6 +50,11 @@ torch::Tensor SquashedGaussianActorImpl::deterministic(torch::Tensor obs) {
   return torch::tanh(forward(obs).first);
 }
 
+torch::Tensor SquashedGaussianActorImpl::with_noise(torch::Tensor obs, torch::Tensor noise) {
+  auto [mean, log_std] = forward(obs);
+  return torch::tanh(mean + noise * torch::exp(log_std));
+}
+
 TwinCriticImpl::TwinCriticImpl(std::int64_t obs_dim, std::int64_t hidden) {
   q1_ = register_module("q1", Mlp(MlpOptions{obs_dim + 1, hidden, 1, 2}));
   q2_ = register_module("q2", Mlp(MlpOptions{obs_dim + 1, hidden, 1, 2}));

@@ -138,6 +138,25 @@ TEST(Sac, BatchedActionsMatchSingleOnes) {
   for (int i = 0; i < 3; ++i) EXPECT_FLOAT_EQ(sac.act(obs.data() + 3 * i, 1, true)[0], batched[i]);
 }
 
+TEST(Sac, ActWithNoiseIsTheSquashedSampleOfThatNoise) {
+  Sac sac(3, small_config(), 1);
+  const std::vector<float> obs = {0.1f, 0.2f, 0.3f, 0.1f, 0.2f, 0.3f, 0.9f, 0.9f, -0.4f};
+  const std::vector<float> zero(3, 0.0f), noise = {1.0f, -1.0f, 0.5f};
+  const auto mean = sac.act(obs.data(), 3, true);
+  const auto at_zero = sac.act_with_noise(obs.data(), 3, zero.data());
+  const auto noisy = sac.act_with_noise(obs.data(), 3, noise.data());
+  torch::NoGradGuard no_grad;
+  const auto [mu, log_std] = sac.actor()->forward(
+      torch::from_blob(const_cast<float*>(obs.data()), {3, 3}, torch::kFloat32));
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_FLOAT_EQ(at_zero[i], mean[i]);
+    EXPECT_FLOAT_EQ(noisy[i], std::tanh(mu[i][0].item<float>() +
+                                        noise[i] * std::exp(log_std[i][0].item<float>())));
+  }
+  EXPECT_GT(noisy[0], mean[0]);  // the same observation, noise +1 and -1
+  EXPECT_LT(noisy[1], mean[1]);
+}
+
 TEST(Sac, CheckpointRoundTrip) {
   SacConfig c = small_config();
   Sac a(4, c, 11);

@@ -94,6 +94,18 @@ TEST(Manager, SocialTailChangesLearningAndResumesBitIdentically) {
   }
 }
 
+TEST(Manager, SharedNoiseChangesLearningAndResumesBitIdentically) {
+  const std::string cfg = manager_config();
+  const std::vector<std::string> shared = {"sac.shared_noise_steps=7"};
+  const std::string full = test_runs::trained_run(cfg, "manager_noise_full", 4, shared);
+  const std::string part = test_runs::trained_run(cfg, "manager_noise_part", 2, shared);
+  test_runs::resume_run(part, 4);
+  EXPECT_EQ(deterministic_rows(full), deterministic_rows(part));
+  EXPECT_NE(deterministic_rows(full),
+            deterministic_rows(test_runs::trained_run(cfg, "manager_noise_off", 4, {})));
+  EXPECT_THROW((void)load_train_config(cfg, {"sac.shared_noise_steps=-1"}), ConfigError);
+}
+
 TEST(Manager, ConfigErrorsNameTheKey) {
   for (const char* bad :
        {"curriculum.rv_rates=1.5", "curriculum.drivers=bold", "shield.mode=kinematic"}) {

@@ -30,6 +30,8 @@ class Sac {
 
   // One action in [-1, 1] per row of obs (n x obs_dim, row-major), in one forward pass.
   std::vector<float> act(const float* obs, std::int64_t n, bool deterministic);
+  // The same with the exploration noise given: one standard normal draw per row.
+  std::vector<float> act_with_noise(const float* obs, std::int64_t n, const float* noise);
   SacLosses update(const Batch& batch);
   // Samples a batch from the replay with the agent's own RNG and updates once.
   SacLosses update_from_replay();

@@ -22,6 +22,10 @@ struct SacConfig {
   std::int64_t replay_capacity = 1000000;  // paper
   std::int64_t warmup_steps = 2000;        // env steps of uniform random actions first
   double updates_per_step = 0.25;          // SAC updates per env (decision) step
+  // 0: every agent draws its own exploration noise each decision (SAC). N > 0: the agents of
+  // one intersection share one draw, held for N decisions, so that a reward shared by them
+  // shows what a common shift of their actions does.
+  std::int64_t shared_noise_steps = 0;
   double log_std_min = -20.0, log_std_max = 2.0;
 
   void visit(config::Visitor& v);

@@ -40,6 +40,8 @@ class SquashedGaussianActorImpl : public torch::nn::Module {
   // Reparameterised sample: action in (-1, 1) and its log-probability, each [n, 1].
   std::pair<torch::Tensor, torch::Tensor> sample(torch::Tensor obs, at::Generator& gen);
   torch::Tensor deterministic(torch::Tensor obs);  // tanh(mean)
+  // tanh(mean + noise std), with the standard normal noise given ([n, 1]).
+  torch::Tensor with_noise(torch::Tensor obs, torch::Tensor noise);
 
  private:
   ActorOptions opt_;
