@@ -25,7 +25,8 @@ void ManagerConfig::visit(config::Visitor& v) {
            "blend, every sub-step, from the hold toward the stop line (a = -1, aim's approach) "
            "to full acceleration (a = 1).");
   v.real("buffer_s", buffer_s, 0.0, 10.0,
-         "Reservation buffer on both sides of every reserved window, s (aim's default).");
+         "Reservation buffer on both sides of every reserved window, s (0.1 s covers a case the "
+         "layer misses on the shared layout with a 2 m jam gap, docs/manager.md).");
   v.real("max_plan_s", max_plan_s, 5.0, 300.0,
          "A plan that does not clear its zones within this time is not granted, s.");
   v.real("fixed_action", fixed_action, -1.0, 1.0,

@@ -47,7 +47,7 @@ inline constexpr config::EnumNames<ManagerAction, 2> kManagerActions{
 struct ManagerConfig {
   ManagerPolicy policy = ManagerPolicy::kLearned;
   ManagerAction action = ManagerAction::kHoldToFull;
-  double buffer_s = 0.5;       // reservation buffer on both sides of every window (aim's default)
+  double buffer_s = 0.1;       // reservation buffer on both sides of every window (docs/manager.md)
   double max_plan_s = 60.0;    // a plan that does not clear its zones within this is not granted
   double fixed_action = 1.0;   // the fixed policy's action a in [-1, 1] (1: full acceleration)
   double action_offset = 0.0;  // added to the learned policy's action before the blend
