@@ -92,6 +92,26 @@ std::optional<Occupancy> moving_occupancy(const sim::ObservedVehicle& h, double 
   return out;
 }
 
+// When a human driver that is moving on leaves the zone ending at end_m if its leader (gap_m
+// ahead at lead_speed_mps) brakes to a stop at decel_mps2 and the driver follows by IDM,
+// braking at no more than that; kNever when it stops before leaving.
+double leave_behind_braking_leader(const sim::ObservedVehicle& h, double end_m, double gap_m,
+                                   double lead_speed_mps, double decel_mps2, double now_s,
+                                   const sim::IdmModel& idm, double dt, double max_plan_s) {
+  double d = h.d_m, speed = h.speed_mps, gap = gap_m, lead = lead_speed_mps;
+  for (double t = 0.0; t < max_plan_s; t += dt) {
+    if (d >= end_m) return now_s + t;
+    const double a = std::clamp(idm.accel(speed, gap, lead), -decel_mps2, idm.p.a_max_mps2);
+    const double moved = integrate(speed, a, dt, idm.p.v0_mps);
+    const double lead_next = std::max(0.0, lead - decel_mps2 * dt);
+    gap += 0.5 * (lead + lead_next) * dt - moved;
+    lead = lead_next;
+    d += moved;
+    if (speed <= 0.0 && lead <= 0.0) return kNever;  // both stand: it stays in the zone
+  }
+  return kNever;
+}
+
 bool contains(const std::vector<sim::VehicleId>& ids, sim::VehicleId id) {
   return std::find(ids.begin(), ids.end(), id) != ids.end();
 }
@@ -238,6 +258,7 @@ std::vector<sim::VehicleId> ZoneGuard::humans_in_the_way(const sim::TrafficView&
   const sim::ScenarioConfig& sc = view.config();
   const sim::IdmParams idm = idm_params(sc);
   const double b = sc.idm.b_comfort_mps2, dt = sc.world.dt_s, now = view.time_s();
+  const sim::IdmModel model(idm);
   const double control = sc.layout.control_distance_m;
   const DriverTraits bold = human_.most_aggressive();
   const auto waived_it = s_.waited_for.find(c.id);
@@ -284,8 +305,19 @@ std::vector<sim::VehicleId> ZoneGuard::humans_in_the_way(const sim::TrafficView&
       const bool committed =
           !h.crossed && sim::stopping_distance_m(h.speed_mps, b) + kCommitSlack_m > -h.d_m;
       if (h.crossed || released || committed) {
-        const auto occ =
+        auto occ =
             moving_occupancy(h, z.other_begin_m, z.other_end_m, now, idm, dt, res_.max_plan_s);
+        // Where its exit leads to another intersection (a network), the queue there may stop
+        // its leader, and it behind, in the zone: the slow track of a controlled plan's
+        // leader (simulate) for a driver, too.
+        if (occ && occ->leave_s < kNever && std::isfinite(view.exit_space_m(hi))) {
+          const sim::Leader ahead = view.leader(hi);
+          if (ahead.gap_m < sim::kNoLeaderGap_m)
+            occ->leave_s = std::max(
+                occ->leave_s, leave_behind_braking_leader(
+                                  h, z.other_end_m, ahead.gap_m, ahead.speed_mps,
+                                  sc.idm.emergency_decel_mps2, now, model, dt, res_.max_plan_s));
+        }
         if (occ && overlaps(w.t_in_s, w.t_out_s, *occ, buffer_s)) out.push_back(h.id);
         continue;
       }
@@ -365,14 +397,28 @@ void ZoneGuard::forget_finished(const sim::TrafficView& view) {
     else
       ++it;
   }
-  for (auto* table : {&s_.waited_for, &s_.blocked_by})
-    for (auto it = table->begin(); it != table->end();) {
-      const int i = view.index_of(it->first);
-      if (i < 0 || view.vehicles()[i].crossed)
-        it = table->erase(it);
-      else
-        ++it;
-    }
+  const auto& vs = view.vehicles();
+  auto gone = [&](sim::VehicleId id) {
+    const int i = view.index_of(id);
+    return i < 0 || vs[i].crossed;
+  };
+  // A waiver holds while every driver in it still stands held at its line: one that has set
+  // off was not waiting for the vehicle after all (after a standstill its own rule may let it
+  // go once the box moves again), and a request that still left it out would ignore a driver
+  // on its way into the zones.
+  auto set_off = [&](sim::VehicleId id) {
+    const int i = view.index_of(id);
+    return i >= 0 && (vs[i].crossed || vs[i].command.kind != sim::Command::Kind::kHold ||
+                      vs[i].speed_mps >= units::kStoppedSpeed_mps);
+  };
+  for (auto it = s_.waited_for.begin(); it != s_.waited_for.end();) {
+    if (gone(it->first) || std::any_of(it->second.begin(), it->second.end(), set_off))
+      it = s_.waited_for.erase(it);
+    else
+      ++it;
+  }
+  for (auto it = s_.blocked_by.begin(); it != s_.blocked_by.end();)
+    it = gone(it->first) ? s_.blocked_by.erase(it) : std::next(it);
 }
 
 void ZoneGuard::break_cycles(const sim::TrafficView& view) {

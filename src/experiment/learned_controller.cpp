@@ -26,9 +26,11 @@ void collect_agents(const sim::TrafficView& view, const env::ObservationBuilder&
 
 const AgentBatch& LearnedController::observe(const sim::TrafficView& view, sim::CommandSink& sink,
                                              const env::GrantLookup& granted) {
-  if (!builder_)
+  if (!builder_ || builder_layout_ != &view.layout()) {
     builder_ = std::make_unique<env::ObservationBuilder>(cfg_.env.obs, cfg_.env.reward,
                                                          view.config(), view.layout());
+    builder_layout_ = &view.layout();
+  }
   collect_agents(view, *builder_, sink, batch_, granted);
   return batch_;
 }

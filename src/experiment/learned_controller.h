@@ -37,13 +37,15 @@ class LearnedController : public control::Controller {
   bool concurrent() const override { return false; }
 
  protected:
-  // Builds this step's agent batch (the builder is made on first use, from the view's layout).
+  // Builds this step's agent batch (the builder is made from the view's layout on first use
+  // and again whenever the layout is another one: a network is made anew every episode).
   const AgentBatch& observe(const sim::TrafficView& view, sim::CommandSink& sink,
                             const env::GrantLookup& granted = {});
   TrainConfig cfg_;
 
  private:
   std::unique_ptr<env::ObservationBuilder> builder_;
+  const sim::Layout* builder_layout_ = nullptr;  // the layout builder_ reads
   AgentBatch batch_;
 };
 

@@ -82,9 +82,11 @@ class SacPolicyController final : public LearnedController {
   const float* risk_states(const sim::TrafficView& view, const AgentBatch& batch) {
     const int dim = cfg_.risk_state_dim();
     if (dim == sac_->obs_dim()) return batch.obs.data();
-    if (!risk_builder_)
+    if (!risk_builder_ || risk_builder_layout_ != &view.layout()) {  // see observe()
       risk_builder_ = std::make_unique<env::ObservationBuilder>(
           cfg_.risk_observation(), cfg_.env.reward, view.config(), view.layout());
+      risk_builder_layout_ = &view.layout();
+    }
     risk_obs_.assign(batch.index.size() * static_cast<std::size_t>(dim), 0.0f);
     for (std::size_t k = 0; k < batch.index.size(); ++k)
       risk_builder_->write(batch.summary, view, batch.index[k], {}, risk_obs_.data() + k * dim);
@@ -94,6 +96,7 @@ class SacPolicyController final : public LearnedController {
   std::unique_ptr<agents::Sac> sac_;
   std::unique_ptr<agents::RiskPredictor> risk_;
   std::unique_ptr<env::ObservationBuilder> risk_builder_;
+  const sim::Layout* risk_builder_layout_ = nullptr;
   std::vector<float> risk_obs_;
   agents::TrajectoryLog history_;
   std::vector<sim::VehicleId> seen_;

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -220,6 +221,31 @@ TEST(Network, SafetyLayerKeepsHumanDriversAndAimApartOnAGrid) {
   EXPECT_EQ(r.metrics.totals.collisions, 0);
   EXPECT_GT(r.metrics.totals.crossed, 1000);
 }
+
+// Three episodes at high demand in which aim's layer let a controlled vehicle collide with a
+// human driver, each by a different gap in the layer (docs/safety.md):
+//  - seeds 29 and 37: a wait-for cycle broken in a standstill left two drivers out of the
+//    vehicle's requests; it was granted 11 s later, after one of them had set off, and that
+//    driver met it in the box (a waiver now ends when one of its drivers sets off);
+//  - seed 189: a driver in the box slowed behind its leader, held by the next intersection's
+//    queue, and stayed in a zone the layer had taken it to leave at constant speed (such a
+//    driver is now taken to stop behind a leader braking at the emergency rate).
+class GridHighDemand : public ::testing::TestWithParam<std::uint64_t> {};
+
+TEST_P(GridHighDemand, AimsLayerKeepsHumanDriversApart) {
+  sim::ScenarioConfig cfg = grid(4, 4, "high");
+  cfg.world.rv_rate = 0.5;
+  sim::Network net(cfg, GetParam());
+  control::EpisodeOptions opt;
+  opt.decision_steps = 1000;
+  const control::ControlConfig ccfg;
+  const auto r = control::run_network_episode(
+      net, [&] { return control::make_rule_controller("aim", ccfg); }, ccfg.human, opt);
+  EXPECT_EQ(r.metrics.totals.collisions, 0);
+  EXPECT_GT(r.metrics.totals.crossed, 1000);
+}
+
+INSTANTIATE_TEST_SUITE_P(Seeds, GridHighDemand, ::testing::Values(29u, 37u, 189u));
 
 TEST(Network, EveryRuleControllerRunsAtEveryIntersection) {
   for (const std::string& name : control::rule_controller_names()) {

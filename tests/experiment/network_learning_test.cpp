@@ -4,6 +4,7 @@
 // by the agents of every intersection) and resumes bit for bit.
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <fstream>
 #include <memory>
 #include <string>
@@ -17,6 +18,7 @@
 #include "sacrwb/experiment/analyze.h"
 #include "sacrwb/experiment/compare.h"
 #include "sacrwb/experiment/evaluate.h"
+#include "sacrwb/experiment/policy.h"
 #include "sacrwb/experiment/train.h"
 #include "sacrwb/experiment/train_config.h"
 #include "sacrwb/sim/network.h"
@@ -86,6 +88,35 @@ TEST(NetworkEval, PolicyTrainedOnOneIntersectionRunsUnchangedOnTwoByTwo) {
   fcfs.run_dir.clear();
   fcfs.controller = "fcfs";
   EXPECT_LT(r.metric("trip_delay_s").mean, 0.5 * evaluate(fcfs).metric("trip_delay_s").mean);
+}
+
+// Every episode of a grid is a network made anew: a learned controller that kept observing
+// through the first episode's layout read freed memory from the second on (its figures then
+// changed from run to run). Each episode of a two-episode eval is the episode run alone.
+TEST(NetworkEval, LearnedPolicyEpisodesAreTheEpisodesRunAlone) {
+  const std::string dir = std::string(SACRWB_SOURCE_DIR) + "/models/safe-sac";
+  EvalOptions o;
+  o.run_dir = dir;
+  o.overrides = kTwoByTwo;
+  o.seeds = 1;
+  o.episodes = 2;
+  o.steps = 200;
+  const EvalReport r = evaluate(o);
+
+  TrainConfig cfg = load_train_config(dir + "/config.toml", kTwoByTwo);
+  cfg.scenario.world.mode = sim::WorldMode::kTest;
+  cfg.scenario.world.warmup_s = 0;
+  double delay_sum = 0;
+  for (std::uint64_t e = 0; e < 2; ++e) {
+    sim::Network network(cfg.scenario, derive_seed(1001, e));
+    control::EpisodeOptions opt;
+    opt.decision_steps = 200;
+    delay_sum +=
+        control::run_network_episode(
+            network, [&] { return load_policy_controller(dir, cfg); }, cfg.control.human, opt)
+            .metrics.totals.delay_s;
+  }
+  EXPECT_DOUBLE_EQ(r.metric("delay_s").mean, delay_sum / 2);
 }
 
 TEST(NetworkEval, RefusesWhatRecordsOneIntersection) {
