@@ -157,12 +157,16 @@ Runner add_eval(CLI::App& app) {
 Runner add_export(CLI::App& app) {
   struct Args {
     std::string run, out, format = "checkpoint";
+    std::vector<std::string> overrides;
   };
   auto a = std::make_shared<Args>();
   CLI::App* sub = app.add_subcommand(
       "export", "Copy a trained run's policy alone (no critics, optimisers or replay) to ship it");
   sub->add_option("--run", a->run, "Run directory")->required();
   sub->add_option("--out", a->out, "Directory of the exported model")->required();
+  sub->add_option("--set", a->overrides,
+                  "Override a key of the exported config.toml (the setting the model ships "
+                  "with): section.key=value");
   sub->add_option("--format", a->format,
                   "checkpoint (for eval, compare, replay) | safetensors (the actor for Python: "
                   "docs/python.md)")
@@ -172,8 +176,8 @@ Runner add_export(CLI::App& app) {
       throw ConfigError(
           "", "", "--format: '" + a->format + "' is not allowed; allowed: checkpoint, safetensors");
     const bool tensors = a->format == "safetensors";
-    const auto bytes = tensors ? experiment::export_safetensors(a->run, a->out)
-                               : experiment::export_policy(a->run, a->out);
+    const auto bytes = tensors ? experiment::export_safetensors(a->run, a->out, a->overrides)
+                               : experiment::export_policy(a->run, a->out, a->overrides);
     std::cout << "exported the policy of " << a->run << " to " << a->out << " ("
               << (tensors ? "policy.safetensors " : "checkpoint ")
               << format_number(static_cast<double>(bytes) / 1024.0) << " KiB)\n";

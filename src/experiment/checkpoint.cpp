@@ -7,11 +7,14 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "sacrwb/agents/archive_io.h"
 #include "sacrwb/agents/dqn.h"
 #include "sacrwb/agents/sac.h"
 #include "sacrwb/core/checkpoint_file.h"
+#include "sacrwb/core/config.h"
 #include "sacrwb/core/error.h"
 #include "sacrwb/core/files.h"
 #include "sacrwb/env/observation.h"
@@ -101,28 +104,42 @@ std::unique_ptr<agents::Sac> load_actor(torch::serialize::InputArchive& in,
 namespace {
 namespace fs = std::filesystem;
 
-// The config of the run an export reads, once both directories are checked.
-TrainConfig export_source(const fs::path& src, const fs::path& dst) {
+// The config of the run an export reads, once both directories are checked, with the
+// overrides applied.
+TrainConfig export_source(const fs::path& src, const fs::path& dst,
+                          const std::vector<std::string>& overrides) {
   if (!fs::exists(src / kConfigFile))
     throw ConfigError("", "",
                       "--run: " + src.string() + " is not a run directory (no config.toml)");
   if (fs::weakly_canonical(src) == fs::weakly_canonical(dst))
     throw ConfigError("", "", "--out: must differ from --run");
-  return load_train_config((src / kConfigFile).string(), {});
+  return load_train_config((src / kConfigFile).string(), overrides);
 }
 
-// The run's config.toml and metrics.csv, beside the exported policy.
-void copy_run_files(const fs::path& src, const fs::path& dst) {
+// The exported config.toml: the run's own, or with overrides the config they give.
+std::string export_config_text(const fs::path& src, TrainConfig cfg,
+                               const std::vector<std::string>& overrides) {
+  if (!overrides.empty()) return config::to_toml(config::visitor_of(cfg));
+  std::ifstream in(src / kConfigFile);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// The config and the run's metrics.csv, beside the exported policy.
+void write_run_files(const fs::path& src, const fs::path& dst, const std::string& config_text) {
   fs::create_directories(dst);
-  for (const char* f : {kConfigFile, kMetricsFile})
-    if (fs::exists(src / f)) fs::copy_file(src / f, dst / f, fs::copy_options::overwrite_existing);
+  write_text_atomically((dst / kConfigFile).string(), config_text);
+  if (fs::exists(src / kMetricsFile))
+    fs::copy_file(src / kMetricsFile, dst / kMetricsFile, fs::copy_options::overwrite_existing);
 }
 
 }  // namespace
 
-std::uintmax_t export_policy(const std::string& run_dir, const std::string& out_dir) {
+std::uintmax_t export_policy(const std::string& run_dir, const std::string& out_dir,
+                             const std::vector<std::string>& overrides) {
   const fs::path src(run_dir), dst(out_dir);
-  const TrainConfig cfg = export_source(src, dst);
+  const TrainConfig cfg = export_source(src, dst, overrides);
   torch::serialize::OutputArchive out, agent;
   read_checkpoint((src / kCheckpointFile).string(), [&](torch::serialize::InputArchive& in) {
     if (cfg.algorithm == Algorithm::kWang) {
@@ -135,7 +152,7 @@ std::uintmax_t export_policy(const std::string& run_dir, const std::string& out_
       out.write("sac", agent);
     }
   });
-  copy_run_files(src, dst);
+  write_run_files(src, dst, export_config_text(src, cfg, overrides));
   save_archive_atomically(out, (dst / kCheckpointFile).string());
   return fs::file_size(dst / kCheckpointFile);
 }
@@ -143,10 +160,11 @@ std::uintmax_t export_policy(const std::string& run_dir, const std::string& out_
 // safetensors (docs/python.md): an 8-byte little-endian header length, a JSON header naming
 // each tensor's dtype, shape and byte range, then the raw little-endian data. The architecture
 // and the run's config go into the header's string-valued __metadata__.
-std::uintmax_t export_safetensors(const std::string& run_dir, const std::string& out_dir) {
+std::uintmax_t export_safetensors(const std::string& run_dir, const std::string& out_dir,
+                                  const std::vector<std::string>& overrides) {
   static_assert(sizeof(float) == 4, "safetensors F32");
   const fs::path src(run_dir), dst(out_dir);
-  const TrainConfig cfg = export_source(src, dst);
+  const TrainConfig cfg = export_source(src, dst, overrides);
   if (cfg.algorithm == Algorithm::kWang)
     throw InputError(run_dir + ": --format safetensors exports a SAC actor; a Wang run has a " +
                      "go/stop Q-network (use --format checkpoint)");
@@ -182,13 +200,11 @@ std::uintmax_t export_safetensors(const std::string& run_dir, const std::string&
       {"log_std_min", cfg.sac.log_std_min},
       {"log_std_max", cfg.sac.log_std_max},
       {"acc_max_mps2", cfg.env.reward.acc_max_mps2}};
-  std::ifstream config_in(src / kConfigFile);
-  std::ostringstream config_text;
-  config_text << config_in.rdbuf();
+  const std::string config_text = export_config_text(src, cfg, overrides);
   header["__metadata__"] = {{"format", "sacrwb-policy"},
                             {"algorithm", to_string(cfg.algorithm)},
                             {"architecture", arch.dump()},
-                            {"config", config_text.str()}};
+                            {"config", config_text}};
   std::string json = header.dump();
   json.append((8 - json.size() % 8) % 8, ' ');  // the data starts 8-byte aligned
   std::string file(8, '\0');
@@ -197,7 +213,7 @@ std::uintmax_t export_safetensors(const std::string& run_dir, const std::string&
     file[static_cast<std::size_t>(k)] = static_cast<char>(n & 0xff);
   file += json;
   file += data;
-  copy_run_files(src, dst);
+  write_run_files(src, dst, config_text);
   const fs::path out = dst / kSafetensorsFile;
   write_file_atomically(out.string(), file);
   return fs::file_size(out);

@@ -205,21 +205,27 @@ TEST_P(GridFlows, NoCollisionAndTheNetworkFlows) {
 
 INSTANTIATE_TEST_SUITE_P(All, GridFlows, ::testing::Values("fcfs", "aim"));
 
-// With human drivers, aim's safety layer at every intersection: a human driver held at its line
-// for room beyond the box is waiting for that room, not for a controlled vehicle, so the layer
-// must not let the controlled one go ahead of it (it did, and the driver set off into it when
-// the room came: two collisions in this episode).
-TEST(Network, SafetyLayerKeepsHumanDriversAndAimApartOnAGrid) {
-  sim::ScenarioConfig cfg = grid(4, 4);
+// A 4 x 4 grid with half the vehicles human-driven and aim's safety layer at every
+// intersection, for 1000 s: the network's totals.
+sim::Metrics aim_with_humans_on_a_grid(const std::string& demand, std::uint64_t seed) {
+  sim::ScenarioConfig cfg = grid(4, 4, demand);
   cfg.world.rv_rate = 0.5;
-  sim::Network net(cfg, derive_seed(1003, 0));
+  sim::Network net(cfg, seed);
   control::EpisodeOptions opt;
   opt.decision_steps = 1000;
   const control::ControlConfig ccfg;
-  const auto r = control::run_network_episode(
-      net, [&] { return control::make_rule_controller("aim", ccfg); }, ccfg.human, opt);
-  EXPECT_EQ(r.metrics.totals.collisions, 0);
-  EXPECT_GT(r.metrics.totals.crossed, 1000);
+  return control::run_network_episode(
+             net, [&] { return control::make_rule_controller("aim", ccfg); }, ccfg.human, opt)
+      .metrics.totals;
+}
+
+// A human driver held at its line for room beyond the box is waiting for that room, not for a
+// controlled vehicle, so the layer must not let the controlled one go ahead of it (it did, and
+// the driver set off into it when the room came: two collisions in this episode).
+TEST(Network, SafetyLayerKeepsHumanDriversAndAimApartOnAGrid) {
+  const sim::Metrics t = aim_with_humans_on_a_grid("medium", derive_seed(1003, 0));
+  EXPECT_EQ(t.collisions, 0);
+  EXPECT_GT(t.crossed, 1000);
 }
 
 // Three episodes at high demand in which aim's layer let a controlled vehicle collide with a
@@ -233,16 +239,9 @@ TEST(Network, SafetyLayerKeepsHumanDriversAndAimApartOnAGrid) {
 class GridHighDemand : public ::testing::TestWithParam<std::uint64_t> {};
 
 TEST_P(GridHighDemand, AimsLayerKeepsHumanDriversApart) {
-  sim::ScenarioConfig cfg = grid(4, 4, "high");
-  cfg.world.rv_rate = 0.5;
-  sim::Network net(cfg, GetParam());
-  control::EpisodeOptions opt;
-  opt.decision_steps = 1000;
-  const control::ControlConfig ccfg;
-  const auto r = control::run_network_episode(
-      net, [&] { return control::make_rule_controller("aim", ccfg); }, ccfg.human, opt);
-  EXPECT_EQ(r.metrics.totals.collisions, 0);
-  EXPECT_GT(r.metrics.totals.crossed, 1000);
+  const sim::Metrics t = aim_with_humans_on_a_grid("high", GetParam());
+  EXPECT_EQ(t.collisions, 0);
+  EXPECT_GT(t.crossed, 1000);
 }
 
 INSTANTIATE_TEST_SUITE_P(Seeds, GridHighDemand, ::testing::Values(29u, 37u, 189u));

@@ -417,5 +417,36 @@ TEST(Manager, ShippedModelUsesTheDefaultScenarioAndDrivesSafely) {
   EXPECT_EQ(r.collisions, 0);
 }
 
+// `export --set` changes the setting a model ships with in the exported config.toml (the
+// shipped managers train without a reservation buffer and run with one): evaluating the export
+// is evaluating its source with the same override. An override of the policy's architecture or
+// an unknown key is refused.
+TEST(Manager, ExportOverridesTheShippedSetting) {
+  const std::string src = std::string(SACRWB_SOURCE_DIR) + "/models/safe-sac";
+  const std::string out = test_runs::fresh_dir("manager_export_set");
+  export_policy(src, out, {"manager.buffer_s=0.25"});
+  EXPECT_DOUBLE_EQ(load_train_config(out + "/config.toml", {}).manager.buffer_s, 0.25);
+  EvalOptions o;
+  o.demand = "high";
+  o.seeds = 1;
+  o.episodes = 1;
+  o.steps = 300;
+  o.run_dir = out;
+  const EvalReport exported = evaluate(o);
+  o.run_dir = src;
+  o.overrides = {"manager.buffer_s=0.25"};
+  const EvalReport overridden = evaluate(o);
+  o.overrides.clear();
+  const EvalReport shipped = evaluate(o);
+  EXPECT_DOUBLE_EQ(exported.metric("delay_s").mean, overridden.metric("delay_s").mean);
+  EXPECT_NE(exported.metric("delay_s").mean, shipped.metric("delay_s").mean);
+
+  EXPECT_THROW(export_policy(src, test_runs::fresh_dir("manager_export_arch"), {"sac.hidden=64"}),
+               InputError);
+  EXPECT_THROW(
+      export_policy(src, test_runs::fresh_dir("manager_export_key"), {"manager.bufer_s=0"}),
+      ConfigError);
+}
+
 }  // namespace
 }  // namespace sacrwb::experiment

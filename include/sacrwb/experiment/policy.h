@@ -30,13 +30,18 @@ PolicyFunction load_policy_function(const std::string& run_dir, const TrainConfi
 
 // Writes an evaluation-only copy of a trained run into out_dir: config.toml, metrics.csv and
 // a checkpoint with the policy network alone (no critics, optimisers, predictor or replay),
-// which `eval`, `compare` and `replay` read like the full one. Returns the checkpoint's size.
-std::uintmax_t export_policy(const std::string& run_dir, const std::string& out_dir);
+// which `eval`, `compare` and `replay` read like the full one. `overrides` (section.key=value)
+// change the exported config.toml, not the run's: the setting a model ships with (a safety
+// margin, say) when it differs from the one it trained with; an override that changes the
+// policy's architecture is refused. Returns the checkpoint's size.
+std::uintmax_t export_policy(const std::string& run_dir, const std::string& out_dir,
+                             const std::vector<std::string>& overrides = {});
 // The same for a Python stack: out_dir/policy.safetensors holds the SAC actor's weights by name
 // (F32), the architecture and the run's config in its metadata (docs/python.md; the numpy
 // reader and forward pass: python/sacrwb_numpy.py), next to config.toml and metrics.csv.
 // Throws InputError for a run without an actor. Returns the file's size.
-std::uintmax_t export_safetensors(const std::string& run_dir, const std::string& out_dir);
+std::uintmax_t export_safetensors(const std::string& run_dir, const std::string& out_dir,
+                                  const std::vector<std::string>& overrides = {});
 
 // Warns on stderr when LibTorch computes on the reference BLAS (about 4x slower than
 // OpenBLAS, docs/architecture.md). Returns the BLAS library found, or "".
