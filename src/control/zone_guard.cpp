@@ -98,16 +98,17 @@ std::optional<Occupancy> moving_occupancy(const sim::ObservedVehicle& h, double 
 double leave_behind_braking_leader(const sim::ObservedVehicle& h, double end_m, double gap_m,
                                    double lead_speed_mps, double decel_mps2, double now_s,
                                    const sim::IdmModel& idm, double dt, double max_plan_s) {
+  if (h.d_m >= end_m) return now_s;
   double d = h.d_m, speed = h.speed_mps, gap = gap_m, lead = lead_speed_mps;
-  for (double t = 0.0; t < max_plan_s; t += dt) {
-    if (d >= end_m) return now_s + t;
+  for (double t = dt; t <= max_plan_s; t += dt) {
     const double a = std::clamp(idm.accel(speed, gap, lead), -decel_mps2, idm.p.a_max_mps2);
     const double moved = integrate(speed, a, dt, idm.p.v0_mps);
     const double lead_next = std::max(0.0, lead - decel_mps2 * dt);
     gap += 0.5 * (lead + lead_next) * dt - moved;
     lead = lead_next;
     d += moved;
-    if (speed <= 0.0 && lead <= 0.0) return kNever;  // both stand: it stays in the zone
+    if (d >= end_m) return now_s + t;
+    if (speed <= 0.0 && lead <= 0.0) return kNever;  // both stand: it stays short of the end
   }
   return kNever;
 }

@@ -104,10 +104,33 @@ std::unique_ptr<agents::Sac> load_actor(torch::serialize::InputArchive& in,
 namespace {
 namespace fs = std::filesystem;
 
+// Keys that make the policy another function from observation to command: an export may
+// change the setting a policy runs in, not the policy (whole sections end in '.').
+constexpr const char* kPolicyKeys[] = {"algorithm",
+                                       "variant",
+                                       "obs.",
+                                       "sac.",
+                                       "dqn.",
+                                       "risk.",
+                                       "manager.policy",
+                                       "manager.action",
+                                       "manager.action_offset",
+                                       "manager.action_scale",
+                                       "manager.fixed_action",
+                                       "reward.acc_max_mps2"};
+
 // The config of the run an export reads, once both directories are checked, with the
 // overrides applied.
 TrainConfig export_source(const fs::path& src, const fs::path& dst,
                           const std::vector<std::string>& overrides) {
+  for (const std::string& o : overrides) {
+    const std::string key = o.substr(0, o.find('='));
+    for (const std::string policy_key : kPolicyKeys)
+      if (policy_key.back() == '.' ? key.rfind(policy_key, 0) == 0 : key == policy_key)
+        throw ConfigError("", key,
+                          "is part of the exported policy; --set changes only the setting it "
+                          "runs in (the scenario, the safety layer)");
+  }
   if (!fs::exists(src / kConfigFile))
     throw ConfigError("", "",
                       "--run: " + src.string() + " is not a run directory (no config.toml)");

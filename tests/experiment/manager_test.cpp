@@ -419,8 +419,8 @@ TEST(Manager, ShippedModelUsesTheDefaultScenarioAndDrivesSafely) {
 
 // `export --set` changes the setting a model ships with in the exported config.toml (the
 // shipped managers train without a reservation buffer and run with one): evaluating the export
-// is evaluating its source with the same override. An override of the policy's architecture or
-// an unknown key is refused.
+// is evaluating its source with the same override. An override of the policy itself (its
+// algorithm, architecture, action) or an unknown key is refused.
 TEST(Manager, ExportOverridesTheShippedSetting) {
   const std::string src = std::string(SACRWB_SOURCE_DIR) + "/models/safe-sac";
   const std::string out = test_runs::fresh_dir("manager_export_set");
@@ -441,8 +441,10 @@ TEST(Manager, ExportOverridesTheShippedSetting) {
   EXPECT_DOUBLE_EQ(exported.metric("delay_s").mean, overridden.metric("delay_s").mean);
   EXPECT_NE(exported.metric("delay_s").mean, shipped.metric("delay_s").mean);
 
-  EXPECT_THROW(export_policy(src, test_runs::fresh_dir("manager_export_arch"), {"sac.hidden=64"}),
-               InputError);
+  for (const char* policy_key : {"sac.hidden=64", "algorithm=sac", "manager.action_scale=0.5"})
+    EXPECT_THROW(export_policy(src, test_runs::fresh_dir("manager_export_arch"), {policy_key}),
+                 ConfigError)
+        << policy_key;
   EXPECT_THROW(
       export_policy(src, test_runs::fresh_dir("manager_export_key"), {"manager.bufer_s=0"}),
       ConfigError);

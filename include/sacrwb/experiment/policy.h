@@ -32,8 +32,8 @@ PolicyFunction load_policy_function(const std::string& run_dir, const TrainConfi
 // a checkpoint with the policy network alone (no critics, optimisers, predictor or replay),
 // which `eval`, `compare` and `replay` read like the full one. `overrides` (section.key=value)
 // change the exported config.toml, not the run's: the setting a model ships with (a safety
-// margin, say) when it differs from the one it trained with; an override that changes the
-// policy's architecture is refused. Returns the checkpoint's size.
+// margin, say) when it differs from the one it trained with; an override of the policy itself
+// (its algorithm, observation, networks or action) is refused. Returns the checkpoint's size.
 std::uintmax_t export_policy(const std::string& run_dir, const std::string& out_dir,
                              const std::vector<std::string>& overrides = {});
 // The same for a Python stack: out_dir/policy.safetensors holds the SAC actor's weights by name
