@@ -231,6 +231,53 @@ TEST(ZoneGuard, AWaitForCycleAtTheLineIsBroken) {
   EXPECT_GE(cycles, 3) << "no seed put the coin on the controlled vehicle's side";
 }
 
+// Holds every controlled vehicle at its line: it never reaches its last point of stopping, so
+// the layer grants it nothing and its table changes only by what the layer forgets.
+class HoldAll final : public Controller {
+ public:
+  explicit HoldAll(const HumanConfig& human) : guard_({}, GuardConfig{}, human) {}
+  std::string name() const override { return "hold-all"; }
+  void command(const sim::TrafficView& view, sim::CommandSink& sink) override {
+    for (int i = 0; i < static_cast<int>(view.vehicles().size()); ++i)
+      sink.set(i, sim::Command::hold());
+  }
+  ZoneGuard* guard() override { return &guard_; }
+
+ private:
+  ZoneGuard guard_;
+};
+
+// A waiver (the drivers a broken wait-for cycle found waiting for a controlled vehicle, left
+// out of its requests) holds while its driver stands held at the line and ends the sub-step
+// the driver sets off: a request after that must see the driver (on a grid, one granted 11 s
+// after the cycle break met a waived driver already in the box). Heterogeneous drivers stand
+// for their reaction time (identical ones have none).
+TEST(ZoneGuard, AWaiverEndsWhenItsDriverSetsOff) {
+  sim::World w(empty_scenario(), 1);
+  const sim::VehicleId driver = w.spawn({kWestStraight, -0.5, 0.0, false});
+  HumanConfig human;
+  human.drivers = DriverMix::kHeterogeneous;
+  HoldAll c(human);
+  MixedTraffic src(c, human);
+  for (int k = 0; k < 3; ++k) w.substep(src);  // the driver stops at its line first
+  const sim::VehicleId ego = w.spawn({kSouthStraight, -0.5, 0.0});
+  ZoneGuard::State s = c.guard()->snapshot();
+  s.waited_for[ego] = {driver};
+  c.guard()->restore(s);
+  int held = 0;
+  bool set_off = false;
+  for (int k = 0; k < 100 && !set_off; ++k) {
+    w.substep(src);
+    const sim::ObservedVehicle& h = w.vehicles()[w.index_of(driver)];
+    set_off = h.command.kind != sim::Command::Kind::kHold;
+    const bool waived = c.guard()->snapshot().waited_for.count(ego) > 0;
+    EXPECT_EQ(waived, !set_off) << "sub-step " << k;
+    held += set_off ? 0 : 1;
+  }
+  EXPECT_TRUE(set_off) << "the driver, first at its line, never went";
+  EXPECT_GE(held, 3) << "the driver set off before its shortest reaction time";
+}
+
 // Property: over many seeded mixed scenes (rv rate, demand, layout, drivers), no controlled
 // vehicle is inside a conflict zone without a reservation, and no collision involves one.
 TEST(ZoneGuard, NoControlledVehicleOutsideItsReservationInRandomMixedScenes) {
