@@ -26,3 +26,7 @@ target_precompile_headers(allreduce REUSE_FROM sacrwb_nn)
 
 add_executable(network_scale network_scale.cpp)
 target_link_libraries(network_scale PRIVATE sacrwb::control sacrwb::sumo)
+
+# A diagnostic, not a benchmark: 'aim''s grants over one episode (docs/aim.md).
+add_executable(aim_requests aim_requests.cpp)
+target_link_libraries(aim_requests PRIVATE sacrwb::control)

@@ -1,6 +1,7 @@
 #include "sacrwb/control/aim.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace sacrwb::control {
 
@@ -9,28 +10,38 @@ void AimConfig::visit(config::Visitor& v) {
          "Safety buffer added on both sides of every reserved window, s.");
   v.real("max_plan_s", max_plan_s, 5.0, 300.0,
          "A plan that does not clear its zones within this time is not requested, s.");
+  v.real("request_interval_s", request_interval_s, 0.05, 10.0,
+         "An ungranted lane head asks on entering the control zone and again whenever the "
+         "clock crosses a multiple of this (at most once per sub-step), s.");
 }
 
 void AimController::command(const sim::TrafficView& view, sim::CommandSink& sink) {
   const double t = view.time_s();
   const double dt = view.config().world.dt_s;
-  const bool decision_due = rules::decision_due(view);
+  // The clock's grid, like the decision steps: at 1 s every decision step, as before the key.
+  const bool ask_due = std::fmod(t + 0.5 * dt, cfg_.request_interval_s) < dt;
   // Granted vehicles are driven on their reservation by the guard, which runs after this.
   rules::for_each_lane(view, sink, [&](int head) {
     const sim::ObservedVehicle& v = view.vehicles()[head];
     if (!v.rl) return false;  // human drivers hold no reservations (the sink drops theirs)
     if (guard_.is_granted(v.id)) return true;
     const bool just_entered = v.zone_entered_s >= 0 && t - v.zone_entered_s < dt;
-    if (!decision_due && !just_entered) return false;
+    if (!ask_due && !just_entered) return false;
     return guard_.request(view, head);
   });
 }
 
 std::vector<std::pair<std::string, double>> AimController::episode_metrics() const {
   const ZoneGuard::Counts& c = guard_.counts();
+  const double grants = std::max<double>(1.0, static_cast<double>(c.grants));
   return {{"guard_holds", static_cast<double>(c.holds)},
           {"guard_withdrawn", static_cast<double>(c.withdrawn)},
-          {"guard_cycle_breaks", static_cast<double>(c.cycle_breaks)}};
+          {"guard_cycle_breaks", static_cast<double>(c.cycle_breaks)},
+          {"guard_requests", static_cast<double>(c.requests)},
+          {"guard_grants", static_cast<double>(c.grants)},
+          // Means over the episode's grants (averaged, not summed, over a network's nodes).
+          {"guard_grant_speed_mean_mps", c.granted_speed_mps / grants},
+          {"guard_grant_span_mean_s", c.granted_span_s / grants}};
 }
 
 }  // namespace sacrwb::control

@@ -347,6 +347,7 @@ bool ZoneGuard::request(const sim::TrafficView& view, int index) {
   // A plan cannot foresee a merge on the next road's weaving section: wait until the vehicle
   // bound for the same lane from another lane has merged.
   if (view.merge_pending(index)) return false;
+  ++s_.counts.requests;
   const sim::ObservedVehicle& v = view.vehicles()[index];
   Plan p = plan(view, index);
   if (p.windows.empty() || !fits(v.movement, p.windows)) return false;
@@ -357,6 +358,13 @@ bool ZoneGuard::request(const sim::TrafficView& view, int index) {
   }
   s_.blocked_by.erase(v.id);
   const double b = view.config().idm.b_comfort_mps2;
+  double first_in = p.windows.front().t_in_s, last_out = p.windows.front().t_out_s;
+  for (const Window& w : p.windows) {
+    first_in = std::min(first_in, w.t_in_s);
+    last_out = std::max(last_out, w.t_out_s);
+  }
+  s_.counts.granted_speed_mps += v.speed_mps;
+  s_.counts.granted_span_s += last_out - first_in;
   s_.granted[v.id] = {v.movement, std::move(p.windows), !can_stop(v.speed_mps, v.d_m, b)};
   ++s_.counts.grants;
   return true;

@@ -167,7 +167,7 @@ EvalReport evaluate(const EvalOptions& o) {
     const sim::NetworkMetrics m =
         control::run_network_episode(*network, borrowed, cfg.control.human, opt).metrics;
     // The network's own keys, then the controllers' figures: counts summed over the
-    // intersections, rates averaged.
+    // intersections, rates and means averaged.
     auto items = m.items();
     Extras extras(items.begin() + static_cast<std::ptrdiff_t>(m.totals.items().size()),
                   items.end());
@@ -180,7 +180,8 @@ EvalReport evaluate(const EvalOptions& o) {
       }
     for (auto& [k, v] : order) {
       v = sums[k];
-      if (k.find("rate") != std::string::npos) v /= static_cast<double>(intersections);
+      if (k.find("rate") != std::string::npos || k.find("_mean_") != std::string::npos)
+        v /= static_cast<double>(intersections);
       extras.push_back({k, v});
     }
     return std::make_pair(m.totals, extras);

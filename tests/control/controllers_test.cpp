@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <map>
 #include <set>
@@ -496,6 +497,52 @@ TEST(Aim, WithoutABufferVehiclesKeepToTheirReservationsWhereMovementsMerge) {
     EXPECT_EQ(r.entered_without, 0) << demand;
     EXPECT_EQ(r.outside, 0) << demand << ": " << r.first_outside;
     EXPECT_EQ(r.collisions, 0) << demand;
+  }
+}
+
+// Counts the requests 'aim' makes in each sub-step, and whether a controlled lane head entered
+// the control zone in it.
+class RequestCounter final : public Controller {
+ public:
+  explicit RequestCounter(const AimConfig& cfg) : aim_(cfg) {}
+  std::string name() const override { return "aim"; }
+  ZoneGuard* guard() override { return aim_.guard(); }
+  void command(const sim::TrafficView& view, sim::CommandSink& sink) override {
+    const std::int64_t before = aim_.guard()->counts().requests;
+    aim_.command(view, sink);
+    if (aim_.guard()->counts().requests == before) return;
+    const double dt = view.config().world.dt_s;
+    bool entered = false;
+    for (const auto& v : view.vehicles())
+      entered = entered || (v.rl && v.zone_entered_s >= 0 && view.time_s() - v.zone_entered_s < dt);
+    (entered ? asked_at_entry : asked_off_entry).push_back(view.time_s());
+  }
+  std::vector<double> asked_at_entry, asked_off_entry;  // times of sub-steps with requests
+
+ private:
+  AimController aim_;
+};
+
+// A rejected lane head asks again only where the clock crosses a multiple of the interval: at
+// 1 s the decision steps, as before the key existed.
+TEST(Aim, AsksAgainOnlyOnTheRequestIntervalsGrid) {
+  std::int64_t previous = -1;
+  for (const double interval : {1.0, 0.5, 0.3}) {
+    sim::World w(scenario("high"), 7);
+    AimConfig cfg;
+    cfg.request_interval_s = interval;
+    RequestCounter c(cfg);
+    const auto r = run_episode(w, c, HumanConfig{}, EpisodeOptions{300, "", {}});
+    EXPECT_EQ(r.metrics.collisions, 0) << interval;
+    ASSERT_GT(c.asked_off_entry.size(), 50u) << interval;
+    for (double t : c.asked_off_entry) {
+      const double k = std::round(t / interval);
+      ASSERT_NEAR(t, k * interval, 1e-6) << interval;
+    }
+    // Asking more often asks more.
+    const auto n = static_cast<std::int64_t>(c.asked_off_entry.size());
+    EXPECT_GT(n, previous) << interval;
+    previous = n;
   }
 }
 

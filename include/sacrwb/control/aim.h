@@ -1,6 +1,6 @@
 // 'aim': reservation-based intersection management after Dresner & Stone (2008), the strong
 // FCFS baseline. The head vehicle of each lane asks, when it enters the control zone and then
-// at every decision step, for the time windows its planned trajectory (IDM from its current
+// every aim.request_interval_s, for the time windows its planned trajectory (IDM from its current
 // speed toward v_max, behind its leader as that leader moves now: TrafficView::leader) spends
 // in each of its conflict zones, widened by a safety buffer. A request that overlaps no granted
 // window of a conflicting movement, and that no human driver may cut into, is granted and the

@@ -68,6 +68,13 @@ struct SignalConfig {
 struct AimConfig {
   double buffer_s = 0.0;     // added on both sides of every reserved window, s
   double max_plan_s = 60.0;  // longest plan that may be requested
+  // An ungranted lane head asks on entering the control zone and then whenever the clock
+  // crosses a multiple of this, s. Default from a sweep over 0.1-2 s, both layouts, rv_rate 1
+  // and 0.5, low to 1.5 x high demand, >= 30,000 crossed per cell on tuning seeds 2001-2003
+  // (scripts/aim_cadence_sweep.sh, results/aim_cadence/table.md): 0.5 s is within the best
+  // interval's delay plus its 95 % half-width in all 20 cells, 1 s (the decision step, used
+  // before) in 13; docs/aim.md has why asking more often can be worse.
+  double request_interval_s = 0.5;
 
   void visit(config::Visitor& v);
 };

@@ -57,6 +57,9 @@ class ZoneGuard final : public sim::CommandSource {
   };
   struct Counts {
     std::int64_t grants = 0, withdrawn = 0, holds = 0, cycle_breaks = 0, forced = 0;
+    std::int64_t requests = 0;       // request() calls, granted or not
+    double granted_speed_mps = 0.0;  // summed over request() grants: speed when granted
+    double granted_span_s = 0.0;     // summed over them: first zone entry to last zone exit
   };
   struct State {
     std::map<sim::VehicleId, Reservation> granted;  // ordered: deterministic iteration
