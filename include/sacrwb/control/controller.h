@@ -63,7 +63,7 @@ struct SignalConfig {
 // Reservation-based FCFS (Dresner & Stone). Default buffer from a sweep over 0, 0.1, 0.25 and
 // 0.5 s, both layouts, both IDM presets, low to high demand, >= 30,000 crossed per cell
 // (scripts/aim_buffer_sweep.sh, results/aim_buffer/table.md): every buffer has 0 collisions,
-// and delay grows with it (high demand, paper's scenario: 5.1 s at 0, 55.8 s at 0.5). The
+// and delay grows with it (high demand, paper's scenario: 3.7 s at 0, 42.1 s at 0.5). The
 // plans replay the simulator's own integration, so on the built-in simulator none is needed.
 struct AimConfig {
   double buffer_s = 0.0;     // added on both sides of every reserved window, s
