@@ -24,10 +24,13 @@ void AimController::command(const sim::TrafficView& view, sim::CommandSink& sink
   rules::for_each_lane(view, sink, [&](int head) {
     const sim::ObservedVehicle& v = view.vehicles()[head];
     if (!v.rl) return false;  // human drivers hold no reservations (the sink drops theirs)
-    if (guard_.is_granted(v.id)) return true;
+    if (guard_.is_granted(v.id)) {
+      if (slots_ && ask_due) guard_.improve_slot(view, head);
+      return true;
+    }
     const bool just_entered = v.zone_entered_s >= 0 && t - v.zone_entered_s < dt;
     if (!ask_due && !just_entered) return false;
-    return guard_.request(view, head);
+    return slots_ ? guard_.request_slot(view, head) : guard_.request(view, head);
   });
 }
 
@@ -39,6 +42,8 @@ std::vector<std::pair<std::string, double>> AimController::episode_metrics() con
           {"guard_cycle_breaks", static_cast<double>(c.cycle_breaks)},
           {"guard_requests", static_cast<double>(c.requests)},
           {"guard_grants", static_cast<double>(c.grants)},
+          {"guard_slots", static_cast<double>(c.slots)},
+          {"guard_slot_upgrades", static_cast<double>(c.slot_upgrades)},
           // Means over the episode's grants (averaged, not summed, over a network's nodes).
           {"guard_grant_speed_mean_mps", c.granted_speed_mps / grants},
           {"guard_grant_span_mean_s", c.granted_span_s / grants}};

@@ -35,6 +35,9 @@ std::unique_ptr<Controller> make_from(const ControlConfig& cfg) {
 std::unique_ptr<Controller> make_aim(const ControlConfig& cfg) {
   return std::make_unique<AimController>(cfg.aim, cfg.guard, cfg.human);
 }
+std::unique_ptr<Controller> make_aim_slots(const ControlConfig& cfg) {
+  return std::make_unique<AimController>(cfg.aim, cfg.guard, cfg.human, true);
+}
 
 }  // namespace
 
@@ -50,6 +53,9 @@ const std::vector<RuleControllerEntry>& rule_controllers() {
        "fixed-time four-phase signal with protected left turns"},
       {"aim", make_aim, "aim guard",
        "reservation-based FCFS (Dresner & Stone): time windows in the conflict zones"},
+      {"aim_slots", make_aim_slots, "aim guard",
+       "'aim' with timed slots: a request that does not fit now gets the earliest later slot, "
+       "reached by slowing early instead of stopping at the line"},
       {"allway_stop", make_allway_stop, "",
        "all-way stop: every vehicle stops at its line; first to stop goes first"},
   };

@@ -28,6 +28,20 @@ constexpr double kCycleWait_s = 1.0;
 constexpr double kCommitSlack_m = 0.05;
 // Plan samples this close to a driver's earliest start count as at it (sums of sub-steps).
 constexpr double kSampleTie_s = 1e-9;
+// A vehicle on a timed slot slows to its cruise speed at this rate (gentler than b_comfort:
+// the point is to arrive later without stopping), m/s^2.
+constexpr double kSlotDecel_mps2 = 2.0;
+// Timed slots' cruise speeds: this far apart, down to this one (slower ones take a 30 m
+// approach longer than a queue would), m/s.
+constexpr double kSlotSpeedStep_mps = 0.5;
+constexpr double kSlotMinSpeed_mps = 1.0;
+
+// The most a vehicle on a timed slot may accelerate before its line: toward its cruise speed,
+// reached in one sub-step when it can be, slowing at no more than kSlotDecel_mps2. The layer
+// commands this and its plans replay it, so a vehicle keeps to its plan bit for bit.
+double slot_accel_mps2(double speed_mps, double cruise_mps, double dt) {
+  return std::max(-kSlotDecel_mps2, (cruise_mps - speed_mps) / dt);
+}
 
 // One sub-step as the simulator integrates it (sim::ballistic_step): updates the speed and
 // returns the distance driven.
@@ -134,7 +148,7 @@ void ZoneGuard::set_merge_headways(const sim::TrafficView& view) {
 }
 
 std::vector<ZoneGuard::Sample> ZoneGuard::simulate(const sim::TrafficView& view, int index,
-                                                   bool behind_leader) const {
+                                                   bool behind_leader, double cruise_mps) const {
   const sim::ScenarioConfig& c = view.config();
   const sim::ObservedVehicle& v = view.vehicles()[index];
   const sim::IdmModel idm(sim::idm_params(c));
@@ -155,8 +169,27 @@ std::vector<ZoneGuard::Sample> ZoneGuard::simulate(const sim::TrafficView& view,
   // demand collide).
   const double lead_decel_mps2 =
       std::isfinite(view.exit_space_m(index)) ? c.idm.emergency_decel_mps2 : 0.0;
+  // A granted vehicle still slowing to its timed slot's cruise speed keeps slowing: the speed
+  // it is taken to slow to (< 0: it does not).
+  auto slows_to = [&](sim::VehicleId id, double speed_mps) {
+    const auto it = s_.granted.find(id);
+    if (it == s_.granted.end() || it->second.cruise_mps < 0.0) return -1.0;
+    return speed_mps > it->second.cruise_mps ? it->second.cruise_mps : -1.0;
+  };
+  const double lead_cruise = leader.id == sim::kNoVehicle ? -1.0 : slows_to(leader.id, lead_speed);
   struct MergeLeader {
     double exit_pos_m, speed_mps, length_m;  // exit_pos_m: front's position past the exit start
+    double cruise_mps;                       // slowing to this (slows_to), < 0: not slowing
+    // Front and speed `elapsed_s` from now. Slowing continuously, it is never ahead of where
+    // the world's sub-steps take it.
+    std::pair<double, double> at(double elapsed_s) const {
+      if (cruise_mps < 0.0) return {exit_pos_m + speed_mps * elapsed_s, speed_mps};
+      const double slowing_s = std::min(elapsed_s, (speed_mps - cruise_mps) / kSlotDecel_mps2);
+      const double pos = exit_pos_m + speed_mps * slowing_s -
+                         0.5 * kSlotDecel_mps2 * slowing_s * slowing_s +
+                         cruise_mps * (elapsed_s - slowing_s);
+      return {pos, speed_mps - kSlotDecel_mps2 * slowing_s};
+    }
   };
   std::vector<MergeLeader> merging;
   if (behind_leader)
@@ -164,8 +197,8 @@ std::vector<ZoneGuard::Sample> ZoneGuard::simulate(const sim::TrafficView& view,
       const int k = view.index_of(id);
       if (merge_headway_s_[v.movement][r.movement] <= 0.0 || k < 0) continue;
       const sim::ObservedVehicle& u = view.vehicles()[k];
-      merging.push_back(
-          {u.pos_m - view.layout().route(u.movement).exit_start_m, u.speed_mps, u.length_m});
+      merging.push_back({u.pos_m - view.layout().route(u.movement).exit_start_m, u.speed_mps,
+                         u.length_m, slows_to(id, u.speed_mps)});
     }
   double exit_pos = v.pos_m - view.layout().route(v.movement).exit_start_m;
   std::vector<Sample> out{{t, d, speed, v.acc_mps2}};
@@ -173,19 +206,22 @@ std::vector<ZoneGuard::Sample> ZoneGuard::simulate(const sim::TrafficView& view,
     if (t - view.time_s() > res_.max_plan_s) return {};
     double gap_now = gap, speed_ahead = lead_speed;
     for (const MergeLeader& u : merging) {
-      const double front = u.exit_pos_m + u.speed_mps * (t - view.time_s());
+      const auto [front, u_speed] = u.at(t - view.time_s());
       const double g = front - u.length_m - exit_pos;
       if (front >= 0.0 && front > exit_pos && g < gap_now) {
         gap_now = g;
-        speed_ahead = u.speed_mps;
+        speed_ahead = u_speed;
       }
     }
-    const double a = std::clamp(idm.accel(speed, gap_now, speed_ahead), -c.idm.emergency_decel_mps2,
-                                c.idm.a_max_mps2);
+    double a = idm.accel(speed, gap_now, speed_ahead);
+    if (cruise_mps >= 0.0 && d < 0.0) a = std::min(a, slot_accel_mps2(speed, cruise_mps, dt));
+    a = std::clamp(a, -c.idm.emergency_decel_mps2, c.idm.a_max_mps2);
     const double v0 = speed;
     const double dist = integrate(speed, a, dt, c.world.v_max_mps);
     if (gap < sim::kNoLeaderGap_m) {
-      const double lead_next = std::max(0.0, lead_speed - lead_decel_mps2 * dt);
+      double lead_next = std::max(0.0, lead_speed - lead_decel_mps2 * dt);
+      if (lead_cruise >= 0.0)
+        lead_next = std::min(lead_next, std::max(lead_cruise, lead_speed - kSlotDecel_mps2 * dt));
       gap += 0.5 * (lead_speed + lead_next) * dt - dist;
       lead_speed = lead_next;
     }
@@ -197,12 +233,12 @@ std::vector<ZoneGuard::Sample> ZoneGuard::simulate(const sim::TrafficView& view,
   return out;
 }
 
-ZoneGuard::Plan ZoneGuard::plan(const sim::TrafficView& view, int index) const {
+ZoneGuard::Plan ZoneGuard::plan(const sim::TrafficView& view, int index, double cruise_mps) const {
   // Earliest entry: free road. Latest exit: behind the leader as if it kept its current speed
   // (a granted leader never slows down: it drives free on its own reservation).
   Plan p;
-  p.fast = simulate(view, index, false);
-  p.slow = simulate(view, index, true);
+  p.fast = simulate(view, index, false, cruise_mps);
+  p.slow = simulate(view, index, true, cruise_mps);
   if (p.fast.empty() || p.slow.empty()) return {};
   const auto& zones = view.layout().zones(view.vehicles()[index].movement);
   const double now = view.time_s();
@@ -356,6 +392,12 @@ bool ZoneGuard::request(const sim::TrafficView& view, int index) {
     s_.blocked_by[v.id] = std::move(in_way);
     return false;
   }
+  grant(view, index, std::move(p), -1.0);
+  return true;
+}
+
+void ZoneGuard::grant(const sim::TrafficView& view, int index, Plan p, double cruise_mps) {
+  const sim::ObservedVehicle& v = view.vehicles()[index];
   s_.blocked_by.erase(v.id);
   const double b = view.config().idm.b_comfort_mps2;
   double first_in = p.windows.front().t_in_s, last_out = p.windows.front().t_out_s;
@@ -365,9 +407,56 @@ bool ZoneGuard::request(const sim::TrafficView& view, int index) {
   }
   s_.counts.granted_speed_mps += v.speed_mps;
   s_.counts.granted_span_s += last_out - first_in;
-  s_.granted[v.id] = {v.movement, std::move(p.windows), !can_stop(v.speed_mps, v.d_m, b)};
+  s_.granted[v.id] = {v.movement, std::move(p.windows), !can_stop(v.speed_mps, v.d_m, b),
+                      cruise_mps};
   ++s_.counts.grants;
-  return true;
+}
+
+bool ZoneGuard::request_slot(const sim::TrafficView& view, int index) {
+  if (request(view, index)) return true;
+  if (view.merge_pending(index)) return false;
+  const sim::ObservedVehicle& v = view.vehicles()[index];
+  // Only a vehicle that can still slow to its slot: one past its last point of stopping is
+  // the layer's to handle, as today.
+  if (!can_stop(v.speed_mps, v.d_m, view.config().idm.b_comfort_mps2)) return false;
+  return grant_fastest_slot(view, index, kSlotMinSpeed_mps);
+}
+
+bool ZoneGuard::grant_fastest_slot(const sim::TrafficView& view, int index, double floor_mps) {
+  const sim::ObservedVehicle& v = view.vehicles()[index];
+  const double top = std::floor(v.speed_mps / kSlotSpeedStep_mps) * kSlotSpeedStep_mps;
+  for (double cruise = top; cruise >= floor_mps - 1e-9; cruise -= kSlotSpeedStep_mps) {
+    if (cruise >= v.speed_mps) continue;  // no slower than now: the plain request
+    Plan p = plan(view, index, cruise);
+    if (p.windows.empty() || !fits(v.movement, p.windows)) continue;
+    if (!humans_in_the_way(view, index, p).empty()) continue;
+    grant(view, index, std::move(p), cruise);
+    ++s_.counts.slots;
+    return true;
+  }
+  return false;
+}
+
+bool ZoneGuard::improve_slot(const sim::TrafficView& view, int index) {
+  const sim::ObservedVehicle& v = view.vehicles()[index];
+  auto it = s_.granted.find(v.id);
+  if (it == s_.granted.end() || it->second.committed || it->second.cruise_mps < 0.0) return false;
+  const Reservation kept = it->second;
+  s_.granted.erase(it);
+  const std::int64_t grants = s_.counts.grants, slots = s_.counts.slots;
+  const double speed_sum = s_.counts.granted_speed_mps, span_sum = s_.counts.granted_span_s;
+  if (request(view, index) ||
+      grant_fastest_slot(view, index, kept.cruise_mps + kSlotSpeedStep_mps)) {
+    // A re-grant, not a new one: the counts keep the first.
+    s_.counts.grants = grants;
+    s_.counts.slots = slots;
+    s_.counts.granted_speed_mps = speed_sum;
+    s_.counts.granted_span_s = span_sum;
+    ++s_.counts.slot_upgrades;
+    return true;
+  }
+  s_.granted[v.id] = kept;
+  return false;
 }
 
 int ZoneGuard::ask_ahead(const sim::TrafficView& view) {
@@ -531,7 +620,7 @@ void ZoneGuard::apply(const sim::TrafficView& view, sim::CommandSink& sink) {
       Reservation& r = it->second;
       if (!r.committed && !can_stop(v.speed_mps, v.d_m, b)) r.committed = true;
       if (!r.committed && humans) {
-        const Plan p = plan(view, i);
+        const Plan p = plan(view, i, r.cruise_mps);
         std::vector<sim::VehicleId> in_way =
             p.windows.empty() ? std::vector<sim::VehicleId>{} : humans_in_the_way(view, i, p);
         if (!in_way.empty()) {
@@ -542,7 +631,11 @@ void ZoneGuard::apply(const sim::TrafficView& view, sim::CommandSink& sink) {
           continue;
         }
       }
-      mine.set(i, sim::Command::reserved_pass());
+      if (r.cruise_mps >= 0.0 && v.d_m < 0.0)
+        mine.set(
+            i, {sim::Command::Kind::kAccel, true, slot_accel_mps2(v.speed_mps, r.cruise_mps, dt)});
+      else
+        mine.set(i, sim::Command::reserved_pass());
       continue;
     }
     if (!commits_next_step(v, upper_accel(v))) continue;

@@ -19,10 +19,12 @@ class AimController final : public Controller {
   using Window = ZoneGuard::Window;
   using Reservation = ZoneGuard::Reservation;
 
+  // timed_slots: 'aim_slots', which grants a request that does not fit now the earliest
+  // later slot it can reach at speed (ZoneGuard::request_slot) and moves it earlier when it can.
   explicit AimController(const AimConfig& cfg = {}, const GuardConfig& guard = {},
-                         const HumanConfig& human = {})
-      : cfg_(cfg), guard_({cfg.buffer_s, cfg.max_plan_s}, guard, human) {}
-  std::string name() const override { return "aim"; }
+                         const HumanConfig& human = {}, bool timed_slots = false)
+      : cfg_(cfg), guard_({cfg.buffer_s, cfg.max_plan_s}, guard, human), slots_(timed_slots) {}
+  std::string name() const override { return slots_ ? "aim_slots" : "aim"; }
   void command(const sim::TrafficView& view, sim::CommandSink& sink) override;
   ZoneGuard* guard() override { return &guard_; }
   // A new episode: vehicle ids start again, so the table starts empty.
@@ -46,6 +48,7 @@ class AimController final : public Controller {
  private:
   AimConfig cfg_;
   ZoneGuard guard_;
+  bool slots_;
 };
 
 }  // namespace sacrwb::control

@@ -45,6 +45,9 @@ class ZoneGuard final : public sim::CommandSource {
     sim::MovementId movement;
     std::vector<Window> windows;
     bool committed = false;  // past its last point of stopping: never withdrawn
+    // A timed slot: up to its line the vehicle keeps to this speed (slowing at kSlotDecel),
+    // which brings it to the line at the slot's time; < 0: none, it drives on.
+    double cruise_mps = -1.0;
   };
   // One sample per sub-step of a planned trajectory, from now.
   struct Sample {
@@ -58,6 +61,8 @@ class ZoneGuard final : public sim::CommandSource {
   struct Counts {
     std::int64_t grants = 0, withdrawn = 0, holds = 0, cycle_breaks = 0, forced = 0;
     std::int64_t requests = 0;       // request() calls, granted or not
+    std::int64_t slots = 0;          // grants of a timed slot (request_slot)
+    std::int64_t slot_upgrades = 0;  // timed slots moved earlier (improve_slot)
     double granted_speed_mps = 0.0;  // summed over request() grants: speed when granted
     double granted_span_s = 0.0;     // summed over them: first zone entry to last zone exit
   };
@@ -82,13 +87,20 @@ class ZoneGuard final : public sim::CommandSource {
   // Asks for a reservation for the controlled vehicle at `index` driving on from now; grants
   // it when it fits every controlled reservation and no human driver may take a zone first.
   bool request(const sim::TrafficView& view, int index);
+  // A timed slot: when the request does not fit now, grants the fastest cruise speed below
+  // the vehicle's own (kSlotSpeedStep apart, down to kSlotMinSpeed) whose plan fits; the
+  // vehicle then slows early to reach its line later, at speed, instead of stopping there.
+  bool request_slot(const sim::TrafficView& view, int index);
+  // A vehicle on a timed slot that can still stop asks for an earlier one (now, or a faster
+  // cruise); keeps its slot when none fits.
+  bool improve_slot(const sim::TrafficView& view, int index);
   // An intersection manager asking ahead: requests a reservation for every controlled lane
   // head in the control zone that holds none. Returns how many were granted.
   int ask_ahead(const sim::TrafficView& view);
 
   // The planned trajectory of vehicle `index` and its windows (empty when longer than
-  // max_plan_s).
-  Plan plan(const sim::TrafficView& view, int index) const;
+  // max_plan_s); cruise_mps >= 0: on a timed slot at that speed.
+  Plan plan(const sim::TrafficView& view, int index, double cruise_mps = -1.0) const;
   // True when the windows (widened by the buffer) overlap no reservation of a foe.
   bool fits(sim::MovementId m, const std::vector<Window>& windows) const;
   // Grants without checking humans (tests, the controlled-only table).
@@ -114,7 +126,12 @@ class ZoneGuard final : public sim::CommandSource {
   void restore(const State& s) { s_ = s; }
 
  private:
-  std::vector<Sample> simulate(const sim::TrafficView& view, int index, bool behind_leader) const;
+  std::vector<Sample> simulate(const sim::TrafficView& view, int index, bool behind_leader,
+                               double cruise_mps) const;
+  // Grants `p` to vehicle `index` (cruise_mps as in Reservation), counting it.
+  void grant(const sim::TrafficView& view, int index, Plan p, double cruise_mps);
+  // Grants the fastest timed slot with a cruise speed of at least floor_mps that fits.
+  bool grant_fastest_slot(const sim::TrafficView& view, int index, double floor_mps);
   void set_merge_headways(const sim::TrafficView& view);
   void forget_finished(const sim::TrafficView& view);
   void break_cycles(const sim::TrafficView& view);
