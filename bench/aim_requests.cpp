@@ -1,9 +1,10 @@
-// Traces 'aim''s requests over one episode of the built-in simulator, every vehicle automated:
-// one line per grant with the time the vehicle entered the control zone, how many times it
-// asked, its speed and distance to the line when granted, and the span its plan reserves
-// (first zone entry to last zone exit). docs/aim.md reads the request interval's effect from it.
-//   build/bench/aim_requests INTERVAL_S SEED DEMAND [SCALE] [STEPS] [LAYOUT] [slots]
-// prints CSV on stdout and a summary on stderr.
+// Traces 'aim''s (or 'aim_slots'') grants over one episode of the built-in simulator: one line
+// per grant with the time the vehicle entered the control zone, its speed and distance to the
+// line when granted, its leader, and the span its plan reserves (first zone entry to last zone
+// exit). On stderr: every collision, every zone a granted vehicle entered before or left after
+// its window, and a summary. docs/aim.md reads the request interval's effect from it.
+//   build/bench/aim_requests INTERVAL_S SEED DEMAND [SCALE] [STEPS] [LAYOUT] [aim|slots]
+//                            [BUFFER_S] [RV_RATE]
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -37,63 +38,37 @@ class Traced final : public control::Controller {
     aim_.command(view, sink);
     asked_ += aim_.guard()->counts().requests - before;
     report(view, "aim");
-    check_plans(view);
+    check_windows(view);
   }
-  void check_plans(const sim::TrafficView& view) {
-    for (const auto& [id, r] : aim_.granted()) {
-      auto& t = track_[id];
-      if (t.windows_in != r.windows.front().t_in_s || t.cruise != r.cruise_mps) {
-        const int i = view.index_of(id);
-        if (i < 0) continue;
-        t.windows_in = r.windows.front().t_in_s;
-        t.cruise = r.cruise_mps;
-        t.p = aim_.guard()->plan(view, i, r.cruise_mps);
-        t.start = view.time_s();
-        t.warned = false;
-        t.regrants++;
-      }
-    }
+
+  // A granted vehicle's front crossing into or out of one of its zones outside its window.
+  void check_windows(const sim::TrafficView& view) {
     for (const auto& [id, r] : aim_.granted()) {
       const int i = view.index_of(id);
       if (i < 0) continue;
       const sim::ObservedVehicle& v = view.vehicles()[i];
       const auto& zones = view.layout().zones(v.movement);
-      auto& last = last_d_[id];
-      for (std::size_t z = 0; z < zones.size() && z < r.windows.size(); ++z) {
+      const auto [it, fresh] = last_d_.try_emplace(id, v.d_m);
+      for (std::size_t z = 0; !fresh && z < zones.size() && z < r.windows.size(); ++z) {
         const auto& w = r.windows[z];
-        if (last < zones[z].begin_m && v.d_m >= zones[z].begin_m && view.time_s() < w.t_in_s - 1e-9)
-          std::fprintf(stderr, "EARLY entry %lld zone with %s at %.1f, window in %.2f (cruise %.1f)\n", (long long)id, sim::movement_name(w.other).c_str(), view.time_s(), w.t_in_s, r.cruise_mps);
-        if (last < zones[z].end_m && v.d_m >= zones[z].end_m && view.time_s() > w.t_out_s + 1e-9)
-          { const auto& rec = world_->vehicle_records()[i]; const int li = view.index_of(rec.leader);
-          std::fprintf(stderr, "LATE exit %lld zone with %s at %.1f, window out %.2f (cruise %.1f) leader %lld %s gap %.1f speed %.2f granted %d\n", (long long)id, sim::movement_name(w.other).c_str(), view.time_s(), w.t_out_s, r.cruise_mps, (long long)rec.leader, li >= 0 ? sim::movement_name(view.vehicles()[li].movement).c_str() : "-", rec.gap_m, rec.leader_speed_mps, (int)aim_.guard()->is_granted(rec.leader)); }
+        const bool in = it->second < zones[z].begin_m && v.d_m >= zones[z].begin_m;
+        const bool out = it->second < zones[z].end_m && v.d_m >= zones[z].end_m;
+        if ((in && view.time_s() < w.t_in_s - kTie_s) ||
+            (out && view.time_s() > w.t_out_s + kTie_s)) {
+          ++outside_;
+          std::fprintf(stderr,
+                       "outside its window: %lld %s zone with %s at %.1f s, window [%.2f, %.2f]\n",
+                       static_cast<long long>(id), in ? "entered" : "left",
+                       sim::movement_name(w.other).c_str(), view.time_s(), w.t_in_s, w.t_out_s);
+        }
       }
-      last = v.d_m;
-    }
-    for (auto& [id, t] : track_) {
-      const int i = view.index_of(id);
-      if (i < 0 || t.warned || t.p.fast.empty()) continue;
-      const auto k = static_cast<std::size_t>(std::lround((view.time_s() - t.start) / 0.1));
-      if (k >= t.p.fast.size() || k >= t.p.slow.size()) continue;
-      const double d = view.vehicles()[i].d_m;
-      if (id == 16 && view.time_s() > 57.9 && view.time_s() < 58.7) {
-        const sim::Leader L = view.leader(i);
-        const auto& rec = world_->vehicle_records()[i];
-        std::fprintf(stderr, "  leader %lld gap %.3f speed %.3f | world leader %lld gap %.3f speed %.3f yielding %d\n", (long long)L.id, L.gap_m, L.speed_mps, (long long)rec.leader, rec.gap_m, rec.leader_speed_mps, (int)rec.yielding);
-      }
-      if (id == 16 && view.time_s() > 57.9 && view.time_s() < 58.7)
-        std::fprintf(stderr, "  16 t %.1f d %.4f v %.4f acc %.3f cmd %d/%d/%.3f crossed %d | fast d %.4f v %.4f a %.3f | slow d %.4f v %.4f\n", view.time_s(), d, view.vehicles()[i].speed_mps, view.vehicles()[i].acc_mps2, (int)view.vehicles()[i].command.kind, (int)view.vehicles()[i].command.reserved, view.vehicles()[i].command.acc_mps2, (int)view.vehicles()[i].crossed, t.p.fast[k].d_m, t.p.fast[k].v_mps, t.p.fast[k].a_mps2, t.p.slow[k].d_m, t.p.slow[k].v_mps);
-      if (d > t.p.fast[k].d_m + 1e-6 || d < t.p.slow[k].d_m - 1e-6) {
-        std::fprintf(stderr, "off plan: %lld at %.1f (k %zu, regrants %d, cruise %.1f): d %.3f fast %.3f slow %.3f speed %.2f fast %.2f slow %.2f\n",
-          (long long)id, view.time_s(), k, t.regrants, t.cruise, d, t.p.fast[k].d_m, t.p.slow[k].d_m, view.vehicles()[i].speed_mps, t.p.fast[k].v_mps, t.p.slow[k].v_mps);
-        t.warned = true;
-      }
+      it->second = v.d_m;
     }
   }
-  struct Track { double windows_in = -1, cruise = -2, start = 0; control::ZoneGuard::Plan p; bool warned = false; int regrants = 0; };
-  std::map<sim::VehicleId, Track> track_;
-  std::map<sim::VehicleId, double> last_d_;
 
   void finish() const {
+    std::fprintf(stderr, "zone crossings outside their window %lld\n",
+                 static_cast<long long>(outside_));
     std::fprintf(stderr,
                  "grants %lld, requests %lld, mean speed at grant %.2f m/s, mean span %.2f s\n",
                  static_cast<long long>(grants_), static_cast<long long>(asked_),
@@ -151,7 +126,10 @@ class Traced final : public control::Controller {
   control::AimController aim_;
   const sim::World* world_ = nullptr;
   std::size_t reported_ = 0;
+  static constexpr double kTie_s = 1e-9;  // sums of sub-steps
   std::map<sim::VehicleId, bool> seen_;
+  std::map<sim::VehicleId, double> last_d_;  // front's box coordinate a sub-step ago
+  std::int64_t outside_ = 0;
   std::int64_t grants_ = 0, asked_ = 0;
   double speed_sum_ = 0.0, span_sum_ = 0.0;
 };
@@ -172,6 +150,7 @@ int main(int argc, char** argv) {
     control::AimConfig aim;
     aim.request_interval_s = std::atof(argv[1]);
     if (argc > 8) aim.buffer_s = std::atof(argv[8]);
+    if (argc > 9) cfg.world.rv_rate = std::atof(argv[9]);
     const std::int64_t steps = argc > 5 ? std::atoll(argv[5]) : 1000;
     sim::World world(cfg, std::strtoull(argv[2], nullptr, 10));
     Traced traced(aim, argc > 7 && std::string(argv[7]) == "slots");

@@ -169,27 +169,43 @@ std::vector<ZoneGuard::Sample> ZoneGuard::simulate(const sim::TrafficView& view,
   // demand collide).
   const double lead_decel_mps2 =
       std::isfinite(view.exit_space_m(index)) ? c.idm.emergency_decel_mps2 : 0.0;
-  // A granted vehicle still slowing to its timed slot's cruise speed keeps slowing: the speed
-  // it is taken to slow to (< 0: it does not).
-  auto slows_to = [&](sim::VehicleId id, double speed_mps) {
+  // With timed slots, a granted vehicle ahead moves no faster than its own slow track (its
+  // plan's lower bound): how far it is from where it is now, elapsed_s from now, and its speed
+  // then; past the track's end at its last speed. nullptr: no track, its current speed.
+  const double now_s = view.time_s();
+  auto track_of = [&](sim::VehicleId id) -> const std::vector<Sample>* {
+    if (!res_.slots) return nullptr;
     const auto it = s_.granted.find(id);
-    if (it == s_.granted.end() || it->second.cruise_mps < 0.0) return -1.0;
-    return speed_mps > it->second.cruise_mps ? it->second.cruise_mps : -1.0;
+    return it == s_.granted.end() || it->second.slow.empty() ? nullptr : &it->second.slow;
   };
-  const double lead_cruise = leader.id == sim::kNoVehicle ? -1.0 : slows_to(leader.id, lead_speed);
+  auto along = [&](const std::vector<Sample>& track, double d_now_m, double elapsed_s) {
+    const double at_s = now_s + elapsed_s;
+    const auto k =
+        static_cast<std::size_t>(std::max(0.0, std::floor((at_s - track.front().t_s) / dt + 0.5)));
+    if (k < track.size()) return std::make_pair(track[k].d_m - d_now_m, track[k].v_mps);
+    const Sample& last = track.back();
+    return std::make_pair(last.d_m - d_now_m + last.v_mps * (at_s - last.t_s), last.v_mps);
+  };
+  const std::vector<Sample>* lead_track = nullptr;
+  double lead_d = 0.0;
+  if (behind_leader && leader.id != sim::kNoVehicle) {
+    lead_track = track_of(leader.id);
+    const int li = view.index_of(leader.id);
+    if (li < 0) lead_track = nullptr;
+    if (lead_track) lead_d = view.vehicles()[li].d_m;
+    // Beyond the box (a network) traffic may stop the leader: braking, as below.
+    if (lead_decel_mps2 > 0.0) lead_track = nullptr;
+  }
+  const double gap0 = gap;
+  if (lead_track) {
+    const auto [moved, at_speed] = along(*lead_track, lead_d, 0.0);
+    gap = gap0 + moved;
+    lead_speed = at_speed;
+  }
   struct MergeLeader {
     double exit_pos_m, speed_mps, length_m;  // exit_pos_m: front's position past the exit start
-    double cruise_mps;                       // slowing to this (slows_to), < 0: not slowing
-    // Front and speed `elapsed_s` from now. Slowing continuously, it is never ahead of where
-    // the world's sub-steps take it.
-    std::pair<double, double> at(double elapsed_s) const {
-      if (cruise_mps < 0.0) return {exit_pos_m + speed_mps * elapsed_s, speed_mps};
-      const double slowing_s = std::min(elapsed_s, (speed_mps - cruise_mps) / kSlotDecel_mps2);
-      const double pos = exit_pos_m + speed_mps * slowing_s -
-                         0.5 * kSlotDecel_mps2 * slowing_s * slowing_s +
-                         cruise_mps * (elapsed_s - slowing_s);
-      return {pos, speed_mps - kSlotDecel_mps2 * slowing_s};
-    }
+    const std::vector<Sample>* track;        // its slow track (timed slots), or nullptr
+    double d_m;                              // its box coordinate now
   };
   std::vector<MergeLeader> merging;
   if (behind_leader)
@@ -198,15 +214,21 @@ std::vector<ZoneGuard::Sample> ZoneGuard::simulate(const sim::TrafficView& view,
       if (merge_headway_s_[v.movement][r.movement] <= 0.0 || k < 0) continue;
       const sim::ObservedVehicle& u = view.vehicles()[k];
       merging.push_back({u.pos_m - view.layout().route(u.movement).exit_start_m, u.speed_mps,
-                         u.length_m, slows_to(id, u.speed_mps)});
+                         u.length_m, track_of(id), u.d_m});
     }
+  double driven = 0.0;  // by this vehicle, from now
   double exit_pos = v.pos_m - view.layout().route(v.movement).exit_start_m;
   std::vector<Sample> out{{t, d, speed, v.acc_mps2}};
   while (d < last_end) {
     if (t - view.time_s() > res_.max_plan_s) return {};
     double gap_now = gap, speed_ahead = lead_speed;
     for (const MergeLeader& u : merging) {
-      const auto [front, u_speed] = u.at(t - view.time_s());
+      double front = u.exit_pos_m + u.speed_mps * (t - view.time_s()), u_speed = u.speed_mps;
+      if (u.track) {
+        const auto [moved, at_speed] = along(*u.track, u.d_m, t - now_s);
+        front = u.exit_pos_m + moved;
+        u_speed = at_speed;
+      }
       const double g = front - u.length_m - exit_pos;
       if (front >= 0.0 && front > exit_pos && g < gap_now) {
         gap_now = g;
@@ -218,10 +240,13 @@ std::vector<ZoneGuard::Sample> ZoneGuard::simulate(const sim::TrafficView& view,
     a = std::clamp(a, -c.idm.emergency_decel_mps2, c.idm.a_max_mps2);
     const double v0 = speed;
     const double dist = integrate(speed, a, dt, c.world.v_max_mps);
-    if (gap < sim::kNoLeaderGap_m) {
-      double lead_next = std::max(0.0, lead_speed - lead_decel_mps2 * dt);
-      if (lead_cruise >= 0.0)
-        lead_next = std::min(lead_next, std::max(lead_cruise, lead_speed - kSlotDecel_mps2 * dt));
+    driven += dist;
+    if (lead_track) {
+      const auto [moved, at_speed] = along(*lead_track, lead_d, t + dt - now_s);
+      gap = gap0 + moved - driven;
+      lead_speed = at_speed;
+    } else if (gap < sim::kNoLeaderGap_m) {
+      const double lead_next = std::max(0.0, lead_speed - lead_decel_mps2 * dt);
       gap += 0.5 * (lead_speed + lead_next) * dt - dist;
       lead_speed = lead_next;
     }
@@ -235,7 +260,8 @@ std::vector<ZoneGuard::Sample> ZoneGuard::simulate(const sim::TrafficView& view,
 
 ZoneGuard::Plan ZoneGuard::plan(const sim::TrafficView& view, int index, double cruise_mps) const {
   // Earliest entry: free road. Latest exit: behind the leader as if it kept its current speed
-  // (a granted leader never slows down: it drives free on its own reservation).
+  // (a granted leader never slows down: it drives free on its own reservation), or, with timed
+  // slots, along the leader's own slow track (simulate).
   Plan p;
   p.fast = simulate(view, index, false, cruise_mps);
   p.slow = simulate(view, index, true, cruise_mps);
@@ -261,9 +287,14 @@ bool ZoneGuard::fits(sim::MovementId m, const std::vector<Window>& windows) cons
     for (const Window& w : windows) {
       if (w.other != r.movement) continue;
       const double buffer = res_.buffer_s + merge_headway_s_[m][r.movement];
-      for (const Window& g : r.windows)
-        if (g.other == m && w.t_in_s - buffer < g.t_out_s && g.t_in_s - buffer < w.t_out_s)
+      for (const Window& g : r.windows) {
+        if (g.other != m) continue;
+        if (w.t_in_s - buffer < g.t_out_s && g.t_in_s - buffer < w.t_out_s) return false;
+        // Merging into the exit lane ahead of a vehicle granted before: its plan did not
+        // count on a leader there.
+        if (res_.slots && merge_headway_s_[m][r.movement] > 0.0 && w.t_in_s < g.t_in_s)
           return false;
+      }
     }
   }
   return true;
@@ -407,8 +438,9 @@ void ZoneGuard::grant(const sim::TrafficView& view, int index, Plan p, double cr
   }
   s_.counts.granted_speed_mps += v.speed_mps;
   s_.counts.granted_span_s += last_out - first_in;
-  s_.granted[v.id] = {v.movement, std::move(p.windows), !can_stop(v.speed_mps, v.d_m, b),
-                      cruise_mps};
+  Reservation& r = s_.granted[v.id] = {v.movement, std::move(p.windows),
+                                       !can_stop(v.speed_mps, v.d_m, b), cruise_mps};
+  if (res_.slots) r.slow = std::move(p.slow);
   ++s_.counts.grants;
 }
 

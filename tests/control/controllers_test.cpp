@@ -546,6 +546,77 @@ TEST(Aim, AsksAgainOnlyOnTheRequestIntervalsGrid) {
   }
 }
 
+// 'aim_slots' over one episode: grants of a later slot, and zone crossings of granted vehicles
+// outside their windows (strictly: the plans replay the simulator's integration).
+struct SlotKeeping {
+  std::int64_t slots = 0, outside = 0, collisions = 0, crossed = 0;
+  std::string first_outside;
+};
+
+SlotKeeping run_slots(const char* layout, const char* demand, double scale, double rv_rate,
+                      std::uint64_t seed) {
+  sim::ScenarioConfig sc = scenario(demand, layout);
+  sc.demand.scale = scale;
+  sc.world.rv_rate = rv_rate;
+  sim::World w(sc, seed);
+  AimController aim(AimConfig{}, GuardConfig{}, HumanConfig{}, true);
+  EXPECT_EQ(aim.name(), "aim_slots");
+  MixedTraffic src(aim, HumanConfig{});
+  std::map<sim::VehicleId, double> last_d;
+  SlotKeeping out;
+  for (int i = 0; i < 6000; ++i) {
+    w.substep(src);
+    for (const auto& [id, r] : aim.granted()) {
+      const int k = w.index_of(id);
+      if (k < 0) continue;
+      const sim::Vehicle& v = w.vehicle_records()[k];
+      const auto [it, fresh] = last_d.try_emplace(id, v.d_m);
+      const auto& zones = w.layout().zones(v.movement);
+      for (std::size_t z = 0; !fresh && z < zones.size(); ++z) {
+        const bool in = it->second < zones[z].begin_m && v.d_m >= zones[z].begin_m;
+        const bool left = it->second < zones[z].end_m && v.d_m >= zones[z].end_m;
+        const auto& win = r.windows[z];
+        if ((in && w.time_s() < win.t_in_s - 1e-9) || (left && w.time_s() > win.t_out_s + 1e-9)) {
+          if (out.outside++ > 0) continue;
+          std::ostringstream m;
+          m << "vehicle " << id << (in ? " entered" : " left") << " its zone with "
+            << sim::movement_name(win.other) << " at " << w.time_s() << " s, window [" << win.t_in_s
+            << ", " << win.t_out_s << "]";
+          out.first_outside = m.str();
+        }
+      }
+      it->second = v.d_m;
+    }
+    w.clear_events();
+  }
+  out.slots = aim.guard()->counts().slots;
+  out.collisions = w.metrics().collisions_controlled;
+  out.crossed = w.metrics().crossed;
+  return out;
+}
+
+// A vehicle kept to a later slot slows early and crosses within its windows; nothing collides,
+// on either layout, at and beyond high demand, with and without human drivers.
+TEST(AimSlots, VehiclesOnLaterSlotsCrossWithinTheirWindows) {
+  struct Cell {
+    const char* layout;
+    const char* demand;
+    double scale, rv_rate;
+  };
+  for (const Cell& c : {Cell{"dedicated", "high", 1.5, 1.0}, Cell{"shared", "high", 1.0, 1.0},
+                        Cell{"shared", "medium", 1.0, 0.5}, Cell{"dedicated", "high", 1.0, 0.75}})
+    for (const std::uint64_t seed : {1, 2}) {
+      const SlotKeeping r = run_slots(c.layout, c.demand, c.scale, c.rv_rate, seed);
+      const std::string cell = std::string(c.layout) + " " + c.demand + " x" +
+                               std::to_string(c.scale) + " rv " + std::to_string(c.rv_rate) +
+                               " seed " + std::to_string(seed);
+      EXPECT_GT(r.slots, 4) << cell;
+      EXPECT_GT(r.crossed, 150) << cell;
+      EXPECT_EQ(r.outside, 0) << cell << ": " << r.first_outside;
+      EXPECT_EQ(r.collisions, 0) << cell;
+    }
+}
+
 }  // namespace
 // On the shared layout two movements merge into one exit lane; with the paper's 10 m jam gap a
 // follower that entered right after the leader's merge window braked inside the box, behind

@@ -23,7 +23,9 @@ class AimController final : public Controller {
   // later slot it can reach at speed (ZoneGuard::request_slot) and moves it earlier when it can.
   explicit AimController(const AimConfig& cfg = {}, const GuardConfig& guard = {},
                          const HumanConfig& human = {}, bool timed_slots = false)
-      : cfg_(cfg), guard_({cfg.buffer_s, cfg.max_plan_s}, guard, human), slots_(timed_slots) {}
+      : cfg_(cfg),
+        guard_({cfg.buffer_s, cfg.max_plan_s, timed_slots}, guard, human),
+        slots_(timed_slots) {}
   std::string name() const override { return slots_ ? "aim_slots" : "aim"; }
   void command(const sim::TrafficView& view, sim::CommandSink& sink) override;
   ZoneGuard* guard() override { return &guard_; }

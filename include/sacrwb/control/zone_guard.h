@@ -36,10 +36,19 @@ class ZoneGuard final : public sim::CommandSource {
   struct Reservations {
     double buffer_s = 0.0;     // added on both sides of every reserved window
     double max_plan_s = 60.0;  // a plan that does not clear its zones within this is not granted
+    // Timed slots (request_slot): a vehicle on one reaches its line slowly and is then slowed
+    // by whatever is ahead on its exit lane for longer, so plans follow a granted leader's own
+    // slow track instead of its current speed, and no request may merge into an exit lane
+    // ahead of a vehicle granted before it (whose plan did not count on it).
+    bool slots = false;
   };
   struct Window {
     sim::MovementId other;   // the zone shared with this movement
     double t_in_s, t_out_s;  // front enters / leaves its interval of the zone
+  };
+  // One sample per sub-step of a planned trajectory, from now.
+  struct Sample {
+    double t_s, d_m, v_mps, a_mps2;
   };
   struct Reservation {
     sim::MovementId movement;
@@ -48,10 +57,7 @@ class ZoneGuard final : public sim::CommandSource {
     // A timed slot: up to its line the vehicle keeps to this speed (slowing at kSlotDecel),
     // which brings it to the line at the slot's time; < 0: none, it drives on.
     double cruise_mps = -1.0;
-  };
-  // One sample per sub-step of a planned trajectory, from now.
-  struct Sample {
-    double t_s, d_m, v_mps, a_mps2;
+    std::vector<Sample> slow;  // with Reservations::slots: the plan's slow track
   };
   struct Plan {
     std::vector<Sample> fast, slow;  // free road; behind the leader and merging grants
