@@ -302,7 +302,7 @@ bool ZoneGuard::fits(sim::MovementId m, const std::vector<Window>& windows) cons
 
 bool ZoneGuard::try_grant(sim::VehicleId id, sim::MovementId m, std::vector<Window> windows) {
   if (windows.empty() || !fits(m, windows)) return false;
-  s_.granted[id] = {m, std::move(windows), false};
+  s_.granted[id] = {m, std::move(windows), false, -1.0, {}};
   ++s_.counts.grants;
   return true;
 }
@@ -438,9 +438,8 @@ void ZoneGuard::grant(const sim::TrafficView& view, int index, Plan p, double cr
   }
   s_.counts.granted_speed_mps += v.speed_mps;
   s_.counts.granted_span_s += last_out - first_in;
-  Reservation& r = s_.granted[v.id] = {v.movement, std::move(p.windows),
-                                       !can_stop(v.speed_mps, v.d_m, b), cruise_mps};
-  if (res_.slots) r.slow = std::move(p.slow);
+  s_.granted[v.id] = {v.movement, std::move(p.windows), !can_stop(v.speed_mps, v.d_m, b),
+                      cruise_mps, res_.slots ? std::move(p.slow) : std::vector<Sample>{}};
   ++s_.counts.grants;
 }
 
@@ -680,7 +679,7 @@ void ZoneGuard::apply(const sim::TrafficView& view, sim::CommandSink& sink) {
       // Past its last point of stopping without a reservation (placed there, or the layer
       // started late): it goes on, and its plan is a reservation the others respect.
       const Plan p = plan(view, i);
-      s_.granted[v.id] = {v.movement, p.windows, true};
+      s_.granted[v.id] = {v.movement, p.windows, true, -1.0, {}};
       ++s_.counts.forced;
       mine.set(i, sim::Command::reserved_pass());
       continue;
