@@ -109,6 +109,7 @@ add_library(sacrwb_control
   control/allway_stop.cpp
   control/controller.cpp
   control/fcfs.cpp
+  control/groups.cpp
   control/human.cpp
   control/idm_controller.cpp
   control/registry.cpp
