@@ -13,6 +13,8 @@ void AimConfig::visit(config::Visitor& v) {
   v.real("request_interval_s", request_interval_s, 0.05, 10.0,
          "An ungranted lane head asks on entering the control zone and again whenever the "
          "clock crosses a multiple of this (at most once per sub-step), s.");
+  v.real("slot_buffer_s", slot_buffer_s, 0.0, 10.0,
+         "'aim_slots' only: added to buffer_s on both sides of every reserved window, s.");
 }
 
 void AimController::command(const sim::TrafficView& view, sim::CommandSink& sink) {

@@ -24,7 +24,9 @@ class AimController final : public Controller {
   explicit AimController(const AimConfig& cfg = {}, const GuardConfig& guard = {},
                          const HumanConfig& human = {}, bool timed_slots = false)
       : cfg_(cfg),
-        guard_({cfg.buffer_s, cfg.max_plan_s, timed_slots}, guard, human),
+        guard_(
+            {cfg.buffer_s + (timed_slots ? cfg.slot_buffer_s : 0.0), cfg.max_plan_s, timed_slots},
+            guard, human),
         slots_(timed_slots) {}
   std::string name() const override { return slots_ ? "aim_slots" : "aim"; }
   void command(const sim::TrafficView& view, sim::CommandSink& sink) override;

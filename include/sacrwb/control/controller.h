@@ -75,6 +75,11 @@ struct AimConfig {
   // interval's delay plus its 95 % half-width in all 20 cells, 1 s (the decision step, used
   // before) in 13; docs/aim.md has why asking more often can be worse.
   double request_interval_s = 0.5;
+  // 'aim_slots' only: added to buffer_s, s. A vehicle on a slot crosses its line slowly and is
+  // slowed for longer by traffic ahead on its exit lane, which its plan sees only as far as
+  // granted vehicles' own plans go: without it, one collision in 30,716 crossings on the shared
+  // layout at rv 0.75, medium demand (docs/aim.md).
+  double slot_buffer_s = 0.1;
 
   void visit(config::Visitor& v);
 };
