@@ -1,24 +1,28 @@
 #!/usr/bin/env bash
 # 'aim_slots' against the tuned rules on one protocol: seeds 1001-1003, episodes added until
-# >= 30,000 vehicles crossed per cell (at most 40 per seed), every controller on the same cells:
+# >= 30,000 vehicles crossed per cell, every controller on the same cells:
 # both layouts at rv_rate 0.5, 0.75 and 1, medium and high demand, and the dedicated layout at
 # rv 1 with 1.25 x and 1.5 x high demand. 'aim' runs at its default request interval (0.5 s) and
 # at 0.1 and 1.5 s, the best intervals of the other cells of the sweep (docs/aim.md); the
 # learned manager (models/safe-sac) and its constant blends -0.5 / -0.25 / 0 with the shipped
 # model's layer. Writes results/slots/table.csv and table.md (about 40 minutes on 2 cores;
-# python3 reads the JSON). JOBS=N runs N evaluations at a time (default 2); --tables-only
-# rewrites table.md from table.csv.
+# python3 reads the JSON). Each evaluation is kept in out/slots-cells/ and not run again, so an
+# interrupted run resumes; LABELS="a b" runs those controllers afresh (the others' cells are
+# kept); JOBS=N runs N evaluations at a time (default 2); --tables-only rewrites table.md from
+# table.csv.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 sacrwb=build/src/sacrwb
 dir=results/slots
 mkdir -p "$dir"
-cells=$(mktemp -d)
-trap 'rm -rf "$cells"' EXIT
+cells=out/slots-cells
+mkdir -p "$cells"
 
-# One evaluation: LABEL LAYOUT RV DEMAND SCALE -> one JSON file.
+# One evaluation: LABEL LAYOUT RV DEMAND SCALE -> one JSON file, written whole or not at all.
 run_eval() {
   local label=$1 layout=$2 rv=$3 demand=$4 scale=$5 who=()
+  local file="$cells/${label}_${layout}_${rv}_${demand}_${scale}.json"
+  [ -s "$file" ] && return 0
   case "$label" in
     aim | aim_slots | fcfs | human) who=(--controller "$label") ;;
     aim-0.1s) who=(--controller aim --set aim.request_interval_s=0.1) ;;
@@ -29,14 +33,16 @@ run_eval() {
   esac
   "$sacrwb" eval "${who[@]}" --quiet --set "layout.layout=$layout" --set "world.rv_rate=$rv" \
     --set "demand.scale=$scale" --demand "$demand" --seeds 3 --first-seed 1001 \
-    --min-crossed 30000 --format json >"$cells/${label}_${layout}_${rv}_${demand}_${scale}.json"
+    --min-crossed 30000 --format json >"$file.tmp"
+  mv "$file.tmp" "$file"
 }
 export -f run_eval
 export sacrwb cells
 
 if [ "${1:-}" != --tables-only ]; then
+  for label in ${LABELS:-}; do rm -f "$cells/${label}_dedicated_"*.json "$cells/${label}_shared_"*.json; done
   {
-    for label in aim_slots aim aim-0.1s aim-1.5s fcfs human safe-sac blend-0.5 blend-0.25 blend0; do
+    for label in ${LABELS:-aim_slots aim aim-0.1s aim-1.5s fcfs human safe-sac blend-0.5 blend-0.25 blend0}; do
       for layout in dedicated shared; do for rv in 1 0.75 0.5; do for demand in medium high; do
         echo "$label $layout $rv $demand 1"
       done; done; done
@@ -59,7 +65,7 @@ if mode == "--tables-only":
 else:
     rows = []
     for f in glob.glob(os.path.join(cells, "*.json")):
-        label, layout, rv, demand, scale = os.path.basename(f)[:-5].split("_")
+        label, layout, rv, demand, scale = os.path.basename(f)[:-5].rsplit("_", 4)
         d = json.load(open(f))
         rows.append(dict(controller=label, layout=layout, rv_rate=float(rv), demand=demand,
                          scale=float(scale), **{k: d[k] for k in keys}))
