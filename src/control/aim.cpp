@@ -23,7 +23,7 @@ void AimController::command(const sim::TrafficView& view, sim::CommandSink& sink
   // The clock's grid, like the decision steps: at 1 s every decision step, as before the key.
   const bool ask_due = std::fmod(t + 0.5 * dt, cfg_.request_interval_s) < dt;
   // Granted vehicles are driven on their reservation by the guard, which runs after this.
-  rules::for_each_lane(view, sink, [&](int head) {
+  auto decide = [&](int head) {
     const sim::ObservedVehicle& v = view.vehicles()[head];
     if (!v.rl) return false;  // human drivers hold no reservations (the sink drops theirs)
     if (guard_.is_granted(v.id)) {
@@ -33,6 +33,26 @@ void AimController::command(const sim::TrafficView& view, sim::CommandSink& sink
     const bool just_entered = v.zone_entered_s >= 0 && t - v.zone_entered_s < dt;
     if (!ask_due && !just_entered) return false;
     return slots_ ? guard_.request_slot(view, head) : guard_.request(view, head);
+  };
+  // An order of passage (ZoneGuard::Ordering): its heads ask first, in its order; the others
+  // then as they come.
+  std::vector<sim::VehicleId> asked;
+  const double control = view.config().layout.control_distance_m;
+  for (sim::VehicleId id : guard_.ordering().first) {
+    const int i = view.index_of(id);
+    if (i < 0) continue;
+    const sim::ObservedVehicle& v = view.vehicles()[i];
+    if (!v.in_control_zone(control) || v.movement >= sim::kNumControlledMovements ||
+        view.lane_head(view.layout().route(v.movement).approach_link) != i ||
+        !(v.command.reserved || rules::exit_room(view, i)))
+      continue;
+    decide(i);
+    asked.push_back(id);
+  }
+  rules::for_each_lane(view, sink, [&](int head) {
+    const sim::VehicleId id = view.vehicles()[head].id;
+    if (std::find(asked.begin(), asked.end(), id) != asked.end()) return guard_.is_granted(id);
+    return decide(head);
   });
 }
 

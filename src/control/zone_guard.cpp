@@ -414,6 +414,7 @@ bool ZoneGuard::request(const sim::TrafficView& view, int index) {
   // A plan cannot foresee a merge on the next road's weaving section: wait until the vehicle
   // bound for the same lane from another lane has merged.
   if (view.merge_pending(index)) return false;
+  if (!s_.ordering.deferred.empty() && is_deferred(view.vehicles()[index].id)) return false;
   ++s_.counts.requests;
   const sim::ObservedVehicle& v = view.vehicles()[index];
   Plan p = plan(view, index);
@@ -445,7 +446,7 @@ void ZoneGuard::grant(const sim::TrafficView& view, int index, Plan p, double cr
 
 bool ZoneGuard::request_slot(const sim::TrafficView& view, int index) {
   if (request(view, index)) return true;
-  if (view.merge_pending(index)) return false;
+  if (view.merge_pending(index) || is_deferred(view.vehicles()[index].id)) return false;
   const sim::ObservedVehicle& v = view.vehicles()[index];
   // Only a vehicle that can still slow to its slot: one past its last point of stopping is
   // the layer's to handle, as today.
@@ -491,8 +492,16 @@ bool ZoneGuard::improve_slot(const sim::TrafficView& view, int index) {
 }
 
 int ZoneGuard::ask_ahead(const sim::TrafficView& view) {
-  const double control = view.config().layout.control_distance_m;
   int granted = 0;
+  for (int h : heads_in_order(view)) granted += request(view, h) ? 1 : 0;
+  return granted;
+}
+
+bool ZoneGuard::is_deferred(sim::VehicleId id) const { return contains(s_.ordering.deferred, id); }
+
+std::vector<int> ZoneGuard::heads_in_order(const sim::TrafficView& view) const {
+  const double control = view.config().layout.control_distance_m;
+  std::vector<int> heads;
   for (int link : view.layout().controlled_approach_links()) {
     const int h = view.lane_head(link);
     if (h < 0) continue;
@@ -500,9 +509,17 @@ int ZoneGuard::ask_ahead(const sim::TrafficView& view) {
     if (!v.rl || v.movement >= sim::kNumControlledMovements || !v.in_control_zone(control) ||
         is_granted(v.id))
       continue;
-    granted += request(view, h) ? 1 : 0;
+    heads.push_back(h);
   }
-  return granted;
+  if (s_.ordering.first.empty()) return heads;
+  // Stable: the listed heads in the list's order, then the rest as they were.
+  auto rank = [&](int h) {
+    const auto& first = s_.ordering.first;
+    const auto it = std::find(first.begin(), first.end(), view.vehicles()[h].id);
+    return static_cast<std::size_t>(it - first.begin());
+  };
+  std::stable_sort(heads.begin(), heads.end(), [&](int a, int b) { return rank(a) < rank(b); });
+  return heads;
 }
 
 void ZoneGuard::forget_finished(const sim::TrafficView& view) {
@@ -670,6 +687,11 @@ void ZoneGuard::apply(const sim::TrafficView& view, sim::CommandSink& sink) {
       continue;
     }
     if (!commits_next_step(v, upper_accel(v))) continue;
+    if (!s_.ordering.deferred.empty() && is_deferred(v.id) && can_stop(v.speed_mps, v.d_m, b)) {
+      brake(i);
+      ++s_.counts.holds;
+      continue;
+    }
     const bool head = view.lane_head(view.layout().route(v.movement).approach_link) == i;
     if (head && request(view, i)) {
       mine.set(i, sim::Command::reserved_pass());

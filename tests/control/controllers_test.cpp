@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <set>
 #include <sstream>
@@ -615,6 +617,113 @@ TEST(AimSlots, VehiclesOnLaterSlotsCrossWithinTheirWindows) {
       EXPECT_EQ(r.outside, 0) << cell << ": " << r.first_outside;
       EXPECT_EQ(r.collisions, 0) << cell;
     }
+}
+
+// 'aim' (or 'aim_slots') behind an order of passage set every sub-step.
+class Ordered final : public Controller {
+ public:
+  using Order = std::function<ZoneGuard::Ordering(const sim::TrafficView&)>;
+  Ordered(bool slots, Order order)
+      : aim_(AimConfig{}, GuardConfig{}, HumanConfig{}, slots), order_(std::move(order)) {}
+  std::string name() const override { return aim_.name(); }
+  ZoneGuard* guard() override { return aim_.guard(); }
+  void command(const sim::TrafficView& view, sim::CommandSink& sink) override {
+    aim_.guard()->set_ordering(order_(view));
+    aim_.command(view, sink);
+  }
+
+ private:
+  AimController aim_;
+  Order order_;
+};
+
+// The controlled lane heads in the order the vehicles are stored (today's order of asking).
+std::vector<sim::VehicleId> heads_as_stored(const sim::TrafficView& view) {
+  std::vector<sim::VehicleId> out;
+  for (int i = 0; i < static_cast<int>(view.vehicles().size()); ++i) {
+    const sim::ObservedVehicle& v = view.vehicles()[i];
+    if (v.rl && v.movement < sim::kNumControlledMovements &&
+        view.lane_head(view.layout().route(v.movement).approach_link) == i)
+      out.push_back(v.id);
+  }
+  return out;
+}
+
+// With today's order the layer and 'aim' do exactly what they do without one; another order
+// changes the run.
+TEST(Ordering, TodaysOrderChangesNothingBitForBit) {
+  for (const char* layout : {"dedicated", "shared"})
+    for (const bool slots : {false, true}) {
+      auto run = [&](const Ordered::Order& order, std::vector<std::uint64_t>& hashes) {
+        sim::World w(scenario("high", layout), 5);
+        std::unique_ptr<Controller> c;
+        if (order)
+          c = std::make_unique<Ordered>(slots, order);
+        else
+          c = std::make_unique<AimController>(AimConfig{}, GuardConfig{}, HumanConfig{}, slots);
+        MixedTraffic src(*c, HumanConfig{});
+        for (int k = 0; k < 3000; ++k) {
+          w.substep(src);
+          hashes.push_back(w.state_hash());
+          w.clear_events();
+        }
+      };
+      std::vector<std::uint64_t> plain, today, reversed;
+      run({}, plain);
+      run(
+          [](const sim::TrafficView& v) {
+            return ZoneGuard::Ordering{heads_as_stored(v), {}};
+          },
+          today);
+      run(
+          [](const sim::TrafficView& v) {
+            auto heads = heads_as_stored(v);
+            std::reverse(heads.begin(), heads.end());
+            return ZoneGuard::Ordering{heads, {}};
+          },
+          reversed);
+      EXPECT_EQ(plain, today) << layout << (slots ? " aim_slots" : " aim");
+      EXPECT_NE(plain, reversed) << layout << (slots ? " aim_slots" : " aim");
+    }
+}
+
+// A deferred head gets no grant and stops before its line; once no longer deferred it goes.
+TEST(Ordering, ADeferredHeadStopsBeforeItsLine) {
+  for (const bool slots : {false, true}) {
+    sim::World w(scenario("medium"), 3);
+    const sim::MovementId ns = sim::movement_id(Approach::kNorth, Turn::kStraight);
+    const sim::MovementId nl = sim::movement_id(Approach::kNorth, Turn::kLeft);
+    constexpr double kDeferUntil_s = 200.0;
+    Ordered c(slots, [&](const sim::TrafficView& v) {
+      ZoneGuard::Ordering o;
+      if (v.time_s() < kDeferUntil_s)
+        for (sim::VehicleId id : heads_as_stored(v)) {
+          const sim::MovementId m = v.vehicles()[v.index_of(id)].movement;
+          if (m == ns || m == nl) o.deferred.push_back(id);
+        }
+      return o;
+    });
+    MixedTraffic src(c, HumanConfig{});
+    int north_crossed_deferred = 0, north_crossed_after = 0, others = 0;
+    for (int k = 0; k < 6000; ++k) {
+      w.substep(src);
+      for (const auto& ev : w.events().crossed) {
+        const bool north = ev.movement == ns || ev.movement == nl;
+        if (north && w.time_s() < kDeferUntil_s) ++north_crossed_deferred;
+        if (north && w.time_s() >= kDeferUntil_s + 5.0) ++north_crossed_after;
+        if (!north) ++others;
+      }
+      if (w.time_s() < kDeferUntil_s) {
+        for (const auto& [id, r] : c.guard()->granted())
+          ASSERT_TRUE(r.movement != ns && r.movement != nl) << id << " granted while deferred";
+      }
+      w.clear_events();
+    }
+    EXPECT_EQ(north_crossed_deferred, 0);
+    EXPECT_GT(north_crossed_after, 10);
+    EXPECT_GT(others, 100);
+    EXPECT_EQ(w.metrics().collisions, 0);
+  }
 }
 
 }  // namespace

@@ -72,8 +72,17 @@ class ZoneGuard final : public sim::CommandSource {
     double granted_speed_mps = 0.0;  // summed over request() grants: speed when granted
     double granted_span_s = 0.0;     // summed over them: first zone entry to last zone exit
   };
+  // An order of passage (an ordering rule or manager sets it, typically every decision step):
+  // the ungranted lane heads in `first` ask before the others, in that order; a head in
+  // `deferred` gets no grant and is braked to a stop before its line while it can still stop
+  // (one that can no longer stop is handled as without an order). Empty: as without one.
+  struct Ordering {
+    std::vector<sim::VehicleId> first;
+    std::vector<sim::VehicleId> deferred;
+  };
   struct State {
     std::map<sim::VehicleId, Reservation> granted;  // ordered: deterministic iteration
+    Ordering ordering;
     // Controlled vehicle -> the human drivers found waiting for it (ignored by its requests).
     std::map<sim::VehicleId, std::vector<sim::VehicleId>> waited_for;
     // Controlled vehicle -> human drivers that blocked its last request.
@@ -101,8 +110,17 @@ class ZoneGuard final : public sim::CommandSource {
   // cruise); keeps its slot when none fits.
   bool improve_slot(const sim::TrafficView& view, int index);
   // An intersection manager asking ahead: requests a reservation for every controlled lane
-  // head in the control zone that holds none. Returns how many were granted.
+  // head in the control zone that holds none, those of the order's `first` list first.
+  // Returns how many were granted.
   int ask_ahead(const sim::TrafficView& view);
+
+  // The order of passage until the next call (see Ordering).
+  void set_ordering(Ordering ordering) { s_.ordering = std::move(ordering); }
+  const Ordering& ordering() const { return s_.ordering; }
+  bool is_deferred(sim::VehicleId id) const;
+  // The controlled lane heads in the control zone that hold no reservation, those of the
+  // order's `first` list first (in its order), then the others in approach-link order.
+  std::vector<int> heads_in_order(const sim::TrafficView& view) const;
 
   // The planned trajectory of vehicle `index` and its windows (empty when longer than
   // max_plan_s); cruise_mps >= 0: on a timed slot at that speed.
