@@ -29,6 +29,7 @@ void BM_Episode(benchmark::State& state, const char* controller, const char* dem
   std::uint64_t seed = 1;
   for (auto _ : state) {
     sim::World world(cfg, layout, profile, seed++);
+    c->begin_episode();  // vehicle ids start again: a reservation table starts empty
     const auto r = control::run_episode(world, *c, control::HumanConfig{}, opt);
     vehicle_seconds += r.metrics.vehicle_seconds;
     substeps += static_cast<double>(world.steps());
@@ -47,6 +48,12 @@ BENCHMARK_CAPTURE(BM_Episode, fcfs_medium, "fcfs", "medium")->Unit(benchmark::kM
 BENCHMARK_CAPTURE(BM_Episode, fcfs_high, "fcfs", "high")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Episode, aim_medium, "aim", "medium")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Episode, aim_medium_rv05, "aim", "medium", 0.5)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Episode, aim_high, "aim", "high")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Episode, aim_slots_medium, "aim_slots", "medium")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Episode, aim_slots_high, "aim_slots", "high")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Episode, aim_slots_medium_rv05, "aim_slots", "medium", 0.5)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Episode, human_medium, "human", "medium")->Unit(benchmark::kMillisecond);
 
 }  // namespace
