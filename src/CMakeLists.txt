@@ -6,7 +6,8 @@ find_package(Threads REQUIRED)
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/core/version.h.in
                ${CMAKE_CURRENT_BINARY_DIR}/generated/sacrwb/core/version.h @ONLY)
 
-# Each layer is a library that depends only on the layers above it (docs/architecture.md).
+# Each layer is a library that links only the layers its row of the table in
+# docs/architecture.md names (scripts/layering_check.py checks it).
 add_library(sacrwb_core
   core/checkpoint_file.cpp
   core/config.cpp

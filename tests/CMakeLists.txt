@@ -90,3 +90,10 @@ add_test(NAME ReadmeCheck.EveryDocumentedCommandParses
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/readme_check.py
                  --binary $<TARGET_FILE:sacrwb>)
 set_tests_properties(ReadmeCheck.EveryDocumentedCommandParses PROPERTIES LABELS unit)
+
+# The layering: src/CMakeLists.txt, every #include in src/ and include/, and the README's diagram
+# follow the dependency table in docs/architecture.md (scripts/layering_check.py).
+add_test(NAME Layering.FollowsTheTableInArchitectureMd
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/layering_check.py
+                 --root ${PROJECT_SOURCE_DIR})
+set_tests_properties(Layering.FollowsTheTableInArchitectureMd PROPERTIES LABELS unit)
