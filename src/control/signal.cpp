@@ -8,9 +8,10 @@ namespace sacrwb::control {
 namespace {
 
 // On yellow, a vehicle nearer than this to its line is taken to be this far when asking whether
-// it can still stop (sim/stopping.h): the deceleration stays finite. 'human' floors foes at
-// 0.1 m. The two floors were written separately, with no stated reason to differ; each is kept
-// so that results stay as they were.
+// it can still stop (sim/stopping.h), so the deceleration it would need stays finite. Small, so
+// that only a vehicle that has all but stopped counts as able to stop at its line: with the
+// default comfortable deceleration (5 m/s^2) one at its line goes on yellow from about
+// 0.3 m/s. 'human' floors foes at 0.1 m for a reason of its own (control/human.h).
 constexpr double kMinToLine_m = 0.01;
 
 }  // namespace

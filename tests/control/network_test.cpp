@@ -247,6 +247,9 @@ TEST_P(GridHighDemand, AimsLayerKeepsHumanDriversApart) {
 INSTANTIATE_TEST_SUITE_P(Seeds, GridHighDemand, ::testing::Values(29u, 37u, 189u));
 
 TEST(Network, EveryRuleControllerRunsAtEveryIntersection) {
+  // Every controller moves traffic through every node, in mixed traffic; each that controls the
+  // intersection does so without a collision at any node, while 'idm' (no intersection
+  // control) collides here, so the count is one that can tell.
   for (const std::string& name : control::rule_controller_names()) {
     sim::ScenarioConfig cfg = grid(2, 2);
     cfg.world.rv_rate = 0.5;
@@ -256,7 +259,19 @@ TEST(Network, EveryRuleControllerRunsAtEveryIntersection) {
     const control::ControlConfig ccfg;
     const auto r = control::run_network_episode(
         net, [&] { return control::make_rule_controller(name, ccfg); }, ccfg.human, opt);
-    for (const sim::Metrics& m : r.metrics.intersections) EXPECT_GT(m.crossed, 10) << name;
+    std::int64_t collisions = 0;
+    for (std::size_t k = 0; k < r.metrics.intersections.size(); ++k) {
+      const sim::Metrics& m = r.metrics.intersections[k];
+      EXPECT_GT(m.crossed, 10) << name << ", node " << k;
+      if (name != "idm") {
+        EXPECT_EQ(m.collisions, 0) << name << ", node " << k;
+      }
+      collisions += m.collisions;
+    }
+    EXPECT_EQ(r.metrics.totals.collisions, collisions) << name;
+    if (name == "idm") {
+      EXPECT_GT(collisions, 0) << name;
+    }
   }
 }
 

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <stdexcept>
@@ -40,17 +41,23 @@ TEST(ThreadTeam, EveryMemberRunsEveryJobOnce) {
 }
 
 TEST(ThreadTeam, MembersRunAtOnce) {
-  // Each member waits until every member has arrived: it returns only if they run together.
-  ThreadTeam team(3);
+  // A barrier with a timeout: each member waits until every member has arrived, and notes
+  // whether they all did before its time ran out. Run one after another, the first member would
+  // wait alone until the timeout and note that they did not.
+  constexpr int kMembers = 3;
+  constexpr auto kTimeout = std::chrono::seconds(10);
+  ThreadTeam team(kMembers);
   std::atomic<int> arrived{0};
-  auto meet = [&](int) {
+  std::array<std::atomic<bool>, kMembers> met{};
+  auto meet = [&](int member) {
     arrived.fetch_add(1);
-    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-    while (arrived.load() < 3 && std::chrono::steady_clock::now() < until)
+    const auto until = std::chrono::steady_clock::now() + kTimeout;
+    while (arrived.load() < kMembers && std::chrono::steady_clock::now() < until)
       std::this_thread::yield();
+    met[member] = arrived.load() == kMembers;
   };
   team.run(meet);
-  EXPECT_EQ(arrived.load(), 3);
+  for (int m = 0; m < kMembers; ++m) EXPECT_TRUE(met[m].load()) << "member " << m;
 }
 
 TEST(ThreadTeam, TheLowestMembersExceptionReachesTheCallerAndTheTeamGoesOn) {

@@ -4,6 +4,7 @@
 // by the agents of every intersection) and resumes bit for bit.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdint>
 #include <fstream>
 #include <memory>
@@ -15,6 +16,7 @@
 #include "sacrwb/core/csv.h"
 #include "sacrwb/core/error.h"
 #include "sacrwb/core/rng.h"
+#include "sacrwb/core/training_log.h"
 #include "sacrwb/experiment/analyze.h"
 #include "sacrwb/experiment/compare.h"
 #include "sacrwb/experiment/evaluate.h"
@@ -218,16 +220,41 @@ TEST(NetworkTraining, SacRwbTrainsOnAGridAndItsPredictorIsJudgedOnOneIntersectio
   TrainOptions o;
   o.out_dir = test_runs::fresh_dir("grid_sac_rwb");
   o.quiet = true;
-  o.overrides = {"network.rows=2",   "network.cols=2",      "train.episodes=2",
-                 "episode.steps=60", "sac.warmup_steps=40", "sac.hidden=32",
-                 "sac.batch=32",     "risk.batch=16",       "risk.train_every=10"};
-  train(o);
+  o.overrides = {"network.rows=2", "network.cols=2", "train.episodes=2", "episode.steps=60",
+                 "sac.warmup_steps=40", "sac.hidden=32", "sac.batch=32", "risk.batch=16",
+                 "risk.train_every=10",
+                 // The predictor trains as soon as each buffer holds a few windows: the second
+                 // episode's collisions give them.
+                 "risk.min_per_buffer=8"};
+  const TrainSummary s = train(o);
+  EXPECT_EQ(s.episodes, 2);
+  EXPECT_GT(s.updates, 0);  // past the warm-up: SAC updated
+  // Both episodes moved traffic through the grid, and the predictor trained on its windows.
+  const TrainingLog log = read_training_log(o.out_dir + "/metrics.csv");
+  ASSERT_EQ(log.episodes.size(), 2u);
+  for (const EpisodeRecord& ep : log.episodes) EXPECT_GT(ep.crossed, 0) << ep.episode;
+  const EpisodeRecord& last = log.episodes.back();
+  ASSERT_TRUE(last.risk_loss.has_value());
+  EXPECT_TRUE(std::isfinite(*last.risk_loss));
+  EXPECT_GT(*last.risk_loss, 0.0);
   RiskEvalOptions e;
   e.episodes = 1;
   e.steps = 60;
   e.progress = false;
   const RiskEvalReport r = analyze_risk_eval(o.out_dir, e);
+  EXPECT_EQ(r.episodes, 1);
   EXPECT_GT(r.situations, 0);
+  // Some branched situation was decisive (one candidate collides, another does not), each is
+  // branched over the run's candidates (at least two), and the predictor scored every
+  // (decisive situation, candidate): the reliability bins hold them all.
+  EXPECT_GT(r.decisive_situations, 0);
+  EXPECT_LE(r.decisive_situations, r.situations);
+  EXPECT_GE(r.candidates, 2);
+  std::int64_t scored = 0;
+  for (const ReliabilityBin& b : r.bins) scored += b.count;
+  EXPECT_EQ(scored, r.decisive_situations * r.candidates);
+  EXPECT_GE(r.auc, 0.0);
+  EXPECT_LE(r.auc, 1.0);
 }
 
 TEST(NetworkTraining, WhatWorksOnOneIntersectionOnlyIsRefusedWithTheKey) {

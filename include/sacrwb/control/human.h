@@ -18,9 +18,10 @@ namespace human_rule {
 inline constexpr double kTie_s = 1e-6;           // stop times closer than this are simultaneous
 inline constexpr double kMovingSpeed_mps = 1.0;  // slower foes are stopping or creeping to the line
 // A foe nearer than this to its line is taken to be this far when asking whether it can still
-// stop (sim/stopping.h): the deceleration stays finite. 'signal' floors its own vehicles at
-// 0.01 m. The two floors were written separately, with no stated reason to differ; each is kept
-// so that results stay as they were.
+// stop (sim/stopping.h), so the deceleration stays finite. With the default comfortable
+// deceleration (5 m/s^2) a foe at its line then counts as unable to stop from 1 m/s up, the
+// speed below which the rule takes a foe to be stopping anyway (kMovingSpeed_mps): at the line
+// the two tests agree. 'signal' floors its own vehicles at 0.01 m (src/control/signal.cpp).
 inline constexpr double kFoeMinToLine_m = 0.1;
 }  // namespace human_rule
 

@@ -1,6 +1,7 @@
 // `sacrwb train`: the training loop of paper Algorithm 1 as corrected by docs/training.md
-// (synchronous learner, bootstrapping at truncation), without the risk predictor for now.
-// Torch-free interface; the loop lives in trainer.cpp.
+// (synchronous learner, bootstrapping at truncation), the risk predictor trained beside the
+// policy; `algorithm = "wang"` trains Wang's DQN instead. Torch-free interface; the loops live
+// in trainer.cpp and wang_trainer.cpp.
 #pragma once
 
 #include <cstdint>
