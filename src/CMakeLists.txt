@@ -30,6 +30,7 @@ add_library(sacrwb_sim
   sim/geometry.cpp
   sim/kinematics.cpp
   sim/layout.cpp
+  sim/metric_table.cpp
   sim/metrics.cpp
   sim/network.cpp
   sim/trace.cpp
@@ -132,6 +133,7 @@ add_library(sacrwb_experiment
   experiment/learned_controller.cpp
   experiment/replay.cpp
   experiment/process_group.cpp
+  experiment/run_files.cpp
   experiment/sac_policy.cpp
   experiment/shielding.cpp
   experiment/tables.cpp
@@ -170,7 +172,7 @@ target_link_libraries(sacrwb PRIVATE sacrwb::cli_lib)
 set_source_files_properties(
   experiment/ablate.cpp experiment/blas_check.cpp experiment/compare.cpp experiment/distributed.cpp
   experiment/evaluate.cpp experiment/learned_controller.cpp
-  experiment/replay.cpp experiment/tables.cpp experiment/train_config.cpp experiment/vector_env.cpp
+  experiment/replay.cpp experiment/run_files.cpp experiment/tables.cpp experiment/train_config.cpp experiment/vector_env.cpp
   PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 # c10d's Gloo process group is declared only with USE_C10D_GLOO (Debian's LibTorch has it).
 set_source_files_properties(experiment/process_group.cpp PROPERTIES

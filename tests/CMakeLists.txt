@@ -52,7 +52,7 @@ target_include_directories(test_experiment PRIVATE ${PROJECT_SOURCE_DIR}/src/exp
 # Manager.ShippedModelUsesTheDefaultScenarioAndDrivesSafely reads models/safe-sac.
 target_compile_definitions(test_experiment PRIVATE SACRWB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 sacrwb_test(test_control SOURCES control/controllers_test.cpp control/zone_guard_test.cpp
-  control/network_test.cpp LIBS sacrwb::control)
+  control/network_test.cpp control/metric_table_test.cpp LIBS sacrwb::control)
 # AllwayStop.IsShownVerbatimInTheHowTo compares the how-to with the compiled example.
 target_compile_definitions(test_control PRIVATE SACRWB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 sacrwb_test(test_cli SOURCES cli/cli_test.cpp cli/fault_test.cpp cli/compare_resume_test.cpp
@@ -97,3 +97,10 @@ add_test(NAME Layering.FollowsTheTableInArchitectureMd
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/layering_check.py
                  --root ${PROJECT_SOURCE_DIR})
 set_tests_properties(Layering.FollowsTheTableInArchitectureMd PROPERTIES LABELS unit)
+
+# No function in src/experiment, src/cli or src/sumo over 80 lines; those not yet split into
+# named steps may not grow (scripts/function_length_check.py).
+add_test(NAME FunctionLength.OrchestratorsAreNamedSteps
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/function_length_check.py
+                 --root ${PROJECT_SOURCE_DIR})
+set_tests_properties(FunctionLength.OrchestratorsAreNamedSteps PROPERTIES LABELS unit)

@@ -75,10 +75,8 @@ int run_simulate(const SimulateArgs& a) {
   if (!a.config_path.empty()) config::load_toml_file(a.config_path, visit);
   for (const auto& o : a.overrides) config::apply_override(o, visit);
   if (!a.demand.empty()) {
-    const bool preset = a.demand == "low" || a.demand == "medium" || a.demand == "high" ||
-                        a.demand == "ramp" || a.demand == "none";
-    if (!preset && a.demand.size() < 4)
-      bad_value("--demand", a.demand, "low, medium, high, ramp, none or FILE.csv");
+    if (!sim::is_demand_preset(a.demand) && a.demand.size() < 4)
+      bad_value("--demand", a.demand, sim::demand_preset_list() + " or FILE.csv");
     cfg.scenario.demand.profile = a.demand;
   }
   if (!a.layout.empty())

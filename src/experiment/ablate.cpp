@@ -20,6 +20,7 @@
 #include "sacrwb/experiment/analyze.h"
 #include "sacrwb/experiment/compare.h"
 #include "sacrwb/experiment/evaluate.h"
+#include "sacrwb/experiment/run_files.h"
 #include "sacrwb/experiment/train_config.h"
 #include "tables.h"
 
@@ -89,9 +90,9 @@ std::vector<VariantSpec> variant_specs(const std::string& variants) {
 
 // Episodes the run's metrics.csv holds (0 when absent).
 std::int64_t episodes_logged(const fs::path& dir) {
-  if (!fs::exists(dir / "metrics.csv")) return 0;
+  if (!fs::exists(dir / kMetricsFile)) return 0;
   return static_cast<std::int64_t>(
-      read_training_log((dir / "metrics.csv").string()).episodes.size());
+      read_training_log((dir / kMetricsFile).string()).episodes.size());
 }
 
 // Starts `exe args...` with stdout and stderr appended to `log`; returns the child's pid.
@@ -148,7 +149,7 @@ std::string curves_csv(const std::vector<Run>& runs) {
   std::vector<TrainingLog> logs;
   std::size_t episodes = SIZE_MAX;
   for (const auto& r : runs) {
-    logs.push_back(read_training_log((r.dir / "metrics.csv").string()));
+    logs.push_back(read_training_log((r.dir / kMetricsFile).string()));
     episodes = std::min(episodes, logs.back().episodes.size());
   }
   CsvText csv;
@@ -285,7 +286,7 @@ AblationSummary run_ablation(const AblateOptions& o) {
   // neither evaluated nor resumed, and retraining it would delete what someone keeps: refuse
   // before anything starts.
   for (const auto& r : runs)
-    if (!o.overwrite && !fs::exists(r.dir / "checkpoint.pt") && episodes_logged(r.dir) >= episodes)
+    if (!o.overwrite && !fs::exists(r.dir / kCheckpointFile) && episodes_logged(r.dir) >= episodes)
       throw InputError(r.dir.string() +
                        ": a finished run without its checkpoint.pt (committed "
                        "runs ship without their weights): ablate can neither evaluate it nor "
@@ -306,7 +307,7 @@ AblationSummary run_ablation(const AblateOptions& o) {
       o.executable.empty() ? fs::read_symlink("/proc/self/exe").string() : o.executable;
   std::vector<std::pair<const Run*, std::vector<std::string>>> pending;
   for (const auto& r : runs) {
-    const bool has_ckpt = fs::exists(r.dir / "checkpoint.pt");
+    const bool has_ckpt = fs::exists(r.dir / kCheckpointFile);
     if (has_ckpt && episodes_logged(r.dir) >= episodes) {
       ++summary.runs_reused;
       continue;
@@ -390,8 +391,8 @@ AblationSummary run_ablation(const AblateOptions& o) {
     std::ostringstream d;
     d << "command ablate\nsacrwb " << kVersion << " " << build_identity() << "\nvariant "
       << t.variant->label << "\nrun_dir " << eo.run_dir << "\nrun_config "
-      << file_identity((runs[t.run].dir / "config.toml").string()) << "\nrun_checkpoint "
-      << file_identity((runs[t.run].dir / "checkpoint.pt").string()) << "\ndemand " << eo.demand
+      << file_identity((runs[t.run].dir / kConfigFile).string()) << "\nrun_checkpoint "
+      << file_identity((runs[t.run].dir / kCheckpointFile).string()) << "\ndemand " << eo.demand
       << "\ndemand_file " << file_identity(eo.demand) << "\nseeds " << eo.seeds << " from "
       << eo.first_seed << "\nepisodes " << eo.episodes << "\nsteps " << eo.steps << "\nmin_crossed "
       << eo.min_crossed << "\n";

@@ -34,9 +34,7 @@ namespace {
 std::unique_ptr<agents::RiskPredictor> load_predictor(const std::string& run_dir,
                                                       TrainConfig* cfg_out) {
   const fs::path dir(run_dir);
-  if (!fs::exists(dir / kConfigFile))
-    throw ConfigError("", "", "--run: " + run_dir + " is not a run directory (no config.toml)");
-  TrainConfig cfg = load_train_config((dir / kConfigFile).string(), {});
+  TrainConfig cfg = load_train_config(run_config_path(run_dir), {});
   if (!cfg.uses_risk())
     throw InputError(run_dir +
                      ": variant no-risk has no risk predictor; analyze a run trained "
@@ -264,8 +262,7 @@ std::string json_number(double v) {
 
 RiskEvalReport analyze_risk_eval(const std::string& run_dir, const RiskEvalOptions& o) {
   const fs::path dir(run_dir);
-  if (!fs::exists(dir / kConfigFile))
-    throw ConfigError("", "", "--run: " + run_dir + " is not a run directory (no config.toml)");
+  run_config_path(run_dir);
   if (o.episodes < 1) throw ConfigError("", "", "--episodes: must be at least 1");
   if (o.steps < 0) throw ConfigError("", "", "--steps: must be at least 0 (0: the run's length)");
   if (o.branch_every < 1.0) throw ConfigError("", "", "--branch-every: must be at least 1");

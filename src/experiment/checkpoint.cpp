@@ -131,9 +131,7 @@ TrainConfig export_source(const fs::path& src, const fs::path& dst,
                           "is part of the exported policy; --set changes only the setting it "
                           "runs in (the scenario, the safety layer)");
   }
-  if (!fs::exists(src / kConfigFile))
-    throw ConfigError("", "",
-                      "--run: " + src.string() + " is not a run directory (no config.toml)");
+  run_config_path(src.string());
   if (fs::weakly_canonical(src) == fs::weakly_canonical(dst))
     throw ConfigError("", "", "--out: must differ from --run");
   refuse_foreign_results_dir(dst.string(), "export", "use another --out");

@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "sacrwb/core/error.h"
+#include "sacrwb/experiment/run_files.h"
 #include "sacrwb/experiment/train_config.h"
 
 namespace sacrwb::agents {
@@ -18,12 +19,6 @@ class Sac;
 }  // namespace sacrwb::agents
 
 namespace sacrwb::experiment {
-
-inline constexpr const char* kCheckpointFile = "checkpoint.pt";
-inline constexpr const char* kConfigFile = "config.toml";
-inline constexpr const char* kMetricsFile = "metrics.csv";
-// The actor that `export --format safetensors` writes.
-inline constexpr const char* kSafetensorsFile = "policy.safetensors";
 
 // Throws Error naming the file when it cannot be written; the previous file is kept.
 void save_archive_atomically(torch::serialize::OutputArchive& archive, const std::string& path);

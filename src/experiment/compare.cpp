@@ -11,7 +11,9 @@
 #include "sacrwb/core/files.h"
 #include "sacrwb/core/progress_meter.h"
 #include "sacrwb/core/version.h"
+#include "sacrwb/experiment/run_files.h"
 #include "sacrwb/experiment/train_config.h"
+#include "sacrwb/sim/metric_table.h"
 #include "tables.h"
 
 namespace sacrwb::experiment {
@@ -120,7 +122,7 @@ std::string compare_config_differences(const std::string& text, const config::Vi
 
 // A trained run is compared only on the layout and IDM preset it was trained on.
 bool run_matches(const std::string& run_dir, const Scenario& sc) {
-  const std::string path = (fs::path(run_dir) / "config.toml").string();
+  const std::string path = (fs::path(run_dir) / kConfigFile).string();
   const TrainConfig own = load_train_config(path, {});
   const TrainConfig moved = load_train_config(path, sc.overrides());
   auto section = [](sim::ScenarioConfig& s) {
@@ -196,9 +198,7 @@ void CompareConfig::validate() const {
                             "' appears twice (in compare.runs or as a controller); its rows "
                             "could not be told apart");
     labels.push_back(e.label);
-    if (!fs::exists(fs::path(e.run_dir) / "config.toml"))
-      throw ConfigError("", "compare.runs", e.run_dir + " is not a run directory (no config.toml)");
-    (void)load_train_config((fs::path(e.run_dir) / "config.toml").string(), e.eval_overrides);
+    (void)load_train_config(run_config_path(e.run_dir, "compare.runs", ""), e.eval_overrides);
   }
   for (const auto& l : split_list(layouts))
     if (l != "dedicated" && l != "shared")
@@ -221,6 +221,12 @@ void CompareConfig::validate() const {
                       "layouts, idm, rv_rates and demands each need at least one item");
 }
 
+namespace {
+
+int digits(const char* key) { return sim::metric_info(key).decimals; }
+
+}  // namespace
+
 std::string markdown_table(const std::vector<const EvalReport*>& rows,
                            const std::vector<std::string>& labels, const std::string& label_column,
                            bool by_driver) {
@@ -239,23 +245,25 @@ std::string markdown_table(const std::vector<const EvalReport*>& rows,
                    (shielded ? "---|" : "") + (network ? "---|" : "") + "\n";
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const EvalReport& r = *rows[i];
-    auto pm = [&](const char* key, int d) {
+    // Each metric with the digits the metric table gives it (sim/metric_table.h).
+    auto shown = [&](const char* key) { return fixed(r.metric(key).mean, digits(key)); };
+    auto pm = [&](const char* key) {
       const MetricSummary& m = r.metric(key);
-      return fixed(m.mean, d) + " ± " + fixed(m.ci95, d);
+      return fixed(m.mean, digits(key)) + " ± " + fixed(m.ci95, digits(key));
     };
     const double cr = r.crossed ? 100.0 * r.collisions / r.crossed : 0.0;
-    md += "| " + labels[i] + " | " + pm("aql_veh", 3) + " | " + pm("awt_s", 2) + " | " +
-          fixed(cr, 3) + " [" + fixed(r.cr_wilson_lo_pct, 3) + ", " + fixed(r.cr_wilson_hi_pct, 3) +
-          "] | " + pm("delay_s", 2) + " | " + pm("throughput_vph", 0) + " | " +
-          std::to_string(r.crossed) + " | " + fixed(r.by_movement.min_movement_service(), 3) +
-          " |" +
-          (by_driver ? " " + fixed(r.metric("delay_human_s").mean, 1) + " / " +
-                           fixed(r.metric("delay_controlled_s").mean, 1) + " |"
+    const int cr_digits = digits("collision_rate_pct");
+    md += "| " + labels[i] + " | " + pm("aql_veh") + " | " + pm("awt_s") + " | " +
+          fixed(cr, cr_digits) + " [" + fixed(r.cr_wilson_lo_pct, cr_digits) + ", " +
+          fixed(r.cr_wilson_hi_pct, cr_digits) + "] | " + pm("delay_s") + " | " +
+          pm("throughput_vph") + " | " + std::to_string(r.crossed) + " | " +
+          fixed(r.by_movement.min_movement_service(), digits("min_movement_service")) + " |" +
+          (by_driver ? " " + shown("delay_human_s") + " / " + shown("delay_controlled_s") + " |"
                      : "") +
           (shielded ? (shield_rate_of(r) < 0 ? std::string(" - |")
                                              : " " + fixed(100.0 * shield_rate_of(r), 1) + " |")
                     : "") +
-          (network ? " " + pm("travel_time_s", 1) + " |" : "") + "\n";
+          (network ? " " + pm("travel_time_s") + " |" : "") + "\n";
   }
   return md;
 }
@@ -343,9 +351,9 @@ std::vector<CompareRow> run_compare(const CompareOptions& o) {
       << t.row.layout << "\nidm " << t.row.idm << "\nrv_rate " << t.row.rv_rate << "\nnetwork "
       << t.row.network << "\ndemand " << t.row.demand << "\nlabel " << t.row.controller
       << "\ncontroller " << e.controller << "\nrun_dir " << e.run_dir << "\nrun_config "
-      << (e.run_dir.empty() ? "" : file_identity((fs::path(e.run_dir) / "config.toml").string()))
+      << (e.run_dir.empty() ? "" : file_identity((fs::path(e.run_dir) / kConfigFile).string()))
       << "\nrun_checkpoint "
-      << (e.run_dir.empty() ? "" : file_identity((fs::path(e.run_dir) / "checkpoint.pt").string()))
+      << (e.run_dir.empty() ? "" : file_identity((fs::path(e.run_dir) / kCheckpointFile).string()))
       << "\nbase_config " << e.config_path << " " << file_identity(e.config_path)
       << "\ndemand_file " << file_identity(e.demand) << "\nseeds " << e.seeds << " from "
       << e.first_seed << "\nepisodes " << e.episodes << " max " << e.max_episodes << "\nsteps "

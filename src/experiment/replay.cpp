@@ -13,7 +13,9 @@
 #include "sacrwb/control/runner.h"
 #include "sacrwb/core/error.h"
 #include "sacrwb/experiment/policy.h"
+#include "sacrwb/experiment/run_files.h"
 #include "sacrwb/experiment/train_config.h"
+#include "sacrwb/sim/config.h"
 #include "sacrwb/sim/kinematics.h"
 #include "sacrwb/sim/network.h"
 #include "sacrwb/sim/world.h"
@@ -47,10 +49,8 @@ void validate(const ReplayOptions& o) {
     bad_value("--max-mb", std::to_string(o.max_page_mb), "a number of MB > 0");
   if (!o.layout.empty() && o.layout != "dedicated" && o.layout != "shared")
     bad_value("--layout", o.layout, "dedicated, shared");
-  const bool preset = o.demand == "low" || o.demand == "medium" || o.demand == "high" ||
-                      o.demand == "ramp" || o.demand == "none";
-  if (!o.demand.empty() && !preset && o.demand.size() < 4)
-    bad_value("--demand", o.demand, "low, medium, high, ramp, none or FILE.csv");
+  if (!o.demand.empty() && !sim::is_demand_preset(o.demand) && o.demand.size() < 4)
+    bad_value("--demand", o.demand, sim::demand_preset_list() + " or FILE.csv");
 }
 
 // The vehicles of intersection `node` of `nodes` (one: the single intersection, ids as they
@@ -159,10 +159,7 @@ Replay record(const ReplayOptions& o, bool* warned) {
   std::unique_ptr<control::Controller> controller;
   Replay rep;
   if (!o.run_dir.empty()) {
-    const auto path = std::filesystem::path(o.run_dir) / "config.toml";
-    if (!std::filesystem::exists(path))
-      throw ConfigError("", "", "--run: " + o.run_dir + " is not a run directory (no config.toml)");
-    cfg = load_train_config(path.string(), o.overrides);
+    cfg = load_train_config(run_config_path(o.run_dir), o.overrides);
     set_torch_threads(static_cast<int>(cfg.train.threads));
     controller = load_policy_controller(o.run_dir, cfg);
     // The evaluation protocol's mode: a stop in the box is not removed as in training.

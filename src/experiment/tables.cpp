@@ -129,33 +129,33 @@ void CsvText::end_row() {
   row_started_ = false;
 }
 
+namespace {
+
+// The metrics the tables give with their 95 % interval: (metric key, interval column).
+const std::vector<std::pair<const char*, const char*>>& metrics_with_interval() {
+  static const std::vector<std::pair<const char*, const char*>> columns = {
+      {"awt_s", "awt_ci95"},
+      {"delay_s", "delay_ci95"},
+      {"delay_crossed_s", "delay_crossed_ci95"},
+      {"delay_human_s", "delay_human_ci95"},
+      {"delay_controlled_s", "delay_controlled_ci95"},
+      {"aql_veh", "aql_ci95"},
+      {"throughput_vph", "throughput_ci95"}};
+  return columns;
+}
+
+}  // namespace
+
 std::vector<std::string> eval_columns() {
-  return {"seeds",
-          "episodes",
-          "crossed",
-          "collisions",
-          "collisions_controlled",
-          "collisions_human",
-          "cr_pct",
-          "cr_lo_pct",
-          "cr_hi_pct",
-          "awt_s",
-          "awt_ci95",
-          "delay_s",
-          "delay_ci95",
-          "delay_crossed_s",
-          "delay_crossed_ci95",
-          "delay_human_s",
-          "delay_human_ci95",
-          "delay_controlled_s",
-          "delay_controlled_ci95",
-          "aql_veh",
-          "aql_ci95",
-          "throughput_vph",
-          "throughput_ci95",
-          "service",
-          "min_movement_service",
-          "shield_rate"};
+  std::vector<std::string> out = {
+      "seeds",  "episodes",  "crossed",  "collisions", "collisions_controlled", "collisions_human",
+      "cr_pct", "cr_lo_pct", "cr_hi_pct"};
+  for (const auto& [key, ci] : metrics_with_interval()) {
+    out.push_back(key);
+    out.push_back(ci);
+  }
+  for (const char* key : {"service", "min_movement_service", "shield_rate"}) out.push_back(key);
+  return out;
 }
 
 double shield_rate_of(const EvalReport& r) {
@@ -171,8 +171,7 @@ void write_eval_columns(CsvText& out, const EvalReport& r) {
       << static_cast<long long>(r.collisions_controlled)
       << static_cast<long long>(r.collisions_human) << cr << r.cr_wilson_lo_pct
       << r.cr_wilson_hi_pct;
-  for (const char* key : {"awt_s", "delay_s", "delay_crossed_s", "delay_human_s",
-                          "delay_controlled_s", "aql_veh", "throughput_vph"}) {
+  for (const auto& [key, ci] : metrics_with_interval()) {
     const MetricSummary& m = r.metric(key);
     out << m.mean << m.ci95;
   }

@@ -1,5 +1,6 @@
 #include "sacrwb/sim/config.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <sstream>
@@ -161,6 +162,16 @@ void ScenarioConfig::validate() const {
   idm.validate();
   world.validate();
   network.validate(layout);
+}
+
+bool is_demand_preset(const std::string& name) {
+  return std::find(kDemandPresets.begin(), kDemandPresets.end(), name) != kDemandPresets.end();
+}
+
+std::string demand_preset_list() {
+  std::string out;
+  for (const std::string& p : kDemandPresets) out += (out.empty() ? "" : ", ") + p;
+  return out;
 }
 
 }  // namespace sacrwb::sim

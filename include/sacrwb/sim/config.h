@@ -63,8 +63,12 @@ struct IdmConfig {
   void validate() const;
 };
 
-// The profile names of DemandConfig::profile; anything else is the path of a flow CSV.
+// The profile names of DemandConfig::profile; anything else is the path of a flow CSV. The one
+// list: the config key, --demand and help texts read it.
 inline const std::vector<std::string> kDemandPresets = {"low", "medium", "high", "ramp", "none"};
+bool is_demand_preset(const std::string& name);
+// "low, medium, high, ramp, none": the presets as a help text or an error message lists them.
+std::string demand_preset_list();
 
 struct DemandConfig {
   // "low" (75), "medium" (150), "high" (300 veh/h per controlled movement), "ramp" (low to
