@@ -20,10 +20,6 @@ MAX_LINES = 80
 # grow, and leaves this list once it is within the limit (the check says so). A function not
 # listed here is held to MAX_LINES.
 NOT_YET_SPLIT = {
-    ("src/cli/simulate.cpp", "run_simulate"): 131,
-    ("src/experiment/wang_trainer.cpp", "train_wang"): 125,
-    ("src/sumo/network.cpp", "lane_table"): 117,
-    ("src/cli/analyze.cpp", "add_analyze"): 115,
     ("src/experiment/ablate.cpp", "run_ablation"): 266,
     ("src/experiment/analyze.cpp", "analyze_risk_eval"): 217,
     ("src/experiment/compare.cpp", "run_compare"): 202,

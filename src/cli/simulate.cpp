@@ -44,14 +44,19 @@ struct SimulateArgs {
   throw ConfigError("", "", flag + ": '" + value + "' is not allowed; allowed: " + allowed);
 }
 
-int run_simulate(const SimulateArgs& a) {
-  // A comma-separated list runs each controller on the same seed and demand.
+// A comma-separated --controller runs each controller on the same seed and demand.
+std::vector<std::string> split_controllers(const std::string& list) {
   std::vector<std::string> controllers;
-  for (std::size_t b = 0; b <= a.controller.size();) {
-    const std::size_t e = std::min(a.controller.find(',', b), a.controller.size());
-    controllers.push_back(a.controller.substr(b, e - b));
+  for (std::size_t b = 0; b <= list.size();) {
+    const std::size_t e = std::min(list.find(',', b), list.size());
+    controllers.push_back(list.substr(b, e - b));
     b = e + 1;
   }
+  return controllers;
+}
+
+// The flags that need no config (--demand is checked with the config, after it loads).
+void validate(const SimulateArgs& a, const std::vector<std::string>& controllers) {
   const auto names = control::rule_controller_names();
   for (const auto& c : controllers)
     if (std::find(names.begin(), names.end(), c) == names.end() &&
@@ -69,7 +74,10 @@ int run_simulate(const SimulateArgs& a) {
                                         [&](const auto& l) { return a.layout == l.name; });
   if (!a.layout.empty() && !known_layout) bad_value("--layout", a.layout, "dedicated, shared");
   if (a.steps <= 0) bad_value("--steps", std::to_string(a.steps), "a positive integer");
+}
 
+// The config file, the overrides, then --demand and --layout over them.
+SimulateConfig load_config(const SimulateArgs& a) {
   SimulateConfig cfg;
   const auto visit = config::visitor_of(cfg);
   if (!a.config_path.empty()) config::load_toml_file(a.config_path, visit);
@@ -81,91 +89,115 @@ int run_simulate(const SimulateArgs& a) {
   }
   if (!a.layout.empty())
     cfg.scenario.layout.layout = config::parse_enum("--layout", a.layout, sim::kLaneLayouts);
+  return cfg;
+}
+
+// What every run of one simulate shares.
+struct Simulation {
+  const SimulateArgs& a;
+  const SimulateConfig& cfg;
+  sim::BackendKind backend;
+  std::string layout, grid;
+
+  control::EpisodeOptions episode_options() const {
+    control::EpisodeOptions opt;
+    opt.decision_steps = a.steps;
+    opt.trace_path = a.trace_path;
+    return opt;
+  }
+  Row row(Row metrics, double wall_s) const {
+    metrics.push_back({"steps", static_cast<double>(a.steps)});
+    metrics.push_back({"seed", static_cast<double>(a.seed)});
+    metrics.push_back({"wall_s", wall_s});
+    return metrics;
+  }
+};
+
+// One controller at every intersection of a grid; with --format json, its line of JSON.
+Row simulate_network(const Simulation& s, const std::string& name) {
+  const SimulateArgs& a = s.a;
+  const SimulateConfig& cfg = s.cfg;
+  const sim::NetworkConfig& net = cfg.scenario.network;
+  // SUMO's junction baselines: SUMO drives at every intersection.
+  const std::string junction = sumo::sumo_junction_of(name);
+  const bool on_sumo = s.backend == sim::BackendKind::kSumo || !junction.empty();
+  std::unique_ptr<sim::Grid> world;
+  if (on_sumo)
+    world = std::make_unique<sumo::SumoGrid>(cfg.scenario, a.seed, junction);
+  else
+    world = std::make_unique<sim::Network>(cfg.scenario, a.seed);
+  const control::NetworkEpisodeResult r = control::run_network_episode(
+      *world,
+      [&] { return control::make_rule_controller(junction.empty() ? name : "idm", cfg.control); },
+      cfg.control.human, s.episode_options());
+  Row row = s.row(r.metrics.items(), r.wall_s);
+  if (a.format == "json") {
+    Row json = row;
+    const auto per_movement = r.metrics.totals.movement_items();
+    json.insert(json.end(), per_movement.begin(), per_movement.end());
+    std::vector<Row> nodes;
+    for (int k = 0; k < world->size(); ++k) {
+      Row node = {{"row", static_cast<double>(k / net.cols)},
+                  {"col", static_cast<double>(k % net.cols)}};
+      const auto items = r.metrics.intersections[k].items();
+      node.insert(node.end(), items.begin(), items.end());
+      nodes.push_back(std::move(node));
+    }
+    std::cout << to_json(json,
+                         {{"controller", name},
+                          {"demand", cfg.scenario.demand.profile},
+                          {"backend", on_sumo ? "sumo" : "builtin"},
+                          {"layout", s.layout},
+                          {"network", s.grid}},
+                         "intersections", nodes)
+              << "\n";
+  }
+  return row;
+}
+
+// One controller at the single intersection; with --format json, its line of JSON.
+Row simulate_one(const Simulation& s, const std::string& name) {
+  const SimulateArgs& a = s.a;
+  const SimulateConfig& cfg = s.cfg;
+  // SUMO's junction baselines: SUMO drives, the controller's commands are not applied.
+  const std::string junction = sumo::sumo_junction_of(name);
+  const auto world = sumo::make_backend(junction.empty() ? s.backend : sim::BackendKind::kSumo,
+                                        cfg.scenario, a.seed, junction);
+  auto controller = control::make_rule_controller(junction.empty() ? name : "idm", cfg.control);
+  const control::EpisodeResult r =
+      run_episode(*world, *controller, cfg.control.human, s.episode_options());
+  Row row = s.row(r.metrics.items(), r.wall_s);
+  if (a.format == "json") {  // one object per line, one line per controller
+    Row json = row;
+    const auto per_movement = r.metrics.movement_items();
+    json.insert(json.end(), per_movement.begin(), per_movement.end());
+    std::cout << to_json(json, {{"controller", name},
+                                {"demand", cfg.scenario.demand.profile},
+                                {"backend", junction.empty() ? a.backend : "sumo"},
+                                {"layout", s.layout}})
+              << "\n";
+  }
+  return row;
+}
+
+int run_simulate(const SimulateArgs& a) {
+  const std::vector<std::string> controllers = split_controllers(a.controller);
+  validate(a, controllers);
+  const SimulateConfig cfg = load_config(a);
   const sim::BackendKind backend = sim::parse_backend(a.backend);
   const std::string layout = sim::to_string(cfg.scenario.layout.layout);
   cfg.scenario.validate();
   sim::check_warmup(cfg.scenario.world, a.steps, "world.warmup_s", "--steps");
-
   const sim::NetworkConfig& net = cfg.scenario.network;
   const bool network = net.nodes() > 1;
-  const std::string grid = std::to_string(net.rows) + "x" + std::to_string(net.cols);
-
+  const Simulation s{a, cfg, backend, layout,
+                     std::to_string(net.rows) + "x" + std::to_string(net.cols)};
   std::vector<Row> rows;
-  for (const auto& name : controllers) {
-    if (network) {
-      // SUMO's junction baselines: SUMO drives at every intersection.
-      const std::string junction = sumo::sumo_junction_of(name);
-      const bool on_sumo = backend == sim::BackendKind::kSumo || !junction.empty();
-      std::unique_ptr<sim::Grid> world;
-      if (on_sumo)
-        world = std::make_unique<sumo::SumoGrid>(cfg.scenario, a.seed, junction);
-      else
-        world = std::make_unique<sim::Network>(cfg.scenario, a.seed);
-      control::EpisodeOptions opt;
-      opt.decision_steps = a.steps;
-      opt.trace_path = a.trace_path;
-      const control::NetworkEpisodeResult r = control::run_network_episode(
-          *world,
-          [&] {
-            return control::make_rule_controller(junction.empty() ? name : "idm", cfg.control);
-          },
-          cfg.control.human, opt);
-      Row row = r.metrics.items();
-      row.push_back({"steps", static_cast<double>(a.steps)});
-      row.push_back({"seed", static_cast<double>(a.seed)});
-      row.push_back({"wall_s", r.wall_s});
-      if (a.format == "json") {
-        Row json = row;
-        const auto per_movement = r.metrics.totals.movement_items();
-        json.insert(json.end(), per_movement.begin(), per_movement.end());
-        std::vector<Row> nodes;
-        for (int k = 0; k < world->size(); ++k) {
-          Row node = {{"row", static_cast<double>(k / net.cols)},
-                      {"col", static_cast<double>(k % net.cols)}};
-          const auto items = r.metrics.intersections[k].items();
-          node.insert(node.end(), items.begin(), items.end());
-          nodes.push_back(std::move(node));
-        }
-        std::cout << to_json(json,
-                             {{"controller", name},
-                              {"demand", cfg.scenario.demand.profile},
-                              {"backend", on_sumo ? "sumo" : "builtin"},
-                              {"layout", layout},
-                              {"network", grid}},
-                             "intersections", nodes)
-                  << "\n";
-      }
-      rows.push_back(std::move(row));
-      continue;
-    }
-    // SUMO's junction baselines: SUMO drives, the controller's commands are not applied.
-    const std::string junction = sumo::sumo_junction_of(name);
-    const auto world = sumo::make_backend(junction.empty() ? backend : sim::BackendKind::kSumo,
-                                          cfg.scenario, a.seed, junction);
-    auto controller = control::make_rule_controller(junction.empty() ? name : "idm", cfg.control);
-    control::EpisodeOptions opt;
-    opt.decision_steps = a.steps;
-    opt.trace_path = a.trace_path;
-    const control::EpisodeResult r = run_episode(*world, *controller, cfg.control.human, opt);
-    Row row = r.metrics.items();
-    row.push_back({"steps", static_cast<double>(a.steps)});
-    row.push_back({"seed", static_cast<double>(a.seed)});
-    row.push_back({"wall_s", r.wall_s});
-    if (a.format == "json") {  // one object per line, one line per controller
-      Row json = row;
-      const auto per_movement = r.metrics.movement_items();
-      json.insert(json.end(), per_movement.begin(), per_movement.end());
-      std::cout << to_json(json, {{"controller", name},
-                                  {"demand", cfg.scenario.demand.profile},
-                                  {"backend", junction.empty() ? a.backend : "sumo"},
-                                  {"layout", layout}})
-                << "\n";
-    }
-    rows.push_back(std::move(row));
-  }
+  for (const auto& name : controllers)
+    rows.push_back(network ? simulate_network(s, name) : simulate_one(s, name));
   if (a.format == "table") {
     std::cout << "demand " << cfg.scenario.demand.profile << ", layout " << layout << ", backend "
-              << a.backend << (network ? ", network " + grid : "") << ", seed " << a.seed << ", "
+              << a.backend << (network ? ", network " + s.grid : "") << ", seed " << a.seed << ", "
               << a.steps << " steps"
               << (a.controller.find("sumo:") != std::string::npos ? " (sumo:* always on SUMO)" : "")
               << "\n";

@@ -263,40 +263,52 @@ const LanePlace* LaneTable::find(const std::string& lane_id) const {
   return it == lanes.end() ? nullptr : &it->second;
 }
 
-LaneTable lane_table(const std::string& net_file, const sim::Layout& layout,
-                     const std::vector<NodeEdges>& nodes,
-                     const std::vector<std::string>& junctions) {
+namespace {
+
+std::string read_text(const std::string& net_file) {
   std::ifstream in(net_file);
   if (!in) throw Error(net_file + ": cannot read the SUMO network");
   std::stringstream text;
   text << in.rdbuf();
-  const std::string xml = text.str();
-  std::map<std::string, int> node_of;  // junction id -> intersection
-  for (std::size_t k = 0; k < junctions.size(); ++k) node_of[junctions[k]] = static_cast<int>(k);
-  auto node = [&](const std::string& junction) {
-    const auto it = node_of.find(junction);
-    return it == node_of.end() ? -1 : it->second;
-  };
+  return text.str();
+}
+
+// What a network file says of its edges, lanes and connections, read in one pass.
+struct NetFile {
   struct Edge {
     bool internal = false;
     int from_node = -1, to_node = -1;
   };
-  std::map<std::string, Edge> edges;
-  std::map<std::string, double> length;                        // lane id -> length
-  std::map<std::pair<std::string, int>, std::string> lane_of;  // (edge, index) -> lane id
   // Connection (from edge and lane, to edge and lane) -> the road it leaves and its first
-  // internal lane; internal lane -> the internal lane it continues in.
+  // internal lane.
   struct Via {
     std::string from, first_lane;
   };
+  std::map<std::string, int> node_of;  // junction id -> intersection
+  std::map<std::string, Edge> edges;
+  std::map<std::string, double> length;                        // lane id -> length
+  std::map<std::pair<std::string, int>, std::string> lane_of;  // (edge, index) -> lane id
   std::map<std::string, Via> via;
-  std::map<std::string, std::string> next;
-  auto key = [](const std::string& from, const std::string& from_lane, const std::string& to,
-                const std::string& to_lane) {
-    return from + ":" + from_lane + ">" + to + ":" + to_lane;
-  };
+  std::map<std::string, std::string> next;  // internal lane -> the internal lane it continues in
   LaneTable table;
-  // A network file lists every edge with its lanes before the connections.
+
+  static std::string key(const std::string& from, const std::string& from_lane,
+                         const std::string& to, const std::string& to_lane) {
+    return from + ":" + from_lane + ">" + to + ":" + to_lane;
+  }
+  int node(const std::string& junction) const {
+    const auto it = node_of.find(junction);
+    return it == node_of.end() ? -1 : it->second;
+  }
+  void parse(const std::string& xml, const std::string& net_file);
+  std::vector<std::string> chain(std::string lane) const;
+  void place_box_lanes();
+  void add_paths(const std::string& net_file, const sim::Layout& layout,
+                 const std::vector<NodeEdges>& nodes, const std::vector<std::string>& junctions);
+};
+
+// A network file lists every edge with its lanes before the connections.
+void NetFile::parse(const std::string& xml, const std::string& net_file) {
   const std::regex element_re("<(edge|lane|connection) [^>]*>");
   const Edge* edge = nullptr;  // the edge whose lanes follow
   std::string edge_id;
@@ -333,19 +345,23 @@ LaneTable lane_table(const std::string& net_file, const sim::Layout& layout,
                                                                                              v};
     }
   }
-  // The internal lanes of a connection, in order; at most kMaxChain (a turn split at an
-  // internal junction has two), so a malformed file cannot loop.
+}
+
+// The internal lanes of a connection, in order; at most kMaxChain (a turn split at an internal
+// junction has two), so a malformed file cannot loop.
+std::vector<std::string> NetFile::chain(std::string lane) const {
   constexpr std::size_t kMaxChain = 8;
-  auto chain = [&](std::string lane) {
-    std::vector<std::string> out;
-    while (!lane.empty() && out.size() < kMaxChain) {
-      out.push_back(lane);
-      const auto n = next.find(lane);
-      lane = n == next.end() ? "" : n->second;
-    }
-    return out;
-  };
-  // Every box lane belongs to the intersection its connection enters from a road.
+  std::vector<std::string> out;
+  while (!lane.empty() && out.size() < kMaxChain) {
+    out.push_back(lane);
+    const auto n = next.find(lane);
+    lane = n == next.end() ? "" : n->second;
+  }
+  return out;
+}
+
+// Every box lane belongs to the intersection its connection enters from a road.
+void NetFile::place_box_lanes() {
   for (const auto& [k, c] : via) {
     const int at = edges.at(c.from).to_node;
     for (const std::string& lane : chain(c.first_lane)) {
@@ -353,10 +369,15 @@ LaneTable lane_table(const std::string& net_file, const sim::Layout& layout,
       p.from_node = p.to_node = at;
     }
   }
+}
+
+// Every path from each movement's approach lane onto its exit edge (a grid's inner exits
+// connect to each lane of the road), with each box lane's offset along it.
+void NetFile::add_paths(const std::string& net_file, const sim::Layout& layout,
+                        const std::vector<NodeEdges>& nodes,
+                        const std::vector<std::string>& junctions) {
   for (std::size_t k = 0; k < nodes.size(); ++k)
     for (sim::MovementId m = 0; m < sim::kNumMovements; ++m) {
-      // Every path from the movement's approach lane onto its exit edge (a grid's inner exits
-      // connect to each lane of the road).
       const Connection c = connection_of(layout, m, nodes[k]);
       bool found = false;
       for (int to_lane = 0; to_lane < layout.lanes_per_road(); ++to_lane) {
@@ -378,7 +399,21 @@ LaneTable lane_table(const std::string& net_file, const sim::Layout& layout,
         throw Error(net_file + ": no path through the box for " + sim::movement_name(m) +
                     (nodes.size() > 1 ? " at junction " + junctions[k] : ""));
     }
-  return table;
+}
+
+}  // namespace
+
+LaneTable lane_table(const std::string& net_file, const sim::Layout& layout,
+                     const std::vector<NodeEdges>& nodes,
+                     const std::vector<std::string>& junctions) {
+  const std::string xml = read_text(net_file);
+  NetFile net;
+  for (std::size_t k = 0; k < junctions.size(); ++k)
+    net.node_of[junctions[k]] = static_cast<int>(k);
+  net.parse(xml, net_file);
+  net.place_box_lanes();
+  net.add_paths(net_file, layout, nodes, junctions);
+  return std::move(net.table);
 }
 
 LaneTable lane_table(const std::string& net_file, const sim::Layout& layout) {

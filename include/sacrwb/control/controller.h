@@ -106,7 +106,8 @@ class Controller : public sim::CommandSource {
   // True: command() runs every sub-step; false: once per decision step (learned policies).
   virtual bool every_substep() const { return true; }
   // Per-episode figures of the controller itself (a shield's intervention rate), next to the
-  // backend's metrics in `eval`; counted from the last begin_episode().
+  // backend's metrics in `eval`; counted from the last begin_episode(). Each key needs its row
+  // in the metric table (sim/metric_table.h), which says how a grid's nodes combine it.
   virtual void begin_episode() {}
   virtual std::vector<std::pair<std::string, double>> episode_metrics() const { return {}; }
   // The safety layer this controller drives behind (control/zone_guard.h), run last in every
