@@ -16,14 +16,6 @@ import sys
 
 DIRS = ["src/experiment", "src/cli", "src/sumo"]
 MAX_LINES = 80
-# Orchestrators not yet split into named steps, with their length now: each may shrink but not
-# grow, and leaves this list once it is within the limit (the check says so). A function not
-# listed here is held to MAX_LINES.
-NOT_YET_SPLIT = {
-    ("src/experiment/ablate.cpp", "run_ablation"): 266,
-    ("src/experiment/analyze.cpp", "analyze_risk_eval"): 217,
-    ("src/experiment/compare.cpp", "run_compare"): 202,
-}
 
 
 def strip(text):
@@ -114,32 +106,16 @@ def main():
     rows.sort(key=lambda r: (-r[0], r[1], r[2]))
     for length, path, line, name in rows[:a.top]:
         print(f"{length:5d}  {path}:{line}  {name}")
-    problems, waiting, seen = [], 0, set()
-    for length, path, line, name in rows:  # longest first: an overload's longest is the one
-        known = NOT_YET_SPLIT.get((path, name)) if (path, name) not in seen else None
-        seen.add((path, name))
-        if known is not None and length <= a.max_lines:
-            problems.append(f"{path}:{line}: {name} is {length} lines now: take it off "
-                            f"NOT_YET_SPLIT in scripts/function_length_check.py")
-        elif known is not None and length > known:
-            problems.append(f"{path}:{line}: {name} grew to {length} lines (it was {known}, and "
-                            f"it is to be split into named steps of at most {a.max_lines})")
-        elif known is not None:
-            waiting += 1
-        elif length > a.max_lines:
-            problems.append(f"{path}:{line}: {name} is {length} lines (at most {a.max_lines}): "
-                            f"split it into named steps")
-    found = {(path, name) for _, path, _, name in rows}
-    for path, name in sorted(set(NOT_YET_SPLIT) - found):
-        problems.append(f"{path}: no function {name} any more: take it off NOT_YET_SPLIT")
-    for p in problems:
-        print("function_length_check: " + p)
-    if problems:
+    long = [r for r in rows if r[0] > a.max_lines]
+    for length, path, line, name in long:
+        print(f"function_length_check: {path}:{line}: {name} is {length} lines "
+              f"(at most {a.max_lines}): split it into named steps")
+    if long:
         return 1
-    longest = next((r for r in rows if (r[1], r[3]) not in NOT_YET_SPLIT), (0, "-", 0, "-"))
-    print(f"function_length_check: {len(rows)} functions in {', '.join(DIRS)}; {waiting} not yet "
-          f"split, none longer than before; every other within {a.max_lines} lines (longest: "
-          f"{longest[3]}, {longest[1]}:{longest[2]}, {longest[0]} lines)")
+    longest = rows[0] if rows else (0, "-", 0, "-")
+    print(f"function_length_check: {len(rows)} functions in {', '.join(DIRS)}, none over "
+          f"{a.max_lines} lines (longest: {longest[3]}, {longest[1]}:{longest[2]}, "
+          f"{longest[0]} lines)")
     return 0
 
 

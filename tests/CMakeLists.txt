@@ -98,8 +98,8 @@ add_test(NAME Layering.FollowsTheTableInArchitectureMd
                  --root ${PROJECT_SOURCE_DIR})
 set_tests_properties(Layering.FollowsTheTableInArchitectureMd PROPERTIES LABELS unit)
 
-# No function in src/experiment, src/cli or src/sumo over 80 lines; those not yet split into
-# named steps may not grow (scripts/function_length_check.py).
+# No function in src/experiment, src/cli or src/sumo over 80 lines: orchestrators read as named
+# steps (scripts/function_length_check.py).
 add_test(NAME FunctionLength.OrchestratorsAreNamedSteps
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/function_length_check.py
                  --root ${PROJECT_SOURCE_DIR})

@@ -240,19 +240,10 @@ void AblationConfig::validate() const {
     throw ConfigError("", "ablation.train_config", train_config + ": no such file");
 }
 
-AblationSummary run_ablation(const AblateOptions& o) {
-  if (o.out_dir.empty()) throw ConfigError("", "", "--out: a results directory is required");
-  if (o.jobs < 1) throw ConfigError("", "", "--jobs: must be at least 1");
-  if (o.ranks < 1) throw ConfigError("", "", "--ranks: must be at least 1");
-  AblationFile file;
-  const auto visit = config::visitor_of(file);
-  if (!o.config_path.empty()) config::load_toml_file(o.config_path, visit);
-  apply_section_overrides(o.overrides, visit, "ablate", "ablation", training_key_hint);
-  config::check_ranges(visit);
-  const AblationConfig& c = file.ablation;
-  c.validate();
-  // Fail on a bad override before anything is started.
-  const std::vector<VariantSpec> specs = variant_specs(c.variants);
+namespace {
+
+// Fails on a bad override before anything is started.
+void check_overrides(const AblationConfig& c, const std::vector<VariantSpec>& specs) {
   for (const auto& v : specs) {
     auto ov = split_list(c.train_overrides);
     ov.push_back("variant=" + v.base);
@@ -261,54 +252,61 @@ AblationSummary run_ablation(const AblateOptions& o) {
     ov.insert(ov.end(), v.eval.begin(), v.eval.end());
     (void)load_train_config(c.train_config, ov);
   }
+}
 
-  const fs::path out(o.out_dir);
-  // One run per distinct training and seed, named after the first variant trained that way.
+// The trainings of an ablation: one run per distinct training and seed, named after the first
+// variant trained that way.
+struct Plan {
   std::vector<Run> runs;
   std::map<std::string, std::string> trained_as;  // training key -> label of its runs
-  for (const auto& v : specs) {
-    if (!trained_as.emplace(v.training_key(), v.label).second) continue;
-    std::vector<std::string> ov = {"variant=" + v.base};
-    ov.insert(ov.end(), v.train.begin(), v.train.end());
-    for (const auto& s : split_list(c.seeds))
-      runs.push_back({v.label, std::stoll(s), out / "runs" / (v.label + "-s" + s), ov});
-  }
-  auto runs_of = [&](const VariantSpec& v) {
+  std::int64_t episodes = 0;                      // of a finished run
+
+  std::vector<std::size_t> runs_of(const VariantSpec& v) const {
     std::vector<std::size_t> idx;
     for (std::size_t k = 0; k < runs.size(); ++k)
       if (runs[k].variant == trained_as.at(v.training_key())) idx.push_back(k);
     return idx;
-  };
+  }
+};
 
-  const std::int64_t episodes =
-      load_train_config(c.train_config, split_list(c.train_overrides)).train.episodes;
-  // A finished run without its checkpoint (the committed runs ship without weights) can be
-  // neither evaluated nor resumed, and retraining it would delete what someone keeps: refuse
-  // before anything starts.
-  for (const auto& r : runs)
-    if (!o.overwrite && !fs::exists(r.dir / kCheckpointFile) && episodes_logged(r.dir) >= episodes)
+Plan plan_runs(const AblationConfig& c, const std::vector<VariantSpec>& specs,
+               const fs::path& out) {
+  Plan plan;
+  for (const auto& v : specs) {
+    if (!plan.trained_as.emplace(v.training_key(), v.label).second) continue;
+    std::vector<std::string> ov = {"variant=" + v.base};
+    ov.insert(ov.end(), v.train.begin(), v.train.end());
+    for (const auto& s : split_list(c.seeds))
+      plan.runs.push_back({v.label, std::stoll(s), out / "runs" / (v.label + "-s" + s), ov});
+  }
+  plan.episodes = load_train_config(c.train_config, split_list(c.train_overrides)).train.episodes;
+  return plan;
+}
+
+// A finished run without its checkpoint (the committed runs ship without weights) can be
+// neither evaluated nor resumed, and retraining it would delete what someone keeps: refuse
+// before anything starts.
+void refuse_runs_without_weights(const AblateOptions& o, const Plan& plan) {
+  for (const auto& r : plan.runs)
+    if (!o.overwrite && !fs::exists(r.dir / kCheckpointFile) &&
+        episodes_logged(r.dir) >= plan.episodes)
       throw InputError(r.dir.string() +
                        ": a finished run without its checkpoint.pt (committed "
                        "runs ship without their weights): ablate can neither evaluate it nor "
                        "train it again without deleting it; give another --out (its table and "
                        "figures stay readable by sacrwb report)");
-  // Claimed (and its writability checked) before the first training.
-  const std::string config_text = config::to_toml(visit);
-  ResultsDir results(
-      o.out_dir, "ablate", config_text,
-      [&](const std::string& text) { return ablation_config_differences(text, visit); },
-      o.overwrite);
-  fs::create_directories(out / "runs");
+}
 
-  // Training: one process per run, `jobs` at a time; finished runs are reused, interrupted
-  // ones resumed from their checkpoint.
-  AblationSummary summary;
-  const std::string exe =
-      o.executable.empty() ? fs::read_symlink("/proc/self/exe").string() : o.executable;
-  std::vector<std::pair<const Run*, std::vector<std::string>>> pending;
-  for (const auto& r : runs) {
+using Training = std::pair<const Run*, std::vector<std::string>>;
+
+// The `sacrwb train` command line of every run still to train: finished runs are reused,
+// interrupted ones resumed from their checkpoint.
+std::vector<Training> pending_trainings(const AblateOptions& o, const AblationConfig& c,
+                                        const Plan& plan, AblationSummary& summary) {
+  std::vector<Training> pending;
+  for (const auto& r : plan.runs) {
     const bool has_ckpt = fs::exists(r.dir / kCheckpointFile);
-    if (has_ckpt && episodes_logged(r.dir) >= episodes) {
+    if (has_ckpt && episodes_logged(r.dir) >= plan.episodes) {
       ++summary.runs_reused;
       continue;
     }
@@ -325,6 +323,14 @@ AblationSummary run_ablation(const AblateOptions& o) {
       args.insert(args.begin(), {"launch", "--nproc", std::to_string(o.ranks), "--"});
     pending.push_back({&r, args});
   }
+  return pending;
+}
+
+// Training: one process per run, `jobs` at a time.
+void train_runs(const AblateOptions& o, const std::vector<Training>& pending,
+                AblationSummary& summary) {
+  const std::string exe =
+      o.executable.empty() ? fs::read_symlink("/proc/self/exe").string() : o.executable;
   ProgressMeter progress("ablate: train", static_cast<long long>(pending.size()), !o.quiet, 0.0);
   std::map<pid_t, const Run*> active;
   std::size_t next = 0, finished = 0;
@@ -359,51 +365,53 @@ AblationSummary run_ablation(const AblateOptions& o) {
   if (!failure.empty()) throw Error(failure);
   progress.finish(std::to_string(summary.runs_trained) + " trained, " +
                   std::to_string(summary.runs_reused) + " reused");
+}
 
-  // Evaluation: every variant's runs at every demand (with its evaluation overrides), `jobs`
-  // threads.
-  const auto demands = split_list(c.demands);
-  struct EvalTask {
-    const VariantSpec* variant;
-    std::size_t run;
-    std::string demand;
-  };
-  std::vector<EvalTask> tasks;
-  for (const auto& v : specs)
-    for (std::size_t k : runs_of(v))
-      for (const auto& d : demands) tasks.push_back({&v, k, d});
-  auto eval_options = [&](const EvalTask& t) {
-    EvalOptions eo;
-    eo.run_dir = runs[t.run].dir.string();
-    eo.demand = t.demand;
-    eo.seeds = c.eval_seeds;
-    eo.first_seed = c.eval_first_seed;
-    eo.episodes = c.eval_episodes;
-    eo.steps = c.eval_steps;
-    eo.min_crossed = c.min_crossed;
-    eo.overrides = t.variant->eval;
-    return eo;
-  };
-  // Everything an evaluation's result depends on, the trained run's checkpoint included (a
-  // resumed training changes it), so that a kept cell is reused only for the same evaluation.
-  auto describe = [&](const EvalTask& t) {
-    const EvalOptions eo = eval_options(t);
-    std::ostringstream d;
-    d << "command ablate\nsacrwb " << kVersion << " " << build_identity() << "\nvariant "
-      << t.variant->label << "\nrun_dir " << eo.run_dir << "\nrun_config "
-      << file_identity((runs[t.run].dir / kConfigFile).string()) << "\nrun_checkpoint "
-      << file_identity((runs[t.run].dir / kCheckpointFile).string()) << "\ndemand " << eo.demand
-      << "\ndemand_file " << file_identity(eo.demand) << "\nseeds " << eo.seeds << " from "
-      << eo.first_seed << "\nepisodes " << eo.episodes << "\nsteps " << eo.steps << "\nmin_crossed "
-      << eo.min_crossed << "\n";
-    for (const auto& ov : eo.overrides) d << "override " << ov << "\n";
-    return d.str();
-  };
-  std::vector<EvalReport> reports(tasks.size());
+struct EvalTask {
+  const VariantSpec* variant;
+  std::size_t run;
+  std::string demand;
+};
+
+EvalOptions eval_options(const AblationConfig& c, const Plan& plan, const EvalTask& t) {
+  EvalOptions eo;
+  eo.run_dir = plan.runs[t.run].dir.string();
+  eo.demand = t.demand;
+  eo.seeds = c.eval_seeds;
+  eo.first_seed = c.eval_first_seed;
+  eo.episodes = c.eval_episodes;
+  eo.steps = c.eval_steps;
+  eo.min_crossed = c.min_crossed;
+  eo.overrides = t.variant->eval;
+  return eo;
+}
+
+// Everything an evaluation's result depends on, the trained run's checkpoint included (a
+// resumed training changes it), so that a kept cell is reused only for the same evaluation.
+std::string describe(const AblationConfig& c, const Plan& plan, const EvalTask& t) {
+  const EvalOptions eo = eval_options(c, plan, t);
+  const fs::path& dir = plan.runs[t.run].dir;
+  std::ostringstream d;
+  d << "command ablate\nsacrwb " << kVersion << " " << build_identity() << "\nvariant "
+    << t.variant->label << "\nrun_dir " << eo.run_dir << "\nrun_config "
+    << file_identity((dir / kConfigFile).string()) << "\nrun_checkpoint "
+    << file_identity((dir / kCheckpointFile).string()) << "\ndemand " << eo.demand
+    << "\ndemand_file " << file_identity(eo.demand) << "\nseeds " << eo.seeds << " from "
+    << eo.first_seed << "\nepisodes " << eo.episodes << "\nsteps " << eo.steps << "\nmin_crossed "
+    << eo.min_crossed << "\n";
+  for (const auto& ov : eo.overrides) d << "override " << ov << "\n";
+  return d.str();
+}
+
+// Evaluation: every task the results directory does not hold yet, `jobs` threads. Fills
+// `reports` and returns every task's description, in order.
+std::vector<std::string> evaluate_tasks(const AblateOptions& o, const AblationConfig& c,
+                                        const Plan& plan, const std::vector<EvalTask>& tasks,
+                                        ResultsDir& results, std::vector<EvalReport>& reports) {
   std::vector<std::string> descriptions;
   std::vector<std::size_t> todo;
   for (std::size_t i = 0; i < tasks.size(); ++i) {
-    descriptions.push_back(describe(tasks[i]));
+    descriptions.push_back(describe(c, plan, tasks[i]));
     if (auto kept = results.finished_cell(descriptions.back()))
       reports[i] = std::move(*kept);
     else
@@ -418,20 +426,29 @@ AblationSummary run_ablation(const AblateOptions& o) {
   parallel_for(todo.size(), static_cast<std::size_t>(o.jobs), [&](std::size_t k) {
     const std::size_t i = todo[k];
     const EvalTask& t = tasks[i];
-    reports[i] = evaluate(eval_options(t));
+    reports[i] = evaluate(eval_options(c, plan, t));
     results.keep_cell(descriptions[i], reports[i]);
     std::lock_guard<std::mutex> lock(progress_mutex);
     eval_progress.update(
         static_cast<long long>(++evaluated),
-        t.variant->label + " seed " + std::to_string(runs[t.run].seed) + " " + t.demand);
+        t.variant->label + " seed " + std::to_string(plan.runs[t.run].seed) + " " + t.demand);
   });
   eval_progress.finish(std::to_string(todo.size()) + " evaluations" +
                        (reused_evals ? ", " + std::to_string(reused_evals) + " reused" : ""));
+  return descriptions;
+}
 
-  // Table: (variant, demand) rows across training seeds.
+using Combined = std::map<std::pair<std::string, std::string>, EvalReport>;
+
+// Table: (variant, demand) rows across training seeds, as CSV and as markdown (the table
+// demand's first); returns the table demand's markdown table.
+std::string write_tables(const AblationConfig& c, const std::vector<VariantSpec>& specs,
+                         const std::vector<EvalTask>& tasks, const std::vector<EvalReport>& reports,
+                         ResultsDir& results) {
+  const auto demands = split_list(c.demands);
   std::vector<std::string> variants;
   for (const auto& v : specs) variants.push_back(v.label);
-  std::map<std::pair<std::string, std::string>, EvalReport> combined;
+  Combined combined;
   for (const auto& v : specs)
     for (const auto& d : demands) {
       std::vector<const EvalReport*> of_variant;
@@ -439,70 +456,111 @@ AblationSummary run_ablation(const AblateOptions& o) {
         if (tasks[i].variant == &v && tasks[i].demand == d) of_variant.push_back(&reports[i]);
       combined[{v.label, d}] = combine(of_variant);
     }
-  {
-    CsvText csv;
-    std::vector<std::string> header = {"variant", "demand", "demand_vph"};
-    for (const auto& col : eval_columns()) header.push_back(col);
-    csv.header(header);
-    for (const auto& v : variants)
-      for (const auto& d : demands) {
-        const EvalReport& r = combined[{v, d}];
-        csv << v << d << r.demand_vph;
-        write_eval_columns(csv, r);
-        csv.end_row();
-      }
-    results.write("table.csv", csv.str());
-  }
+  CsvText csv;
+  std::vector<std::string> header = {"variant", "demand", "demand_vph"};
+  for (const auto& col : eval_columns()) header.push_back(col);
+  csv.header(header);
+  for (const auto& v : variants)
+    for (const auto& d : demands) {
+      const EvalReport& r = combined[{v, d}];
+      csv << v << d << r.demand_vph;
+      write_eval_columns(csv, r);
+      csv.end_row();
+    }
+  results.write("table.csv", csv.str());
   auto table_at = [&](const std::string& d) {
     std::vector<const EvalReport*> rows;
     for (const auto& v : variants) rows.push_back(&combined[{v, d}]);
     return markdown_table(rows, variants, "variant");
   };
-  summary.table_md = table_at(c.table_demand);
-  {
-    std::ostringstream md;
-    md << "Each variant trained on seeds " << c.seeds << " (" << c.train_config
-       << (c.train_overrides.empty() ? "" : ", " + c.train_overrides) << "); each run evaluated on "
-       << c.eval_seeds << " seeds x " << c.eval_episodes << " episodes x " << c.eval_steps
-       << " steps; mean ± Student-t 95% half-width across training seeds, collision rate with the "
-          "Wilson 95% interval of the pooled counts.\n\n### "
-       << c.table_demand << " demand (Table III)\n\n"
-       << summary.table_md;
-    for (const auto& d : demands)
-      if (d != c.table_demand) md << "\n### " << d << " demand\n\n" << table_at(d);
-    results.write("table.md", md.str());
+  const std::string table_md = table_at(c.table_demand);
+  std::ostringstream md;
+  md << "Each variant trained on seeds " << c.seeds << " (" << c.train_config
+     << (c.train_overrides.empty() ? "" : ", " + c.train_overrides) << "); each run evaluated on "
+     << c.eval_seeds << " seeds x " << c.eval_episodes << " episodes x " << c.eval_steps
+     << " steps; mean ± Student-t 95% half-width across training seeds, collision rate with the "
+        "Wilson 95% interval of the pooled counts.\n\n### "
+     << c.table_demand << " demand (Table III)\n\n"
+     << table_md;
+  for (const auto& d : demands)
+    if (d != c.table_demand) md << "\n### " << d << " demand\n\n" << table_at(d);
+  results.write("table.md", md.str());
+  return table_md;
+}
+
+// risk_eval.csv: the ground-truth evaluation of every trained predictor, one row per seed;
+// and the attention and sensitivity analyses of each predictor's first run.
+void write_analyses(const std::vector<VariantSpec>& specs, const Plan& plan, ResultsDir& results) {
+  std::ostringstream risk_eval;
+  risk_eval << "variant,seed,auc,safe_ranked_lower,ece,decisive_situations,auc_all\n";
+  risk_eval.precision(6);
+  for (const auto& spec : specs) {
+    // Once per trained predictor: the first variant trained that way, its first seed.
+    const std::string& v = spec.label;
+    if (spec.base == "no-risk" || plan.trained_as.at(spec.training_key()) != v) continue;
+    const Run& first = plan.runs[plan.runs_of(spec).front()];
+    analyze_attention(first.dir.string(), -1);
+    analyze_sensitivity(first.dir.string());
+    for (std::size_t k : plan.runs_of(spec)) {
+      RiskEvalOptions quiet;
+      quiet.progress = false;
+      const RiskEvalReport r = analyze_risk_eval(plan.runs[k].dir.string(), quiet);
+      risk_eval << v << ',' << plan.runs[k].seed << ',' << r.auc << ',' << r.safe_ranked_lower
+                << ',' << r.ece << ',' << r.decisive_situations << ',' << r.auc_all << '\n';
+    }
+    for (const auto& f : fs::directory_iterator(first.dir / "analysis"))
+      if (f.is_regular_file())
+        results.write("analysis/" + v + "/" + f.path().filename().string(),
+                      read_file(f.path().string()));
   }
+  results.write("risk_eval.csv", risk_eval.str());
+}
+
+}  // namespace
+
+AblationSummary run_ablation(const AblateOptions& o) {
+  if (o.out_dir.empty()) throw ConfigError("", "", "--out: a results directory is required");
+  if (o.jobs < 1) throw ConfigError("", "", "--jobs: must be at least 1");
+  if (o.ranks < 1) throw ConfigError("", "", "--ranks: must be at least 1");
+  AblationFile file;
+  const auto visit = config::visitor_of(file);
+  if (!o.config_path.empty()) config::load_toml_file(o.config_path, visit);
+  apply_section_overrides(o.overrides, visit, "ablate", "ablation", training_key_hint);
+  config::check_ranges(visit);
+  const AblationConfig& c = file.ablation;
+  c.validate();
+  const std::vector<VariantSpec> specs = variant_specs(c.variants);
+  check_overrides(c, specs);
+
+  const fs::path out(o.out_dir);
+  const Plan plan = plan_runs(c, specs, out);
+  refuse_runs_without_weights(o, plan);
+  // Claimed (and its writability checked) before the first training.
+  const std::string config_text = config::to_toml(visit);
+  ResultsDir results(
+      o.out_dir, "ablate", config_text,
+      [&](const std::string& text) { return ablation_config_differences(text, visit); },
+      o.overwrite);
+  fs::create_directories(out / "runs");
+
+  AblationSummary summary;
+  train_runs(o, pending_trainings(o, c, plan, summary), summary);
+
+  // Every variant's runs at every demand (with its evaluation overrides).
+  std::vector<EvalTask> tasks;
+  for (const auto& v : specs)
+    for (std::size_t k : plan.runs_of(v))
+      for (const auto& d : split_list(c.demands)) tasks.push_back({&v, k, d});
+  std::vector<EvalReport> reports(tasks.size());
+  const std::vector<std::string> descriptions = evaluate_tasks(o, c, plan, tasks, results, reports);
+
+  summary.table_md = write_tables(c, specs, tasks, reports, results);
   for (const auto& v : specs) {
     std::vector<Run> of_variant;
-    for (std::size_t k : runs_of(v)) of_variant.push_back(runs[k]);
+    for (std::size_t k : plan.runs_of(v)) of_variant.push_back(plan.runs[k]);
     results.write("curves/" + v.label + ".csv", curves_csv(of_variant));
   }
-  if (c.analyze) {
-    // risk_eval.csv: the ground-truth evaluation of every trained predictor, one row per seed.
-    std::ostringstream risk_eval;
-    risk_eval << "variant,seed,auc,safe_ranked_lower,ece,decisive_situations,auc_all\n";
-    risk_eval.precision(6);
-    for (const auto& spec : specs) {
-      // Once per trained predictor: the first variant trained that way, its first seed.
-      const std::string& v = spec.label;
-      if (spec.base == "no-risk" || trained_as.at(spec.training_key()) != v) continue;
-      const Run& first = runs[runs_of(spec).front()];
-      analyze_attention(first.dir.string(), -1);
-      analyze_sensitivity(first.dir.string());
-      for (std::size_t k : runs_of(spec)) {
-        RiskEvalOptions quiet;
-        quiet.progress = false;
-        const RiskEvalReport r = analyze_risk_eval(runs[k].dir.string(), quiet);
-        risk_eval << v << ',' << runs[k].seed << ',' << r.auc << ',' << r.safe_ranked_lower << ','
-                  << r.ece << ',' << r.decisive_situations << ',' << r.auc_all << '\n';
-      }
-      for (const auto& f : fs::directory_iterator(first.dir / "analysis"))
-        if (f.is_regular_file())
-          results.write("analysis/" + v + "/" + f.path().filename().string(),
-                        read_file(f.path().string()));
-    }
-    results.write("risk_eval.csv", risk_eval.str());
-  }
+  if (c.analyze) write_analyses(specs, plan, results);
   results.finish(descriptions);
   return summary;
 }

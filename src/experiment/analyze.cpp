@@ -258,10 +258,7 @@ std::string json_number(double v) {
   return os.str();
 }
 
-}  // namespace
-
-RiskEvalReport analyze_risk_eval(const std::string& run_dir, const RiskEvalOptions& o) {
-  const fs::path dir(run_dir);
+void validate(const std::string& run_dir, const RiskEvalOptions& o) {
   run_config_path(run_dir);
   if (o.episodes < 1) throw ConfigError("", "", "--episodes: must be at least 1");
   if (o.steps < 0) throw ConfigError("", "", "--steps: must be at least 0 (0: the run's length)");
@@ -270,7 +267,11 @@ RiskEvalReport analyze_risk_eval(const std::string& run_dir, const RiskEvalOptio
   if (o.resamples < 0) throw ConfigError("", "", "--resamples: must be at least 0");
   if (!(o.resample_speed_sd_mps >= 0.0 && o.resample_speed_sd_mps <= 10.0))
     throw ConfigError("", "", "--resample-speed-sd: must be in [0, 10] m/s");
-  TrainConfig cfg = load_train_config((dir / kConfigFile).string(), {});
+}
+
+// The run's config, set for judging its predictor.
+TrainConfig risk_eval_config(const std::string& run_dir, const RiskEvalOptions& o) {
+  TrainConfig cfg = load_train_config((fs::path(run_dir) / kConfigFile).string(), {});
   if (!cfg.uses_risk())
     throw InputError(run_dir +
                      ": variant no-risk has no risk predictor; analyze a run trained "
@@ -286,106 +287,149 @@ RiskEvalReport analyze_risk_eval(const std::string& run_dir, const RiskEvalOptio
   if (o.steps > 0) cfg.env.episode_steps = o.steps;
   // No decision shield: the predictor is judged on the policy it was trained with.
   cfg.env.shield.mode = env::ShieldMode::kOff;
+  return cfg;
+}
 
+agents::RiskConfig untrained_risk_config(const TrainConfig& cfg) {
   agents::RiskConfig rc = cfg.risk_for_variant();
   rc.buffer_size = 64;  // never trained here
-  agents::RiskPredictor predictor(rc, cfg.risk_state_dim(), 0);
-  const std::string path = (dir / kCheckpointFile).string();
-  std::unique_ptr<agents::Sac> sac = read_checkpoint(path, [&](torch::serialize::InputArchive& in) {
+  return rc;
+}
+
+// The run's policy and predictor in two copies of its world: `main` runs the episodes, `branch`
+// replays each candidate from a snapshot of it.
+struct RiskEvalRun {
+  const RiskEvalOptions& o;
+  const TrainConfig cfg;
+  const agents::RiskConfig rc;
+  agents::RiskPredictor predictor;
+  std::unique_ptr<agents::Sac> sac;
+  TrainingEnv main, branch;
+  agents::TrajectoryLog log;
+  const std::vector<float> candidates;
+  BranchPolicy policy;
+  const std::int64_t hist, d, sd, nc;
+  Rng pick;
+  std::vector<Situation> decisive;
+  std::vector<float> every_p;  // every branched (situation, candidate), decisive or not
+  std::vector<char> every_y;
+  std::int64_t unseen = 0, stopped = 0, agreeing = 0, resampled = 0;
+  RiskEvalReport r;
+
+  RiskEvalRun(const std::string& run_dir, const RiskEvalOptions& options);
+  void branch_situation(int k, const std::vector<float>& actions);
+  void resample(Situation& s, const TrainingEnv::Snapshot& from, int k, sim::VehicleId ego,
+                const std::vector<float>& actions);
+  void run_episode(std::int64_t ep);
+};
+
+RiskEvalRun::RiskEvalRun(const std::string& run_dir, const RiskEvalOptions& options)
+    : o(options),
+      cfg(risk_eval_config(run_dir, options)),
+      rc(untrained_risk_config(cfg)),
+      predictor(rc, cfg.risk_state_dim(), 0),
+      main(cfg, sim::BackendKind::kBuiltin),
+      branch(cfg, sim::BackendKind::kBuiltin),
+      log(rc.history, cfg.risk_state_dim()),
+      candidates(rc.candidate_actions()),
+      hist(rc.history),
+      d(predictor.dim()),
+      sd(d - 1),
+      nc(static_cast<std::int64_t>(candidates.size())),
+      pick(options.seed, 31) {
+  const std::string path = (fs::path(run_dir) / kCheckpointFile).string();
+  sac = read_checkpoint(path, [&](torch::serialize::InputArchive& in) {
     torch::serialize::InputArchive risk_in;
     if (!in.try_read("risk", risk_in)) throw InputError(path + ": " + kNoPredictorHelp);
     predictor.load_model(risk_in);
     return load_actor(in, run_dir, cfg);
   });
-
-  TrainingEnv main(cfg, sim::BackendKind::kBuiltin), branch(cfg, sim::BackendKind::kBuiltin);
-  agents::TrajectoryLog log(rc.history, cfg.risk_state_dim());
-  const std::vector<float> candidates = rc.candidate_actions();
-  const BranchPolicy policy = [&sac](const float* obs, int n) { return sac->act(obs, n, true); };
-  const std::int64_t hist = rc.history, d = predictor.dim(), sd = d - 1;
-  const auto nc = static_cast<std::int64_t>(candidates.size());
-  Rng pick(o.seed, 31);
-  std::vector<Situation> decisive;
-  std::vector<float> every_p;  // every branched (situation, candidate), decisive or not
-  std::vector<char> every_y;
-  std::int64_t unseen = 0, stopped = 0, agreeing = 0, resampled = 0;
-  const double control_m = cfg.scenario.layout.control_distance_m;
-  RiskEvalReport r;
+  policy = [this](const float* obs, int n) { return sac->act(obs, n, true); };
   r.episodes = o.episodes;
   r.candidates = nc;
-  ProgressMeter progress("risk-eval", o.episodes, o.progress);
-  for (std::int64_t ep = 0; ep < o.episodes; ++ep) {
-    const std::uint64_t seed = derive_seed(o.seed, 30000 + static_cast<std::uint64_t>(ep));
-    main.reset(seed);
-    branch.reset(seed);
-    log.clear();
-    while (!main.env.done()) {
-      const int n = main.env.num_agents();
-      const std::vector<float> actions =
-          n > 0 ? policy(main.env.observations().data(), n) : std::vector<float>();
-      const int k = main.env.steps() + rc.branch_horizon <= cfg.env.episode_steps
-                        ? pick_branch_agent(main.env.conflict_flags(), o.branch_every,
-                                            rc.conflict_weight, pick)
-                        : -1;
-      if (k >= 0) {
-        const TrainingEnv::Snapshot from = main.snapshot();
-        Situation s;
-        s.windows.resize(static_cast<std::size_t>(nc * hist * d));
-        s.valid.resize(static_cast<std::size_t>(nc * hist));
-        const sim::VehicleId ego = main.env.agent_ids()[k];
-        const float* state = main.env.risk_observations().data() + k * sd;
-        for (std::int64_t c = 0; c < nc; ++c) {
-          const BranchOutcome out =
-              run_branch(branch, from, k, candidates[c], actions, policy, rc.branch_horizon);
-          s.collision.push_back(out.collision ? 1 : 0);
-          if (out.collision) {
-            // Was the vehicle it collided with out of the observation's reach (beyond the
-            // control zone, or not yet in the world) when the decision was taken?
-            const int pi = main.env.backend().index_of(out.partner);
-            ++r.candidate_collisions;
-            stopped += out.stopped_in_box ? 1 : 0;
-            if (!out.stopped_in_box &&
-                (pi < 0 || main.env.backend().vehicles()[pi].d_m < -control_m))
-              ++unseen;
-          }
-          log.window_with(ego, state, candidates[c], s.windows.data() + c * hist * d,
-                          s.valid.data() + c * hist);
-        }
-        ++r.situations;
-        s.p = predictor.predict(s.windows.data(), s.valid.data(), nc);
-        every_p.insert(every_p.end(), s.p.begin(), s.p.end());
-        every_y.insert(every_y.end(), s.collision.begin(), s.collision.end());
-        if (s.decisive()) {
-          // The oracle: each candidate again from the same present in other futures.
-          s.oracle_p.assign(static_cast<std::size_t>(nc), 0.0f);
-          for (std::int64_t b = 0; b < o.resamples; ++b) {
-            const TrainingEnv::Snapshot alt = with_resampled_future(
-                from,
-                derive_seed(derive_seed(o.seed, 50000 + static_cast<std::uint64_t>(r.situations)),
-                            static_cast<std::uint64_t>(b)),
-                o.resample_speed_sd_mps, ego, cfg.scenario.world.v_max_mps);
-            for (std::int64_t c = 0; c < nc; ++c) {
-              const bool hit =
-                  run_branch(branch, alt, k, candidates[c], actions, policy, rc.branch_horizon)
-                      .collision;
-              s.oracle_p[c] += hit ? 1.0f / static_cast<float>(o.resamples) : 0.0f;
-              agreeing += hit == (s.collision[c] != 0) ? 1 : 0;
-              ++resampled;
-            }
-          }
-          decisive.push_back(std::move(s));
-        }
-      }
-      const env::StepResult& step = main.step(actions);
-      for (const env::Transition& t : step.transitions)
-        log.append(t.id, main.env.prev_risk_row(step, t.obs_row), t.action);
-      for (const env::Outcome& out : step.outcomes) log.forget(out.id);
-    }
-    progress.update(ep + 1, std::to_string(decisive.size()) + " decisive of " +
-                                std::to_string(r.situations) + " branched situations");
-  }
-  progress.finish(std::to_string(decisive.size()) + " decisive situations");
+}
 
+// Agent k's situation, branched over every candidate and scored by the predictor; kept when
+// decisive.
+void RiskEvalRun::branch_situation(int k, const std::vector<float>& actions) {
+  const double control_m = cfg.scenario.layout.control_distance_m;
+  const TrainingEnv::Snapshot from = main.snapshot();
+  Situation s;
+  s.windows.resize(static_cast<std::size_t>(nc * hist * d));
+  s.valid.resize(static_cast<std::size_t>(nc * hist));
+  const sim::VehicleId ego = main.env.agent_ids()[k];
+  const float* state = main.env.risk_observations().data() + k * sd;
+  for (std::int64_t c = 0; c < nc; ++c) {
+    const BranchOutcome out =
+        run_branch(branch, from, k, candidates[c], actions, policy, rc.branch_horizon);
+    s.collision.push_back(out.collision ? 1 : 0);
+    if (out.collision) {
+      // Was the vehicle it collided with out of the observation's reach (beyond the control
+      // zone, or not yet in the world) when the decision was taken?
+      const int pi = main.env.backend().index_of(out.partner);
+      ++r.candidate_collisions;
+      stopped += out.stopped_in_box ? 1 : 0;
+      if (!out.stopped_in_box && (pi < 0 || main.env.backend().vehicles()[pi].d_m < -control_m))
+        ++unseen;
+    }
+    log.window_with(ego, state, candidates[c], s.windows.data() + c * hist * d,
+                    s.valid.data() + c * hist);
+  }
+  ++r.situations;
+  s.p = predictor.predict(s.windows.data(), s.valid.data(), nc);
+  every_p.insert(every_p.end(), s.p.begin(), s.p.end());
+  every_y.insert(every_y.end(), s.collision.begin(), s.collision.end());
+  if (!s.decisive()) return;
+  resample(s, from, k, ego, actions);
+  decisive.push_back(std::move(s));
+}
+
+// The oracle: each candidate again from the same present in other futures.
+void RiskEvalRun::resample(Situation& s, const TrainingEnv::Snapshot& from, int k,
+                           sim::VehicleId ego, const std::vector<float>& actions) {
+  s.oracle_p.assign(static_cast<std::size_t>(nc), 0.0f);
+  for (std::int64_t b = 0; b < o.resamples; ++b) {
+    const TrainingEnv::Snapshot alt = with_resampled_future(
+        from,
+        derive_seed(derive_seed(o.seed, 50000 + static_cast<std::uint64_t>(r.situations)),
+                    static_cast<std::uint64_t>(b)),
+        o.resample_speed_sd_mps, ego, cfg.scenario.world.v_max_mps);
+    for (std::int64_t c = 0; c < nc; ++c) {
+      const bool hit =
+          run_branch(branch, alt, k, candidates[c], actions, policy, rc.branch_horizon).collision;
+      s.oracle_p[c] += hit ? 1.0f / static_cast<float>(o.resamples) : 0.0f;
+      agreeing += hit == (s.collision[c] != 0) ? 1 : 0;
+      ++resampled;
+    }
+  }
+}
+
+void RiskEvalRun::run_episode(std::int64_t ep) {
+  const std::uint64_t seed = derive_seed(o.seed, 30000 + static_cast<std::uint64_t>(ep));
+  main.reset(seed);
+  branch.reset(seed);
+  log.clear();
+  while (!main.env.done()) {
+    const int n = main.env.num_agents();
+    const std::vector<float> actions =
+        n > 0 ? policy(main.env.observations().data(), n) : std::vector<float>();
+    const int k =
+        main.env.steps() + rc.branch_horizon <= cfg.env.episode_steps
+            ? pick_branch_agent(main.env.conflict_flags(), o.branch_every, rc.conflict_weight, pick)
+            : -1;
+    if (k >= 0) branch_situation(k, actions);
+    const env::StepResult& step = main.step(actions);
+    for (const env::Transition& t : step.transitions)
+      log.append(t.id, main.env.prev_risk_row(step, t.obs_row), t.action);
+    for (const env::Outcome& out : step.outcomes) log.forget(out.id);
+  }
+}
+
+// AUC, ranking, calibration and the oracle's bound over the decisive situations.
+void score(RiskEvalRun& e) {
+  const RiskEvalOptions& o = e.o;
+  RiskEvalReport& r = e.r;
+  const std::vector<Situation>& decisive = e.decisive;
   std::vector<float> all_p;
   std::vector<char> all_y;
   std::vector<float> oracle_p;
@@ -411,29 +455,33 @@ RiskEvalReport analyze_risk_eval(const std::string& run_dir, const RiskEvalOptio
   if (o.resamples > 0 && !decisive.empty()) {
     r.oracle_auc = roc_auc(oracle_p, all_y);
     r.oracle_safe_ranked_lower = oracle_safe_lowest / static_cast<double>(decisive.size());
-    r.outcome_agreement = static_cast<double>(agreeing) / static_cast<double>(resampled);
+    r.outcome_agreement = static_cast<double>(e.agreeing) / static_cast<double>(e.resampled);
   }
   r.decisive_situations = static_cast<std::int64_t>(decisive.size());
   r.auc = roc_auc(all_p, all_y);
-  r.auc_all = roc_auc(every_p, every_y);
+  r.auc_all = roc_auc(e.every_p, e.every_y);
   auto of_collisions = [&r](std::int64_t n) {
     return r.candidate_collisions > 0
                ? static_cast<double>(n) / static_cast<double>(r.candidate_collisions)
                : std::nan("");
   };
-  r.unseen_partner_share = of_collisions(unseen);
-  r.stopped_in_box_share = of_collisions(stopped);
+  r.unseen_partner_share = of_collisions(e.unseen);
+  r.stopped_in_box_share = of_collisions(e.stopped);
   const Reliability rel = reliability(all_p, all_y, 10);
   r.bins = rel.bins;
   r.ece = decisive.empty() ? std::nan("") : rel.ece;
   r.safe_ranked_lower =
       decisive.empty() ? std::nan("")
                        : static_cast<double>(safe_lowest) / static_cast<double>(decisive.size());
+}
 
-  // The sensitivity sweep of every decisive situation: its last action from -1 to 1.
-  const double acc_max = cfg.env.reward.acc_max_mps2;
+// The sensitivity sweep of every decisive situation: its last action from -1 to 1.
+void sweep_sensitivity(RiskEvalRun& e) {
+  const RiskEvalOptions& o = e.o;
+  const std::int64_t hist = e.hist, d = e.d, sd = e.sd;
+  const double acc_max = e.cfg.env.reward.acc_max_mps2;
   std::vector<std::vector<double>> sweep(static_cast<std::size_t>(o.points));
-  for (const Situation& s : decisive) {
+  for (const Situation& s : e.decisive) {
     std::vector<float> x(static_cast<std::size_t>(o.points * hist * d));
     BoolBuffer valid(static_cast<std::size_t>(o.points * hist));
     for (std::int64_t k = 0; k < o.points; ++k) {
@@ -442,19 +490,21 @@ RiskEvalReport analyze_risk_eval(const std::string& run_dir, const RiskEvalOptio
       x[k * hist * d + (hist - 1) * d + sd] = static_cast<float>(
           -1.0 + 2.0 * static_cast<double>(k) / static_cast<double>(o.points - 1));
     }
-    const std::vector<float> p = predictor.predict(x.data(), valid.data(), o.points);
+    const std::vector<float> p = e.predictor.predict(x.data(), valid.data(), o.points);
     for (std::int64_t k = 0; k < o.points; ++k) sweep[k].push_back(p[k]);
   }
-  if (!decisive.empty())
-    for (std::int64_t k = 0; k < o.points; ++k) {
-      const std::vector<double>& v = sweep[k];
-      const double mean = std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
-      r.sensitivity.push_back(
-          {acc_max * (-1.0 + 2.0 * static_cast<double>(k) / static_cast<double>(o.points - 1)),
-           mean, percentile(v, 0.1), percentile(v, 0.9)});
-    }
+  if (e.decisive.empty()) return;
+  for (std::int64_t k = 0; k < o.points; ++k) {
+    const std::vector<double>& v = sweep[k];
+    const double mean = std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+    e.r.sensitivity.push_back(
+        {acc_max * (-1.0 + 2.0 * static_cast<double>(k) / static_cast<double>(o.points - 1)), mean,
+         percentile(v, 0.1), percentile(v, 0.9)});
+  }
+}
 
-  const fs::path out_dir = o.out_dir.empty() ? dir / "analysis" : fs::path(o.out_dir);
+// risk_eval.json, risk_eval_reliability.csv and risk_eval_sensitivity.csv.
+void write_risk_eval(RiskEvalReport& r, const fs::path& out_dir) {
   fs::create_directories(out_dir);
   r.json_path = (out_dir / "risk_eval.json").string();
   write_text_atomically(r.json_path,
@@ -475,7 +525,24 @@ RiskEvalReport analyze_risk_eval(const std::string& run_dir, const RiskEvalOptio
     sens_csv << row[0] << ',' << row[1] << ',' << row[2] << ',' << row[3] << '\n';
   r.sensitivity_path = (out_dir / "risk_eval_sensitivity.csv").string();
   write_text_atomically(r.sensitivity_path, sens_csv.str());
-  return r;
+}
+
+}  // namespace
+
+RiskEvalReport analyze_risk_eval(const std::string& run_dir, const RiskEvalOptions& o) {
+  validate(run_dir, o);
+  RiskEvalRun e(run_dir, o);
+  ProgressMeter progress("risk-eval", o.episodes, o.progress);
+  for (std::int64_t ep = 0; ep < o.episodes; ++ep) {
+    e.run_episode(ep);
+    progress.update(ep + 1, std::to_string(e.decisive.size()) + " decisive of " +
+                                std::to_string(e.r.situations) + " branched situations");
+  }
+  progress.finish(std::to_string(e.decisive.size()) + " decisive situations");
+  score(e);
+  sweep_sensitivity(e);
+  write_risk_eval(e.r, o.out_dir.empty() ? fs::path(run_dir) / "analysis" : fs::path(o.out_dir));
+  return std::move(e.r);
 }
 
 }  // namespace sacrwb::experiment

@@ -268,20 +268,10 @@ std::string markdown_table(const std::vector<const EvalReport*>& rows,
   return md;
 }
 
-std::vector<CompareRow> run_compare(const CompareOptions& o) {
-  if (o.out_dir.empty()) throw ConfigError("", "", "--out: a results directory is required");
-  if (o.jobs < 1) throw ConfigError("", "", "--jobs: must be at least 1");
-  CompareFile file;
-  const auto visit = config::visitor_of(file);
-  if (!o.config_path.empty()) config::load_toml_file(o.config_path, visit);
-  apply_section_overrides(o.overrides, visit, "compare", "compare", scenario_key_hint);
-  config::check_ranges(visit);
-  const CompareConfig& c = file.compare;
-  c.validate();
+namespace {
 
-  std::vector<Entry> entries;
-  for (const auto& name : split_list(c.controllers)) entries.push_back({name, "", {}});
-  for (const auto& r : split_list(c.runs)) entries.push_back(run_entry(r));
+// Every layout x IDM preset x rv rate (x grid) of the config.
+std::vector<Scenario> compare_scenarios(const CompareConfig& c) {
   std::vector<Scenario> scenarios;
   for (const auto& l : split_list(c.layouts))
     for (const auto& p : split_list(c.idm))
@@ -290,80 +280,89 @@ std::vector<CompareRow> run_compare(const CompareOptions& o) {
         if (grids.empty()) scenarios.push_back({l, p, rv, ""});
         for (const auto& n : grids) scenarios.push_back({l, p, rv, n});
       }
+  return scenarios;
+}
 
-  // Every (scenario, demand, entry) evaluation, in table order.
-  struct Task {
-    CompareRow row;
-    EvalOptions eval;
-  };
+// One (scenario, demand, entry) evaluation and its row of the table.
+struct Task {
+  CompareRow row;
+  EvalOptions eval;
+};
+
+EvalOptions make_eval(const CompareConfig& c, const Entry& e, const Scenario& sc,
+                      const std::string& demand) {
+  EvalOptions eo;
+  if (e.run_dir.empty()) {
+    eo.controller = e.label;
+    eo.config_path = c.base_config;
+  } else {
+    eo.run_dir = e.run_dir;
+  }
+  eo.overrides = sc.overrides();
+  eo.overrides.insert(eo.overrides.end(), e.eval_overrides.begin(), e.eval_overrides.end());
+  eo.demand = demand;
+  eo.seeds = c.seeds;
+  eo.first_seed = c.first_seed;
+  eo.episodes = c.episodes;
+  eo.steps = c.steps;
+  eo.min_crossed = c.min_crossed;
+  eo.max_episodes = c.max_episodes;
+  return eo;
+}
+
+// Every (scenario, demand, entry) evaluation, in table order.
+std::vector<Task> table_tasks(const CompareConfig& c, const std::vector<Entry>& entries) {
   std::vector<Task> tasks;
-  auto make_eval = [&](const Entry& e, const Scenario& sc, const std::string& demand) {
-    EvalOptions eo;
-    if (e.run_dir.empty()) {
-      eo.controller = e.label;
-      eo.config_path = c.base_config;
-    } else {
-      eo.run_dir = e.run_dir;
-    }
-    eo.overrides = sc.overrides();
-    eo.overrides.insert(eo.overrides.end(), e.eval_overrides.begin(), e.eval_overrides.end());
-    eo.demand = demand;
-    eo.seeds = c.seeds;
-    eo.first_seed = c.first_seed;
-    eo.episodes = c.episodes;
-    eo.steps = c.steps;
-    eo.min_crossed = c.min_crossed;
-    eo.max_episodes = c.max_episodes;
-    return eo;
-  };
-  for (const auto& sc : scenarios)
+  for (const auto& sc : compare_scenarios(c))
     for (const auto& demand : split_list(c.demands))
       for (const auto& e : entries) {
         if (!e.run_dir.empty() && !c.transfer && !run_matches(e.run_dir, sc)) continue;
         tasks.push_back({{sc.layout, sc.idm, sc.rv_rate, demand, e.label, sc.network, {}},
-                         make_eval(e, sc, demand)});
+                         make_eval(c, e, sc, demand)});
       }
-  // The dynamic series: ramp demand, the first scenario on the dedicated layout, paper IDM.
+  return tasks;
+}
+
+// The dynamic series: ramp demand, the first scenario on the dedicated layout, paper IDM.
+std::vector<Task> ramp_tasks(const CompareConfig& c, const std::vector<Entry>& entries) {
   std::vector<Task> ramp;
   const Scenario ramp_sc{"dedicated", "paper", "1", ""};
-  if (c.ramp)
-    for (const auto& e : entries) {
-      if (!e.run_dir.empty() && !run_matches(e.run_dir, ramp_sc)) continue;
-      EvalOptions eo = make_eval(e, ramp_sc, "ramp");
-      eo.episodes = c.ramp_episodes;
-      eo.min_crossed = 0;
-      eo.record_series = true;
-      ramp.push_back({{"dedicated", "paper", "1", "ramp", e.label, "", {}}, eo});
-    }
+  if (!c.ramp) return ramp;
+  for (const auto& e : entries) {
+    if (!e.run_dir.empty() && !run_matches(e.run_dir, ramp_sc)) continue;
+    EvalOptions eo = make_eval(c, e, ramp_sc, "ramp");
+    eo.episodes = c.ramp_episodes;
+    eo.min_crossed = 0;
+    eo.record_series = true;
+    ramp.push_back({{"dedicated", "paper", "1", "ramp", e.label, "", {}}, eo});
+  }
+  return ramp;
+}
 
-  // Claimed (and its writability checked) before the first evaluation.
-  const std::string config_text = config::to_toml(visit);
-  ResultsDir out(
-      o.out_dir, "compare", config_text,
-      [&](const std::string& text) { return compare_config_differences(text, visit); },
-      o.overwrite);
-  // Everything an evaluation's result depends on, the files it reads included, so that a kept
-  // cell is reused only for the very same evaluation.
-  auto describe = [&](const Task& t) {
-    const EvalOptions& e = t.eval;
-    std::ostringstream d;
-    d << "command compare\nsacrwb " << kVersion << " " << build_identity() << "\nlayout "
-      << t.row.layout << "\nidm " << t.row.idm << "\nrv_rate " << t.row.rv_rate << "\nnetwork "
-      << t.row.network << "\ndemand " << t.row.demand << "\nlabel " << t.row.controller
-      << "\ncontroller " << e.controller << "\nrun_dir " << e.run_dir << "\nrun_config "
-      << (e.run_dir.empty() ? "" : file_identity((fs::path(e.run_dir) / kConfigFile).string()))
-      << "\nrun_checkpoint "
-      << (e.run_dir.empty() ? "" : file_identity((fs::path(e.run_dir) / kCheckpointFile).string()))
-      << "\nbase_config " << e.config_path << " " << file_identity(e.config_path)
-      << "\ndemand_file " << file_identity(e.demand) << "\nseeds " << e.seeds << " from "
-      << e.first_seed << "\nepisodes " << e.episodes << " max " << e.max_episodes << "\nsteps "
-      << e.steps << "\nmin_crossed " << e.min_crossed << "\nseries " << e.record_series << "\n";
-    for (const auto& ov : e.overrides) d << "override " << ov << "\n";
-    return d.str();
-  };
-  std::vector<Task*> all;
-  for (auto& t : tasks) all.push_back(&t);
-  for (auto& t : ramp) all.push_back(&t);
+// Everything an evaluation's result depends on, the files it reads included, so that a kept
+// cell is reused only for the very same evaluation.
+std::string describe(const Task& t) {
+  const EvalOptions& e = t.eval;
+  std::ostringstream d;
+  d << "command compare\nsacrwb " << kVersion << " " << build_identity() << "\nlayout "
+    << t.row.layout << "\nidm " << t.row.idm << "\nrv_rate " << t.row.rv_rate << "\nnetwork "
+    << t.row.network << "\ndemand " << t.row.demand << "\nlabel " << t.row.controller
+    << "\ncontroller " << e.controller << "\nrun_dir " << e.run_dir << "\nrun_config "
+    << (e.run_dir.empty() ? "" : file_identity((fs::path(e.run_dir) / kConfigFile).string()))
+    << "\nrun_checkpoint "
+    << (e.run_dir.empty() ? "" : file_identity((fs::path(e.run_dir) / kCheckpointFile).string()))
+    << "\nbase_config " << e.config_path << " " << file_identity(e.config_path) << "\ndemand_file "
+    << file_identity(e.demand) << "\nseeds " << e.seeds << " from " << e.first_seed << "\nepisodes "
+    << e.episodes << " max " << e.max_episodes << "\nsteps " << e.steps << "\nmin_crossed "
+    << e.min_crossed << "\nseries " << e.record_series << "\n";
+  for (const auto& ov : e.overrides) d << "override " << ov << "\n";
+  return d.str();
+}
+
+// Runs every task the results directory does not hold yet, `jobs` at a time; returns every
+// task's description, in order.
+std::vector<std::string> run_tasks(const std::vector<Task*>& all, ResultsDir& out,
+                                   const CompareOptions& o) {
   std::vector<std::string> descriptions;
   std::vector<std::size_t> todo;
   for (std::size_t i = 0; i < all.size(); ++i) {
@@ -395,66 +394,72 @@ std::vector<CompareRow> run_compare(const CompareOptions& o) {
                [&](std::size_t k) { run_task(todo[k]); });
   progress.finish(std::to_string(todo.size()) + " evaluations" +
                   (reused ? ", " + std::to_string(reused) + " reused" : ""));
+  return descriptions;
+}
 
-  {
-    CsvText csv;
-    std::vector<std::string> header = {"layout", "idm",        "rv_rate",   "network",
-                                       "demand", "demand_vph", "controller"};
-    for (const auto& col : eval_columns()) header.push_back(col);
-    // A network's own figures (empty for one intersection).
-    for (const char* col :
-         {"travel_time_s", "travel_time_ci95", "trip_delay_s", "trip_delay_ci95", "crossings"})
-      header.push_back(col);
-    csv.header(header);
-    for (const auto& t : tasks) {
-      csv << t.row.layout << t.row.idm << t.row.rv_rate << t.row.report.network << t.row.demand
-          << t.row.report.demand_vph << t.row.controller;
-      write_eval_columns(csv, t.row.report);
-      if (t.row.report.network == "1x1") {
-        csv << ""
-            << ""
-            << ""
-            << ""
-            << "";
-      } else {
-        const EvalReport& r = t.row.report;
-        csv << r.metric("travel_time_s").mean << r.metric("travel_time_s").ci95
-            << r.metric("trip_delay_s").mean << r.metric("trip_delay_s").ci95
-            << r.metric("crossings").mean;
-      }
-      csv.end_row();
+void write_table_csv(ResultsDir& out, const std::vector<Task>& tasks) {
+  CsvText csv;
+  std::vector<std::string> header = {"layout", "idm",        "rv_rate",   "network",
+                                     "demand", "demand_vph", "controller"};
+  for (const auto& col : eval_columns()) header.push_back(col);
+  // A network's own figures (empty for one intersection).
+  for (const char* col :
+       {"travel_time_s", "travel_time_ci95", "trip_delay_s", "trip_delay_ci95", "crossings"})
+    header.push_back(col);
+  csv.header(header);
+  for (const auto& t : tasks) {
+    csv << t.row.layout << t.row.idm << t.row.rv_rate << t.row.report.network << t.row.demand
+        << t.row.report.demand_vph << t.row.controller;
+    write_eval_columns(csv, t.row.report);
+    if (t.row.report.network == "1x1") {
+      csv << ""
+          << ""
+          << ""
+          << ""
+          << "";
+    } else {
+      const EvalReport& r = t.row.report;
+      csv << r.metric("travel_time_s").mean << r.metric("travel_time_s").ci95
+          << r.metric("trip_delay_s").mean << r.metric("trip_delay_s").ci95
+          << r.metric("crossings").mean;
     }
-    out.write("table.csv", csv.str());
+    csv.end_row();
   }
-  {
-    std::ostringstream md;
-    md << "Evaluation: " << c.seeds << " seeds from " << c.first_seed << ", " << c.steps
-       << " decision steps per episode, episodes added until at least " << c.min_crossed
-       << " vehicles crossed; mean ± Student-t 95% half-width across seeds, collision rate with "
-          "the Wilson 95% interval of the pooled counts. Delay counts the vehicles still "
-          "waiting at the end too; min service is the smallest crossed / arrived over the "
-          "controlled movements, from the counts pooled over every episode.\n";
-    for (std::size_t b = 0; b < tasks.size();) {
-      std::size_t e = b;
-      std::vector<const EvalReport*> reports;
-      std::vector<std::string> labels;
-      while (e < tasks.size() && tasks[e].row.layout == tasks[b].row.layout &&
-             tasks[e].row.idm == tasks[b].row.idm && tasks[e].row.rv_rate == tasks[b].row.rv_rate &&
-             tasks[e].row.network == tasks[b].row.network &&
-             tasks[e].row.demand == tasks[b].row.demand) {
-        reports.push_back(&tasks[e].row.report);
-        labels.push_back(tasks[e].row.controller);
-        ++e;
-      }
-      md << "\n### " << tasks[b].row.layout << " layout, " << tasks[b].row.idm << " IDM"
-         << rv_text(tasks[b].row.rv_rate) << network_text(tasks[b].row.network) << ", "
-         << tasks[b].row.demand << " demand (" << fixed(tasks[b].row.report.demand_vph, 0)
-         << " veh/h)\n\n"
-         << markdown_table(reports, labels, "controller", tasks[b].row.rv_rate != "1");
-      b = e;
+  out.write("table.csv", csv.str());
+}
+
+// One markdown table per (scenario, demand), its controllers as rows.
+void write_table_md(ResultsDir& out, const CompareConfig& c, const std::vector<Task>& tasks) {
+  std::ostringstream md;
+  md << "Evaluation: " << c.seeds << " seeds from " << c.first_seed << ", " << c.steps
+     << " decision steps per episode, episodes added until at least " << c.min_crossed
+     << " vehicles crossed; mean ± Student-t 95% half-width across seeds, collision rate with "
+        "the Wilson 95% interval of the pooled counts. Delay counts the vehicles still "
+        "waiting at the end too; min service is the smallest crossed / arrived over the "
+        "controlled movements, from the counts pooled over every episode.\n";
+  for (std::size_t b = 0; b < tasks.size();) {
+    std::size_t e = b;
+    std::vector<const EvalReport*> reports;
+    std::vector<std::string> labels;
+    while (e < tasks.size() && tasks[e].row.layout == tasks[b].row.layout &&
+           tasks[e].row.idm == tasks[b].row.idm && tasks[e].row.rv_rate == tasks[b].row.rv_rate &&
+           tasks[e].row.network == tasks[b].row.network &&
+           tasks[e].row.demand == tasks[b].row.demand) {
+      reports.push_back(&tasks[e].row.report);
+      labels.push_back(tasks[e].row.controller);
+      ++e;
     }
-    out.write("table.md", md.str());
+    md << "\n### " << tasks[b].row.layout << " layout, " << tasks[b].row.idm << " IDM"
+       << rv_text(tasks[b].row.rv_rate) << network_text(tasks[b].row.network) << ", "
+       << tasks[b].row.demand << " demand (" << fixed(tasks[b].row.report.demand_vph, 0)
+       << " veh/h)\n\n"
+       << markdown_table(reports, labels, "controller", tasks[b].row.rv_rate != "1");
+    b = e;
   }
+  out.write("table.md", md.str());
+}
+
+void write_ramp_series(ResultsDir& out, const std::vector<Task>& ramp) {
   for (const auto& t : ramp) {
     CsvText csv;
     csv.header({"t_s", "demand_vph", "awt_s", "aql_veh", "queue_veh"});
@@ -464,6 +469,40 @@ std::vector<CompareRow> run_compare(const CompareOptions& o) {
     }
     out.write("ramp/" + t.row.controller + ".csv", csv.str());
   }
+}
+
+}  // namespace
+
+std::vector<CompareRow> run_compare(const CompareOptions& o) {
+  if (o.out_dir.empty()) throw ConfigError("", "", "--out: a results directory is required");
+  if (o.jobs < 1) throw ConfigError("", "", "--jobs: must be at least 1");
+  CompareFile file;
+  const auto visit = config::visitor_of(file);
+  if (!o.config_path.empty()) config::load_toml_file(o.config_path, visit);
+  apply_section_overrides(o.overrides, visit, "compare", "compare", scenario_key_hint);
+  config::check_ranges(visit);
+  const CompareConfig& c = file.compare;
+  c.validate();
+
+  std::vector<Entry> entries;
+  for (const auto& name : split_list(c.controllers)) entries.push_back({name, "", {}});
+  for (const auto& r : split_list(c.runs)) entries.push_back(run_entry(r));
+  std::vector<Task> tasks = table_tasks(c, entries);
+  std::vector<Task> ramp = ramp_tasks(c, entries);
+
+  // Claimed (and its writability checked) before the first evaluation.
+  const std::string config_text = config::to_toml(visit);
+  ResultsDir out(
+      o.out_dir, "compare", config_text,
+      [&](const std::string& text) { return compare_config_differences(text, visit); },
+      o.overwrite);
+  std::vector<Task*> all;
+  for (auto& t : tasks) all.push_back(&t);
+  for (auto& t : ramp) all.push_back(&t);
+  const std::vector<std::string> descriptions = run_tasks(all, out, o);
+  write_table_csv(out, tasks);
+  write_table_md(out, c, tasks);
+  write_ramp_series(out, ramp);
   out.finish(descriptions);
   std::vector<CompareRow> rows;
   for (auto& t : tasks) rows.push_back(std::move(t.row));
