@@ -6,7 +6,8 @@ find_package(Threads REQUIRED)
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/core/version.h.in
                ${CMAKE_CURRENT_BINARY_DIR}/generated/sacrwb/core/version.h @ONLY)
 
-# Each layer is a library that depends only on the layers above it (docs/architecture.md).
+# Each layer is a library that links only the layers its row of the table in
+# docs/architecture.md names (scripts/layering_check.py checks it).
 add_library(sacrwb_core
   core/checkpoint_file.cpp
   core/config.cpp
@@ -29,6 +30,7 @@ add_library(sacrwb_sim
   sim/geometry.cpp
   sim/kinematics.cpp
   sim/layout.cpp
+  sim/metric_table.cpp
   sim/metrics.cpp
   sim/network.cpp
   sim/trace.cpp
@@ -132,6 +134,7 @@ add_library(sacrwb_experiment
   experiment/learned_controller.cpp
   experiment/replay.cpp
   experiment/process_group.cpp
+  experiment/run_files.cpp
   experiment/sac_policy.cpp
   experiment/shielding.cpp
   experiment/tables.cpp
@@ -170,7 +173,7 @@ target_link_libraries(sacrwb PRIVATE sacrwb::cli_lib)
 set_source_files_properties(
   experiment/ablate.cpp experiment/blas_check.cpp experiment/compare.cpp experiment/distributed.cpp
   experiment/evaluate.cpp experiment/learned_controller.cpp
-  experiment/replay.cpp experiment/tables.cpp experiment/train_config.cpp experiment/vector_env.cpp
+  experiment/replay.cpp experiment/run_files.cpp experiment/tables.cpp experiment/train_config.cpp experiment/vector_env.cpp
   PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 # c10d's Gloo process group is declared only with USE_C10D_GLOO (Debian's LibTorch has it).
 set_source_files_properties(experiment/process_group.cpp PROPERTIES
