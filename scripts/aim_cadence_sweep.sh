@@ -36,8 +36,8 @@ fi
 /usr/bin/python3 - "$cells" "$dir" "${1:-}" <<'EOF'
 import csv, glob, json, os, sys
 cells, out = sys.argv[1], sys.argv[2]
-keys = ["delay_s", "delay_s_ci95", "throughput_vph", "longest_wait_s", "pooled_min_movement_service",
-        "pooled_collisions", "pooled_crossed", "guard_requests", "guard_grants",
+keys = ["delay_s", "delay_s_ci95", "throughput_vph", "longest_wait_s",
+        "pooled_min_movement_service", "pooled_collisions", "pooled_crossed", "guard_requests", "guard_grants",
         "guard_grant_speed_mean_mps", "guard_grant_span_mean_s"]
 rows = []
 tables_only = sys.argv[3] == "--tables-only"

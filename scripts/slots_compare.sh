@@ -39,10 +39,13 @@ run_eval() {
 export -f run_eval
 export sacrwb cells
 
+all_labels="aim_slots aim aim-0.1s aim-1.5s fcfs human safe-sac blend-0.5 blend-0.25 blend0"
 if [ "${1:-}" != --tables-only ]; then
-  for label in ${LABELS:-}; do rm -f "$cells/${label}_dedicated_"*.json "$cells/${label}_shared_"*.json; done
+  for label in ${LABELS:-}; do
+    rm -f "$cells/${label}_dedicated_"*.json "$cells/${label}_shared_"*.json
+  done
   {
-    for label in ${LABELS:-aim_slots aim aim-0.1s aim-1.5s fcfs human safe-sac blend-0.5 blend-0.25 blend0}; do
+    for label in ${LABELS:-$all_labels}; do
       for layout in dedicated shared; do for rv in 1 0.75 0.5; do for demand in medium high; do
         echo "$label $layout $rv $demand 1"
       done; done; done
@@ -60,7 +63,8 @@ keys = ["delay_s", "delay_s_ci95", "throughput_vph", "delay_human_s", "delay_hum
         "collisions_controlled", "pooled_crossed", "episodes"]
 if mode == "--tables-only":
     with open(os.path.join(out, "table.csv")) as fh:
-        rows = [{k: (v if k in ("controller", "layout", "demand") else float(v)) for k, v in r.items()}
+        text = ("controller", "layout", "demand")
+        rows = [{k: (v if k in text else float(v)) for k, v in r.items()}
                 for r in csv.DictReader(fh)]
 else:
     rows = []
@@ -106,7 +110,8 @@ with open(os.path.join(out, "table.md.tmp"), "w") as fh:
                  f"{best['delay_s_ci95']:.2f} | {s['delay_s']:.2f} +- {s['delay_s_ci95']:.2f} | "
                  f"{100 * gap:+.0f} %{'*' if sig else ''} | {s['throughput_vph']:.0f} | {human} | "
                  f"{s['longest_wait_s']:.0f} | {s['pooled_min_movement_service']:.3f} | "
-                 f"{s['pooled_collisions']:.0f}{' (controlled)' if s['collisions_controlled'] > 0 else ''} | "
+                 f"{s['pooled_collisions']:.0f}"
+                 f"{' (controlled)' if s['collisions_controlled'] > 0 else ''} | "
                  f"{s['pooled_crossed']:.0f} |\n")
     fh.write("\nEvery controller, delay (s):\n\n| cell | " + " | ".join(order) + " |\n|---|"
              + "---|" * len(order) + "\n")

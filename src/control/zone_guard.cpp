@@ -475,15 +475,13 @@ bool ZoneGuard::improve_slot(const sim::TrafficView& view, int index) {
   if (it == s_.granted.end() || it->second.committed || it->second.cruise_mps < 0.0) return false;
   const Reservation kept = it->second;
   s_.granted.erase(it);
-  const std::int64_t grants = s_.counts.grants, slots = s_.counts.slots;
-  const double speed_sum = s_.counts.granted_speed_mps, span_sum = s_.counts.granted_span_s;
+  const Counts before = s_.counts;
   if (request(view, index) ||
       grant_fastest_slot(view, index, kept.cruise_mps + kSlotSpeedStep_mps)) {
-    // A re-grant, not a new one: the counts keep the first.
-    s_.counts.grants = grants;
-    s_.counts.slots = slots;
-    s_.counts.granted_speed_mps = speed_sum;
-    s_.counts.granted_span_s = span_sum;
+    // A re-grant, not a new one: the counts keep the first grant (and count the request).
+    const std::int64_t requests = s_.counts.requests;
+    s_.counts = before;
+    s_.counts.requests = requests;
     ++s_.counts.slot_upgrades;
     return true;
   }

@@ -524,9 +524,7 @@ AblationSummary run_ablation(const AblateOptions& o) {
   if (o.ranks < 1) throw ConfigError("", "", "--ranks: must be at least 1");
   AblationFile file;
   const auto visit = config::visitor_of(file);
-  if (!o.config_path.empty()) config::load_toml_file(o.config_path, visit);
-  apply_section_overrides(o.overrides, visit, "ablate", "ablation", training_key_hint);
-  config::check_ranges(visit);
+  load_command_config(o.config_path, o.overrides, visit, "ablate", "ablation", training_key_hint);
   const AblationConfig& c = file.ablation;
   c.validate();
   const std::vector<VariantSpec> specs = variant_specs(c.variants);

@@ -478,9 +478,7 @@ std::vector<CompareRow> run_compare(const CompareOptions& o) {
   if (o.jobs < 1) throw ConfigError("", "", "--jobs: must be at least 1");
   CompareFile file;
   const auto visit = config::visitor_of(file);
-  if (!o.config_path.empty()) config::load_toml_file(o.config_path, visit);
-  apply_section_overrides(o.overrides, visit, "compare", "compare", scenario_key_hint);
-  config::check_ranges(visit);
+  load_command_config(o.config_path, o.overrides, visit, "compare", "compare", scenario_key_hint);
   const CompareConfig& c = file.compare;
   c.validate();
 

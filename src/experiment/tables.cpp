@@ -68,6 +68,15 @@ void apply_section_overrides(const std::vector<std::string>& overrides, const co
   }
 }
 
+void load_command_config(const std::string& path, const std::vector<std::string>& overrides,
+                         const config::Visit& visit, const std::string& command,
+                         const std::string& section,
+                         const std::function<std::string(const std::string&)>& hint) {
+  if (!path.empty()) config::load_toml_file(path, visit);
+  apply_section_overrides(overrides, visit, command, section, hint);
+  config::check_ranges(visit);
+}
+
 std::string config_text_differences(const std::string& text, const config::Visit& theirs,
                                     const config::Visit& ours) {
   try {

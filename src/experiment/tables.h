@@ -34,6 +34,13 @@ void apply_section_overrides(const std::vector<std::string>& overrides, const co
                              const std::string& command, const std::string& section,
                              const std::function<std::string(const std::string&)>& hint);
 
+// A command's own config: the TOML file at `path` (empty: the defaults), then its `--set`
+// overrides (apply_section_overrides), then every range checked.
+void load_command_config(const std::string& path, const std::vector<std::string>& overrides,
+                         const config::Visit& visit, const std::string& command,
+                         const std::string& section,
+                         const std::function<std::string(const std::string&)>& hint);
+
 // "compare.demands = "low" there, "high" here; ..." for the keys whose values differ between
 // two resolved configs ("" when none does).
 std::string config_differences(const std::vector<config::KeyDoc>& theirs,

@@ -47,7 +47,12 @@ void expect_groups_of(const sim::Layout& layout, const std::vector<MovementSet>&
 TEST(CompatibleGroups, AreConflictFreeAndMaximalOnBothLayouts) {
   for (const sim::LaneLayout lanes : {sim::LaneLayout::kDedicated, sim::LaneLayout::kShared}) {
     const sim::Layout layout = layout_of(lanes);
-    expect_groups_of(layout, compatible_groups(layout, 64));
+    const auto groups = compatible_groups(layout, 64);
+    // Below the cap: every maximal group is there to be checked; and some movements do go
+    // together on either layout.
+    EXPECT_LT(groups.size(), 64u);
+    EXPECT_GE(std::bitset<32>(groups.front()).count(), 2u);
+    expect_groups_of(layout, groups);
   }
 }
 
