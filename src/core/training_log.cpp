@@ -6,6 +6,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <string_view>
 #include <type_traits>
 
 #include "sacrwb/core/csv.h"
@@ -117,10 +119,13 @@ void truncate_training_log(const std::string& path, std::int64_t episodes) {
   const std::string text = read_file(path);
   // Keeps what read_csv skips, the header, and rows 1..episodes, each whole: a row cut short by
   // a kill (no newline, too few cells) or one past the checkpoint is dropped.
-  std::string kept;
+  // A byte-order mark is kept, and read past as read_csv does: a line holding only it is blank.
+  static constexpr std::string_view kUtf8Bom = "\xEF\xBB\xBF";
+  const bool bom = std::string_view(text).substr(0, kUtf8Bom.size()) == kUtf8Bom;
+  std::string kept = bom ? std::string(kUtf8Bom) : std::string();
   std::size_t columns = 0;  // 0: no header yet
   std::int64_t next = 1;
-  for (std::size_t at = 0; at < text.size();) {
+  for (std::size_t at = bom ? kUtf8Bom.size() : 0; at < text.size();) {
     std::size_t eol = text.find('\n', at);
     const bool whole_line = eol != std::string::npos;
     if (!whole_line) eol = text.size();

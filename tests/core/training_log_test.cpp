@@ -115,5 +115,18 @@ TEST(TrainingLog, TruncateKeepsWholeRowsUpToTheCheckpoint) {
   EXPECT_EQ(read_csv(path.string()).rows.size(), 1u);
 }
 
+// A file that starts with a byte-order mark on a line of its own reads (read_csv skips the mark
+// and the blank line); the trim reads past it the same way, so the trimmed file still reads.
+// fuzz_run_dir found the header taken for the mark's line.
+TEST(TrainingLog, TruncateReadsPastAByteOrderMarkAsTheReaderDoes) {
+  const fs::path path = temp_file("bom.csv");
+  std::ofstream(path, std::ios::binary) << "\xEF\xBB\xBF\nepisode,env_steps\n1,60\n2,120\n3,180\n";
+  ASSERT_EQ(read_csv(path.string()).rows.size(), 3u);
+  truncate_training_log(path.string(), 2);
+  const CsvTable t = read_csv(path.string());
+  EXPECT_EQ(t.header.front(), "episode");
+  EXPECT_EQ(t.rows.size(), 2u);
+}
+
 }  // namespace
 }  // namespace sacrwb
