@@ -30,3 +30,7 @@ target_link_libraries(network_scale PRIVATE sacrwb::control sacrwb::sumo)
 # A diagnostic, not a benchmark: 'aim''s grants over one episode (docs/aim.md).
 add_executable(aim_requests aim_requests.cpp)
 target_link_libraries(aim_requests PRIVATE sacrwb::control)
+
+# Cost per intersection-decision of the lookahead manager (docs/performance.md).
+add_executable(lookahead_cost lookahead_cost.cpp)
+target_link_libraries(lookahead_cost PRIVATE sacrwb::control)

@@ -114,6 +114,8 @@ add_library(sacrwb_control
   control/groups.cpp
   control/human.cpp
   control/idm_controller.cpp
+  control/lookahead.cpp
+  control/ordering.cpp
   control/registry.cpp
   control/runner.cpp
   control/signal.cpp

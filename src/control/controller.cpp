@@ -101,6 +101,11 @@ void ControlConfig::visit(config::Visitor& v) {
             "shield.mode kinematic and both).");
   v.section("signal", signal, "The 'signal' controller (fixed-time, protected lefts).");
   v.section("aim", aim, "The 'aim' controller (reservation-based FCFS, Dresner & Stone).");
+  v.section("ordering", ordering,
+            "Orders of passage behind 'aim_slots' (the 'order_*' controllers and the lookahead "
+            "manager's candidates).");
+  v.section("lookahead", lookahead,
+            "The 'lookahead' manager: scores orders of passage with the simulator.");
 }
 
 namespace rules {

@@ -10,6 +10,8 @@
 #include "sacrwb/control/fcfs.h"
 #include "sacrwb/control/human.h"
 #include "sacrwb/control/idm_controller.h"
+#include "sacrwb/control/lookahead.h"
+#include "sacrwb/control/ordering.h"
 #include "sacrwb/control/signal.h"
 #include "sacrwb/core/error.h"
 
@@ -39,6 +41,14 @@ std::unique_ptr<Controller> make_aim_slots(const ControlConfig& cfg) {
   return std::make_unique<AimController>(cfg.aim, cfg.guard, cfg.human, true);
 }
 
+template <OrderRule kRule>
+std::unique_ptr<Controller> make_ordered(const ControlConfig& cfg) {
+  return std::make_unique<OrderedAimController>(kRule, cfg);
+}
+std::unique_ptr<Controller> make_lookahead(const ControlConfig& cfg) {
+  return std::make_unique<LookaheadController>(cfg);
+}
+
 }  // namespace
 
 const std::vector<RuleControllerEntry>& rule_controllers() {
@@ -58,6 +68,22 @@ const std::vector<RuleControllerEntry>& rule_controllers() {
        "reached by slowing early instead of stopping at the line"},
       {"allway_stop", make_allway_stop, "",
        "all-way stop: every vehicle stops at its line; first to stop goes first"},
+      {"order_earliest", make_ordered<OrderRule::kEarliest>, "aim guard ordering",
+       "'aim_slots', the head due first at its line asking first"},
+      {"order_queue", make_ordered<OrderRule::kLongestQueue>, "aim guard ordering",
+       "'aim_slots', the head of the longest lane asking first"},
+      {"order_group", make_ordered<OrderRule::kGroup>, "aim guard ordering",
+       "'aim_slots' serving the compatible group with the longest queues; heads in conflict "
+       "with it wait"},
+      {"order_platoon", make_ordered<OrderRule::kPlatoon>, "aim guard ordering",
+       "'aim_slots' keeping the group now passing going while its queue lasts"},
+      {"order_gap", make_ordered<OrderRule::kHumanGap>, "aim guard ordering",
+       "'aim_slots'; heads in conflict with the human driver standing longest at its line wait"},
+      {"order_later", make_ordered<OrderRule::kLater>, "aim guard ordering",
+       "'aim_slots'; the farthest head in conflict with another waits"},
+      {"lookahead", make_lookahead, "aim guard ordering lookahead human",
+       "plans the order of passage: rolls candidate orders out in sampled futures with the "
+       "simulator and applies the best (docs/ordering.md)"},
   };
   return table;
 }

@@ -28,6 +28,15 @@ DemandProfile DemandProfile::constant(double controlled_vph, double right_vph) {
   return p;
 }
 
+DemandProfile DemandProfile::per_movement(const std::array<double, kNumMovements>& vph) {
+  DemandProfile p;
+  p.name_ = "per-movement";
+  p.times_ = {0.0};
+  p.flows_ = {vph};
+  p.max_vph_ = vph;
+  return p;
+}
+
 DemandProfile DemandProfile::from_config(const DemandConfig& cfg) {
   const std::string& name = cfg.profile;
   const double k = cfg.scale;

@@ -68,6 +68,9 @@ const std::vector<MetricInfo>& metric_table() {
       {"guard_cycle_breaks", "", E::kMean, I::kSum, 0},
       {"guard_grant_speed_mean_mps", "m/s", E::kMean, I::kMean, 2},
       {"guard_grant_span_mean_s", "s", E::kMean, I::kMean, 2},
+      {"lookahead_decisions", "", E::kMean, I::kSum, 0},
+      {"lookahead_reordered", "", E::kMean, I::kSum, 0},
+      {"lookahead_candidates_mean", "", E::kMean, I::kMean, 2},
   };
   return table;
 }

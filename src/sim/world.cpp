@@ -200,6 +200,24 @@ VehicleId World::spawn(const SpawnSpec& spec) {
   return v.id;
 }
 
+void World::adopt(const ObservedVehicle& observed, double tiebreak) {
+  if (observed.id < 0) throw Error("adopt: a vehicle without an id");
+  if (observed.link < 0 || observed.link >= layout_->num_links())
+    throw Error("adopt: link " + std::to_string(observed.link) + " outside the layout");
+  const auto id = static_cast<std::size_t>(observed.id);
+  if (id < s_.index_of_id.size() && s_.index_of_id[id] >= 0)
+    throw Error("adopt: vehicle " + std::to_string(observed.id) + " is already here");
+  Vehicle v;
+  static_cast<ObservedVehicle&>(v) = observed;
+  v.tiebreak = tiebreak;
+  v.scheduled_s = observed.inserted_s;
+  if (s_.index_of_id.size() <= id) s_.index_of_id.resize(id + 1, -1);
+  s_.index_of_id[id] = static_cast<std::int32_t>(s_.vehicles.size());
+  s_.vehicles.push_back(v);
+  s_.next_id = std::max(s_.next_id, observed.id + 1);
+  add_to_link(v.link, v.id);
+}
+
 void World::restore(const Snapshot& snap) {
   s_ = snap;
   rebuild_occupants();

@@ -30,9 +30,30 @@ std::string temp_file(const std::string& name, const std::string& text) {
 }
 
 // One controller of a kind per intersection.
+// The lookahead manager with one short future and three rules: what these tests check (every
+// node's own state, threads) does not depend on how far it looks.
+control::ControlConfig light_config() {
+  control::ControlConfig cfg;
+  cfg.lookahead.futures = 1;
+  cfg.lookahead.horizon_s = 3.0;
+  cfg.lookahead.candidates = "today,group,later";
+  return cfg;
+}
+
+// The rule controllers, of the ordering rules (one class, control/ordering.h) only the one
+// that defers most: the thread test runs each on a 4 x 3 grid three times, also under the
+// sanitizers.
+std::vector<std::string> distinct_rule_controllers() {
+  std::vector<std::string> out;
+  for (const std::string& name : control::rule_controller_names())
+    if (name.rfind("order_", 0) != 0 || name == "order_group") out.push_back(name);
+  return out;
+}
+
 struct Controllers {
   Controllers(const sim::Network& net, const std::string& name)
-      : run(
+      : cfg(light_config()),
+        run(
             net.size(), [this, name] { return control::make_rule_controller(name, cfg); },
             cfg.human) {}
   void decision(sim::Network& net, const std::function<void()>& after_substep = {}) {
@@ -256,7 +277,7 @@ TEST(Network, EveryRuleControllerRunsAtEveryIntersection) {
     sim::Network net(cfg, 9);
     control::EpisodeOptions opt;
     opt.decision_steps = 300;
-    const control::ControlConfig ccfg;
+    const control::ControlConfig ccfg = light_config();
     const auto r = control::run_network_episode(
         net, [&] { return control::make_rule_controller(name, ccfg); }, ccfg.human, opt);
     std::int64_t collisions = 0;
@@ -278,7 +299,7 @@ TEST(Network, EveryRuleControllerRunsAtEveryIntersection) {
 TEST(Network, ThreadsStepTheSameTrajectoriesBitForBit) {
   // Four rows in bands of whole rows for two threads and for three (uneven): every rule
   // controller, mixed traffic, high demand.
-  for (const std::string& name : control::rule_controller_names()) {
+  for (const std::string& name : distinct_rule_controllers()) {
     sim::ScenarioConfig cfg = grid(4, 3, "high");
     cfg.world.rv_rate = 0.5;
     sim::Network serial(cfg, 11);

@@ -31,6 +31,7 @@ class AimController final : public Controller {
   std::string name() const override { return slots_ ? "aim_slots" : "aim"; }
   void command(const sim::TrafficView& view, sim::CommandSink& sink) override;
   ZoneGuard* guard() override { return &guard_; }
+  const ZoneGuard& layer() const { return guard_; }
   // A new episode: vehicle ids start again, so the table starts empty.
   void begin_episode() override { guard_.reset(); }
   std::vector<std::pair<std::string, double>> episode_metrics() const override;

@@ -97,11 +97,45 @@ struct GuardConfig {
   void validate() const;
 };
 
+// The ordering rules ('order_*', control/ordering.h) and the lookahead manager's candidates.
+struct OrderingConfig {
+  // A head that entered the control zone this long ago is never made to wait, so no order
+  // starves a lane, s.
+  double max_defer_wait_s = 20.0;
+  std::int64_t max_groups = 12;  // groups of compatible movements (control/groups.h)
+
+  void visit(config::Visitor& v);
+};
+
+// The lookahead manager ('lookahead', control/lookahead.h).
+struct LookaheadConfig {
+  // Defaults from a sweep on tuning seeds 2001-2003 (docs/ordering.md): at shared-layout high
+  // demand a 10 s horizon with 1 s commitment gave 73.7 s delay, 20 s with 2 s 43.3 s, and
+  // longer horizons or commitments no less.
+  double horizon_s = 20.0;   // each candidate is rolled out this far, s
+  std::int64_t futures = 2;  // sampled futures, the same for every candidate
+  // Comma-separated rules scored each decision step (control/ordering.h: kOrderRules).
+  std::string candidates = "today,earliest,queue,group,platoon,gap,later";
+  std::int64_t max_later = 4;  // 'later': at most this many heads tried, nearest first
+  double commit_s = 2.0;       // a candidate orders the rollout this long, then the base rule, s
+  double reach_m = 1000.0;     // vehicles this close before their line (or past it) count, m
+  // Arrival rates start from this prior, weighted as prior_s of observation.
+  double prior_vph = 150.0;
+  double prior_s = 120.0;
+  bool slots = true;  // base rule: 'aim_slots' (true) or 'aim'
+
+  void visit(config::Visitor& v);
+  void validate() const;
+  std::vector<std::string> candidate_names() const;
+};
+
 struct ControlConfig {
   HumanConfig human;
   GuardConfig guard;
   SignalConfig signal;
   AimConfig aim;
+  OrderingConfig ordering;
+  LookaheadConfig lookahead;
   void visit(config::Visitor& v);
 };
 

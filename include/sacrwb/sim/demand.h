@@ -25,6 +25,8 @@ class DemandProfile {
   // Builds the profile named by cfg.profile: a preset name or the path of a CSV file.
   static DemandProfile from_config(const DemandConfig& cfg);
   static DemandProfile constant(double controlled_vph, double right_vph = 0.0);
+  // A constant flow of its own on every movement, veh/h.
+  static DemandProfile per_movement(const std::array<double, kNumMovements>& vph);
   // The profile of a demand CSV already read (docs/adding-a-scenario.md); throws Error naming
   // the table's file, line and column.
   static DemandProfile from_csv_table(const CsvTable& table);

@@ -83,9 +83,15 @@ class World final : public Backend {
   std::int64_t steps() const override { return s_.substeps; }
 
   VehicleId spawn(const SpawnSpec& spec);
+  // Places a vehicle as another backend's view shows it: its observed state and id kept, its
+  // hidden draws (the tie-breaking coin, from which a human driver's traits follow) given.
+  // Builds a model of an intersection from what its manager observes (control/lookahead.h).
+  void adopt(const ObservedVehicle& observed, double tiebreak);
   std::shared_ptr<const Layout> shared_layout() const { return layout_; }
   const IdmParams& idm() const { return idm_.p; }
   const MetricsRecorder& recorder() const { return s_.metrics; }
+  // Vehicles that arrived but wait upstream of the road for room to enter it.
+  std::int64_t backlogged() const { return s_.backlogged; }
 
   // The mutable state, copied whole by snapshot/restore.
   struct Pending {

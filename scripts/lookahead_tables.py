@@ -1,0 +1,124 @@
+"""Tables of scripts/lookahead_compare.sh: results/lookahead/{table.csv,table.md}.
+
+Usage: lookahead_tables.py CELLS_DIR OUT_DIR [--tables-only]
+"""
+import csv
+import glob
+import json
+import os
+import sys
+
+cells, out, mode = sys.argv[1], sys.argv[2], (sys.argv[3] if len(sys.argv) > 3 else "")
+keys = ["delay_s", "delay_s_ci95", "throughput_vph", "delay_human_s", "delay_human_s_ci95",
+        "longest_wait_s", "pooled_min_movement_service", "pooled_service", "pooled_collisions",
+        "collisions_controlled", "pooled_crossed", "episodes"]
+text = ("controller", "layout", "demand")
+if mode == "--tables-only":
+    with open(os.path.join(out, "table.csv")) as fh:
+        rows = [{k: (v if k in text else float(v)) for k, v in r.items()}
+                for r in csv.DictReader(fh)]
+else:
+    rows = []
+    for f in glob.glob(os.path.join(cells, "*.json")):
+        label, layout, rv, demand, scale = os.path.basename(f)[:-5].rsplit("_", 4)
+        with open(f) as fh:
+            d = json.load(fh)
+        rows.append(dict(controller=label, layout=layout, rv_rate=float(rv), demand=demand,
+                         scale=float(scale), **{k: d[k] for k in keys}))
+rules = ["aim_slots", "order_earliest", "order_queue", "order_group", "order_platoon",
+         "order_gap", "order_later"]
+today = ["aim", "aim-0.1s", "aim-1.5s", "safe-sac", "blend-0.5", "blend-0.25", "blend0"]
+order = ["lookahead"] + rules + today + ["fcfs", "human"]
+cell_order = ["shared_1_high_1", "dedicated_1_major-minor_1", "dedicated_1_high_1.5",
+              "dedicated_1_high_1.25", "shared_0.5_medium_1", "dedicated_0.75_high_1",
+              "dedicated_1_high_1", "shared_1_medium_1", "dedicated_0.75_medium_1",
+              "dedicated_0.5_medium_1", "shared_0.75_medium_1", "dedicated_0.5_high_1",
+              "shared_0.75_high_1", "shared_0.5_high_1"]
+
+
+def key(r):
+    return f"{r['layout']}_{r['rv_rate']:g}_{r['demand']}_{r['scale']:g}"
+
+
+rows = [r for r in rows if key(r) in cell_order and r["controller"] in order]
+rows.sort(key=lambda r: (cell_order.index(key(r)), order.index(r["controller"])))
+if mode != "--tables-only":
+    os.makedirs(out, exist_ok=True)
+    with open(os.path.join(out, "table.csv.tmp"), "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    os.replace(os.path.join(out, "table.csv.tmp"), os.path.join(out, "table.csv"))
+
+by_cell = {}
+for r in rows:
+    by_cell.setdefault(key(r), {})[r["controller"]] = r
+
+
+def name(r):
+    demand = "major/minor" if r["demand"] == "major-minor" else r["demand"]
+    scaled = demand if r["scale"] == 1 else f"{r['scale']:g} x {demand}"
+    return f"{r['layout']} rv {r['rv_rate']:g} {scaled}"
+
+
+def pct(a, b):
+    return 100 * (a["delay_s"] / b["delay_s"] - 1)
+
+
+def sig(a, b):
+    return "*" if abs(a["delay_s"] - b["delay_s"]) > a["delay_s_ci95"] + b["delay_s_ci95"] else ""
+
+
+with open(os.path.join(out, "table.md.tmp"), "w") as fh:
+    fh.write(
+        "Seeds 1001-1003, >= 30,000 crossed per cell (`eval --min-crossed 30000`, no episode "
+        "cap); delay is the mean +- Student-t 95 % half-width across seeds. `best of today`: "
+        "the least delay of `aim` (request interval 0.5, 0.1 or 1.5 s), the blends -0.5 / "
+        "-0.25 / 0 and `safe-sac`; `best rule`: the least of the lookahead manager's candidate "
+        "rules alone (`aim_slots` is today's order); `*`: the difference exceeds both "
+        "half-widths. `wait` is the longest wait against `aim`'s; `service`: the least "
+        "movement's crossed / arrived, against the cell's overall crossed / arrived.\n\n")
+    fh.write("| cell | best of today | lookahead (s) | vs today | best rule | vs rule | "
+             "human delay (s) | wait / aim's | service (overall) | collisions (controlled) | "
+             "crossed |\n|---|---|---|---|---|---|---|---|---|---|---|\n")
+    for c in cell_order:
+        rs = by_cell.get(c, {})
+        if "lookahead" not in rs:
+            continue
+        la = rs["lookahead"]
+        best_today = min((rs[k] for k in today if k in rs), key=lambda r: r["delay_s"],
+                         default=None)
+        best_rule = min((rs[k] for k in rules if k in rs), key=lambda r: r["delay_s"],
+                        default=None)
+        bt = (f"{best_today['controller']} {best_today['delay_s']:.2f} +- "
+              f"{best_today['delay_s_ci95']:.2f}" if best_today else "-")
+        vt = f"{pct(la, best_today):+.0f} %{sig(la, best_today)}" if best_today else "-"
+        br = (f"{best_rule['controller']} {best_rule['delay_s']:.2f} +- "
+              f"{best_rule['delay_s_ci95']:.2f}" if best_rule else "-")
+        vr = f"{pct(la, best_rule):+.0f} %{sig(la, best_rule)}" if best_rule else "-"
+        human = (f"{la['delay_human_s']:.1f} +- {la['delay_human_s_ci95']:.1f}"
+                 if la["rv_rate"] < 1 else "-")
+        wait = (f"{la['longest_wait_s']:.0f} / {rs['aim']['longest_wait_s']:.0f}"
+                if "aim" in rs else f"{la['longest_wait_s']:.0f}")
+        fh.write(f"| {name(la)} | {bt} | {la['delay_s']:.2f} +- {la['delay_s_ci95']:.2f} | "
+                 f"{vt} | {br} | {vr} | {human} | {wait} | "
+                 f"{la['pooled_min_movement_service']:.3f} ({la['pooled_service']:.3f}) | "
+                 f"{la['pooled_collisions']:.0f} ({la['collisions_controlled']:.0f}) | "
+                 f"{la['pooled_crossed']:.0f} |\n")
+    fh.write("\nEvery controller, delay (s); `-`: not run in this cell:\n\n| cell | "
+             + " | ".join(order) + " |\n|---|" + "---|" * len(order) + "\n")
+    for c in cell_order:
+        rs = by_cell.get(c)
+        if not rs:
+            continue
+        fh.write(f"| {name(next(iter(rs.values())))} | " + " | ".join(
+            f"{rs[k]['delay_s']:.2f}" if k in rs else "-" for k in order) + " |\n")
+    fh.write("\nHuman drivers' delay (s), mixed traffic:\n\n| cell | "
+             + " | ".join(order) + " |\n|---|" + "---|" * len(order) + "\n")
+    for c in cell_order:
+        rs = by_cell.get(c)
+        if not rs or next(iter(rs.values()))["rv_rate"] >= 1:
+            continue
+        fh.write(f"| {name(next(iter(rs.values())))} | " + " | ".join(
+            f"{rs[k]['delay_human_s']:.1f}" if k in rs else "-" for k in order) + " |\n")
+os.replace(os.path.join(out, "table.md.tmp"), os.path.join(out, "table.md"))
