@@ -46,7 +46,7 @@ export sacrwb cells
 all_cells="shared_1_high_1 dedicated_1_major-minor_1 dedicated_1_high_1.5 dedicated_1_high_1.25
 shared_0.5_medium_1 dedicated_0.75_high_1 dedicated_1_high_1 shared_1_medium_1
 dedicated_0.75_medium_1 dedicated_0.5_medium_1 shared_0.75_medium_1 dedicated_0.5_high_1
-shared_0.75_high_1 shared_0.5_high_1"
+shared_0.75_high_1 shared_0.5_high_1 dedicated_1_medium_1"
 rules="order_earliest order_queue order_group order_platoon order_gap order_later"
 today="aim aim-0.1s aim-1.5s safe-sac blend-0.5 blend-0.25 blend0"
 all_labels="lookahead aim_slots $rules $today fcfs human"

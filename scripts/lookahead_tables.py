@@ -33,7 +33,7 @@ cell_order = ["shared_1_high_1", "dedicated_1_major-minor_1", "dedicated_1_high_
               "dedicated_1_high_1.25", "shared_0.5_medium_1", "dedicated_0.75_high_1",
               "dedicated_1_high_1", "shared_1_medium_1", "dedicated_0.75_medium_1",
               "dedicated_0.5_medium_1", "shared_0.75_medium_1", "dedicated_0.5_high_1",
-              "shared_0.75_high_1", "shared_0.5_high_1"]
+              "shared_0.75_high_1", "shared_0.5_high_1", "dedicated_1_medium_1"]
 
 
 def key(r):
@@ -76,8 +76,11 @@ with open(os.path.join(out, "table.md.tmp"), "w") as fh:
         "the least delay of `aim` (request interval 0.5, 0.1 or 1.5 s), the blends -0.5 / "
         "-0.25 / 0 and `safe-sac`; `best rule`: the least of the lookahead manager's candidate "
         "rules alone (`aim_slots` is today's order); `*`: the difference exceeds both "
-        "half-widths. `wait` is the longest wait against `aim`'s; `service`: the least "
-        "movement's crossed / arrived, against the cell's overall crossed / arrived.\n\n")
+        "half-widths. `human delay`: the lookahead manager's, then in brackets that of the best "
+        "of today (`above`: beyond it plus its half-width). `wait` is the longest wait against `aim`'s; `service`: the least "
+        "movement's crossed / arrived, against the cell's overall crossed / arrived. `(capped)`: "
+        "the lookahead manager ran 4 episodes a seed (`MAX_EPISODES=4`), short of 30,000 "
+        "crossed.\n\n")
     fh.write("| cell | best of today | lookahead (s) | vs today | best rule | vs rule | "
              "human delay (s) | wait / aim's | service (overall) | collisions (controlled) | "
              "crossed |\n|---|---|---|---|---|---|---|---|---|---|---|\n")
@@ -96,15 +99,22 @@ with open(os.path.join(out, "table.md.tmp"), "w") as fh:
         br = (f"{best_rule['controller']} {best_rule['delay_s']:.2f} +- "
               f"{best_rule['delay_s_ci95']:.2f}" if best_rule else "-")
         vr = f"{pct(la, best_rule):+.0f} %{sig(la, best_rule)}" if best_rule else "-"
-        human = (f"{la['delay_human_s']:.1f} +- {la['delay_human_s_ci95']:.1f}"
-                 if la["rv_rate"] < 1 else "-")
+        # Human drivers' delay against the best of today's: within its half-width or below.
+        human = "-"
+        if la["rv_rate"] < 1:
+            human = f"{la['delay_human_s']:.1f} +- {la['delay_human_s_ci95']:.1f}"
+            if best_today:
+                bound = best_today["delay_human_s"] + best_today["delay_human_s_ci95"]
+                human += (f" ({best_today['delay_human_s']:.1f}"
+                          f"{', above' if la['delay_human_s'] > bound else ''})")
         wait = (f"{la['longest_wait_s']:.0f} / {rs['aim']['longest_wait_s']:.0f}"
                 if "aim" in rs else f"{la['longest_wait_s']:.0f}")
         fh.write(f"| {name(la)} | {bt} | {la['delay_s']:.2f} +- {la['delay_s_ci95']:.2f} | "
                  f"{vt} | {br} | {vr} | {human} | {wait} | "
                  f"{la['pooled_min_movement_service']:.3f} ({la['pooled_service']:.3f}) | "
                  f"{la['pooled_collisions']:.0f} ({la['collisions_controlled']:.0f}) | "
-                 f"{la['pooled_crossed']:.0f} |\n")
+                 f"{la['pooled_crossed']:.0f}{' (capped)' if la['pooled_crossed'] < 30000 else ''}"
+                 " |\n")
     fh.write("\nEvery controller, delay (s); `-`: not run in this cell:\n\n| cell | "
              + " | ".join(order) + " |\n|---|" + "---|" * len(order) + "\n")
     for c in cell_order:
