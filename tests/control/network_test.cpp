@@ -35,8 +35,10 @@ std::string temp_file(const std::string& name, const std::string& text) {
 control::ControlConfig light_config() {
   control::ControlConfig cfg;
   cfg.lookahead.futures = 1;
-  cfg.lookahead.horizon_s = 3.0;
-  cfg.lookahead.candidates = "today,group,later";
+  cfg.lookahead.horizon_s = 2.0;
+  cfg.lookahead.commit_s = 1.0;
+  cfg.lookahead.candidates = "today,later";
+  cfg.lookahead.max_later = 1;
   return cfg;
 }
 
