@@ -42,7 +42,7 @@ run_eval() {
 export -f run_eval
 export sacrwb cells
 
-# The issue's cells, those the lookahead manager should win first.
+# The cells of docs/ordering.md, those that decide most first.
 all_cells="shared_1_high_1 dedicated_1_major-minor_1 dedicated_1_high_1.5 dedicated_1_high_1.25
 shared_0.5_medium_1 dedicated_0.75_high_1 dedicated_1_high_1 shared_1_medium_1
 dedicated_0.75_medium_1 dedicated_0.5_medium_1 shared_0.75_medium_1 dedicated_0.5_high_1
