@@ -59,15 +59,15 @@ std::vector<OrderingRules::Head> OrderingRules::heads(const sim::TrafficView& vi
     const bool may_wait =
         sim::stopping_distance_m(v.speed_mps, b) <= std::max(0.0, to_line - kWaitRoom_m) &&
         t - v.zone_entered_s < cfg_.max_defer_wait_s;
-    out.push_back({i, v.id, v.movement, to_line / std::max(v.speed_mps, kCrawl_mps),
-                   on_link[v.link], may_wait});
+    out.push_back(
+        {v.id, v.movement, to_line / std::max(v.speed_mps, kCrawl_mps), on_link[v.link], may_wait});
   }
   return out;
 }
 
-MovementSet OrderingRules::active(const sim::TrafficView& view, const ZoneGuard& guard) const {
+MovementSet OrderingRules::granted_movements(const sim::TrafficView& view,
+                                             const ZoneGuard& guard) const {
   MovementSet s = 0;
-  for (const Head& h : heads(view, guard)) s |= 1u << h.movement;
   for (const auto& [id, r] : guard.granted()) {
     const int i = view.index_of(id);
     if (i >= 0 && !view.vehicles()[i].left_box && r.movement < sim::kNumControlledMovements)
@@ -76,13 +76,15 @@ MovementSet OrderingRules::active(const sim::TrafficView& view, const ZoneGuard&
   return s;
 }
 
+MovementSet OrderingRules::active(const std::vector<Head>& heads, const sim::TrafficView& view,
+                                  const ZoneGuard& guard) const {
+  MovementSet s = granted_movements(view, guard);
+  for (const Head& h : heads) s |= 1u << h.movement;
+  return s;
+}
+
 int OrderingRules::passing_group(const sim::TrafficView& view, const ZoneGuard& guard) const {
-  MovementSet passing = 0;
-  for (const auto& [id, r] : guard.granted()) {
-    const int i = view.index_of(id);
-    if (i >= 0 && !view.vehicles()[i].left_box && r.movement < sim::kNumControlledMovements)
-      passing |= 1u << r.movement;
-  }
+  const MovementSet passing = granted_movements(view, guard);
   if (passing == 0) return -1;
   int best = -1;
   std::size_t best_count = 0;
@@ -152,7 +154,7 @@ ZoneGuard::Ordering OrderingRules::order(const OrderCandidate& c, const sim::Tra
                                                     : busiest_group(hs);
       if (g < 0 || g >= static_cast<int>(groups_.size())) break;
       // Only the group's movements with traffic now make others wait.
-      const MovementSet serving = groups_[g] & active(view, guard);
+      const MovementSet serving = groups_[g] & active(hs, view, guard);
       std::stable_sort(hs.begin(), hs.end(), by_eta);
       for (const Head& h : hs)
         if (contains(groups_[g], h.movement)) o.first.push_back(h.id);
@@ -199,7 +201,7 @@ std::vector<OrderCandidate> OrderingRules::candidates(const std::vector<OrderRul
   for (OrderRule r : rules) {
     switch (r) {
       case OrderRule::kGroup: {
-        const MovementSet now = active(view, guard);
+        const MovementSet now = active(heads(view, guard), view, guard);
         for (int g = 0; g < static_cast<int>(groups_.size()); ++g)
           if ((groups_[g] & now) != 0) all.push_back({r, g});
         break;

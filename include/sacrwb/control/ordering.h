@@ -63,7 +63,6 @@ class OrderingRules {
 
  private:
   struct Head {
-    int index;
     sim::VehicleId id;
     sim::MovementId movement;
     double eta_s;   // to its line at its speed (at least kCrawl_mps)
@@ -71,8 +70,11 @@ class OrderingRules {
     bool may_wait;  // see order()
   };
   std::vector<Head> heads(const sim::TrafficView& view, const ZoneGuard& guard) const;
-  // Movements with an ungranted head or a granted vehicle that has not left the box.
-  MovementSet active(const sim::TrafficView& view, const ZoneGuard& guard) const;
+  // Movements of granted vehicles that have not left the box.
+  MovementSet granted_movements(const sim::TrafficView& view, const ZoneGuard& guard) const;
+  // ... and of the ungranted heads `heads`.
+  MovementSet active(const std::vector<Head>& heads, const sim::TrafficView& view,
+                     const ZoneGuard& guard) const;
   int passing_group(const sim::TrafficView& view, const ZoneGuard& guard) const;
   int busiest_group(const std::vector<Head>& heads) const;
   sim::VehicleId longest_standing_human(const sim::TrafficView& view) const;
