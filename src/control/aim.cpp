@@ -25,7 +25,7 @@ void AimController::command(const sim::TrafficView& view, sim::CommandSink& sink
   // Granted vehicles are driven on their reservation by the guard, which runs after this.
   auto decide = [&](int head) {
     const sim::ObservedVehicle& v = view.vehicles()[head];
-    if (!v.rl) return false;  // human drivers hold no reservations (the sink drops theirs)
+    if (!v.controlled) return false;  // human drivers hold no reservations (the sink drops theirs)
     if (guard_.is_granted(v.id)) {
       if (slots_ && ask_due) guard_.improve_slot(view, head);
       return true;

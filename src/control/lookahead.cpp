@@ -97,7 +97,7 @@ void ArrivalEstimator::observe(const sim::TrafficView& view) {
     seen_[id] = 1;
     ++arrivals_[v.movement];
     ++total_;
-    if (v.rl) ++controlled_;
+    if (v.controlled) ++controlled_;
   }
 }
 

@@ -110,7 +110,8 @@ sim::VehicleId OrderingRules::longest_standing_human(const sim::TrafficView& vie
   sim::VehicleId best = sim::kNoVehicle;
   double since = 0;
   for (const sim::ObservedVehicle& v : view.vehicles()) {
-    if (v.rl || v.crossed || v.stopped_at_line_s < 0 || v.movement >= sim::kNumControlledMovements)
+    if (v.controlled || v.crossed || v.stopped_at_line_s < 0 ||
+        v.movement >= sim::kNumControlledMovements)
       continue;
     if (best == sim::kNoVehicle || v.stopped_at_line_s < since)
       best = v.id, since = v.stopped_at_line_s;
@@ -210,7 +211,7 @@ std::vector<OrderCandidate> OrderingRules::candidates(const std::vector<OrderRul
         // The kMaxGapCandidates human drivers standing longest at their lines.
         std::vector<std::pair<double, sim::VehicleId>> standing;
         for (const sim::ObservedVehicle& v : view.vehicles())
-          if (!v.rl && !v.crossed && v.stopped_at_line_s >= 0 &&
+          if (!v.controlled && !v.crossed && v.stopped_at_line_s >= 0 &&
               v.movement < sim::kNumControlledMovements)
             standing.emplace_back(v.stopped_at_line_s, v.id);
         std::sort(standing.begin(), standing.end());

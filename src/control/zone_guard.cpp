@@ -342,7 +342,7 @@ std::vector<sim::VehicleId> ZoneGuard::humans_in_the_way(const sim::TrafficView&
   // A human driver ahead on c's own path, not yet out of the box, may stop there (yielding, or
   // behind its own leader) and hold c behind its windows.
   const sim::Leader lead = view.leader(index);
-  if (const int li = view.index_of(lead.id); li >= 0 && !vs[li].rl && !vs[li].left_box)
+  if (const int li = view.index_of(lead.id); li >= 0 && !vs[li].controlled && !vs[li].left_box)
     out.push_back(lead.id);
 
   for (std::size_t k = 0; k < zones.size(); ++k) {
@@ -353,7 +353,8 @@ std::vector<sim::VehicleId> ZoneGuard::humans_in_the_way(const sim::TrafficView&
     const double buffer_s = cfg_.human_buffer_s + merge_headway_s_[c.movement][z.other];
     for (int hi = 0; hi < static_cast<int>(vs.size()); ++hi) {
       const sim::ObservedVehicle& h = vs[hi];
-      if (h.rl || h.movement != z.other || h.d_m >= z.other_end_m || contains(out, h.id)) continue;
+      if (h.controlled || h.movement != z.other || h.d_m >= z.other_end_m || contains(out, h.id))
+        continue;
       if (waived_it != s_.waited_for.end() && contains(waived_it->second, h.id)) continue;
       const bool released =
           h.in_control_zone(control) && h.command.kind == sim::Command::Kind::kFree;
@@ -504,8 +505,8 @@ std::vector<int> ZoneGuard::heads_in_order(const sim::TrafficView& view) const {
     const int h = view.lane_head(link);
     if (h < 0) continue;
     const sim::ObservedVehicle& v = view.vehicles()[h];
-    if (!v.rl || v.movement >= sim::kNumControlledMovements || !v.in_control_zone(control) ||
-        is_granted(v.id))
+    if (!v.controlled || v.movement >= sim::kNumControlledMovements ||
+        !v.in_control_zone(control) || is_granted(v.id))
       continue;
     heads.push_back(h);
   }
@@ -620,7 +621,7 @@ void ZoneGuard::apply(const sim::TrafficView& view, sim::CommandSink& sink) {
   const sim::IdmModel idm(sim::idm_params(sc));
   const auto& vs = view.vehicles();
   bool humans = false;
-  for (const auto& v : vs) humans = humans || !v.rl;
+  for (const auto& v : vs) humans = humans || !v.controlled;
   sim::CommandSink mine = sink.with(sim::CommandSink::Accept::kControlled);
   // The fastest the vehicle may go this sub-step under its command (the world applies no
   // more: a leader only lowers it).
@@ -654,7 +655,7 @@ void ZoneGuard::apply(const sim::TrafficView& view, sim::CommandSink& sink) {
 
   for (int i = 0; i < static_cast<int>(vs.size()); ++i) {
     const sim::ObservedVehicle& v = vs[i];
-    if (!v.rl || v.movement >= sim::kNumControlledMovements) continue;
+    if (!v.controlled || v.movement >= sim::kNumControlledMovements) continue;
     auto it = s_.granted.find(v.id);
     if (v.crossed) {
       // Through the box on its reservation, whatever its controller says now.

@@ -155,7 +155,7 @@ void Environment::observe() {
     for (const sim::ObservedVehicle& v : view.vehicles())
       if (v.d_m >= -reach && !v.left_box) n.near_box.push_back({v.id, v.pos_m});
     for (const sim::ObservedVehicle& v : view.vehicles())
-      if (v.rl && v.movement < kDirections && v.in_control_zone(control))
+      if (v.controlled && v.movement < kDirections && v.in_control_zone(control))
         agents_.push_back(agent_id(k, v.id));
   }
   std::sort(agents_.begin(), agents_.end());

@@ -227,7 +227,7 @@ void ObservationBuilder::write_manager(const sim::TrafficView& view, int index,
     f[2] = clip01(nearest_m / control_distance_m_);
     f[3] = clip01(u.speed_mps / v_max_mps_);
     f[4] = time_to(nearest_m, u.speed_mps);
-    f[5] = u.rl ? 0.0f : 1.0f;
+    f[5] = u.controlled ? 0.0f : 1.0f;
     f[6] = is_granted(u.id);
   }
 }

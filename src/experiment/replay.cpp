@@ -72,7 +72,7 @@ void add_vehicles(ReplayFrame& f, const sim::World& world, int node, int nodes, 
     r.width_m = v.width_m;
     r.speed_mps = v.speed_mps;
     r.acc_mps2 = v.acc_mps2;
-    r.controlled = v.rl && v.in_control_zone(control_m);
+    r.controlled = v.controlled && v.in_control_zone(control_m);
     f.vehicles.push_back(r);
     // The queue of the AQL metric, counted over all lanes.
     if (sim::is_queued(v)) ++f.queued_veh;

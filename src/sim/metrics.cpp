@@ -145,7 +145,7 @@ Metrics summarize(const MetricsRecorder& r, const LiveTraffic& live, const Scena
     if (end_in_window && !v.left_box) {
       const double so_far_s = std::max(0.0, time_s - v.scheduled_s - free_flow_time_s(v.pos_m, sc));
       all.add(so_far_s);
-      (v.rl ? controlled : human).add(so_far_s);
+      (v.controlled ? controlled : human).add(so_far_s);
     }
   }
   for (double scheduled_s : live.backlog_scheduled_s) {

@@ -193,8 +193,8 @@ void TripSums::finish(const Vehicle& v, double t, double free_flow_s, std::size_
   ++done;
   travel_s += t - v.trip.scheduled_s;
   delay_s += delay;
-  ++(v.rl ? done_controlled : done_human);
-  (v.rl ? delay_controlled_s : delay_human_s) += delay;
+  ++(v.controlled ? done_controlled : done_human);
+  (v.controlled ? delay_controlled_s : delay_human_s) += delay;
   waiting_s += v.trip.waiting_s + v.waiting_s;
   stops += v.trip.stops + v.stops;
   hops += static_cast<double>(n_hops);
@@ -554,8 +554,8 @@ NetworkMetrics network_metrics(const std::vector<NodeTotals>& nodes, const TripS
           0.0, now - v.trip.scheduled_s - v.trip.free_flow_s - free_flow_time_s(v.pos_m, cfg));
       so_far_sum_s += so_far_s;
       ++so_far_n;
-      (v.rl ? so_far_controlled_s : so_far_human_s) += so_far_s;
-      ++(v.rl ? so_far_controlled_n : so_far_human_n);
+      (v.controlled ? so_far_controlled_s : so_far_human_s) += so_far_s;
+      ++(v.controlled ? so_far_controlled_n : so_far_human_n);
     }
     for (double scheduled_s : node.backlog_scheduled_s) {
       so_far_sum_s += std::max(0.0, now - scheduled_s);

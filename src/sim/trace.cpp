@@ -13,7 +13,7 @@ void TraceWriter::write(const TrafficView& view) {
     const Pose p = view.layout().pose(v.movement, v.pos_m);
     out_ << view.time_s() << static_cast<long long>(v.id) << movement_name(v.movement) << v.pos_m
          << v.d_m << p.p.x << p.p.y << p.heading_rad() << v.speed_mps << v.acc_mps2
-         << static_cast<long long>(v.rl && v.in_control_zone(control));
+         << static_cast<long long>(v.controlled && v.in_control_zone(control));
     out_.end_row();
   }
 }

@@ -106,7 +106,7 @@ void World::accept(const Vehicle& from, MovementId m, double pos_m) {
   v.acc_integral = from.acc_integral;
   v.length_m = from.length_m;
   v.width_m = from.width_m;
-  v.rl = from.rl;
+  v.controlled = from.controlled;
   v.tiebreak = from.tiebreak;
   v.stopped_for_s = from.stopped_for_s;
   // Delay at this intersection counts from when it would have been at the lane's start at the
@@ -180,7 +180,7 @@ VehicleId World::spawn(const SpawnSpec& spec) {
   v.length_m = cfg_.layout.vehicle_length_m;
   v.width_m = cfg_.layout.vehicle_width_m;
   v.scheduled_s = v.inserted_s = s_.time_s;
-  v.rl = spec.rl;
+  v.controlled = spec.controlled;
   v.tiebreak = s_.rng.uniform();
   v.link = spec.d_m < 0 ? r.approach_link : spec.d_m < r.box_length_m ? r.box_link : r.exit_link;
   if (spec.d_m >= 0) {

@@ -68,7 +68,7 @@ void World::stage_insert() {
     v.width_m = cfg_.layout.vehicle_width_m;
     v.scheduled_s = p.scheduled_s;
     v.inserted_s = s_.time_s;
-    v.rl = cfg_.world.rv_rate >= 1.0 || s_.rng.bernoulli(cfg_.world.rv_rate);
+    v.controlled = cfg_.world.rv_rate >= 1.0 || s_.rng.bernoulli(cfg_.world.rv_rate);
     v.tiebreak = s_.rng.uniform();
     s_.index_of_id.push_back(static_cast<std::int32_t>(s_.vehicles.size()));
     s_.vehicles.push_back(v);
@@ -329,7 +329,7 @@ void World::detect_remote_collisions(bool defer) {
       leader_marks_.push_back({rl.node, rl.index});
     else
       rl.node->collided_[rl.index] = 1;
-    s_.metrics.record_collision(s_.time_s, v.rl, u.rl);
+    s_.metrics.record_collision(s_.time_s, v.controlled, u.controlled);
   }
 }
 
@@ -343,7 +343,7 @@ void World::record_collision(int ia, int ib, bool in_box) {
   s_.events.collisions.push_back(
       {s_.time_s, a.id, b.id, a.movement, b.movement, (pa + pb) * 0.5, in_box});
   collided_[ia] = collided_[ib] = 1;
-  s_.metrics.record_collision(s_.time_s, a.rl, b.rl);
+  s_.metrics.record_collision(s_.time_s, a.controlled, b.controlled);
 }
 
 // ---- advance: crossings, box entry/exit, link transitions, exits and removals.
@@ -412,7 +412,7 @@ void World::stage_advance() {
     if (reasons[k] != kLeft) {
       if (v.trip.slot >= 0) dropped_trips_.push_back(v.trip.slot);
       s_.events.removed.push_back(
-          {t, v.id, v.movement, reasons[k], v.crossed, v.rl, v.acc_integral});
+          {t, v.id, v.movement, reasons[k], v.crossed, v.controlled, v.acc_integral});
       ++s_.metrics.removed;
       if (reasons[k] == RemovalReason::kStoppedInBox && in_window) ++s_.metrics.stopped_in_box;
     }

@@ -245,7 +245,8 @@ Mirror::Record Mirror::record_of(const std::string& name) const {
 void Mirror::remove(int k, int i, sim::RemovalReason reason, double t) {
   NodeMirror& n = *nodes_[k];
   const sim::Vehicle& v = n.vehicles[i];
-  n.events.removed.push_back({t, v.id, v.movement, reason, v.crossed, v.rl, v.acc_integral});
+  n.events.removed.push_back(
+      {t, v.id, v.movement, reason, v.crossed, v.controlled, v.acc_integral});
   ++n.metrics.removed;
   gone_[k][i] = 1;
 }
@@ -273,7 +274,7 @@ void Mirror::read_collisions(const std::vector<SumoCollision>& collisions, doubl
     const sim::Vec2 where = same_node ? (pa + nb.layout().pose(b.movement, b.pos_m).p) * 0.5 : pa;
     na.events.collisions.push_back({t, a.id, same_node ? b.id : sim::kNoVehicle, a.movement,
                                     b.movement, where, a.in_box || b.in_box});
-    na.metrics.record_collision(t, a.rl, b.rl);
+    na.metrics.record_collision(t, a.controlled, b.controlled);
     remove(ra.node, ra.index, sim::RemovalReason::kCollision, t);
     remove(rb.node, rb.index, sim::RemovalReason::kCollision, t);
     travellers_.erase(c.collider);
@@ -374,7 +375,7 @@ Mirror::Record Mirror::hand_over(Traveller& tr, const std::string& name, Record 
       to.add(m, place.pos_m, old.speed_mps, t - place.pos_m / cfg_.world.v_max_mps, name);
   ++to.metrics.transfers_in;
   to.metrics.record_arrival(m, v.scheduled_s);
-  v.rl = old.rl;
+  v.controlled = old.controlled;
   v.tiebreak = old.tiebreak;
   v.acc_integral = old.acc_integral;
   v.stopped_for_s = old.stopped_for_s;

@@ -233,15 +233,15 @@ TEST(MixedTraffic, UncontrolledVehiclesBehaveAsHuman) {
   sim::World w(cfg, 1);
   auto idm = make_rule_controller("idm", ControlConfig{});
   MixedTraffic src(*idm, HumanConfig{});
-  int held_human = 0, held_rl = 0;
+  int held_human = 0, held_controlled = 0;
   for (int i = 0; i < 3000; ++i) {
     w.substep(src);
     for (const auto& v : w.vehicles())
       if (v.in_control_zone(30.0) && v.command.kind == sim::Command::Kind::kHold)
-        (v.rl ? held_rl : held_human)++;
+        (v.controlled ? held_controlled : held_human)++;
   }
   EXPECT_GT(held_human, 0);
-  EXPECT_EQ(held_rl, 0);
+  EXPECT_EQ(held_controlled, 0);
 }
 
 TEST(Signal, NeverShowsConflictingGreens) {
@@ -516,7 +516,8 @@ class RequestCounter final : public Controller {
     const double dt = view.config().world.dt_s;
     bool entered = false;
     for (const auto& v : view.vehicles())
-      entered = entered || (v.rl && v.zone_entered_s >= 0 && view.time_s() - v.zone_entered_s < dt);
+      entered = entered ||
+                (v.controlled && v.zone_entered_s >= 0 && view.time_s() - v.zone_entered_s < dt);
     (entered ? asked_at_entry : asked_off_entry).push_back(view.time_s());
   }
   std::vector<double> asked_at_entry, asked_off_entry;  // times of sub-steps with requests
@@ -642,7 +643,7 @@ std::vector<sim::VehicleId> heads_as_stored(const sim::TrafficView& view) {
   std::vector<sim::VehicleId> out;
   for (int i = 0; i < static_cast<int>(view.vehicles().size()); ++i) {
     const sim::ObservedVehicle& v = view.vehicles()[i];
-    if (v.rl && v.movement < sim::kNumControlledMovements &&
+    if (v.controlled && v.movement < sim::kNumControlledMovements &&
         view.lane_head(view.layout().route(v.movement).approach_link) == i)
       out.push_back(v.id);
   }

@@ -27,7 +27,7 @@ const sim::MovementId kSouthStraight = sim::movement_id(Approach::kSouth, Turn::
 const sim::MovementId kWestStraight = sim::movement_id(Approach::kWest, Turn::kStraight);
 
 // No demand; vehicles placed by hand. rv_rate below 1 makes the runner drive the placed human
-// drivers (rl = false) by the 'human' model.
+// drivers (controlled = false) by the 'human' model.
 sim::ScenarioConfig empty_scenario() {
   sim::ScenarioConfig cfg;
   cfg.demand.profile = "none";
@@ -73,7 +73,7 @@ SceneResult run_scene(sim::World& w, Controller& c, const HumanConfig& human, in
     for (const sim::ObservedVehicle& v : w.vehicles()) {
       now_d[v.id] = v.d_m;
       const auto before = prev_d.find(v.id);
-      if (!v.rl || before == prev_d.end()) continue;
+      if (!v.controlled || before == prev_d.end()) continue;
       for (const sim::ConflictZone& z : w.layout().zones(v.movement)) {
         if (!(before->second < z.begin_m && v.d_m >= z.begin_m)) continue;
         ++r.entries;

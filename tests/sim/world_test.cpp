@@ -88,7 +88,7 @@ TEST(World, AccelCommandIsCappedByLeader) {
   EXPECT_EQ(w.metrics().collisions, 0);
 }
 
-// S-GS and W-GS timed to meet in the box with yielding off; `rl` says who drives each.
+// S-GS and W-GS timed to meet in the box with yielding off; `controlled` says who drives each.
 std::pair<VehicleId, VehicleId> spawn_forced_crossing(World& w, bool s_rl, bool w_rl) {
   const double h = w.layout().box_half_size_m();
   // S-GS runs along x = +5.25 and W-GS along y = -5.25: they meet where S-GS is h - 5.25 into

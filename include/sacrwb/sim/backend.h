@@ -130,7 +130,7 @@ class TrafficView {
 };
 
 // Where a controller writes commands: one per vehicle index of the view. A sink may accept
-// only the vehicles the controller drives (Vehicle::rl) or only the others, so a controller
+// only the vehicles the controller drives (Vehicle::controlled) or only the others, so a controller
 // and the 'human' model can share a mixed-traffic world.
 class CommandSink {
  public:
@@ -139,7 +139,7 @@ class CommandSink {
       : vehicles_(&vehicles), accept_(accept) {}
   void set(int vehicle_index, Command c) {
     Vehicle& v = (*vehicles_)[vehicle_index];
-    if (accept_ == Accept::kAll || (accept_ == Accept::kControlled) == v.rl) v.command = c;
+    if (accept_ == Accept::kAll || (accept_ == Accept::kControlled) == v.controlled) v.command = c;
   }
   CommandSink with(Accept accept) const { return CommandSink(*vehicles_, accept); }
 

@@ -57,11 +57,11 @@ struct MetricsRecorder {
   double waiting_sum_s = 0;  // waiting time of the vehicles that crossed
   std::int64_t left_box = 0;
   double delay_sum_s = 0;
-  // The same two split by who drove the vehicle (Vehicle::rl).
+  // The same two split by who drove the vehicle (Vehicle::controlled).
   std::int64_t left_box_controlled = 0, left_box_human = 0;
   double delay_sum_controlled_s = 0, delay_sum_human_s = 0;
   std::int64_t collisions = 0;
-  std::int64_t collisions_controlled = 0;  // at least one vehicle with rl = true involved
+  std::int64_t collisions_controlled = 0;  // at least one vehicle with controlled = true involved
   std::int64_t collisions_human = 0;       // two human drivers
   std::int64_t stopped_in_box = 0;         // training-mode removals
   std::int64_t deadlock_breaks = 0;
@@ -74,11 +74,11 @@ struct MetricsRecorder {
   void record_arrival(MovementId m, double scheduled_s) {
     if (scheduled_s >= window_start_s) ++by_movement.arrived[m];
   }
-  // Counts a collision at time t between vehicles driven by the controller (rl) or not.
-  void record_collision(double t, bool a_rl, bool b_rl) {
+  // Counts a collision at time t by whether each of the two was driven by the controller.
+  void record_collision(double t, bool a_controlled, bool b_controlled) {
     if (t <= window_start_s) return;
     ++collisions;
-    ++(a_rl || b_rl ? collisions_controlled : collisions_human);
+    ++(a_controlled || b_controlled ? collisions_controlled : collisions_human);
   }
 };
 

@@ -75,8 +75,8 @@ void record_progress(Vehicle& v, const Route& r, double t, bool in_window, const
       const double delay_s = (t - v.scheduled_s) - p.free_flow_time_s(r);
       ++m.left_box;
       m.delay_sum_s += delay_s;
-      ++(v.rl ? m.left_box_controlled : m.left_box_human);
-      (v.rl ? m.delay_sum_controlled_s : m.delay_sum_human_s) += delay_s;
+      ++(v.controlled ? m.left_box_controlled : m.left_box_human);
+      (v.controlled ? m.delay_sum_controlled_s : m.delay_sum_human_s) += delay_s;
     }
   }
 }

@@ -45,8 +45,8 @@ struct Command {
 struct ObservedVehicle {
   VehicleId id = kNoVehicle;
   MovementId movement = 0;
-  int link = 0;    // link holding the front bumper
-  bool rl = true;  // driven by the controller (false: behaves as 'human')
+  int link = 0;            // link holding the front bumper
+  bool controlled = true;  // driven by the controller (false: behaves as 'human')
   bool crossed = false;
   bool in_box = false;
   bool left_box = false;
@@ -131,7 +131,7 @@ struct RemovalEvent {
   MovementId movement;
   RemovalReason reason;
   bool crossed;
-  bool rl;
+  bool controlled;
   double acc_integral;  // applied acceleration integrated since the last decision step
 };
 

@@ -28,7 +28,7 @@ struct SpawnSpec {
   MovementId movement = 0;
   double d_m = -30.0;  // box coordinate of the front bumper
   double speed_mps = 0.0;
-  bool rl = true;
+  bool controlled = true;
   double crossed_s = -1;  // for vehicles placed past the line: when they "crossed"
 };
 
