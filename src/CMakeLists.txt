@@ -126,6 +126,7 @@ target_link_libraries(sacrwb_control PUBLIC sacrwb::sim)
 
 add_library(sacrwb_experiment
   experiment/ablate.cpp
+  experiment/algorithms.cpp
   experiment/analyze.cpp
   experiment/blas_check.cpp
   experiment/branching.cpp
@@ -173,7 +174,8 @@ target_link_libraries(sacrwb PRIVATE sacrwb::cli_lib)
 
 # Torch-free sources of torch layers skip the precompiled header (cheaper to compile).
 set_source_files_properties(
-  experiment/ablate.cpp experiment/blas_check.cpp experiment/compare.cpp experiment/distributed.cpp
+  experiment/ablate.cpp
+  experiment/algorithms.cpp experiment/blas_check.cpp experiment/compare.cpp experiment/distributed.cpp
   experiment/evaluate.cpp experiment/learned_controller.cpp
   experiment/replay.cpp experiment/run_files.cpp experiment/tables.cpp experiment/train_config.cpp experiment/vector_env.cpp
   PROPERTIES SKIP_PRECOMPILE_HEADERS ON)

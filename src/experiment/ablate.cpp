@@ -82,9 +82,9 @@ VariantSpec parse_variant(const std::string& spec) {
   return v;
 }
 
-std::vector<VariantSpec> variant_specs(const std::string& variants) {
+std::vector<VariantSpec> variant_specs(const std::vector<std::string>& variants) {
   std::vector<VariantSpec> out;
-  for (const auto& s : split_list(variants)) out.push_back(parse_variant(s));
+  for (const auto& s : variants) out.push_back(parse_variant(s));
   return out;
 }
 
@@ -210,11 +210,13 @@ void AblationConfig::visit(config::Visitor& v) {
          "predictor, and `analyze risk-eval` of every seed's run (risk_eval.csv).");
 }
 
-void AblationConfig::validate() const {
-  if (split_list(variants).empty())
+AblationConfig::Lists AblationConfig::lists() const {
+  const Lists l{split_list(variants), split_list(seeds), split_list(demands),
+                split_list(train_overrides)};
+  if (l.variants.empty())
     throw ConfigError("", "ablation.variants", "at least one variant is needed");
   std::vector<std::string> labels;
-  for (const auto& v : variant_specs(variants)) {
+  for (const auto& v : variant_specs(l.variants)) {
     if (v.base != "full" && v.base != "no-bias" && v.base != "no-risk")
       throw ConfigError("", "ablation.variants",
                         "'" + v.base +
@@ -226,26 +228,28 @@ void AblationConfig::validate() const {
       throw ConfigError("", "ablation.variants", "label '" + v.label + "' appears twice");
     labels.push_back(v.label);
   }
-  if (split_list(seeds).empty()) throw ConfigError("", "ablation.seeds", "at least one seed");
-  for (const auto& s : split_list(seeds))
+  if (l.seeds.empty()) throw ConfigError("", "ablation.seeds", "at least one seed");
+  for (const auto& s : l.seeds)
     if (s.empty() || s.find_first_not_of("0123456789") != std::string::npos)
       throw ConfigError("", "ablation.seeds", "'" + s + "' is not a non-negative integer");
-  check_unique(split_list(seeds), "ablation.seeds");
-  const auto d = split_list(demands);
+  check_unique(l.seeds, "ablation.seeds");
+  const auto& d = l.demands;
   if (d.empty()) throw ConfigError("", "ablation.demands", "at least one demand");
   check_unique(d, "ablation.demands");
   if (std::find(d.begin(), d.end(), table_demand) == d.end())
     throw ConfigError("", "ablation.table_demand", "'" + table_demand + "' is not in demands");
   if (!fs::exists(train_config))
     throw ConfigError("", "ablation.train_config", train_config + ": no such file");
+  return l;
 }
 
 namespace {
 
 // Fails on a bad override before anything is started.
-void check_overrides(const AblationConfig& c, const std::vector<VariantSpec>& specs) {
+void check_overrides(const AblationConfig& c, const AblationConfig::Lists& lists,
+                     const std::vector<VariantSpec>& specs) {
   for (const auto& v : specs) {
-    auto ov = split_list(c.train_overrides);
+    auto ov = lists.train_overrides;
     ov.push_back("variant=" + v.base);
     ov.insert(ov.end(), v.train.begin(), v.train.end());
     (void)load_train_config(c.train_config, ov);
@@ -260,6 +264,7 @@ struct Plan {
   std::vector<Run> runs;
   std::map<std::string, std::string> trained_as;  // training key -> label of its runs
   std::int64_t episodes = 0;                      // of a finished run
+  std::vector<std::string> train_overrides;       // every run's (ablation.train_overrides)
 
   std::vector<std::size_t> runs_of(const VariantSpec& v) const {
     std::vector<std::size_t> idx;
@@ -269,17 +274,18 @@ struct Plan {
   }
 };
 
-Plan plan_runs(const AblationConfig& c, const std::vector<VariantSpec>& specs,
-               const fs::path& out) {
+Plan plan_runs(const AblationConfig& c, const AblationConfig::Lists& lists,
+               const std::vector<VariantSpec>& specs, const fs::path& out) {
   Plan plan;
   for (const auto& v : specs) {
     if (!plan.trained_as.emplace(v.training_key(), v.label).second) continue;
     std::vector<std::string> ov = {"variant=" + v.base};
     ov.insert(ov.end(), v.train.begin(), v.train.end());
-    for (const auto& s : split_list(c.seeds))
+    for (const auto& s : lists.seeds)
       plan.runs.push_back({v.label, std::stoll(s), out / "runs" / (v.label + "-s" + s), ov});
   }
-  plan.episodes = load_train_config(c.train_config, split_list(c.train_overrides)).train.episodes;
+  plan.train_overrides = lists.train_overrides;
+  plan.episodes = load_train_config(c.train_config, plan.train_overrides).train.episodes;
   return plan;
 }
 
@@ -317,7 +323,7 @@ std::vector<Training> pending_trainings(const AblateOptions& o, const AblationCo
       fs::remove_all(r.dir);  // a run that died before its first checkpoint starts over
       args.insert(args.end(), {"--config", c.train_config, "--seed", std::to_string(r.seed)});
       for (const auto& ov : r.overrides) args.insert(args.end(), {"--set", ov});
-      for (const auto& ov : split_list(c.train_overrides)) args.insert(args.end(), {"--set", ov});
+      for (const auto& ov : plan.train_overrides) args.insert(args.end(), {"--set", ov});
     }
     if (o.ranks > 1)  // every run a data-parallel training of its own (docs/distributed.md)
       args.insert(args.begin(), {"launch", "--nproc", std::to_string(o.ranks), "--"});
@@ -442,10 +448,9 @@ using Combined = std::map<std::pair<std::string, std::string>, EvalReport>;
 
 // Table: (variant, demand) rows across training seeds, as CSV and as markdown (the table
 // demand's first); returns the table demand's markdown table.
-std::string write_tables(const AblationConfig& c, const std::vector<VariantSpec>& specs,
-                         const std::vector<EvalTask>& tasks, const std::vector<EvalReport>& reports,
-                         ResultsDir& results) {
-  const auto demands = split_list(c.demands);
+std::string write_tables(const AblationConfig& c, const std::vector<std::string>& demands,
+                         const std::vector<VariantSpec>& specs, const std::vector<EvalTask>& tasks,
+                         const std::vector<EvalReport>& reports, ResultsDir& results) {
   std::vector<std::string> variants;
   for (const auto& v : specs) variants.push_back(v.label);
   Combined combined;
@@ -526,12 +531,12 @@ AblationSummary run_ablation(const AblateOptions& o) {
   const auto visit = config::visitor_of(file);
   load_command_config(o.config_path, o.overrides, visit, "ablate", "ablation", training_key_hint);
   const AblationConfig& c = file.ablation;
-  c.validate();
-  const std::vector<VariantSpec> specs = variant_specs(c.variants);
-  check_overrides(c, specs);
+  const AblationConfig::Lists lists = c.lists();
+  const std::vector<VariantSpec> specs = variant_specs(lists.variants);
+  check_overrides(c, lists, specs);
 
   const fs::path out(o.out_dir);
-  const Plan plan = plan_runs(c, specs, out);
+  const Plan plan = plan_runs(c, lists, specs, out);
   refuse_runs_without_weights(o, plan);
   // Claimed (and its writability checked) before the first training.
   const std::string config_text = config::to_toml(visit);
@@ -548,11 +553,11 @@ AblationSummary run_ablation(const AblateOptions& o) {
   std::vector<EvalTask> tasks;
   for (const auto& v : specs)
     for (std::size_t k : plan.runs_of(v))
-      for (const auto& d : split_list(c.demands)) tasks.push_back({&v, k, d});
+      for (const auto& d : lists.demands) tasks.push_back({&v, k, d});
   std::vector<EvalReport> reports(tasks.size());
   const std::vector<std::string> descriptions = evaluate_tasks(o, c, plan, tasks, results, reports);
 
-  summary.table_md = write_tables(c, specs, tasks, reports, results);
+  summary.table_md = write_tables(c, lists.demands, specs, tasks, reports, results);
   for (const auto& v : specs) {
     std::vector<Run> of_variant;
     for (std::size_t k : plan.runs_of(v)) of_variant.push_back(plan.runs[k]);

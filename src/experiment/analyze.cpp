@@ -277,7 +277,7 @@ TrainConfig risk_eval_config(const std::string& run_dir, const RiskEvalOptions& 
                      ": variant no-risk has no risk predictor; analyze a run trained "
                      "with variant full or no-bias (the quick preset: sacrwb train --config "
                      "configs/quick.toml --out runs/q)");
-  if (cfg.algorithm != Algorithm::kSac)
+  if (cfg.algorithm != kSacRwb)
     throw InputError(run_dir + ": risk-eval is for algorithm = \"sac\" runs (SAC-RWB)");
   // The labels' world: a stop in the box ends the vehicle as a collision (paper IV).
   cfg.scenario.world.mode = sim::WorldMode::kTraining;

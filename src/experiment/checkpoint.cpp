@@ -18,6 +18,7 @@
 #include "sacrwb/core/error.h"
 #include "sacrwb/core/files.h"
 #include "sacrwb/env/observation.h"
+#include "sacrwb/experiment/algorithms.h"
 #include "sacrwb/experiment/policy.h"
 #include "sacrwb/nn/sac_nets.h"
 
@@ -158,24 +159,35 @@ void write_run_files(const fs::path& src, const fs::path& dst, const std::string
 
 }  // namespace
 
+void export_sac_actor(const std::string& run_dir, const TrainConfig& cfg, const std::string& path) {
+  torch::serialize::OutputArchive out, agent;
+  read_checkpoint(
+      (fs::path(run_dir) / kCheckpointFile).string(),
+      [&](torch::serialize::InputArchive& in) { load_actor(in, run_dir, cfg)->save_actor(agent); });
+  out.write("sac", agent);
+  save_archive_atomically(out, path);
+}
+
+void export_q_network(const std::string& run_dir, const TrainConfig& cfg, const std::string& path) {
+  torch::serialize::OutputArchive out, agent, q;
+  read_checkpoint(
+      (fs::path(run_dir) / kCheckpointFile).string(),
+      [&](torch::serialize::InputArchive& in) { load_q_network(in, run_dir, cfg)->save_q(q); });
+  agent.write("q", q);
+  out.write("dqn", agent);
+  save_archive_atomically(out, path);
+}
+
 std::uintmax_t export_policy(const std::string& run_dir, const std::string& out_dir,
                              const std::vector<std::string>& overrides) {
   const fs::path src(run_dir), dst(out_dir);
   const TrainConfig cfg = export_source(src, dst, overrides);
-  torch::serialize::OutputArchive out, agent;
-  read_checkpoint((src / kCheckpointFile).string(), [&](torch::serialize::InputArchive& in) {
-    if (cfg.algorithm == Algorithm::kWang) {
-      torch::serialize::OutputArchive q;
-      load_q_network(in, run_dir, cfg)->save_q(q);
-      agent.write("q", q);
-      out.write("dqn", agent);
-    } else {
-      load_actor(in, run_dir, cfg)->save_actor(agent);
-      out.write("sac", agent);
-    }
-  });
+  const LearnedAlgorithm& learner = learned_algorithm(cfg.algorithm);
+  if (!learner.export_checkpoint)
+    throw InputError(run_dir + ": algorithm = \"" + cfg.algorithm + "\" has no export");
+  fs::create_directories(dst);
+  learner.export_checkpoint(run_dir, cfg, (dst / kCheckpointFile).string());
   write_run_files(src, dst, export_config_text(src, cfg, overrides));
-  save_archive_atomically(out, (dst / kCheckpointFile).string());
   return fs::file_size(dst / kCheckpointFile);
 }
 
@@ -187,10 +199,10 @@ std::uintmax_t export_safetensors(const std::string& run_dir, const std::string&
   static_assert(sizeof(float) == 4, "safetensors F32");
   const fs::path src(run_dir), dst(out_dir);
   const TrainConfig cfg = export_source(src, dst, overrides);
-  if (cfg.algorithm == Algorithm::kWang)
-    throw InputError(run_dir + ": --format safetensors exports a SAC actor; a Wang run has a " +
-                     "go/stop Q-network (use --format checkpoint)");
-  if (cfg.algorithm == Algorithm::kSafeSac && cfg.manager.policy == ManagerPolicy::kFixed)
+  if (const LearnedAlgorithm& learner = learned_algorithm(cfg.algorithm); !learner.sac_actor)
+    throw InputError(run_dir + ": --format safetensors exports a SAC actor; a " + learner.name +
+                     " run holds " + learner.holds + " (use --format checkpoint)");
+  if (cfg.manager.policy == ManagerPolicy::kFixed)
     throw InputError(run_dir + ": manager.policy = \"fixed\" has no actor to export");
   std::unique_ptr<agents::Sac> sac;
   read_checkpoint((src / kCheckpointFile).string(),
@@ -224,7 +236,7 @@ std::uintmax_t export_safetensors(const std::string& run_dir, const std::string&
       {"acc_max_mps2", cfg.env.reward.acc_max_mps2}};
   const std::string config_text = export_config_text(src, cfg, overrides);
   header["__metadata__"] = {{"format", "sacrwb-policy"},
-                            {"algorithm", to_string(cfg.algorithm)},
+                            {"algorithm", cfg.algorithm},
                             {"architecture", arch.dump()},
                             {"config", config_text}};
   std::string json = header.dump();

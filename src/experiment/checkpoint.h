@@ -72,4 +72,9 @@ std::unique_ptr<agents::Dqn> load_q_network(torch::serialize::InputArchive& in,
 std::unique_ptr<agents::Sac> load_actor(torch::serialize::InputArchive& in,
                                         const std::string& run_dir, const TrainConfig& cfg);
 
+// The evaluation-only checkpoint of `sacrwb export` at `path`, from RUN_DIR/checkpoint.pt: the
+// SAC actor alone (sac, safe-sac) or the Q-network alone (wang).
+void export_sac_actor(const std::string& run_dir, const TrainConfig& cfg, const std::string& path);
+void export_q_network(const std::string& run_dir, const TrainConfig& cfg, const std::string& path);
+
 }  // namespace sacrwb::experiment

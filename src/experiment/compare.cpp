@@ -178,16 +178,18 @@ void CompareConfig::visit(config::Visitor& v) {
   v.integer("ramp_episodes", ramp_episodes, 1, 1000, "Episodes per seed of the ramp series.");
 }
 
-void CompareConfig::validate() const {
+CompareConfig::Lists CompareConfig::lists() const {
+  const Lists l{split_list(controllers), split_list(runs),     split_list(layouts), split_list(idm),
+                split_list(rv_rates),    split_list(networks), split_list(demands)};
   const auto names = control::rule_controller_names();
-  for (const auto& c : split_list(controllers))
+  for (const auto& c : l.controllers)
     if (std::find(names.begin(), names.end(), c) == names.end())
       throw ConfigError(
           "", "compare.controllers",
           "'" + c + "' is not a rule controller; allowed: " + control::rule_controller_list(", "));
-  std::vector<std::string> labels = split_list(controllers);
+  std::vector<std::string> labels = l.controllers;
   check_unique(labels, "compare.controllers");
-  for (const auto& r : split_list(runs)) {
+  for (const auto& r : l.runs) {
     const auto eq = r.find('=');
     if (eq == std::string::npos || eq == 0 || eq + 1 == r.size())
       throw ConfigError("", "compare.runs", "'" + r + "' is not label=RUN_DIR");
@@ -200,25 +202,25 @@ void CompareConfig::validate() const {
     labels.push_back(e.label);
     (void)load_train_config(run_config_path(e.run_dir, "compare.runs", ""), e.eval_overrides);
   }
-  for (const auto& l : split_list(layouts))
-    if (l != "dedicated" && l != "shared")
-      throw ConfigError("", "compare.layouts", "'" + l + "'; allowed: dedicated, shared");
-  for (const auto& p : split_list(idm))
+  for (const auto& layout : l.layouts)
+    if (layout != "dedicated" && layout != "shared")
+      throw ConfigError("", "compare.layouts", "'" + layout + "'; allowed: dedicated, shared");
+  for (const auto& p : l.idm)
     if (p != "paper" && p != "realistic")
       throw ConfigError("", "compare.idm", "'" + p + "'; allowed: paper, realistic");
   check_rv_rates(rv_rates, "compare.rv_rates");
-  for (const auto& n : split_list(networks)) (void)parse_grid(n);
-  check_unique(split_list(networks), "compare.networks");
-  check_unique(split_list(layouts), "compare.layouts");
-  check_unique(split_list(idm), "compare.idm");
-  check_unique(split_list(rv_rates), "compare.rv_rates");
-  check_unique(split_list(demands), "compare.demands");
-  if (split_list(controllers).empty() && split_list(runs).empty())
+  for (const auto& n : l.networks) (void)parse_grid(n);
+  check_unique(l.networks, "compare.networks");
+  check_unique(l.layouts, "compare.layouts");
+  check_unique(l.idm, "compare.idm");
+  check_unique(l.rv_rates, "compare.rv_rates");
+  check_unique(l.demands, "compare.demands");
+  if (l.controllers.empty() && l.runs.empty())
     throw ConfigError("", "compare.controllers", "nothing to compare: no controllers and no runs");
-  if (split_list(layouts).empty() || split_list(idm).empty() || split_list(demands).empty() ||
-      split_list(rv_rates).empty())
+  if (l.layouts.empty() || l.idm.empty() || l.demands.empty() || l.rv_rates.empty())
     throw ConfigError("", "compare",
                       "layouts, idm, rv_rates and demands each need at least one item");
+  return l;
 }
 
 namespace {
@@ -271,14 +273,13 @@ std::string markdown_table(const std::vector<const EvalReport*>& rows,
 namespace {
 
 // Every layout x IDM preset x rv rate (x grid) of the config.
-std::vector<Scenario> compare_scenarios(const CompareConfig& c) {
+std::vector<Scenario> compare_scenarios(const CompareConfig::Lists& c) {
   std::vector<Scenario> scenarios;
-  for (const auto& l : split_list(c.layouts))
-    for (const auto& p : split_list(c.idm))
-      for (const auto& rv : split_list(c.rv_rates)) {
-        const std::vector<std::string> grids = split_list(c.networks);
-        if (grids.empty()) scenarios.push_back({l, p, rv, ""});
-        for (const auto& n : grids) scenarios.push_back({l, p, rv, n});
+  for (const auto& l : c.layouts)
+    for (const auto& p : c.idm)
+      for (const auto& rv : c.rv_rates) {
+        if (c.networks.empty()) scenarios.push_back({l, p, rv, ""});
+        for (const auto& n : c.networks) scenarios.push_back({l, p, rv, n});
       }
   return scenarios;
 }
@@ -311,10 +312,11 @@ EvalOptions make_eval(const CompareConfig& c, const Entry& e, const Scenario& sc
 }
 
 // Every (scenario, demand, entry) evaluation, in table order.
-std::vector<Task> table_tasks(const CompareConfig& c, const std::vector<Entry>& entries) {
+std::vector<Task> table_tasks(const CompareConfig& c, const CompareConfig::Lists& lists,
+                              const std::vector<Entry>& entries) {
   std::vector<Task> tasks;
-  for (const auto& sc : compare_scenarios(c))
-    for (const auto& demand : split_list(c.demands))
+  for (const auto& sc : compare_scenarios(lists))
+    for (const auto& demand : lists.demands)
       for (const auto& e : entries) {
         if (!e.run_dir.empty() && !c.transfer && !run_matches(e.run_dir, sc)) continue;
         tasks.push_back({{sc.layout, sc.idm, sc.rv_rate, demand, e.label, sc.network, {}},
@@ -403,9 +405,11 @@ void write_table_csv(ResultsDir& out, const std::vector<Task>& tasks) {
                                      "demand", "demand_vph", "controller"};
   for (const auto& col : eval_columns()) header.push_back(col);
   // A network's own figures (empty for one intersection).
-  for (const char* col :
-       {"travel_time_s", "travel_time_ci95", "trip_delay_s", "trip_delay_ci95", "crossings"})
-    header.push_back(col);
+  for (const char* key : {"travel_time_s", "trip_delay_s"}) {
+    header.push_back(key);
+    header.push_back(sim::interval_column(key));
+  }
+  header.push_back("crossings");
   csv.header(header);
   for (const auto& t : tasks) {
     csv << t.row.layout << t.row.idm << t.row.rv_rate << t.row.report.network << t.row.demand
@@ -480,12 +484,12 @@ std::vector<CompareRow> run_compare(const CompareOptions& o) {
   const auto visit = config::visitor_of(file);
   load_command_config(o.config_path, o.overrides, visit, "compare", "compare", scenario_key_hint);
   const CompareConfig& c = file.compare;
-  c.validate();
+  const CompareConfig::Lists lists = c.lists();
 
   std::vector<Entry> entries;
-  for (const auto& name : split_list(c.controllers)) entries.push_back({name, "", {}});
-  for (const auto& r : split_list(c.runs)) entries.push_back(run_entry(r));
-  std::vector<Task> tasks = table_tasks(c, entries);
+  for (const auto& name : lists.controllers) entries.push_back({name, "", {}});
+  for (const auto& r : lists.runs) entries.push_back(run_entry(r));
+  std::vector<Task> tasks = table_tasks(c, lists, entries);
   std::vector<Task> ramp = ramp_tasks(c, entries);
 
   // Claimed (and its writability checked) before the first evaluation.

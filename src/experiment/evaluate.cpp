@@ -132,7 +132,7 @@ void load(Evaluation& ev) {
   EvalReport& rep = ev.rep;
   if (!o.run_dir.empty()) {
     cfg = load_train_config(run_config_path(o.run_dir), o.overrides);
-    rep.controller = std::string(to_string(cfg.algorithm)) + ":" + o.run_dir;
+    rep.controller = cfg.algorithm + ":" + o.run_dir;
   } else {
     cfg = load_train_config(o.config_path, o.overrides);
     ev.junction = sumo::sumo_junction_of(o.controller);

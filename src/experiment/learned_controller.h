@@ -61,4 +61,14 @@ class LearnedController : public control::Controller {
 std::unique_ptr<control::Controller> make_wang_controller(std::unique_ptr<agents::Dqn> dqn,
                                                           const TrainConfig& cfg);
 
+// A trained run of each built-in algorithm (experiment/algorithms.h) as a controller, read
+// from RUN_DIR/checkpoint.pt (sac_policy.cpp): SAC-RWB behind its shield, the learned manager
+// behind its safety layer (manager.policy = fixed needs no checkpoint), Wang's DQN.
+std::unique_ptr<control::Controller> load_sac_controller(const std::string& run_dir,
+                                                         const TrainConfig& cfg);
+std::unique_ptr<control::Controller> load_manager_controller(const std::string& run_dir,
+                                                             const TrainConfig& cfg);
+std::unique_ptr<control::Controller> load_wang_controller(const std::string& run_dir,
+                                                          const TrainConfig& cfg);
+
 }  // namespace sacrwb::experiment

@@ -164,7 +164,7 @@ Replay record(const ReplayOptions& o, bool* warned) {
     controller = load_policy_controller(o.run_dir, cfg);
     // The evaluation protocol's mode: a stop in the box is not removed as in training.
     cfg.scenario.world.mode = sim::WorldMode::kTest;
-    rep.controller = std::string(to_string(cfg.algorithm)) + ":" + o.run_dir;
+    rep.controller = cfg.algorithm + ":" + o.run_dir;
   } else {
     cfg = load_train_config(o.config_path, o.overrides);
     controller = control::make_rule_controller(o.controller, cfg.control);

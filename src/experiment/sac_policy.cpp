@@ -11,6 +11,7 @@
 #include "sacrwb/agents/risk.h"
 #include "sacrwb/agents/sac.h"
 #include "sacrwb/core/error.h"
+#include "sacrwb/experiment/algorithms.h"
 #include "sacrwb/experiment/policy.h"
 #include "shielding.h"
 
@@ -187,42 +188,63 @@ class ManagerController final : public LearnedController {
 
 }  // namespace
 
-std::unique_ptr<control::Controller> load_policy_controller(const std::string& run_dir,
-                                                            const TrainConfig& cfg) {
-  if (cfg.algorithm == Algorithm::kSafeSac && cfg.manager.policy == ManagerPolicy::kFixed)
+std::unique_ptr<control::Controller> load_sac_controller(const std::string& run_dir,
+                                                         const TrainConfig& cfg) {
+  const std::string path = (std::filesystem::path(run_dir) / kCheckpointFile).string();
+  return read_checkpoint(path, [&](torch::serialize::InputArchive& in) {
+    // The risk shield needs the run's predictor, which only a full checkpoint holds.
+    std::unique_ptr<agents::RiskPredictor> risk;
+    if (cfg.env.shield.uses_risk() && cfg.uses_risk()) {
+      agents::RiskConfig rc = cfg.risk_for_variant();
+      rc.buffer_size = 64;  // the smallest: evaluation never trains it
+      risk = std::make_unique<agents::RiskPredictor>(rc, cfg.risk_state_dim(), 0);
+      torch::serialize::InputArchive risk_in;
+      if (!in.try_read("risk", risk_in))
+        throw InputError(run_dir + ": shield.mode = \"" + env::to_string(cfg.env.shield.mode) +
+                         "\" needs the risk predictor, and this checkpoint has none (an "
+                         "exported policy? evaluate the training run)");
+      risk->load_model(risk_in);
+    }
+    auto c =
+        std::make_unique<SacPolicyController>(load_actor(in, run_dir, cfg), std::move(risk), cfg);
+    c->set_source(run_dir);
+    return std::unique_ptr<control::Controller>(std::move(c));
+  });
+}
+
+std::unique_ptr<control::Controller> load_manager_controller(const std::string& run_dir,
+                                                             const TrainConfig& cfg) {
+  if (cfg.manager.policy == ManagerPolicy::kFixed)
     return std::make_unique<ManagerController>(nullptr, cfg);
   const std::string path = (std::filesystem::path(run_dir) / kCheckpointFile).string();
   return read_checkpoint(path, [&](torch::serialize::InputArchive& in) {
-    std::unique_ptr<control::Controller> c;
-    if (cfg.algorithm == Algorithm::kWang) {
-      c = make_wang_controller(load_q_network(in, run_dir, cfg), cfg);
-    } else if (cfg.algorithm == Algorithm::kSafeSac) {
-      c = std::make_unique<ManagerController>(load_actor(in, run_dir, cfg), cfg);
-    } else {
-      // The risk shield needs the run's predictor, which only a full checkpoint holds.
-      std::unique_ptr<agents::RiskPredictor> risk;
-      if (cfg.env.shield.uses_risk() && cfg.uses_risk()) {
-        agents::RiskConfig rc = cfg.risk_for_variant();
-        rc.buffer_size = 64;  // the smallest: evaluation never trains it
-        risk = std::make_unique<agents::RiskPredictor>(rc, cfg.risk_state_dim(), 0);
-        torch::serialize::InputArchive risk_in;
-        if (!in.try_read("risk", risk_in))
-          throw InputError(run_dir + ": shield.mode = \"" + env::to_string(cfg.env.shield.mode) +
-                           "\" needs the risk predictor, and this checkpoint has none (an "
-                           "exported policy? evaluate the training run)");
-        risk->load_model(risk_in);
-      }
-      c = std::make_unique<SacPolicyController>(load_actor(in, run_dir, cfg), std::move(risk), cfg);
-    }
+    auto c = std::make_unique<ManagerController>(load_actor(in, run_dir, cfg), cfg);
+    c->set_source(run_dir);
+    return std::unique_ptr<control::Controller>(std::move(c));
+  });
+}
+
+std::unique_ptr<control::Controller> load_wang_controller(const std::string& run_dir,
+                                                          const TrainConfig& cfg) {
+  const std::string path = (std::filesystem::path(run_dir) / kCheckpointFile).string();
+  return read_checkpoint(path, [&](torch::serialize::InputArchive& in) {
+    std::unique_ptr<control::Controller> c =
+        make_wang_controller(load_q_network(in, run_dir, cfg), cfg);
     static_cast<LearnedController&>(*c).set_source(run_dir);
     return c;
   });
 }
 
+std::unique_ptr<control::Controller> load_policy_controller(const std::string& run_dir,
+                                                            const TrainConfig& cfg) {
+  return learned_algorithm(cfg.algorithm).controller(run_dir, cfg);
+}
+
 PolicyFunction load_policy_function(const std::string& run_dir, const TrainConfig& cfg) {
-  if (cfg.algorithm == Algorithm::kWang)
-    throw InputError(run_dir + ": a Wang run has a go/stop Q-network, not an actor");
-  if (cfg.algorithm == Algorithm::kSafeSac && cfg.manager.policy == ManagerPolicy::kFixed)
+  if (const LearnedAlgorithm& learner = learned_algorithm(cfg.algorithm); !learner.sac_actor)
+    throw InputError(run_dir + ": a " + learner.name + " run holds " + learner.holds +
+                     ", not a SAC actor");
+  if (cfg.manager.policy == ManagerPolicy::kFixed)
     throw InputError(run_dir + ": manager.policy = \"fixed\" has no actor");
   const std::string path = (std::filesystem::path(run_dir) / kCheckpointFile).string();
   std::shared_ptr<agents::Sac> sac = read_checkpoint(

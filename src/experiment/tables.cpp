@@ -12,6 +12,7 @@
 
 #include "sacrwb/core/error.h"
 #include "sacrwb/core/thread_team.h"
+#include "sacrwb/sim/metric_table.h"
 
 namespace sacrwb::experiment {
 namespace fs = std::filesystem;
@@ -140,17 +141,12 @@ void CsvText::end_row() {
 
 namespace {
 
-// The metrics the tables give with their 95 % interval: (metric key, interval column).
-const std::vector<std::pair<const char*, const char*>>& metrics_with_interval() {
-  static const std::vector<std::pair<const char*, const char*>> columns = {
-      {"awt_s", "awt_ci95"},
-      {"delay_s", "delay_ci95"},
-      {"delay_crossed_s", "delay_crossed_ci95"},
-      {"delay_human_s", "delay_human_ci95"},
-      {"delay_controlled_s", "delay_controlled_ci95"},
-      {"aql_veh", "aql_ci95"},
-      {"throughput_vph", "throughput_ci95"}};
-  return columns;
+// The metrics the tables give with their 95 % interval (its column: sim::interval_column).
+const std::vector<const char*>& metrics_with_interval() {
+  static const std::vector<const char*> keys = {
+      "awt_s",   "delay_s",       "delay_crossed_s", "delay_human_s", "delay_controlled_s",
+      "aql_veh", "throughput_vph"};
+  return keys;
 }
 
 }  // namespace
@@ -159,9 +155,9 @@ std::vector<std::string> eval_columns() {
   std::vector<std::string> out = {
       "seeds",  "episodes",  "crossed",  "collisions", "collisions_controlled", "collisions_human",
       "cr_pct", "cr_lo_pct", "cr_hi_pct"};
-  for (const auto& [key, ci] : metrics_with_interval()) {
+  for (const char* key : metrics_with_interval()) {
     out.push_back(key);
-    out.push_back(ci);
+    out.push_back(sim::interval_column(key));
   }
   for (const char* key : {"service", "min_movement_service", "shield_rate"}) out.push_back(key);
   return out;
@@ -180,7 +176,7 @@ void write_eval_columns(CsvText& out, const EvalReport& r) {
       << static_cast<long long>(r.collisions_controlled)
       << static_cast<long long>(r.collisions_human) << cr << r.cr_wilson_lo_pct
       << r.cr_wilson_hi_pct;
-  for (const auto& [key, ci] : metrics_with_interval()) {
+  for (const char* key : metrics_with_interval()) {
     const MetricSummary& m = r.metric(key);
     out << m.mean << m.ci95;
   }

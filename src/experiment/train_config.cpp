@@ -1,7 +1,10 @@
 #include "sacrwb/experiment/train_config.h"
 
+#include <cstdlib>
+
 #include "sacrwb/core/error.h"
 #include "sacrwb/env/observation.h"
+#include "sacrwb/experiment/algorithms.h"
 #include "tables.h"
 
 namespace sacrwb::experiment {
@@ -54,20 +57,25 @@ void CurriculumConfig::visit(config::Visitor& v) {
          "(identical, heterogeneous); empty: the scenario's.");
 }
 
-void CurriculumConfig::validate() const {
+CurriculumConfig::Lists CurriculumConfig::lists() const {
   check_rv_rates(rv_rates, "curriculum.rv_rates");
+  Lists l;
+  for (const auto& r : split_list(rv_rates)) l.rv_rates.push_back(std::strtod(r.c_str(), nullptr));
+  l.demands = split_list(demands);
   for (const auto& d : split_list(drivers))
-    (void)config::parse_enum("curriculum.drivers", d, control::kDriverMixes);
+    l.drivers.push_back(config::parse_enum("curriculum.drivers", d, control::kDriverMixes));
+  return l;
 }
 
 void TrainConfig::visit(config::Visitor& v) {
   v.choice("variant", variant, kVariants,
            "SAC-RWB variant (paper Table III): full = biased risk predictor, no-bias = "
            "standard attention (beta = 0), no-risk = no predictor (lambda_risk = 0).");
-  v.choice("algorithm", algorithm, kAlgorithms,
-           "Learner: sac (SAC-RWB, see variant), wang (Wang et al. 2025 go/stop DQN with a "
-           "rule-based conflict check and arbitration) or safe-sac (the learned intersection "
-           "manager: SAC behind the safety layer, docs/manager.md).");
+  std::string learners;
+  for (const std::string& name : learned_algorithm_names())
+    learners += (learners.empty() ? "" : ", ") + name + " (" + learned_algorithm(name).help + ")";
+  v.choice("algorithm", algorithm, learned_algorithm_names(),
+           ("Learner: " + learners + ".").c_str());
   scenario.visit(v);
   control.visit(v);
   v.section("obs", env.obs, "Observation (paper section II-C).");
@@ -92,31 +100,19 @@ void TrainConfig::visit(config::Visitor& v) {
 void TrainConfig::validate() const {
   scenario.validate();
   config::check_ranges([this](config::Visitor& v) { const_cast<TrainConfig*>(this)->visit(v); });
-  // The shield and outcome credit act on SAC policies; Wang's method has its own conflict rule.
-  const std::string shield = env::to_string(env.shield.mode);
-  if (algorithm == Algorithm::kWang && env.shield.active())
-    throw ConfigError("", "shield.mode",
-                      "'" + shield + "' is for algorithm = \"sac\"; wang uses \"off\"");
-  if (algorithm == Algorithm::kWang && env.reward.outcome_penalty > 0)
-    throw ConfigError("", "reward.outcome_penalty", "is for algorithm = \"sac\"; wang uses 0");
   curriculum.validate();
-  if (algorithm == Algorithm::kWang && curriculum.active())
-    throw ConfigError("", "curriculum", "is for the SAC algorithms; wang trains on one scenario");
-  if (algorithm == Algorithm::kSafeSac && env.shield.active())
-    throw ConfigError("", "shield.mode",
-                      "'" + shield +
-                          "': safe-sac always drives behind the safety layer (its [manager] "
-                          "section); use off");
-  if (algorithm != Algorithm::kSafeSac && manager.policy != ManagerPolicy::kLearned)
+  const LearnedAlgorithm& learner = learned_algorithm(algorithm);
+  if (learner.validate) learner.validate(*this);
+  if (algorithm != kSafeSac && manager.policy != ManagerPolicy::kLearned)
     throw ConfigError("", "manager.policy", "'fixed' is for algorithm = \"safe-sac\"");
   if (manager.policy != ManagerPolicy::kFixed && manager.fixed_action != 1.0)
     throw ConfigError("", "manager.fixed_action", "is the action of manager.policy = \"fixed\"");
   if (manager.action_offset != 0.0 &&
-      (algorithm != Algorithm::kSafeSac || manager.action != ManagerAction::kHoldToFull))
+      (algorithm != kSafeSac || manager.action != ManagerAction::kHoldToFull))
     throw ConfigError("", "manager.action_offset",
                       "shifts the blend of algorithm = \"safe-sac\" with action = hold-to-full");
   if (manager.action_scale != 1.0 &&
-      (algorithm != Algorithm::kSafeSac || manager.action != ManagerAction::kHoldToFull))
+      (algorithm != kSafeSac || manager.action != ManagerAction::kHoldToFull))
     throw ConfigError("", "manager.action_scale",
                       "scales the blend of algorithm = \"safe-sac\" with action = hold-to-full");
   if (env.reward.social_tail_steps > 0 && env.reward.lambda_social <= 0.0)
@@ -126,8 +122,6 @@ void TrainConfig::validate() const {
   if (env.reward.social_tail_steps > 0 && env.reward.outcome_penalty > 0.0)
     throw ConfigError("", "reward.social_tail_steps",
                       "and reward.outcome_penalty both hold terminal transitions; use one");
-  if (env.reward.social_tail_steps > 0 && algorithm == Algorithm::kWang)
-    throw ConfigError("", "reward.social_tail_steps", "is for the SAC algorithms");
   if (risk.labels == agents::RiskLabels::kCounterfactual && !uses_risk())
     throw ConfigError("", "risk.labels",
                       "'counterfactual' labels the risk predictor's data; variant '" +
@@ -138,7 +132,8 @@ void TrainConfig::validate() const {
                       "in the simulator");
   if (env.shield.uses_risk() && !uses_risk())
     throw ConfigError("", "shield.mode",
-                      "'" + shield + "' needs the risk predictor; variant '" + to_string(variant) +
+                      "'" + std::string(env::to_string(env.shield.mode)) +
+                          "' needs the risk predictor; variant '" + to_string(variant) +
                           "' has none (use kinematic)");
 }
 

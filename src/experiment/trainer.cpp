@@ -83,7 +83,7 @@ RunSetup open_run(const TrainOptions& o) {
         if (!run.restore && fs::exists(run.metrics)) truncate_training_log(run.metrics.string(), 0);
       } else {
         cfg = load_train_config(o.config_path, o.overrides);
-        if (cfg.algorithm == Algorithm::kSafeSac && cfg.manager.policy == ManagerPolicy::kFixed)
+        if (cfg.algorithm == kSafeSac && cfg.manager.policy == ManagerPolicy::kFixed)
           throw ConfigError("", "manager.policy",
                             "'fixed' has nothing to train; evaluate it with `sacrwb eval --run "
                             "RUN --set manager.policy=fixed`");
@@ -224,7 +224,7 @@ class SacTraining {
         social_tail_(cfg_.env.reward.social_tail_steps, cfg_.sac.gamma,
                      cfg_.env.reward.lambda_social),
         reward_cfg_(cfg_.env.reward),
-        manager_(cfg_.algorithm == Algorithm::kSafeSac),
+        manager_(cfg_.algorithm == kSafeSac),
         branch_rng_(seed_, 23),
         noise_rng_(seed_, 29) {
     if (!risk_) reward_cfg_.lambda_risk = 0.0;
@@ -601,16 +601,7 @@ class SacTraining {
 
 }  // namespace
 
-TrainSummary train(const TrainOptions& o) {
-  RunSetup run = open_run(o);
-  set_torch_threads(static_cast<int>(run.cfg.train.threads));
-  check_blas();
-  if (run.cfg.algorithm == Algorithm::kWang) {
-    if (run.group)
-      throw Error("distributed training supports algorithm = \"sac\"; run wang in one process");
-    return train_wang(run, o);
-  }
-
+TrainSummary train_sac(RunSetup& run, const TrainOptions& o) {
   SacTraining training(run, o);
   if (run.restore) {
     training.restore();

@@ -35,6 +35,9 @@ struct RunSetup {
 // (rank 0) or receives it (the other ranks). Throws Error / ConfigError on bad input.
 RunSetup open_run(const TrainOptions& o);
 
+// The built-in training loops (experiment/algorithms.h): SAC-RWB and the learned manager
+// (trainer.cpp), Wang's DQN (wang_trainer.cpp).
+TrainSummary train_sac(RunSetup& run, const TrainOptions& options);
 TrainSummary train_wang(const RunSetup& run, const TrainOptions& options);
 
 }  // namespace sacrwb::experiment

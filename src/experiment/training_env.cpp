@@ -7,6 +7,7 @@
 #include "sacrwb/core/config.h"
 #include "sacrwb/core/error.h"
 #include "sacrwb/core/rng.h"
+#include "sacrwb/experiment/algorithms.h"
 #include "sacrwb/sim/network.h"
 #include "sacrwb/sim/world.h"
 #include "sacrwb/sumo/backends.h"
@@ -27,9 +28,14 @@ void check_network_training(const TrainConfig& cfg, sim::BackendKind backend) {
       "a " + std::to_string(net.rows) + " x " + std::to_string(net.cols) + " network";
   if (backend == sim::BackendKind::kSumo)
     throw ConfigError("", "network.rows", grid + " trains on the built-in simulator");
-  if (cfg.algorithm == Algorithm::kWang)
-    throw ConfigError("", "algorithm",
-                      "'wang' trains on one intersection; " + grid + " trains sac or safe-sac");
+  if (!learned_algorithm(cfg.algorithm).network) {
+    std::string on_grids;
+    for (const std::string& name : learned_algorithm_names())
+      if (learned_algorithm(name).network) on_grids += (on_grids.empty() ? "" : " or ") + name;
+    throw ConfigError(
+        "", "algorithm",
+        "'" + cfg.algorithm + "' trains on one intersection; " + grid + " trains " + on_grids);
+  }
   if (cfg.uses_risk() && cfg.risk.labels == agents::RiskLabels::kCounterfactual)
     throw ConfigError(
         "", "risk.labels",
@@ -63,6 +69,7 @@ TrainingEnv::TrainingEnv(const TrainConfig& cfg, sim::BackendKind backend)
                                  }))),
       obs_dim(env::obs_dim(cfg.env.obs)),
       cfg_(cfg),
+      curriculum_(cfg.curriculum.lists()),
       scenario_(cfg.scenario),
       human_cfg_(cfg.control.human) {
   check_network_training(cfg, backend);
@@ -106,11 +113,11 @@ void TrainingEnv::build_guards() {
   guards.clear();
   last_words_.clear();
   const bool blend =
-      cfg_.algorithm == Algorithm::kSafeSac && cfg_.manager.action == ManagerAction::kHoldToFull;
+      cfg_.algorithm == kSafeSac && cfg_.manager.action == ManagerAction::kHoldToFull;
   if (!blend) drives.clear();
   for (int k = 0; k < env.intersections(); ++k) {
     std::unique_ptr<control::ZoneGuard> g =
-        cfg_.algorithm == Algorithm::kSafeSac
+        cfg_.algorithm == kSafeSac
             ? std::make_unique<control::ZoneGuard>(
                   control::ZoneGuard::Reservations{cfg_.manager.buffer_s, cfg_.manager.max_plan_s},
                   cfg_.control.guard, cfg_.control.human)
@@ -131,7 +138,7 @@ void TrainingEnv::build_guards() {
     } else {
       env.set_last_word(layer, k);
     }
-    if (cfg_.algorithm == Algorithm::kSafeSac)
+    if (cfg_.algorithm == kSafeSac)
       env.set_manager([layer](const sim::TrafficView& view) { layer->ask_ahead(view); },
                       [layer](sim::VehicleId id) { return layer->is_granted(id); }, k);
   }
@@ -171,20 +178,17 @@ void TrainingEnv::reset(std::uint64_t seed) {
   if (cfg_.curriculum.active()) {
     // Its own stream of the episode's seed: the world's draws stay those of a plain run.
     Rng draw(seed, kCurriculumStream);
-    auto pick = [&draw](const std::string& list) {
-      const std::vector<std::string> items = split_list(list);
-      if (items.empty()) return std::string();
+    // One draw per non-empty list, in this order.
+    auto pick = [&draw](const auto& items) {
       const auto k = static_cast<std::size_t>(draw.uniform() * static_cast<double>(items.size()));
       return items[std::min(k, items.size() - 1)];
     };
-    const CurriculumConfig& c = cfg_.curriculum;
-    if (const std::string rv = pick(c.rv_rates); !rv.empty())
-      scenario_.world.rv_rate = std::strtod(rv.c_str(), nullptr);
-    if (const std::string d = pick(c.demands); !d.empty()) scenario_.demand.profile = d;
+    const CurriculumConfig::Lists& c = curriculum_;
+    if (!c.rv_rates.empty()) scenario_.world.rv_rate = pick(c.rv_rates);
+    if (!c.demands.empty()) scenario_.demand.profile = pick(c.demands);
     profile_ = profile_of(scenario_.demand);
-    if (const std::string dm = pick(c.drivers); !dm.empty()) {
-      const control::DriverMix mix =
-          config::parse_enum("curriculum.drivers", dm, control::kDriverMixes);
+    if (!c.drivers.empty()) {
+      const control::DriverMix mix = pick(c.drivers);
       if (mix != human_cfg_.drivers) {
         human_cfg_.drivers = mix;
         cfg_.control.human = human_cfg_;

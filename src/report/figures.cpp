@@ -19,6 +19,7 @@
 #include "sacrwb/core/error.h"
 #include "sacrwb/core/subprocess.h"
 #include "sacrwb/core/training_log.h"
+#include "sacrwb/sim/metric_table.h"
 
 namespace sacrwb::report {
 namespace fs = std::filesystem;
@@ -444,7 +445,8 @@ Figure delay_vs_collisions(const std::vector<fs::path>& inputs) {
   const auto demand_vph = numeric_column(t, "demand_vph");
   const auto cr = numeric_column(t, "cr_pct"), cr_lo = numeric_column(t, "cr_lo_pct"),
              cr_hi = numeric_column(t, "cr_hi_pct");
-  const auto delay = numeric_column(t, "delay_s"), delay_ci = numeric_column(t, "delay_ci95");
+  const auto delay = numeric_column(t, "delay_s"),
+             delay_ci = numeric_column(t, sim::interval_column("delay_s"));
   // Panels, controllers and scenarios in table order.
   auto first_seen = [](std::vector<std::string>& order, const std::string& v) {
     const auto it = std::find(order.begin(), order.end(), v);
@@ -479,7 +481,7 @@ Figure delay_vs_collisions(const std::vector<fs::path>& inputs) {
   f.width_px = std::max(kFigureWidthPx, columns * kPanelWidthPx);
   f.height_px = std::max(kFigureHeightPx, rows * kPanelHeightPx);
   // Both quantities are >= 0; the headroom above the points keeps the key off them.
-  f.setup = axis_labels("collision rate (%)", "delay (s)") +
+  f.setup = axis_labels(sim::axis_label("collision_rate_pct"), sim::axis_label("delay_s")) +
             "set key top right font ',8'\nset xrange [0:*]\nset yrange [0:*]\n"
             "set offsets 0, graph 0.08, graph 0.3, 0\n";
   DataWriter d;
@@ -525,10 +527,9 @@ Figure delay_vs_collisions(const std::vector<fs::path>& inputs) {
   return f;
 }
 
-// A bound from the Student-t half-width column KEY_ci95 (absent: no bar).
-std::function<double(const CsvTable&, std::size_t, bool)> ci95_bound(const std::string& key,
-                                                                     const std::string& ci) {
-  return [key, ci](const CsvTable& t, std::size_t r, bool upper) {
+// A bound from the metric's Student-t half-width column (sim::interval_column; empty: no bar).
+std::function<double(const CsvTable&, std::size_t, bool)> ci95_bound(const std::string& key) {
+  return [key, ci = sim::interval_column(key)](const CsvTable& t, std::size_t r, bool upper) {
     const double m = numeric_column(t, key)[r];
     const double h = numeric_column(t, ci)[r];
     const double w = std::isfinite(h) ? h : 0.0;
@@ -709,12 +710,12 @@ const std::vector<FigureSpec>& figure_specs() {
     s.push_back({"ramp_awt", [](const fs::path& d) { return csv_files_in(d / "ramp"); },
                  [](const fs::path&, const auto& in) {
                    return ramp_figure(in, "awt_s", "Average waiting time under rising demand",
-                                      "AWT, running mean (s)");
+                                      "running mean of " + sim::axis_label("awt_s"));
                  }});
     s.push_back({"ramp_aql", [](const fs::path& d) { return csv_files_in(d / "ramp"); },
                  [](const fs::path&, const auto& in) {
                    return ramp_figure(in, "aql_veh", "Average queue length under rising demand",
-                                      "AQL, running mean (veh/lane)");
+                                      "running mean of " + sim::axis_label("aql_veh"));
                  }});
     // Only an ablation's table.csv (it has a `variant` column) is plotted against demand.
     const InputsFn ablation_table = [](const fs::path& d) -> std::vector<fs::path> {
@@ -725,17 +726,17 @@ const std::vector<FigureSpec>& figure_specs() {
     };
     s.push_back({"ablation_vs_demand_awt", ablation_table, [](const fs::path&, const auto& in) {
                    return versus_demand(in, "Average waiting time of the ablations vs demand",
-                                        "AWT (s)", ci95_bound("awt_s", "awt_ci95"), "awt_s");
+                                        sim::axis_label("awt_s"), ci95_bound("awt_s"), "awt_s");
                  }});
     s.push_back({"ablation_vs_demand_aql", ablation_table, [](const fs::path&, const auto& in) {
                    return versus_demand(in, "Average queue length of the ablations vs demand",
-                                        "AQL (veh/lane)", ci95_bound("aql_veh", "aql_ci95"),
+                                        sim::axis_label("aql_veh"), ci95_bound("aql_veh"),
                                         "aql_veh");
                  }});
     s.push_back({"ablation_vs_demand_cr", ablation_table, [](const fs::path&, const auto& in) {
                    return versus_demand(
                        in, "Collision rate of the ablations vs demand (Wilson 95% interval)",
-                       "collision rate (%)",
+                       sim::axis_label("collision_rate_pct"),
                        [](const CsvTable& t, std::size_t r, bool upper) {
                          return numeric_column(t, upper ? "cr_hi_pct" : "cr_lo_pct")[r];
                        },

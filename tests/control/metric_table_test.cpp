@@ -34,6 +34,28 @@ TEST(MetricTable, EveryKeyHasOneRow) {
   for (std::size_t i = 0; i < items.size(); ++i) EXPECT_EQ(metric_table()[i].key, items[i].first);
 }
 
+TEST(MetricTable, FiguresNameEachMetricWithItsUnitAndTablesItsIntervalColumn) {
+  std::set<std::string> labels;
+  for (const MetricInfo& m : metric_table()) {
+    EXPECT_FALSE(m.label.empty()) << m.key;
+    EXPECT_TRUE(labels.insert(std::string(m.label)).second) << m.label << " twice";
+    const std::string axis = axis_label(m.key);
+    if (m.unit.empty())
+      EXPECT_EQ(axis, m.label);
+    else
+      EXPECT_EQ(axis, std::string(m.label) + " (" + std::string(m.unit) + ")");
+  }
+  EXPECT_EQ(axis_label("delay_s"), "delay (s)");
+  // The names the committed tables (results/*/table.csv) have always used.
+  EXPECT_EQ(interval_column("delay_s"), "delay_ci95");
+  EXPECT_EQ(interval_column("delay_crossed_s"), "delay_crossed_ci95");
+  EXPECT_EQ(interval_column("aql_veh"), "aql_ci95");
+  EXPECT_EQ(interval_column("throughput_vph"), "throughput_ci95");
+  EXPECT_EQ(interval_column("crossed"), "crossed_ci95");
+  EXPECT_THROW(axis_label("delay"), Error);
+  EXPECT_THROW(interval_column("delay"), Error);
+}
+
 TEST(MetricTable, ControllerFiguresAggregateOverIntersectionsAsBefore) {
   // Counts are summed; a key naming a rate or a mean is averaged.
   for (const char* k :

@@ -397,7 +397,7 @@ TEST(Manager, TestModeEpisodesHaveNoCollisionInvolvingAControlledVehicle) {
 TEST(Manager, ShippedModelUsesTheDefaultScenarioAndDrivesSafely) {
   const std::string dir = std::string(SACRWB_SOURCE_DIR) + "/models/safe-sac";
   TrainConfig shipped = load_train_config(dir + "/config.toml", {});
-  EXPECT_EQ(shipped.algorithm, Algorithm::kSafeSac);
+  EXPECT_EQ(shipped.algorithm, kSafeSac);
   TrainConfig defaults;
   auto scenario = [](TrainConfig& c) {
     return config::to_toml([&c](config::Visitor& v) {

@@ -25,8 +25,15 @@ struct AblationConfig {
   std::int64_t min_crossed = 0;  // pooled per run and demand
   bool analyze = true;           // attention maps and sensitivity of the first seed's runs
 
+  // The comma-separated lists, split (the order they are written in).
+  struct Lists {
+    std::vector<std::string> variants, seeds, demands, train_overrides;
+  };
+
   void visit(config::Visitor& v);
-  void validate() const;
+  // Throws ConfigError naming the key of a bad item, a repeated one or an empty list.
+  void validate() const { (void)lists(); }
+  Lists lists() const;  // split and checked (ConfigError as validate)
 };
 
 struct AblateOptions {

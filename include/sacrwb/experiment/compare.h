@@ -32,8 +32,15 @@ struct CompareConfig {
   bool ramp = true;                 // the dynamic series under the ramp demand
   std::int64_t ramp_episodes = 2;   // per seed
 
+  // The comma-separated lists, split (the order they are written in).
+  struct Lists {
+    std::vector<std::string> controllers, runs, layouts, idm, rv_rates, networks, demands;
+  };
+
   void visit(config::Visitor& v);
-  void validate() const;
+  // Throws ConfigError naming the key of a bad item, a repeated one or an empty list.
+  void validate() const { (void)lists(); }
+  Lists lists() const;  // split and checked (ConfigError as validate)
 };
 
 struct CompareOptions {

@@ -22,12 +22,12 @@ inline constexpr config::EnumNames<Variant, 3> kVariants{
     {{Variant::kFull, "full"}, {Variant::kNoBias, "no-bias"}, {Variant::kNoRisk, "no-risk"}}};
 inline const char* to_string(Variant v) { return config::name_of(v, kVariants); }
 
-// The learner: SAC-RWB, the Wang et al. go/stop DQN baseline, or the learned intersection
-// manager (docs/manager.md): SAC behind the safety layer, which asks ahead for reservations.
-enum class Algorithm : std::uint8_t { kSac, kWang, kSafeSac };
-inline constexpr config::EnumNames<Algorithm, 3> kAlgorithms{
-    {{Algorithm::kSac, "sac"}, {Algorithm::kWang, "wang"}, {Algorithm::kSafeSac, "safe-sac"}}};
-inline const char* to_string(Algorithm a) { return config::name_of(a, kAlgorithms); }
+// The built-in learners (experiment/algorithms.h lists them with any others): SAC-RWB, the
+// Wang et al. go/stop DQN baseline, and the learned intersection manager (docs/manager.md): SAC
+// behind the safety layer, which asks ahead for reservations.
+inline constexpr const char* kSacRwb = "sac";
+inline constexpr const char* kWangDqn = "wang";
+inline constexpr const char* kSafeSac = "safe-sac";
 
 // The learned manager (algorithm safe-sac): its safety layer's reservations, and which policy
 // drives behind it. `fixed` keeps the layer and the manager's requests and replaces the learned
@@ -64,8 +64,17 @@ struct CurriculumConfig {
   std::string demands;   // demand.profile values, e.g. "low,medium,high"
   std::string drivers;   // human.drivers values, e.g. "identical,heterogeneous"
 
+  // The lists parsed, what each episode draws from (empty: the scenario's).
+  struct Lists {
+    std::vector<double> rv_rates;
+    std::vector<std::string> demands;
+    std::vector<control::DriverMix> drivers;
+  };
+
   void visit(config::Visitor& v);
-  void validate() const;
+  // Throws ConfigError naming the key of a value that is not one of its list.
+  void validate() const { (void)lists(); }
+  Lists lists() const;  // parsed and checked (ConfigError as validate)
   bool active() const { return !rv_rates.empty() || !demands.empty() || !drivers.empty(); }
 };
 
@@ -81,7 +90,7 @@ struct TrainLoopConfig {
 
 struct TrainConfig {
   Variant variant = Variant::kFull;
-  Algorithm algorithm = Algorithm::kSac;
+  std::string algorithm = kSacRwb;  // a name of experiment/algorithms.h
   sim::ScenarioConfig scenario;
   control::ControlConfig control;
   env::EnvConfig env;
@@ -93,8 +102,6 @@ struct TrainConfig {
   TrainLoopConfig train;
 
   bool uses_risk() const { return variant != Variant::kNoRisk; }
-  // SAC-RWB and the learned manager share the SAC training loop.
-  bool sac_family() const { return algorithm != Algorithm::kWang; }
   // The predictor's settings with the variant applied (no-bias: beta = 0).
   agents::RiskConfig risk_for_variant() const;
   // What each step of the risk predictor's history observes (risk.input), and its length.

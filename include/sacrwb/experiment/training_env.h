@@ -83,6 +83,7 @@ struct TrainingEnv {
   void build_guards();
 
   TrainConfig cfg_;
+  CurriculumConfig::Lists curriculum_;  // parsed once (cfg_.curriculum)
   sim::ScenarioConfig scenario_;
   control::HumanConfig human_cfg_;
   std::map<std::string, std::shared_ptr<const sim::DemandProfile>> profiles_;
