@@ -185,8 +185,15 @@ std::uintmax_t export_policy(const std::string& run_dir, const std::string& out_
   const LearnedAlgorithm& learner = learned_algorithm(cfg.algorithm);
   if (!learner.export_checkpoint)
     throw InputError(run_dir + ": algorithm = \"" + cfg.algorithm + "\" has no export");
+  // A source checkpoint that cannot be read leaves no export directory behind.
+  const bool existed = fs::exists(dst);
   fs::create_directories(dst);
-  learner.export_checkpoint(run_dir, cfg, (dst / kCheckpointFile).string());
+  try {
+    learner.export_checkpoint(run_dir, cfg, (dst / kCheckpointFile).string());
+  } catch (...) {
+    if (!existed) fs::remove_all(dst);
+    throw;
+  }
   write_run_files(src, dst, export_config_text(src, cfg, overrides));
   return fs::file_size(dst / kCheckpointFile);
 }
