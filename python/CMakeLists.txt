@@ -4,7 +4,7 @@
 pybind11_add_module(sacrwb_python sacrwb_module.cpp parallel_env.cpp vector_env.cpp)
 set_target_properties(sacrwb_python PROPERTIES OUTPUT_NAME sacrwb
                       LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
-target_link_libraries(sacrwb_python PRIVATE sacrwb::experiment)
+target_link_libraries(sacrwb_python PRIVATE sacrwb::experiment sacrwb_commit)
 
 # The numpy reader and forward pass of exported policies, importable next to the module.
 configure_file(sacrwb_numpy.py ${PROJECT_BINARY_DIR}/python/sacrwb_numpy.py COPYONLY)

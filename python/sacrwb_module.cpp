@@ -14,8 +14,10 @@
 #include "sacrwb/control/controller.h"
 #include "sacrwb/control/human.h"
 #include "sacrwb/control/runner.h"
+#include "sacrwb/core/data_path.h"
 #include "sacrwb/core/error.h"
 #include "sacrwb/core/rng.h"
+#include "sacrwb/core/version.h"
 #include "sacrwb/experiment/policy.h"
 #include "sacrwb/experiment/train_config.h"
 #include "sacrwb/sim/network.h"
@@ -29,9 +31,11 @@ namespace {
 // (n, obs_dim) -> (n,), or a dict of observations -> a dict of actions.
 class Policy {
  public:
+  // A relative run_dir missing here is looked up in the data search path (core/data_path.h).
   explicit Policy(const std::string& run_dir)
-      : cfg_(load_config(run_dir + "/config.toml", {})),
-        fn_(experiment::load_policy_function(run_dir, cfg_)) {}
+      : dir_(find_data(run_dir)),
+        cfg_(load_config(dir_ + "/config.toml", {})),
+        fn_(experiment::load_policy_function(dir_, cfg_)) {}
 
   py::object call(const py::object& obs) const {
     if (py::isinstance<py::dict>(obs)) {
@@ -63,6 +67,7 @@ class Policy {
     return out;
   }
 
+  std::string dir_;
   experiment::TrainConfig cfg_;
   experiment::PolicyFunction fn_;
 };
@@ -94,6 +99,10 @@ py::dict simulate(const std::string& controller, const std::optional<std::string
 PYBIND11_MODULE(sacrwb, m) {
   using namespace sacrwb::python;
   m.doc() = "sacrwb: the built-in intersection simulator and its multi-agent environment";
+  m.attr("__version__") = sacrwb::kVersion;
+  m.attr("__commit__") = sacrwb::build_commit();
+  // Where load_policy and the config paths look for shipped models and configs once installed.
+  m.def("data_search_path", &sacrwb::data_search_path);
   // The CLI's bad-input errors (file, line, key and what is allowed) as Python exceptions.
   // The base class first: pybind11 tries the translators registered last first.
   py::register_exception<sacrwb::Error>(m, "Error", PyExc_RuntimeError);

@@ -4,7 +4,9 @@
 For each `sacrwb` command: the subcommand exists, every flag is one its --help lists, every
 --set key is one `sacrwb config` (or `sacrwb config compare|ablation`) lists, and every file it
 reads (--config, --run, --demand FILE.csv, report's inputs) exists in the repository or is
-written by an earlier line (--out, --trace). `bash scripts/X.sh` names an existing script.
+written by an earlier line (--out, --trace). `bash scripts/X.sh` names an existing script, and
+the install lines (`cmake --install`, `cpack`, `pip install .`) have the form docs/install.md
+gives.
 Nothing is run but `--help` and `config`. Exit 0 when all parse, 1 listing every problem.
 
   /usr/bin/python3 scripts/readme_check.py [--binary build/src/sacrwb] [FILE.md ...]
@@ -168,6 +170,30 @@ def exists(path, written):
         p.startswith(w + os.sep) for w in written)
 
 
+def check_install(words, where, problems):
+    """The README's three ways to install (docs/install.md): `cmake --install build ...`,
+    `(cd build && cpack)` and `/usr/bin/python3 -m venv ... && venv/bin/pip install ... .`."""
+    line = " ".join(words)
+    if words[0] == "cmake":
+        if words[1:3] != ["--install", "build"]:
+            problems.append(f"{where}: cmake: the README's cmake line is `cmake --install build`")
+    elif words[0] == "(cd":
+        package = os.path.join(ROOT, "cmake", "package.cmake")
+        if words != ["(cd", "build", "&&", "cpack)"]:
+            problems.append(f"{where}: expected `(cd build && cpack)`")
+        elif not os.path.exists(package) or "include(CPack)" not in open(package).read():
+            problems.append(f"{where}: cpack: cmake/package.cmake does not include CPack")
+    elif words[1:3] == ["-m", "venv"]:
+        if "--system-site-packages" not in words:
+            problems.append(f"{where}: the venv needs --system-site-packages (Debian's numpy)")
+        if "pip" in line and ("--no-build-isolation" not in words or words[-1] != "."):
+            problems.append(f"{where}: pip install needs --no-build-isolation . (no index)")
+        if not os.path.exists(os.path.join(ROOT, "pyproject.toml")):
+            problems.append(f"{where}: pip install .: no pyproject.toml")
+    else:
+        problems.append(f"{where}: '{line}' is not a command this check knows")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--binary", default=os.path.join(ROOT, "build", "src", "sacrwb"))
@@ -202,6 +228,8 @@ def main():
                     problems.append(f"{where}: bash {words[1:2]}: no such script")
             elif words[0] == "mkdir":
                 written.update(os.path.normpath(w) for w in words[1:] if not w.startswith("-"))
+            elif words[0] in ("cmake", "(cd", "/usr/bin/python3"):
+                check_install(words, where, problems)
             elif os.path.basename(words[0]) == "sacrwb":
                 if os.path.normpath(words[0]) != os.path.join("build", "src", "sacrwb"):
                     problems.append(f"{where}: {words[0]}: the binary is build/src/sacrwb")

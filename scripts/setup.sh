@@ -17,6 +17,8 @@ packages=(
   chromium                            # browser test of the replay page
   clang libclang-rt-14-dev llvm       # sanitizer build and libFuzzer (scripts/sanitize.sh)
   pybind11-dev python3-dev python3-numpy python3-pytest   # the Python module (docs/python.md)
+  python3-venv python3-pip python3-setuptools python3-wheel python3-build   # pip install . (docs/install.md)
+  file                                # the Debian package's dependency scan (CPack)
 )
 case "${1:-}" in
   "") ;;

@@ -6,12 +6,27 @@ find_package(Threads REQUIRED)
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/core/version.h.in
                ${CMAKE_CURRENT_BINARY_DIR}/generated/sacrwb/core/version.h @ONLY)
 
+# sacrwb::build_commit(): the source tree's commit, checked at every build and rewritten only when
+# it changed (cmake/commit_id.cmake); SACRWB_COMMIT names it for a tree that is no git checkout.
+# Only the command line and the Python module link it, so a new commit relinks just those.
+set(SACRWB_COMMIT "" CACHE STRING "The commit --version prints (default: git describe)")
+set(commit_source ${CMAKE_CURRENT_BINARY_DIR}/generated/commit_id.cpp)
+add_custom_target(sacrwb_commit_id
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_ROOT=${PROJECT_SOURCE_DIR} -DOUTPUT=${commit_source}
+          -DCOMMIT=${SACRWB_COMMIT} -P ${PROJECT_SOURCE_DIR}/cmake/commit_id.cmake
+  BYPRODUCTS ${commit_source}
+  VERBATIM)
+add_library(sacrwb_commit STATIC ${commit_source})
+add_dependencies(sacrwb_commit sacrwb_commit_id)
+target_include_directories(sacrwb_commit PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+
 # Each layer is a library that links only the layers its row of the table in
 # docs/architecture.md names (scripts/layering_check.py checks it).
 add_library(sacrwb_core
   core/checkpoint_file.cpp
   core/config.cpp
   core/csv.cpp
+  core/data_path.cpp
   core/files.cpp
   core/progress_meter.cpp
   core/rng.cpp
@@ -20,9 +35,12 @@ add_library(sacrwb_core
   core/training_log.cpp
 )
 add_library(sacrwb::core ALIAS sacrwb_core)
-target_include_directories(sacrwb_core PUBLIC ${PROJECT_SOURCE_DIR}/include
-                           ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(sacrwb_core PUBLIC sacrwb_options Threads::Threads PRIVATE tomlplusplus::tomlplusplus)
+# Installed, the headers are under PREFIX/include (cmake/install.cmake).
+target_include_directories(sacrwb_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+                           $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>)
+# The warnings and sanitizers are the build's own: an installed library does not pass them on.
+target_link_libraries(sacrwb_core PUBLIC $<BUILD_INTERFACE:sacrwb_options> Threads::Threads
+                      ${CMAKE_DL_LIBS} PRIVATE tomlplusplus::tomlplusplus)
 
 add_library(sacrwb_sim
   sim/config.cpp
@@ -167,7 +185,7 @@ add_library(sacrwb_cli_lib
 )
 add_library(sacrwb::cli_lib ALIAS sacrwb_cli_lib)
 target_link_libraries(sacrwb_cli_lib PUBLIC sacrwb::experiment sacrwb::report CLI11::CLI11
-                      nlohmann_json::nlohmann_json)
+                      nlohmann_json::nlohmann_json PRIVATE sacrwb_commit)
 
 add_executable(sacrwb cli/main.cpp)
 target_link_libraries(sacrwb PRIVATE sacrwb::cli_lib)

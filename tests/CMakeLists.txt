@@ -33,7 +33,8 @@ function(sacrwb_test name)
 endfunction()
 
 sacrwb_test(test_core
-  SOURCES core/checkpoint_file_test.cpp core/config_test.cpp core/rng_test.cpp core/subprocess_test.cpp
+  SOURCES core/checkpoint_file_test.cpp core/config_test.cpp core/data_path_test.cpp core/rng_test.cpp
+          core/subprocess_test.cpp
           core/thread_team_test.cpp core/training_log_test.cpp
   LIBS sacrwb::core)
 sacrwb_test(test_sim
@@ -109,3 +110,14 @@ add_test(NAME FunctionLength.OrchestratorsAreNamedSteps
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/function_length_check.py
                  --root ${PROJECT_SOURCE_DIR})
 set_tests_properties(FunctionLength.OrchestratorsAreNamedSteps PROPERTIES LABELS unit)
+
+# sacrwb installed and used from outside the checkout (docs/install.md): `cmake --install` to a
+# prefix, the downstream example built against it with find_package(sacrwb), `pip install .`
+# into a venv and a wheel, the Debian package's files and Depends (tests/install/install_test.sh).
+if(SACRWB_PYTHON)
+  add_test(NAME Install.PrefixDownstreamPipAndDebianPackage
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${PROJECT_SOURCE_DIR}
+                   ${PROJECT_BINARY_DIR} ${SACRWB_TEST_TMPDIR}install)
+  set_tests_properties(Install.PrefixDownstreamPipAndDebianPackage PROPERTIES LABELS unit
+                       ENVIRONMENT "CPACK=${CMAKE_CPACK_COMMAND}")
+endif()

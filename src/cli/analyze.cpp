@@ -27,7 +27,7 @@ struct AnalyzeArgs {
 
 CLI::App* add_attention(CLI::App* sub, AnalyzeArgs* a) {
   CLI::App* att = sub->add_subcommand("attention", "Attention maps of one stored risk sequence");
-  att->add_option("--run", a->run, "Run directory")->required();
+  att->add_option("--run", a->run, "Run directory")->transform(input_path)->required();
   att->add_option("--sample", a->sample,
                   "Index of the stored risk sequence (default: the first with a full history)")
       ->check(integer_in(0, std::numeric_limits<long long>::max()));
@@ -36,7 +36,7 @@ CLI::App* add_attention(CLI::App* sub, AnalyzeArgs* a) {
 
 void add_sensitivity(CLI::App* sub, AnalyzeArgs* a) {
   CLI::App* sens = sub->add_subcommand("sensitivity", "Risk as the last action sweeps -3..3 m/s^2");
-  sens->add_option("--run", a->run, "Run directory")->required();
+  sens->add_option("--run", a->run, "Run directory")->transform(input_path)->required();
   sens->add_option("--points", a->points, "Points of the sweep")
       ->capture_default_str()
       ->check(integer_in(2, kMaxSweepPoints));
@@ -47,7 +47,7 @@ CLI::App* add_risk_eval(CLI::App* sub, AnalyzeArgs* a) {
       "risk-eval",
       "Ground truth for the predictor: branch held-out decision points over every candidate "
       "action and score P against the simulated outcomes (docs/risk-eval.md)");
-  ev->add_option("--run", a->run, "Run directory")->required();
+  ev->add_option("--run", a->run, "Run directory")->transform(input_path)->required();
   ev->add_option("--episodes", a->eval.episodes, "Held-out episodes")
       ->capture_default_str()
       ->check(integer_in(1, kMaxEvalEpisodes));

@@ -9,8 +9,10 @@
 #include <string>
 
 #include "commands.h"
+#include "sacrwb/core/data_path.h"
 #include "sacrwb/core/error.h"
 #include "sacrwb/core/version.h"
+#include "sacrwb/sim/config.h"
 
 namespace sacrwb::cli {
 
@@ -51,6 +53,11 @@ CLI::Validator integer_in(long long lo, long long hi) {
 }
 
 CLI::Validator seed_range() { return integer_in(0, std::numeric_limits<long long>::max()); }
+
+std::string input_path(std::string path) { return find_data(path); }
+std::string demand_input(std::string demand) {
+  return sim::is_demand_preset(demand) ? demand : find_data(demand);
+}
 
 CLI::Validator positive_seconds() { return seconds_at_least(0.0, false, "> 0"); }
 CLI::Validator nonnegative_seconds() { return seconds_at_least(0.0, true, ">= 0"); }
@@ -202,7 +209,8 @@ std::string failure_text(std::string text) {
 
 int main_entry(int argc, char** argv) {
   CLI::App app{"sacrwb: risk-aware Soft Actor-Critic for unsignalized intersections"};
-  app.set_version_flag("--version", std::string("sacrwb ") + kVersion);
+  app.set_version_flag("--version",
+                       std::string("sacrwb ") + kVersion + " (commit " + build_commit() + ")");
   app.require_subcommand(1);
   const Runner simulate = add_simulate(app);
   const Runner config = add_config(app);

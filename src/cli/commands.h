@@ -38,6 +38,11 @@ CLI::Validator positive_seconds();     // finite and > 0
 CLI::Validator nonnegative_seconds();  // finite and >= 0
 CLI::Validator positive_number();      // finite and > 0
 CLI::Validator seed_range();           // [0, 2^63 - 1]
+// Transforms of input paths: a relative path missing from the working directory is looked up in
+// the data search path (core/data_path.h), where an installed sacrwb keeps its shipped models
+// and configs; a demand preset's name stays as it is.
+std::string input_path(std::string path);
+std::string demand_input(std::string demand);
 inline constexpr long long kMaxRanks = 1024;
 inline constexpr long long kMaxThreads = 1024;
 // Decision steps of one episode: 10^7 is 116 days at the default 1 s per step, far past any

@@ -138,14 +138,16 @@ Runner add_train(CLI::App& app) {
 Runner add_eval(CLI::App& app) {
   auto a = std::make_shared<EvalArgs>();
   CLI::App* sub = app.add_subcommand("eval", "Evaluate a trained run or a rule controller");
-  sub->add_option("--run", a->opt.run_dir, "Run directory of a trained policy");
+  sub->add_option("--run", a->opt.run_dir, "Run directory of a trained policy")
+      ->transform(input_path);
   sub->add_option(
       "--controller", a->opt.controller,
       "Rule controller: " + control::rule_controller_list(" | ") +
           " | sumo:allway_stop | sumo:priority | sumo:traffic_light (with --backend sumo)");
   sub->add_option("--config", a->opt.config_path, "TOML config (with --controller)");
   sub->add_option("--set", a->opt.overrides, "Override a config key: section.key=value");
-  sub->add_option("--demand", a->opt.demand, "low | medium | high | ramp | FILE.csv");
+  sub->add_option("--demand", a->opt.demand, "low | medium | high | ramp | FILE.csv")
+      ->transform(demand_input);
   sub->add_option("--seeds", a->opt.seeds, "Number of evaluation seeds")
       ->capture_default_str()
       ->check(integer_in(1, kMaxEvalSeeds));
@@ -184,7 +186,7 @@ Runner add_export(CLI::App& app) {
   auto a = std::make_shared<Args>();
   CLI::App* sub = app.add_subcommand(
       "export", "Copy a trained run's policy alone (no critics, optimisers or replay) to ship it");
-  sub->add_option("--run", a->run, "Run directory")->required();
+  sub->add_option("--run", a->run, "Run directory")->transform(input_path)->required();
   sub->add_option("--out", a->out, "Directory of the exported model")->required();
   sub->add_option("--set", a->overrides,
                   "Override a key of the exported config.toml (the setting the model ships "

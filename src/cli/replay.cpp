@@ -15,11 +15,13 @@ Runner add_replay(CLI::App& app) {
   auto out_path = std::make_shared<std::string>();
   CLI::App* sub =
       app.add_subcommand("replay", "Write an HTML page that animates one episode on a canvas");
-  sub->add_option("--run", opt->run_dir, "Run directory of a trained policy");
+  sub->add_option("--run", opt->run_dir, "Run directory of a trained policy")
+      ->transform(input_path);
   sub->add_option("--controller", opt->controller,
                   "Rule controller: " + control::rule_controller_list(" | "));
   sub->add_option("--demand", opt->demand,
-                  "low | medium | high | ramp | none | FILE.csv (default: config, medium)");
+                  "low | medium | high | ramp | none | FILE.csv (default: config, medium)")
+      ->transform(demand_input);
   sub->add_option("--layout", opt->layout, "dedicated | shared (default: config, dedicated)");
   sub->add_option("--config", opt->config_path, "TOML config file (with --controller)");
   sub->add_option("--set", opt->overrides, "Override a config key: section.key=value");

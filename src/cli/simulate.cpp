@@ -235,7 +235,8 @@ Runner add_simulate(CLI::App& app) {
                       "junctions, always on SUMO), or a comma-separated list to compare")
       ->capture_default_str();
   sub->add_option("--demand", args->demand,
-                  "low | medium | high | ramp | none | FILE.csv (default: config, medium)");
+                  "low | medium | high | ramp | none | FILE.csv (default: config, medium)")
+      ->transform(demand_input);
   sub->add_option("--seed", args->seed, "Random seed")->capture_default_str()->check(seed_range());
   sub->add_option("--steps", args->steps, "Decision steps (1 s each by default)")
       ->capture_default_str()

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <string_view>
 
+#include "sacrwb/core/data_path.h"
 #include "sacrwb/core/error.h"
 
 namespace sacrwb::config {
@@ -206,16 +207,24 @@ class TomlReader final : public Visitor {
     return source_ + ":" + std::to_string(n.source().begin.line);
   }
   // A path of the file, relative ones against base_dir_; it must name a file.
+  // Not found there, a relative path is looked up in the data search path (core/data_path.h).
   std::string resolve(const toml::node& n, const char* key, const std::string& v) const {
     const fs::path given(v);
-    const fs::path path = given.is_relative() ? (base_dir_ / given).lexically_normal() : given;
+    fs::path path = given.is_relative() ? (base_dir_ / given).lexically_normal() : given;
     std::error_code ec;
-    const fs::file_type type = fs::status(path, ec).type();
+    fs::file_type type = fs::status(path, ec).type();
+    if (type == fs::file_type::not_found && given.is_relative()) {
+      const fs::path found = find_data(v);
+      if (found != given) {
+        path = found;
+        type = fs::status(path, ec).type();
+      }
+    }
     const std::string shown =
         given.is_relative() && !base_dir_.empty()
             ? "'" + v + "' (relative paths resolve against the TOML file's folder: '" +
-                  path.string() + "')"
-            : "'" + v + "'";
+                  path.string() + "', then the data search path)"
+            : "'" + v + "'" + data_search_note(v);
     if (type == fs::file_type::directory)
       throw ConfigError(where(n), path_.key(key), shown + " is a directory, expected a file");
     if (type == fs::file_type::not_found || ec)
@@ -291,6 +300,20 @@ class OverrideApplier final : public Visitor {
   void text(const char* key, std::string& v, const char*) override {
     if (!match(key)) return;
     v = value_;
+  }
+  // A relative path missing from the working directory is looked up in the data search path.
+  void file(const char* key, std::string& v, const std::vector<std::string>& names,
+            const char*) override {
+    if (!match(key)) return;
+    v = is_name(value_, names) ? value_ : find_data(value_);
+  }
+  void file_list(const char* key, std::string& v, const std::vector<std::string>& names,
+                 const char*) override {
+    if (!match(key)) return;
+    std::string out;
+    for (const std::string& item : split_items(value_))
+      out += (out.empty() ? "" : ",") + (is_name(item, names) ? item : find_data(item));
+    v = out;
   }
   void begin_section(const char* name, const char*) override { path_.push(name); }
   void end_section() override { path_.pop(); }
@@ -455,7 +478,8 @@ std::string explain_toml_error(std::string_view d) {
 
 }  // namespace
 
-void load_toml_file(const std::string& path, const Visit& visit) {
+void load_toml_file(const std::string& given, const Visit& visit) {
+  const std::string path = find_data(given);  // core/data_path.h
   // toml++ reads a directory as an empty file and names neither a missing file nor its path.
   std::error_code ec;
   const fs::file_type type = fs::status(path, ec).type();
@@ -463,7 +487,8 @@ void load_toml_file(const std::string& path, const Visit& visit) {
     throw ConfigError(path, "", "is a directory; expected a TOML config file");
   if (type == fs::file_type::not_found)
     throw ConfigError(path, "",
-                      "no such config file; expected a TOML file such as configs/quick.toml");
+                      "no such config file; expected a TOML file such as configs/quick.toml" +
+                          data_search_note(given));
   if (ec) throw ConfigError(path, "", "cannot read the config file (" + ec.message() + ")");
   toml::table table;
   try {

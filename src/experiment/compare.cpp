@@ -7,6 +7,7 @@
 #include <mutex>
 #include <sstream>
 
+#include "sacrwb/core/data_path.h"
 #include "sacrwb/core/error.h"
 #include "sacrwb/core/files.h"
 #include "sacrwb/core/progress_meter.h"
@@ -89,7 +90,7 @@ Entry run_entry(const std::string& spec) {
   Entry e{spec.substr(0, eq), "", {}};
   std::string rest = spec.substr(eq + 1);
   auto at = rest.find('@');
-  e.run_dir = rest.substr(0, at);
+  e.run_dir = find_data(rest.substr(0, at));  // a shipped model once installed
   while (at != std::string::npos) {
     const auto next = rest.find('@', at + 1);
     e.eval_overrides.push_back(

@@ -2,6 +2,7 @@
 
 #include <filesystem>
 
+#include "sacrwb/core/data_path.h"
 #include "sacrwb/core/error.h"
 
 namespace sacrwb::experiment {
@@ -12,7 +13,7 @@ std::string run_config_path(const std::string& run_dir, const std::string& key,
   if (!std::filesystem::exists(path))
     throw ConfigError("", key,
                       (flag.empty() ? "" : flag + ": ") + run_dir + " is not a run directory (no " +
-                          kConfigFile + ")");
+                          kConfigFile + ")" + data_search_note(run_dir));
   return path.string();
 }
 
