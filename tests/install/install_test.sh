@@ -2,8 +2,9 @@
 # Installed sacrwb, used from outside the source and build trees (docs/install.md):
 #   1. `cmake --install` into a temporary prefix: the CLI finds the shipped models there and
 #      evaluates one as the build tree's CLI does; no RUNPATH into the checkout or build tree;
-#   2. the downstream example (examples/downstream) configured with find_package(sacrwb)
-#      against that prefix, built, and its episode equal to `sacrwb simulate`'s;
+#   2. the downstream examples (examples/downstream) configured with find_package(sacrwb)
+#      against that prefix and built: aim_episode's episode equal to `sacrwb simulate`'s, and
+#      policy_episode running the prefix's models/safe-sac through sacrwb::experiment;
 #   3. `pip install .` into a venv (reusing this build), and the rollout example run with that
 #      module from another directory with PYTHONPATH unset, equal to the build tree's module;
 #      the prefix's module equal too; a wheel with `python3 -m build`;
@@ -67,6 +68,13 @@ for key in ("delay_s", "crossed", "arrived", "collisions", "throughput_vph"):
     # The JSON rounds a few figures (throughput to whole veh/h).
     assert math.isclose(float(ours[key]), cli[key], rel_tol=1e-9), (key, ours[key], cli[key])
 PY
+# The shipped learned manager through sacrwb::experiment (LibTorch found by the package).
+(cd "$scratch" && downstream/policy_episode >policy_episode.txt)
+grep -qF "$prefix/share/sacrwb/models/safe-sac" "$scratch/policy_episode.txt" ||
+  fail "policy_episode did not read the prefix's model: $(head -1 "$scratch/policy_episode.txt")"
+grep -qx 'collisions_controlled 0' "$scratch/policy_episode.txt" || fail "policy_episode collided"
+awk '$1 == "crossed" && $2 > 50 {ok = 1} END {exit !ok}' "$scratch/policy_episode.txt" ||
+  fail "policy_episode: too few crossed"
 
 step "pip install . into a venv"
 "$python" -m venv --system-site-packages "$scratch/venv"
