@@ -21,6 +21,8 @@ run_eval() {
   case "$label" in
     aim-0.1s) who=(--controller aim --set aim.request_interval_s=0.1) ;;
     aim-1.5s) who=(--controller aim --set aim.request_interval_s=1.5) ;;
+    # The approach blend of the constant blend 0 (docs/aim.md), behind each rule's own layer.
+    *_blend) who=(--controller "${label%_blend}" --set aim.approach_blend=0.5) ;;
     safe-sac) who=(--run models/safe-sac) ;;
     blend*) who=(--run models/safe-sac --set manager.policy=fixed
                  --set "manager.fixed_action=${label#blend}") ;;
@@ -50,6 +52,8 @@ shared_0.75_high_1 shared_0.5_high_1 dedicated_1_medium_1"
 rules="order_earliest order_queue order_group order_platoon order_gap order_later"
 today="aim aim-0.1s aim-1.5s safe-sac blend-0.5 blend-0.25 blend0"
 all_labels="lookahead aim_slots $rules $today fcfs human"
+# With the approach blend, in the mixed-traffic cells only: LABELS="$blended" CELLS="...".
+blended="lookahead_blend aim_slots_blend aim_blend"
 if [ "${1:-}" != --tables-only ]; then
   for label in ${LABELS:-}; do
     for cell in ${CELLS:-$all_cells}; do rm -f "$cells/${label}_${cell}.json"; done

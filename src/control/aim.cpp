@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "sacrwb/sim/kinematics.h"
+
 namespace sacrwb::control {
 
 void AimConfig::visit(config::Visitor& v) {
@@ -15,6 +17,9 @@ void AimConfig::visit(config::Visitor& v) {
          "clock crosses a multiple of this (at most once per sub-step), s.");
   v.real("slot_buffer_s", slot_buffer_s, 0.0, 10.0,
          "'aim_slots' only: added to buffer_s on both sides of every reserved window, s.");
+  v.real("approach_blend", approach_blend, 0.0, 1.0,
+         "Ungranted controlled vehicles drive this share of the way from the hold at the line to "
+         "full acceleration (the safety layer still stops them unless granted); 0: the hold.");
 }
 
 void AimController::command(const sim::TrafficView& view, sim::CommandSink& sink) {
@@ -54,6 +59,24 @@ void AimController::command(const sim::TrafficView& view, sim::CommandSink& sink
     if (std::find(asked.begin(), asked.end(), id) != asked.end()) return guard_.is_granted(id);
     return decide(head);
   });
+  if (cfg_.approach_blend > 0.0) blend_approach(view, sink);
+}
+
+void AimController::blend_approach(const sim::TrafficView& view, sim::CommandSink& sink) const {
+  const sim::ScenarioConfig& c = view.config();
+  const sim::IdmModel idm(sim::idm_params(c));
+  const double full = c.idm.a_max_mps2;
+  const double control = c.layout.control_distance_m;
+  sim::CommandSink mine = sink.with(sim::CommandSink::Accept::kControlled);
+  const auto& vehicles = view.vehicles();
+  for (int i = 0; i < static_cast<int>(vehicles.size()); ++i) {
+    const sim::ObservedVehicle& v = vehicles[i];
+    if (!v.controlled || !v.in_control_zone(control) || v.d_m >= 0.0 ||
+        v.movement >= sim::kNumControlledMovements || guard_.is_granted(v.id))
+      continue;
+    const double hold = sim::hold_accel_mps2(idm, v.speed_mps, v.d_m);
+    mine.set(i, sim::Command::accel(hold + cfg_.approach_blend * (full - hold)));
+  }
 }
 
 std::vector<std::pair<std::string, double>> AimController::episode_metrics() const {

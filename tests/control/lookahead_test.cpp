@@ -11,6 +11,7 @@
 #include "sacrwb/control/ordering.h"
 #include "sacrwb/control/runner.h"
 #include "sacrwb/core/error.h"
+#include "sacrwb/sim/kinematics.h"
 #include "sacrwb/sim/world.h"
 
 namespace sacrwb::control {
@@ -249,6 +250,68 @@ TEST(Adopt, AWorldRebuiltFromAViewDrivesItsVehiclesTheSame) {
     ++compared;
   }
   EXPECT_GT(compared, 10);
+}
+
+}  // namespace
+}  // namespace sacrwb::control
+
+namespace sacrwb::control {
+namespace {
+
+// aim.approach_blend, the contract: a controlled lane head that holds no grant is told the
+// blend of the hold and full acceleration (0: the hold itself); the safety layer runs after it.
+TEST(ApproachBlend, AnUngrantedHeadIsToldTheBlendOfTheHoldAndFullAcceleration) {
+  const sim::ScenarioConfig cfg = scenario("none", "dedicated", 1.0);
+  for (double blend : {0.0, 0.5}) {
+    sim::World w(cfg, 1);
+    // East asks first and is granted; south, due at their shared zone with east, is refused.
+    w.spawn({sim::movement_id(sim::Approach::kEast, sim::Turn::kStraight), -21.0, 8.0});
+    w.spawn({sim::movement_id(sim::Approach::kSouth, sim::Turn::kStraight), -12.0, 8.0});
+    ControlConfig cc;
+    cc.aim.approach_blend = blend;
+    AimController aim(cc.aim, cc.guard, cc.human);
+    std::vector<sim::Vehicle> vs = w.vehicle_records();
+    sim::CommandSink sink(vs);
+    aim.command(w, sink);
+    ASSERT_TRUE(aim.layer().is_granted(vs[0].id));
+    ASSERT_FALSE(aim.layer().is_granted(vs[1].id));
+    const sim::Vehicle& south = vs[1];
+    const double hold =
+        sim::hold_accel_mps2(sim::IdmModel(sim::idm_params(cfg)), south.speed_mps, south.d_m);
+    ASSERT_LT(hold, 0.0);  // near its line the hold brakes
+    if (blend == 0.0) {
+      EXPECT_EQ(south.command.kind, sim::Command::Kind::kHold);
+    } else {
+      EXPECT_EQ(south.command.kind, sim::Command::Kind::kAccel);
+      EXPECT_DOUBLE_EQ(south.command.acc_mps2, hold + blend * (cfg.idm.a_max_mps2 - hold));
+    }
+  }
+}
+
+// With the blend, 'aim_slots' and the lookahead manager on it keep every controlled vehicle
+// clear in mixed traffic on both layouts.
+TEST(ApproachBlend, NoControlledVehicleCollidesInMixedTraffic) {
+  for (const char* layout : {"dedicated", "shared"}) {
+    ControlConfig cc;
+    cc.aim.approach_blend = 0.5;
+    AimController aim(cc.aim, cc.guard, cc.human, true);
+    sim::World w(scenario("medium", layout, 0.75), 9);
+    MixedTraffic source(aim, cc.human);
+    for (int step = 0; step < 300; ++step) decision(w, source);
+    EXPECT_EQ(w.metrics().collisions_controlled, 0) << layout;
+    EXPECT_GT(w.metrics().crossed, 60) << layout;
+  }
+  for (const char* layout : {"dedicated", "shared"})
+    for (double rv : {0.75, 0.5}) {
+      ControlConfig cc = short_lookahead();
+      cc.aim.approach_blend = 0.5;
+      LookaheadController lookahead(cc);
+      sim::World w(scenario("high", layout, rv), 23);
+      MixedTraffic source(lookahead, cc.human);
+      for (int step = 0; step < 200; ++step) decision(w, source);
+      EXPECT_EQ(w.metrics().collisions_controlled, 0) << layout << " rv " << rv;
+      EXPECT_GT(w.metrics().crossed, 50) << layout << " rv " << rv;
+    }
 }
 
 }  // namespace

@@ -51,6 +51,9 @@ class AimController final : public Controller {
   }
 
  private:
+  // AimConfig::approach_blend: the commands of the controlled vehicles without a grant.
+  void blend_approach(const sim::TrafficView& view, sim::CommandSink& sink) const;
+
   AimConfig cfg_;
   ZoneGuard guard_;
   bool slots_;

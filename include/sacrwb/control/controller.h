@@ -80,6 +80,11 @@ struct AimConfig {
   // granted vehicles' own plans go: without it, one collision in 30,716 crossings on the shared
   // layout at rv 0.75, medium demand (docs/aim.md).
   double slot_buffer_s = 0.1;
+  // Controlled vehicles in the control zone without a grant drive this share of the way from
+  // the hold at the line to full acceleration, as the learned manager's constant blend does
+  // (manager.fixed_action a is the share (a + 1) / 2); the safety layer still stops them before
+  // the line unless granted. 0: the hold (docs/aim.md).
+  double approach_blend = 0.0;
 
   void visit(config::Visitor& v);
 };
