@@ -28,7 +28,9 @@ else:
 rules = ["aim_slots", "order_earliest", "order_queue", "order_group", "order_platoon",
          "order_gap", "order_later"]
 today = ["aim", "aim-0.1s", "aim-1.5s", "safe-sac", "blend-0.5", "blend-0.25", "blend0"]
-order = ["lookahead"] + rules + today + ["fcfs", "human"]
+# With the approach blend (aim.approach_blend 0.5), mixed-traffic cells only.
+blended = ["aim_slots_blend", "aim_blend"]
+order = ["lookahead", "lookahead_blend"] + rules + blended + today + ["fcfs", "human"]
 cell_order = ["shared_1_high_1", "dedicated_1_major-minor_1", "dedicated_1_high_1.5",
               "dedicated_1_high_1.25", "shared_0.5_medium_1", "dedicated_0.75_high_1",
               "dedicated_1_high_1", "shared_1_medium_1", "dedicated_0.75_medium_1",
@@ -115,6 +117,43 @@ with open(os.path.join(out, "table.md.tmp"), "w") as fh:
                  f"{la['pooled_collisions']:.0f} ({la['collisions_controlled']:.0f}) | "
                  f"{la['pooled_crossed']:.0f}{' (capped)' if la['pooled_crossed'] < 30000 else ''}"
                  " |\n")
+    fh.write("\nWith the approach blend (`aim.approach_blend` 0.5, docs/aim.md), mixed traffic: "
+             "`lookahead_blend` is the lookahead manager on `aim_slots` with the blend, against "
+             "the best of today, the best rule with the blend (`aim_slots_blend`, `aim_blend`) "
+             "and the lookahead manager without it:\n\n| cell | best of today | lookahead_blend "
+             "(s) | vs today | best blended rule | vs rule | vs lookahead | human delay (s) | "
+             "wait / aim's | service (overall) | collisions (controlled) | crossed |\n"
+             "|---|---|---|---|---|---|---|---|---|---|---|---|\n")
+    for c in cell_order:
+        rs = by_cell.get(c, {})
+        if "lookahead_blend" not in rs:
+            continue
+        lb = rs["lookahead_blend"]
+        best_today = min((rs[k] for k in today if k in rs), key=lambda r: r["delay_s"],
+                         default=None)
+        best_blended = min((rs[k] for k in blended if k in rs), key=lambda r: r["delay_s"],
+                           default=None)
+
+        def versus(other):
+            return f"{pct(lb, other):+.0f} %{sig(lb, other)}" if other else "-"
+
+        def shown(r):
+            return (f"{r['controller']} {r['delay_s']:.2f} +- {r['delay_s_ci95']:.2f}" if r
+                    else "-")
+
+        human = f"{lb['delay_human_s']:.1f} +- {lb['delay_human_s_ci95']:.1f}"
+        if best_today:
+            bound = best_today["delay_human_s"] + best_today["delay_human_s_ci95"]
+            human += (f" ({best_today['delay_human_s']:.1f}"
+                      f"{', above' if lb['delay_human_s'] > bound else ''})")
+        wait = (f"{lb['longest_wait_s']:.0f} / {rs['aim']['longest_wait_s']:.0f}"
+                if "aim" in rs else f"{lb['longest_wait_s']:.0f}")
+        fh.write(f"| {name(lb)} | {shown(best_today)} | {lb['delay_s']:.2f} +- "
+                 f"{lb['delay_s_ci95']:.2f} | {versus(best_today)} | {shown(best_blended)} | "
+                 f"{versus(best_blended)} | {versus(rs.get('lookahead'))} | {human} | {wait} | "
+                 f"{lb['pooled_min_movement_service']:.3f} ({lb['pooled_service']:.3f}) | "
+                 f"{lb['pooled_collisions']:.0f} ({lb['collisions_controlled']:.0f}) | "
+                 f"{lb['pooled_crossed']:.0f} |\n")
     fh.write("\nEvery controller, delay (s); `-`: not run in this cell:\n\n| cell | "
              + " | ".join(order) + " |\n|---|" + "---|" * len(order) + "\n")
     for c in cell_order:
