@@ -71,6 +71,34 @@ def sig(a, b):
     return "*" if abs(a["delay_s"] - b["delay_s"]) > a["delay_s_ci95"] + b["delay_s_ci95"] else ""
 
 
+def least(rs, labels):
+    """The row of the least delay among `labels` in a cell, None when none was run."""
+    return min((rs[k] for k in labels if k in rs), key=lambda r: r["delay_s"], default=None)
+
+
+def shown(r):
+    return f"{r['controller']} {r['delay_s']:.2f} +- {r['delay_s_ci95']:.2f}" if r else "-"
+
+
+def versus(a, other):
+    return f"{pct(a, other):+.0f} %{sig(a, other)}" if other else "-"
+
+
+def human_delay(r, best_today):
+    """Human drivers' delay, then the best of today's (`above`: beyond it plus its half-width)."""
+    out = f"{r['delay_human_s']:.1f} +- {r['delay_human_s_ci95']:.1f}"
+    if best_today:
+        bound = best_today["delay_human_s"] + best_today["delay_human_s_ci95"]
+        out += (f" ({best_today['delay_human_s']:.1f}"
+                f"{', above' if r['delay_human_s'] > bound else ''})")
+    return out
+
+
+def wait_vs_aim(r, rs):
+    return (f"{r['longest_wait_s']:.0f} / {rs['aim']['longest_wait_s']:.0f}" if "aim" in rs
+            else f"{r['longest_wait_s']:.0f}")
+
+
 with open(os.path.join(out, "table.md.tmp"), "w") as fh:
     fh.write(
         "Seeds 1001-1003, >= 30,000 crossed per cell (`eval --min-crossed 30000`, no episode "
@@ -91,28 +119,11 @@ with open(os.path.join(out, "table.md.tmp"), "w") as fh:
         if "lookahead" not in rs:
             continue
         la = rs["lookahead"]
-        best_today = min((rs[k] for k in today if k in rs), key=lambda r: r["delay_s"],
-                         default=None)
-        best_rule = min((rs[k] for k in rules if k in rs), key=lambda r: r["delay_s"],
-                        default=None)
-        bt = (f"{best_today['controller']} {best_today['delay_s']:.2f} +- "
-              f"{best_today['delay_s_ci95']:.2f}" if best_today else "-")
-        vt = f"{pct(la, best_today):+.0f} %{sig(la, best_today)}" if best_today else "-"
-        br = (f"{best_rule['controller']} {best_rule['delay_s']:.2f} +- "
-              f"{best_rule['delay_s_ci95']:.2f}" if best_rule else "-")
-        vr = f"{pct(la, best_rule):+.0f} %{sig(la, best_rule)}" if best_rule else "-"
-        # Human drivers' delay against the best of today's: within its half-width or below.
-        human = "-"
-        if la["rv_rate"] < 1:
-            human = f"{la['delay_human_s']:.1f} +- {la['delay_human_s_ci95']:.1f}"
-            if best_today:
-                bound = best_today["delay_human_s"] + best_today["delay_human_s_ci95"]
-                human += (f" ({best_today['delay_human_s']:.1f}"
-                          f"{', above' if la['delay_human_s'] > bound else ''})")
-        wait = (f"{la['longest_wait_s']:.0f} / {rs['aim']['longest_wait_s']:.0f}"
-                if "aim" in rs else f"{la['longest_wait_s']:.0f}")
-        fh.write(f"| {name(la)} | {bt} | {la['delay_s']:.2f} +- {la['delay_s_ci95']:.2f} | "
-                 f"{vt} | {br} | {vr} | {human} | {wait} | "
+        best_today, best_rule = least(rs, today), least(rs, rules)
+        human = human_delay(la, best_today) if la["rv_rate"] < 1 else "-"
+        fh.write(f"| {name(la)} | {shown(best_today)} | {la['delay_s']:.2f} +- "
+                 f"{la['delay_s_ci95']:.2f} | {versus(la, best_today)} | {shown(best_rule)} | "
+                 f"{versus(la, best_rule)} | {human} | {wait_vs_aim(la, rs)} | "
                  f"{la['pooled_min_movement_service']:.3f} ({la['pooled_service']:.3f}) | "
                  f"{la['pooled_collisions']:.0f} ({la['collisions_controlled']:.0f}) | "
                  f"{la['pooled_crossed']:.0f}{' (capped)' if la['pooled_crossed'] < 30000 else ''}"
@@ -129,28 +140,11 @@ with open(os.path.join(out, "table.md.tmp"), "w") as fh:
         if "lookahead_blend" not in rs:
             continue
         lb = rs["lookahead_blend"]
-        best_today = min((rs[k] for k in today if k in rs), key=lambda r: r["delay_s"],
-                         default=None)
-        best_blended = min((rs[k] for k in blended if k in rs), key=lambda r: r["delay_s"],
-                           default=None)
-
-        def versus(other):
-            return f"{pct(lb, other):+.0f} %{sig(lb, other)}" if other else "-"
-
-        def shown(r):
-            return (f"{r['controller']} {r['delay_s']:.2f} +- {r['delay_s_ci95']:.2f}" if r
-                    else "-")
-
-        human = f"{lb['delay_human_s']:.1f} +- {lb['delay_human_s_ci95']:.1f}"
-        if best_today:
-            bound = best_today["delay_human_s"] + best_today["delay_human_s_ci95"]
-            human += (f" ({best_today['delay_human_s']:.1f}"
-                      f"{', above' if lb['delay_human_s'] > bound else ''})")
-        wait = (f"{lb['longest_wait_s']:.0f} / {rs['aim']['longest_wait_s']:.0f}"
-                if "aim" in rs else f"{lb['longest_wait_s']:.0f}")
+        best_today, best_blended = least(rs, today), least(rs, blended)
         fh.write(f"| {name(lb)} | {shown(best_today)} | {lb['delay_s']:.2f} +- "
-                 f"{lb['delay_s_ci95']:.2f} | {versus(best_today)} | {shown(best_blended)} | "
-                 f"{versus(best_blended)} | {versus(rs.get('lookahead'))} | {human} | {wait} | "
+                 f"{lb['delay_s_ci95']:.2f} | {versus(lb, best_today)} | {shown(best_blended)} | "
+                 f"{versus(lb, best_blended)} | {versus(lb, rs.get('lookahead'))} | "
+                 f"{human_delay(lb, best_today)} | {wait_vs_aim(lb, rs)} | "
                  f"{lb['pooled_min_movement_service']:.3f} ({lb['pooled_service']:.3f}) | "
                  f"{lb['pooled_collisions']:.0f} ({lb['collisions_controlled']:.0f}) | "
                  f"{lb['pooled_crossed']:.0f} |\n")

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "sacrwb/control/aim.h"
@@ -88,19 +89,28 @@ TEST(Lookahead, DeferringEveryHeadItMayLeavesNoCollisionAndNoGridlock) {
       }
 }
 
+// 200 decision steps of the lookahead manager at high demand: the world's metrics and how many
+// decisions chose another order than today's.
+std::pair<sim::Metrics, double> run_high(const ControlConfig& cc, const char* layout, double rv,
+                                         std::uint64_t seed) {
+  LookaheadController lookahead(cc);
+  sim::World w(scenario("high", layout, rv), seed);
+  MixedTraffic source(lookahead, cc.human);
+  for (int step = 0; step < 200; ++step) decision(w, source);
+  double reordered = 0;
+  for (const auto& [key, value] : lookahead.episode_metrics())
+    if (key == "lookahead_reordered") reordered = value;
+  return {w.metrics(), reordered};
+}
+
 TEST(Lookahead, NoCollisionInMixedTrafficOnBothLayouts) {
   double reordered = 0;
   for (const char* layout : {"dedicated", "shared"})
     for (double rv : {1.0, 0.5}) {
-      const ControlConfig cc = short_lookahead();
-      LookaheadController lookahead(cc);
-      sim::World w(scenario("high", layout, rv), 21);
-      MixedTraffic source(lookahead, cc.human);
-      for (int step = 0; step < 200; ++step) decision(w, source);
-      EXPECT_EQ(w.metrics().collisions, 0) << layout << " rv " << rv;
-      EXPECT_GT(w.metrics().crossed, 50) << layout << " rv " << rv;
-      for (const auto& [key, value] : lookahead.episode_metrics())
-        if (key == "lookahead_reordered") reordered += value;
+      const auto [m, r] = run_high(short_lookahead(), layout, rv, 21);
+      EXPECT_EQ(m.collisions, 0) << layout << " rv " << rv;
+      EXPECT_GT(m.crossed, 50) << layout << " rv " << rv;
+      reordered += r;
     }
   EXPECT_GT(reordered, 0) << "never chose another order than today's";
 }
@@ -305,12 +315,9 @@ TEST(ApproachBlend, NoControlledVehicleCollidesInMixedTraffic) {
     for (double rv : {0.75, 0.5}) {
       ControlConfig cc = short_lookahead();
       cc.aim.approach_blend = 0.5;
-      LookaheadController lookahead(cc);
-      sim::World w(scenario("high", layout, rv), 23);
-      MixedTraffic source(lookahead, cc.human);
-      for (int step = 0; step < 200; ++step) decision(w, source);
-      EXPECT_EQ(w.metrics().collisions_controlled, 0) << layout << " rv " << rv;
-      EXPECT_GT(w.metrics().crossed, 50) << layout << " rv " << rv;
+      const sim::Metrics m = run_high(cc, layout, rv, 23).first;
+      EXPECT_EQ(m.collisions_controlled, 0) << layout << " rv " << rv;
+      EXPECT_GT(m.crossed, 50) << layout << " rv " << rv;
     }
 }
 
