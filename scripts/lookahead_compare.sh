@@ -21,6 +21,8 @@ run_eval() {
   case "$label" in
     aim-0.1s) who=(--controller aim --set aim.request_interval_s=0.1) ;;
     aim-1.5s) who=(--controller aim --set aim.request_interval_s=1.5) ;;
+    # The lookahead manager without its approach candidate (docs/ordering.md): the hold.
+    lookahead_hold) who=(--controller lookahead --set lookahead.approach_blend=0) ;;
     # The approach blend of the constant blend 0 (docs/aim.md), behind each rule's own layer.
     *_blend) who=(--controller "${label%_blend}" --set aim.approach_blend=0.5) ;;
     safe-sac) who=(--run models/safe-sac) ;;

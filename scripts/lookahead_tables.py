@@ -12,6 +12,8 @@ cells, out, mode = sys.argv[1], sys.argv[2], (sys.argv[3] if len(sys.argv) > 3 e
 keys = ["delay_s", "delay_s_ci95", "throughput_vph", "delay_human_s", "delay_human_s_ci95",
         "longest_wait_s", "pooled_min_movement_service", "pooled_service", "pooled_collisions",
         "collisions_controlled", "pooled_crossed", "episodes"]
+# The lookahead manager's own counts, absent from the other controllers' cells.
+optional = ["lookahead_decisions", "lookahead_blended"]
 text = ("controller", "layout", "demand")
 if mode == "--tables-only":
     with open(os.path.join(out, "table.csv")) as fh:
@@ -24,13 +26,16 @@ else:
         with open(f) as fh:
             d = json.load(fh)
         rows.append(dict(controller=label, layout=layout, rv_rate=float(rv), demand=demand,
-                         scale=float(scale), **{k: d[k] for k in keys}))
+                         scale=float(scale), **{k: d[k] for k in keys},
+                         **{k: d.get(k, 0.0) for k in optional}))
 rules = ["aim_slots", "order_earliest", "order_queue", "order_group", "order_platoon",
          "order_gap", "order_later"]
 today = ["aim", "aim-0.1s", "aim-1.5s", "safe-sac", "blend-0.5", "blend-0.25", "blend0"]
 # With the approach blend (aim.approach_blend 0.5), mixed-traffic cells only.
 blended = ["aim_slots_blend", "aim_blend"]
-order = ["lookahead", "lookahead_blend"] + rules + blended + today + ["fcfs", "human"]
+# The lookahead manager without its approach candidate, and with the blend on its base rule.
+variants = ["lookahead_hold", "lookahead_blend"]
+order = ["lookahead"] + variants + rules + blended + today + ["fcfs", "human"]
 cell_order = ["shared_1_high_1", "dedicated_1_major-minor_1", "dedicated_1_high_1.5",
               "dedicated_1_high_1.25", "shared_0.5_medium_1", "dedicated_0.75_high_1",
               "dedicated_1_high_1", "shared_1_medium_1", "dedicated_0.75_medium_1",
@@ -80,6 +85,14 @@ def shown(r):
     return f"{r['controller']} {r['delay_s']:.2f} +- {r['delay_s_ci95']:.2f}" if r else "-"
 
 
+def delay(r):
+    """A row's delay +- half-width, marked where it is short of 30,000 crossed; `-`: none."""
+    if not r:
+        return "-"
+    return (f"{r['delay_s']:.2f} +- {r['delay_s_ci95']:.2f}"
+            f"{' (capped)' if r['pooled_crossed'] < 30000 else ''}")
+
+
 def versus(a, other):
     return f"{pct(a, other):+.0f} %{sig(a, other)}" if other else "-"
 
@@ -110,44 +123,52 @@ with open(os.path.join(out, "table.md.tmp"), "w") as fh:
         "of today (`above`: beyond it plus its half-width). `wait` is the longest wait against `aim`'s; `service`: the least "
         "movement's crossed / arrived, against the cell's overall crossed / arrived. `(capped)`: "
         "the lookahead manager ran 4 episodes a seed (`MAX_EPISODES=4`), short of 30,000 "
-        "crossed.\n\n")
+        "crossed. `(hold)`: not yet measured with the approach candidate; the row is the "
+        "manager without it (`lookahead_hold`, below).\n\n")
     fh.write("| cell | best of today | lookahead (s) | vs today | best rule | vs rule | "
              "human delay (s) | wait / aim's | service (overall) | collisions (controlled) | "
              "crossed |\n|---|---|---|---|---|---|---|---|---|---|---|\n")
     for c in cell_order:
         rs = by_cell.get(c, {})
-        if "lookahead" not in rs:
+        # A cell not yet measured with the approach candidate shows the manager without it.
+        la = rs.get("lookahead") or rs.get("lookahead_hold")
+        if not la:
             continue
-        la = rs["lookahead"]
+        mark = "" if la["controller"] == "lookahead" else " (hold)"
         best_today, best_rule = least(rs, today), least(rs, rules)
         human = human_delay(la, best_today) if la["rv_rate"] < 1 else "-"
         fh.write(f"| {name(la)} | {shown(best_today)} | {la['delay_s']:.2f} +- "
-                 f"{la['delay_s_ci95']:.2f} | {versus(la, best_today)} | {shown(best_rule)} | "
+                 f"{la['delay_s_ci95']:.2f}{mark} | {versus(la, best_today)} | {shown(best_rule)} | "
                  f"{versus(la, best_rule)} | {human} | {wait_vs_aim(la, rs)} | "
                  f"{la['pooled_min_movement_service']:.3f} ({la['pooled_service']:.3f}) | "
                  f"{la['pooled_collisions']:.0f} ({la['collisions_controlled']:.0f}) | "
                  f"{la['pooled_crossed']:.0f}{' (capped)' if la['pooled_crossed'] < 30000 else ''}"
                  " |\n")
-    fh.write("\nWith the approach blend (`aim.approach_blend` 0.5, docs/aim.md), mixed traffic: "
-             "`lookahead_blend` is the lookahead manager on `aim_slots` with the blend, against "
-             "the best of today, the best rule with the blend (`aim_slots_blend`, `aim_blend`) "
-             "and the lookahead manager without it:\n\n| cell | best of today | lookahead_blend "
-             "(s) | vs today | best blended rule | vs rule | vs lookahead | human delay (s) | "
-             "wait / aim's | service (overall) | collisions (controlled) | crossed |\n"
-             "|---|---|---|---|---|---|---|---|---|---|---|---|\n")
+    pending = [name(by_cell[c]["lookahead_hold"]) for c in cell_order
+               if "lookahead_hold" in by_cell.get(c, {}) and "lookahead" not in by_cell[c]]
+    if pending:
+        fh.write("\nNot yet measured with the approach candidate (rows `(hold)` above): "
+                 + ", ".join(pending) + ".\n")
+    fh.write("\nThe approach, mixed traffic (docs/ordering.md): the lookahead manager scores "
+             "the approach beside human drivers; `lookahead_hold` never does (the hold at the "
+             "line, `lookahead.approach_blend=0`), `lookahead_blend` always approaches with "
+             "`aim.approach_blend` 0.5; `best blended rule`: `aim_slots_blend`, `aim_blend`. "
+             "`-`: not run.\n\n| cell | lookahead (s) | lookahead_hold | vs hold | "
+             "lookahead_blend | vs blend | best blended rule | vs rule | decisions with the "
+             "blend |\n|---|---|---|---|---|---|---|---|---|\n")
     for c in cell_order:
         rs = by_cell.get(c, {})
-        if "lookahead_blend" not in rs:
+        if not any(k in rs for k in variants):
             continue
-        lb = rs["lookahead_blend"]
-        best_today, best_blended = least(rs, today), least(rs, blended)
-        fh.write(f"| {name(lb)} | {shown(best_today)} | {lb['delay_s']:.2f} +- "
-                 f"{lb['delay_s_ci95']:.2f} | {versus(lb, best_today)} | {shown(best_blended)} | "
-                 f"{versus(lb, best_blended)} | {versus(lb, rs.get('lookahead'))} | "
-                 f"{human_delay(lb, best_today)} | {wait_vs_aim(lb, rs)} | "
-                 f"{lb['pooled_min_movement_service']:.3f} ({lb['pooled_service']:.3f}) | "
-                 f"{lb['pooled_collisions']:.0f} ({lb['collisions_controlled']:.0f}) | "
-                 f"{lb['pooled_crossed']:.0f} |\n")
+        la, hold, lb = rs.get("lookahead"), rs.get("lookahead_hold"), rs.get("lookahead_blend")
+        best_blended = least(rs, blended)
+        ref = la or hold or lb
+        share = (f"{100 * la['lookahead_blended'] / la['lookahead_decisions']:.0f} %"
+                 if la and la.get("lookahead_decisions") else "-")
+        fh.write(f"| {name(ref)} | {delay(la)} | {delay(hold)} | "
+                 f"{versus(la, hold) if la else '-'} | {delay(lb)} | "
+                 f"{versus(la, lb) if la else '-'} | {shown(best_blended)} | "
+                 f"{versus(la, best_blended) if la else '-'} | {share} |\n")
     fh.write("\nEvery controller, delay (s); `-`: not run in this cell:\n\n| cell | "
              + " | ".join(order) + " |\n|---|" + "---|" * len(order) + "\n")
     for c in cell_order:

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "sacrwb/control/runner.h"
@@ -69,6 +70,9 @@ void LookaheadConfig::visit(config::Visitor& v) {
   v.real("prior_s", prior_s, 1.0, 100000.0,
          "Weight of the arrival-rate prior, as seconds of observation, s.");
   v.flag("slots", slots, "Base rule: 'aim_slots' (true) or 'aim' (false).");
+  v.real("approach_blend", approach_blend, 0.0, 1.0,
+         "While a human driver is in view, the best order is also scored with this "
+         "aim.approach_blend, applied where it scores less; equal to aim.approach_blend: off.");
 }
 
 void LookaheadConfig::validate() const {
@@ -133,7 +137,7 @@ LookaheadController::LookaheadController(const ControlConfig& cfg)
 void LookaheadController::begin_episode() {
   base_.begin_episode();
   arrivals_.reset();
-  decisions_ = reordered_ = candidates_ = 0;
+  decisions_ = reordered_ = candidates_ = blended_ = 0;
 }
 
 bool LookaheadController::asking(const sim::TrafficView& view) const {
@@ -156,7 +160,9 @@ void LookaheadController::command(const sim::TrafficView& view, sim::CommandSink
     ++decisions_;
     candidates_ += static_cast<std::int64_t>(d.candidates.size());
     if (d.candidates[d.chosen].rule != OrderRule::kToday) ++reordered_;
+    if (d.approach_blend != cfg_.aim.approach_blend) ++blended_;
     base_.guard()->set_ordering(d.ordering);
+    base_.set_approach_blend(d.approach_blend);
   }
   base_.command(view, sink);
 }
@@ -170,7 +176,15 @@ LookaheadController::Decision LookaheadController::decide(const sim::TrafficView
   Decision d;
   d.candidates =
       ordering_->candidates(rules_, view, guard, static_cast<int>(cfg_.lookahead.max_later));
-  if (d.candidates.size() > 1) {
+  d.approach_blend = cfg_.aim.approach_blend;
+  d.approach_score = std::numeric_limits<double>::quiet_NaN();
+  // The approach only matters beside human drivers (docs/aim.md); without one in view the
+  // decision is the order alone, as it was before the key.
+  const bool other_approach =
+      cfg_.lookahead.approach_blend != cfg_.aim.approach_blend &&
+      std::any_of(view.vehicles().begin(), view.vehicles().end(),
+                  [](const sim::ObservedVehicle& v) { return !v.controlled; });
+  if (d.candidates.size() > 1 || other_approach) {
     // The model: the observed vehicles with their hidden draws left to each future, arrivals
     // at the estimated rates, the controlled share estimated too.
     Model model;
@@ -197,13 +211,19 @@ LookaheadController::Decision LookaheadController::decide(const sim::TrafficView
       s.demand.resample_after(view.time_s(), future_seed);
       model.futures.push_back(std::move(s));
     }
-    for (const OrderCandidate& c : d.candidates) {
-      double sum = 0;
-      for (int f = 0; f < static_cast<int>(model.futures.size()); ++f) sum += rollout(model, f, c);
-      d.scores.push_back(sum / static_cast<double>(model.futures.size()));
+    if (d.candidates.size() > 1) {
+      for (const OrderCandidate& c : d.candidates)
+        d.scores.push_back(score(model, c, d.approach_blend));
+      d.chosen =
+          static_cast<int>(std::min_element(d.scores.begin(), d.scores.end()) - d.scores.begin());
+    } else {
+      d.scores.push_back(score(model, d.candidates[0], d.approach_blend));
     }
-    d.chosen =
-        static_cast<int>(std::min_element(d.scores.begin(), d.scores.end()) - d.scores.begin());
+    if (other_approach) {
+      // The best order once more, with the other approach; ties keep the configured one.
+      d.approach_score = score(model, d.candidates[d.chosen], cfg_.lookahead.approach_blend);
+      if (d.approach_score < d.scores[d.chosen]) d.approach_blend = cfg_.lookahead.approach_blend;
+    }
   } else {
     d.scores.assign(d.candidates.size(), 0.0);
   }
@@ -211,10 +231,19 @@ LookaheadController::Decision LookaheadController::decide(const sim::TrafficView
   return d;
 }
 
-double LookaheadController::rollout(Model& model, int future, const OrderCandidate& c) {
+double LookaheadController::score(Model& model, const OrderCandidate& c, double approach) {
+  double sum = 0;
+  for (int f = 0; f < static_cast<int>(model.futures.size()); ++f)
+    sum += rollout(model, f, c, approach);
+  return sum / static_cast<double>(model.futures.size());
+}
+
+double LookaheadController::rollout(Model& model, int future, const OrderCandidate& c,
+                                    double approach) {
   sim::World& w = *model.world;
   w.restore(model.futures[future]);
   AimController ctl = base_;
+  ctl.set_approach_blend(approach);
   MixedTraffic source(ctl, cfg_.human);
   const sim::WorldConfig& wc = w.config().world;
   const int substeps = wc.substeps_per_decision();
@@ -227,10 +256,12 @@ double LookaheadController::rollout(Model& model, int future, const OrderCandida
     w.begin_decision_interval();
     for (int k = 0; k < substeps; ++k) {
       // The candidate orders the heads while it is committed, then the base rule alone.
-      if (w.time_s() < until_s)
+      if (w.time_s() < until_s) {
         ctl.guard()->set_ordering(ordering_->order(c, w, *ctl.guard()));
-      else if (k == 0)
+      } else if (k == 0) {
         ctl.guard()->set_ordering({});
+        ctl.set_approach_blend(cfg_.aim.approach_blend);
+      }
       source.set_decision_due(k == 0);
       w.substep(source);
       std::int64_t n = w.backlogged();
@@ -249,6 +280,7 @@ std::vector<std::pair<std::string, double>> LookaheadController::episode_metrics
   out.emplace_back("lookahead_decisions", static_cast<double>(decisions_));
   out.emplace_back("lookahead_reordered", static_cast<double>(reordered_));
   out.emplace_back("lookahead_candidates_mean", static_cast<double>(candidates_) / decisions);
+  out.emplace_back("lookahead_blended", static_cast<double>(blended_));
   return out;
 }
 

@@ -73,6 +73,7 @@ const std::vector<MetricInfo>& metric_table() {
       {"lookahead_decisions", "lookahead decisions", "", E::kMean, I::kSum, 0},
       {"lookahead_reordered", "decisions reordered", "", E::kMean, I::kSum, 0},
       {"lookahead_candidates_mean", "candidates per decision", "", E::kMean, I::kMean, 2},
+      {"lookahead_blended", "decisions with the other approach", "", E::kMean, I::kSum, 0},
   };
   return table;
 }

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 #include <utility>
 #include <vector>
@@ -50,6 +51,7 @@ TEST(Lookahead, TodaysOrderAloneIsItsBaseRuleBitForBit) {
       const sim::ScenarioConfig cfg = scenario("high", layout, rv);
       ControlConfig cc;
       cc.lookahead.candidates = "today";
+      cc.lookahead.approach_blend = cc.aim.approach_blend;  // and no other approach
       LookaheadController lookahead(cc);
       AimController slots(cc.aim, cc.guard, cc.human, true);
       sim::World a(cfg, 5), b(cfg, 5);
@@ -158,8 +160,53 @@ TEST(Lookahead, DecidesTheSameWhateverTheRealWorldHides) {
     EXPECT_EQ(da.chosen, db.chosen) << "step " << step;
     EXPECT_EQ(da.ordering.first, db.ordering.first) << "step " << step;
     EXPECT_EQ(da.ordering.deferred, db.ordering.deferred) << "step " << step;
+    EXPECT_EQ(da.approach_blend, db.approach_blend) << "step " << step;
+    EXPECT_EQ(std::isnan(da.approach_score), std::isnan(db.approach_score)) << "step " << step;
+    if (!std::isnan(da.approach_score)) {
+      EXPECT_EQ(da.approach_score, db.approach_score) << "step " << step;
+    }
   }
   EXPECT_EQ(compared, 20) << "too few decisions with a choice to compare";
+}
+
+// The metric `key` of a controller's episode.
+double episode_metric(const Controller& c, const std::string& key) {
+  for (const auto& [k, value] : c.episode_metrics())
+    if (k == key) return value;
+  ADD_FAILURE() << "no metric " << key;
+  return 0;
+}
+
+TEST(Lookahead, ScoresTheOtherApproachOnlyBesideHumanDrivers) {
+  // Without a human driver in view the approach candidate is never scored: the manager is
+  // the one without it, bit for bit. Beside human drivers it is, and is sometimes chosen.
+  ControlConfig with = short_lookahead(), without = short_lookahead();
+  without.lookahead.approach_blend = without.aim.approach_blend;
+  {
+    LookaheadController a(with), b(without);
+    sim::World wa(scenario("high", "shared", 1.0), 6), wb(scenario("high", "shared", 1.0), 6);
+    MixedTraffic sa(a, with.human), sb(b, without.human);
+    for (int step = 0; step < 200; ++step) {
+      decision(wa, sa);
+      decision(wb, sb);
+      ASSERT_EQ(wa.state_hash(), wb.state_hash()) << "step " << step;
+    }
+    EXPECT_EQ(episode_metric(a, "lookahead_blended"), 0.0);
+  }
+  for (const char* layout : {"dedicated", "shared"}) {
+    LookaheadController a(with);
+    sim::World w(scenario("medium", layout, 0.5), 6);
+    MixedTraffic source(a, with.human);
+    int scored = 0;
+    for (int step = 0; step < 300; ++step) {
+      decision(w, source);
+      LookaheadController copy = a;
+      if (!std::isnan(copy.decide(w).approach_score)) ++scored;
+    }
+    EXPECT_GT(scored, 50) << layout;
+    EXPECT_GT(episode_metric(a, "lookahead_blended"), 0.0) << layout << ": never chose it";
+    EXPECT_EQ(w.metrics().collisions, 0) << layout;
+  }
 }
 
 TEST(Lookahead, EstimatesArrivalRatesFromWhatItSees) {

@@ -32,6 +32,9 @@ class AimController final : public Controller {
   void command(const sim::TrafficView& view, sim::CommandSink& sink) override;
   ZoneGuard* guard() override { return &guard_; }
   const ZoneGuard& layer() const { return guard_; }
+  // AimConfig::approach_blend from now on (the lookahead manager chooses it).
+  void set_approach_blend(double w) { cfg_.approach_blend = w; }
+  double approach_blend() const { return cfg_.approach_blend; }
   // A new episode: vehicle ids start again, so the table starts empty.
   void begin_episode() override { guard_.reset(); }
   std::vector<std::pair<std::string, double>> episode_metrics() const override;

@@ -128,6 +128,10 @@ struct LookaheadConfig {
   double prior_vph = 150.0;
   double prior_s = 120.0;
   bool slots = true;  // base rule: 'aim_slots' (true) or 'aim'
+  // While a human driver is in view, the best order is scored once more with ungranted
+  // controlled vehicles approaching at this aim.approach_blend (docs/ordering.md), and the
+  // approach that scores less is applied; equal to aim.approach_blend: no such candidate.
+  double approach_blend = 0.5;
 
   void visit(config::Visitor& v);
   void validate() const;

@@ -50,12 +50,17 @@ class LookaheadController final : public Controller {
   std::vector<std::pair<std::string, double>> episode_metrics() const override;
 
   // One decision: the candidates scored (vehicle-seconds within reach, mean over futures) and
-  // the one chosen. Changes nothing but the controller's own decision count.
+  // the one chosen, with the approach it is applied with. Changes nothing but the controller's
+  // own decision count.
   struct Decision {
     std::vector<OrderCandidate> candidates;
     std::vector<double> scores;
     int chosen = 0;
     ZoneGuard::Ordering ordering;
+    // aim.approach_blend, or lookahead.approach_blend where the chosen order scored less with
+    // it (approach_score: that score; NaN where it was not scored).
+    double approach_blend = 0.0;
+    double approach_score = 0.0;
   };
   Decision decide(const sim::TrafficView& view);
   const ArrivalEstimator& arrivals() const { return arrivals_; }
@@ -64,7 +69,10 @@ class LookaheadController final : public Controller {
  private:
   struct Model;
   bool asking(const sim::TrafficView& view) const;
-  double rollout(Model& model, int future, const OrderCandidate& c);
+  // Vehicle-seconds within reach over the horizon in one future, candidate c applied with
+  // ungranted controlled vehicles approaching at `approach` for lookahead.commit_s.
+  double rollout(Model& model, int future, const OrderCandidate& c, double approach);
+  double score(Model& model, const OrderCandidate& c, double approach);
 
   ControlConfig cfg_;
   std::vector<OrderRule> rules_;
@@ -72,7 +80,7 @@ class LookaheadController final : public Controller {
   ArrivalEstimator arrivals_;
   std::shared_ptr<const OrderingRules> ordering_;  // immutable: copies share it
   const sim::Layout* ordering_layout_ = nullptr;
-  std::int64_t decisions_ = 0, reordered_ = 0, candidates_ = 0;
+  std::int64_t decisions_ = 0, reordered_ = 0, candidates_ = 0, blended_ = 0;
 };
 
 }  // namespace sacrwb::control
