@@ -156,6 +156,7 @@ add_library(sacrwb_experiment
   experiment/replay.cpp
   experiment/process_group.cpp
   experiment/run_files.cpp
+  experiment/adversary.cpp
   experiment/sac_policy.cpp
   experiment/shielding.cpp
   experiment/tables.cpp

@@ -209,8 +209,9 @@ std::uintmax_t export_safetensors(const std::string& run_dir, const std::string&
   if (const LearnedAlgorithm& learner = learned_algorithm(cfg.algorithm); !learner.sac_actor)
     throw InputError(run_dir + ": --format safetensors exports a SAC actor; a " + learner.name +
                      " run holds " + learner.holds + " (use --format checkpoint)");
-  if (cfg.manager.policy == ManagerPolicy::kFixed)
-    throw InputError(run_dir + ": manager.policy = \"fixed\" has no actor to export");
+  if (cfg.manager.policy != ManagerPolicy::kLearned)
+    throw InputError(run_dir + ": manager.policy = \"" + to_string(cfg.manager.policy) +
+                     "\" has no actor to export");
   std::unique_ptr<agents::Sac> sac;
   read_checkpoint((src / kCheckpointFile).string(),
                   [&](torch::serialize::InputArchive& in) { sac = load_actor(in, run_dir, cfg); });

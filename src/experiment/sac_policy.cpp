@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "adversary.h"
 #include "checkpoint.h"
 #include "learned_controller.h"
 #include "manager_drive.h"
@@ -22,10 +23,12 @@ namespace {
 // candidate actions with the run's predictor on each agent's (state, applied action) history.
 class SacPolicyController final : public LearnedController {
  public:
+  // `sac` is null for a scripted adversary (manager.policy).
   SacPolicyController(std::unique_ptr<agents::Sac> sac, std::unique_ptr<agents::RiskPredictor> risk,
                       const TrainConfig& cfg)
       : LearnedController(cfg),
         sac_(std::move(sac)),
+        adversary_(cfg.manager.policy),
         risk_(std::move(risk)),
         history_(cfg.risk.history, cfg.risk_state_dim()),
         shield_(cfg.env.shield, cfg.env.reward.acc_max_mps2,
@@ -34,13 +37,16 @@ class SacPolicyController final : public LearnedController {
                 })
                       : RiskModel()),
         guard_(make_kinematic_guard(cfg.env.shield, cfg.control)) {}
-  std::string name() const override { return "sac"; }
+  std::string name() const override {
+    return sac_ ? "sac" : std::string("sac-") + to_string(cfg_.manager.policy);
+  }
   control::ZoneGuard* guard() override { return guard_.get(); }
 
   void command(const sim::TrafficView& view, sim::CommandSink& sink) override {
     const AgentBatch& batch = observe(view, sink);
     const std::int64_t n = static_cast<std::int64_t>(batch.index.size());
-    const std::vector<float> a = sac_->act(batch.obs.data(), n, true);
+    const std::vector<float> a =
+        sac_ ? sac_->act(batch.obs.data(), n, true) : adversary_.act(view, batch.index);
     check_actions(a, batch, view);
     if (!shield_.active()) {
       for (std::int64_t k = 0; k < n; ++k)
@@ -64,6 +70,7 @@ class SacPolicyController final : public LearnedController {
   }
 
   void begin_episode() override {
+    adversary_.begin_episode();
     shield_.reset_counts();
     if (guard_) guard_->reset();
     for (sim::VehicleId id : seen_) history_.forget(id);
@@ -84,7 +91,7 @@ class SacPolicyController final : public LearnedController {
   // those with the conflicting movements' nearest vehicles (extended).
   const float* risk_states(const sim::TrafficView& view, const AgentBatch& batch) {
     const int dim = cfg_.risk_state_dim();
-    if (dim == sac_->obs_dim()) return batch.obs.data();
+    if (dim == env::obs_dim(cfg_.env.obs)) return batch.obs.data();
     if (!risk_builder_ || risk_builder_layout_ != &view.layout()) {  // see observe()
       risk_builder_ = std::make_unique<env::ObservationBuilder>(
           cfg_.risk_observation(), cfg_.env.reward, view.config(), view.layout());
@@ -97,6 +104,7 @@ class SacPolicyController final : public LearnedController {
   }
 
   std::unique_ptr<agents::Sac> sac_;
+  Adversary adversary_;
   std::unique_ptr<agents::RiskPredictor> risk_;
   std::unique_ptr<env::ObservationBuilder> risk_builder_;
   const sim::Layout* risk_builder_layout_ = nullptr;
@@ -114,19 +122,23 @@ class SacPolicyController final : public LearnedController {
 // manager.fixed_action (1: full acceleration).
 class ManagerController final : public LearnedController {
  public:
-  // `sac` is null for the fixed policy.
+  // `sac` is null for the fixed policy and the scripted adversaries.
   ManagerController(std::unique_ptr<agents::Sac> sac, const TrainConfig& cfg)
       : LearnedController(cfg),
         sac_(std::move(sac)),
+        adversary_(cfg.manager.policy),
         guard_({cfg.manager.buffer_s, cfg.manager.max_plan_s}, cfg.control.guard,
                cfg.control.human),
         drive_(cfg.env.reward.acc_max_mps2, sac_ ? cfg.manager.action_offset : 0.0,
                sac_ ? cfg.manager.action_scale : 1.0),
         fixed_action_(static_cast<float>(cfg.manager.fixed_action)),
-        // Full acceleration is commanded directly (the blend's end, without its rounding).
-        blend_((sac_ || fixed_action_ < 1.0f) && cfg.manager.action == ManagerAction::kHoldToFull) {
+        // Full acceleration is commanded directly (the blend's end, without its rounding); an
+        // adversary's accelerations are raw.
+        blend_((sac_ || (cfg.manager.policy == ManagerPolicy::kFixed && fixed_action_ < 1.0f)) &&
+               cfg.manager.action == ManagerAction::kHoldToFull) {}
+  std::string name() const override {
+    return sac_ ? "safe-sac" : std::string("safe-sac-") + to_string(cfg_.manager.policy);
   }
-  std::string name() const override { return sac_ ? "safe-sac" : "safe-sac-fixed"; }
   control::ZoneGuard* guard() override { return &guard_; }
   // The blend follows the vehicle every sub-step; the policy still decides once per interval.
   bool every_substep() const override { return blend_; }
@@ -149,8 +161,10 @@ class ManagerController final : public LearnedController {
     const std::int64_t n = static_cast<std::int64_t>(batch.index.size());
     decisions_ += n;
     const double acc_max = cfg_.env.reward.acc_max_mps2;
-    const std::vector<float> a =
-        sac_ ? sac_->act(batch.obs.data(), n, true) : std::vector<float>(n, fixed_action_);
+    const std::vector<float> a = sac_ ? sac_->act(batch.obs.data(), n, true)
+                                 : cfg_.manager.policy == ManagerPolicy::kFixed
+                                     ? std::vector<float>(n, fixed_action_)
+                                     : adversary_.act(view, batch.index);
     check_actions(a, batch, view);
     if (blend_) {
       std::vector<sim::VehicleId> ids;
@@ -164,6 +178,7 @@ class ManagerController final : public LearnedController {
 
  public:
   void begin_episode() override {
+    adversary_.begin_episode();
     guard_.reset();
     drive_.clear();
     decisions_ = overrides_ = 0;
@@ -179,6 +194,7 @@ class ManagerController final : public LearnedController {
 
  private:
   std::unique_ptr<agents::Sac> sac_;
+  Adversary adversary_;
   control::ZoneGuard guard_;
   ManagerDrive drive_;
   const float fixed_action_;  // the fixed policy's action
@@ -190,11 +206,15 @@ class ManagerController final : public LearnedController {
 
 std::unique_ptr<control::Controller> load_sac_controller(const std::string& run_dir,
                                                          const TrainConfig& cfg) {
+  // A scripted adversary reads the checkpoint only for a risk shield's predictor.
+  const bool adversary = is_adversary(cfg.manager.policy);
+  const bool needs_risk = cfg.env.shield.uses_risk() && cfg.uses_risk();
+  if (adversary && !needs_risk) return std::make_unique<SacPolicyController>(nullptr, nullptr, cfg);
   const std::string path = (std::filesystem::path(run_dir) / kCheckpointFile).string();
   return read_checkpoint(path, [&](torch::serialize::InputArchive& in) {
     // The risk shield needs the run's predictor, which only a full checkpoint holds.
     std::unique_ptr<agents::RiskPredictor> risk;
-    if (cfg.env.shield.uses_risk() && cfg.uses_risk()) {
+    if (needs_risk) {
       agents::RiskConfig rc = cfg.risk_for_variant();
       rc.buffer_size = 64;  // the smallest: evaluation never trains it
       risk = std::make_unique<agents::RiskPredictor>(rc, cfg.risk_state_dim(), 0);
@@ -205,8 +225,8 @@ std::unique_ptr<control::Controller> load_sac_controller(const std::string& run_
                          "exported policy? evaluate the training run)");
       risk->load_model(risk_in);
     }
-    auto c =
-        std::make_unique<SacPolicyController>(load_actor(in, run_dir, cfg), std::move(risk), cfg);
+    auto c = std::make_unique<SacPolicyController>(
+        adversary ? nullptr : load_actor(in, run_dir, cfg), std::move(risk), cfg);
     c->set_source(run_dir);
     return std::unique_ptr<control::Controller>(std::move(c));
   });
@@ -214,7 +234,7 @@ std::unique_ptr<control::Controller> load_sac_controller(const std::string& run_
 
 std::unique_ptr<control::Controller> load_manager_controller(const std::string& run_dir,
                                                              const TrainConfig& cfg) {
-  if (cfg.manager.policy == ManagerPolicy::kFixed)
+  if (cfg.manager.policy != ManagerPolicy::kLearned)
     return std::make_unique<ManagerController>(nullptr, cfg);
   const std::string path = (std::filesystem::path(run_dir) / kCheckpointFile).string();
   return read_checkpoint(path, [&](torch::serialize::InputArchive& in) {
@@ -244,8 +264,9 @@ PolicyFunction load_policy_function(const std::string& run_dir, const TrainConfi
   if (const LearnedAlgorithm& learner = learned_algorithm(cfg.algorithm); !learner.sac_actor)
     throw InputError(run_dir + ": a " + learner.name + " run holds " + learner.holds +
                      ", not a SAC actor");
-  if (cfg.manager.policy == ManagerPolicy::kFixed)
-    throw InputError(run_dir + ": manager.policy = \"fixed\" has no actor");
+  if (cfg.manager.policy != ManagerPolicy::kLearned)
+    throw InputError(run_dir + ": manager.policy = \"" + to_string(cfg.manager.policy) +
+                     "\" has no actor");
   const std::string path = (std::filesystem::path(run_dir) / kCheckpointFile).string();
   std::shared_ptr<agents::Sac> sac = read_checkpoint(
       path, [&](torch::serialize::InputArchive& in) -> std::shared_ptr<agents::Sac> {

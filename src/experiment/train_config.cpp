@@ -21,8 +21,10 @@ void TrainLoopConfig::visit(config::Visitor& v) {
 
 void ManagerConfig::visit(config::Visitor& v) {
   v.choice("policy", policy, kManagerPolicies,
-           "learned = the trained policy; fixed = full acceleration behind the same safety layer "
-           "and requests (the ablation of what learning adds).");
+           "learned = the trained policy; fixed = manager.fixed_action behind the same safety "
+           "layer and requests (the ablation of what learning adds); random, bang-bang, "
+           "full-throttle, brake-then-throttle = scripted adversaries of raw accelerations, "
+           "behind the manager's layer or (algorithm sac) the shield (docs/safety.md).");
   v.choice("action", action, kManagerActions,
            "What the action a in [-1, 1] commands: acceleration = acc_max a; hold-to-full = a "
            "blend, every sub-step, from the hold toward the stop line (a = -1, aim's approach) "
@@ -103,8 +105,13 @@ void TrainConfig::validate() const {
   curriculum.validate();
   const LearnedAlgorithm& learner = learned_algorithm(algorithm);
   if (learner.validate) learner.validate(*this);
-  if (algorithm != kSafeSac && manager.policy != ManagerPolicy::kLearned)
+  if (algorithm != kSafeSac && manager.policy == ManagerPolicy::kFixed)
     throw ConfigError("", "manager.policy", "'fixed' is for algorithm = \"safe-sac\"");
+  if (algorithm != kSafeSac && algorithm != kSacRwb && manager.policy != ManagerPolicy::kLearned)
+    throw ConfigError("", "manager.policy",
+                      std::string("'") + to_string(manager.policy) +
+                          "' drives behind algorithm = \"safe-sac\" or \"sac\", not \"" +
+                          algorithm + "\"");
   if (manager.policy != ManagerPolicy::kFixed && manager.fixed_action != 1.0)
     throw ConfigError("", "manager.fixed_action", "is the action of manager.policy = \"fixed\"");
   if (manager.action_offset != 0.0 &&

@@ -83,10 +83,12 @@ RunSetup open_run(const TrainOptions& o) {
         if (!run.restore && fs::exists(run.metrics)) truncate_training_log(run.metrics.string(), 0);
       } else {
         cfg = load_train_config(o.config_path, o.overrides);
-        if (cfg.algorithm == kSafeSac && cfg.manager.policy == ManagerPolicy::kFixed)
+        if (cfg.manager.policy != ManagerPolicy::kLearned)
           throw ConfigError("", "manager.policy",
-                            "'fixed' has nothing to train; evaluate it with `sacrwb eval --run "
-                            "RUN --set manager.policy=fixed`");
+                            std::string("'") + to_string(cfg.manager.policy) +
+                                "' has nothing to train; evaluate it with `sacrwb eval --run "
+                                "RUN --set manager.policy=" +
+                                to_string(cfg.manager.policy) + "`");
         if (o.seed) cfg.train.seed = *o.seed;
         if (fs::exists(run.checkpoint) || fs::exists(run.metrics))
           throw InputError(run.dir.string() +

@@ -31,11 +31,28 @@ inline constexpr const char* kSafeSac = "safe-sac";
 
 // The learned manager (algorithm safe-sac): its safety layer's reservations, and which policy
 // drives behind it. `fixed` keeps the layer and the manager's requests and replaces the learned
-// policy by full acceleration: the ablation of what learning adds.
-enum class ManagerPolicy : std::uint8_t { kLearned, kFixed };
-inline constexpr config::EnumNames<ManagerPolicy, 2> kManagerPolicies{
-    {{ManagerPolicy::kLearned, "learned"}, {ManagerPolicy::kFixed, "fixed"}}};
+// policy by one constant action: the ablation of what learning adds. The others are scripted
+// adversaries of raw accelerations (experiment/adversary.h), behind the manager's layer or
+// (algorithm sac) SAC-RWB's shield: the layer under attack (docs/safety.md).
+enum class ManagerPolicy : std::uint8_t {
+  kLearned,
+  kFixed,
+  kRandom,
+  kBangBang,
+  kFullThrottle,
+  kBrakeThenThrottle
+};
+inline constexpr config::EnumNames<ManagerPolicy, 6> kManagerPolicies{
+    {{ManagerPolicy::kLearned, "learned"},
+     {ManagerPolicy::kFixed, "fixed"},
+     {ManagerPolicy::kRandom, "random"},
+     {ManagerPolicy::kBangBang, "bang-bang"},
+     {ManagerPolicy::kFullThrottle, "full-throttle"},
+     {ManagerPolicy::kBrakeThenThrottle, "brake-then-throttle"}}};
 inline const char* to_string(ManagerPolicy p) { return config::name_of(p, kManagerPolicies); }
+inline bool is_adversary(ManagerPolicy p) {
+  return p != ManagerPolicy::kLearned && p != ManagerPolicy::kFixed;
+}
 
 // What the learned manager's action a in [-1, 1] means: an acceleration (3a m/s^2, as
 // SAC-RWB's), or a blend, re-evaluated every sub-step, from the hold toward the stop line
