@@ -55,10 +55,13 @@ std::pair<int, int> parse_grid(const std::string& grid) {
 
 struct Scenario {
   std::string layout, idm, rv_rate, network;  // network "": the config's own
+  std::string drivers, scale = "1";           // drivers "": the config's own
   std::vector<std::string> overrides() const {
     auto o = idm_overrides(idm);
     o.push_back("layout.layout=" + layout);
     o.push_back("world.rv_rate=" + rv_rate);
+    if (!drivers.empty()) o.push_back("human.drivers=" + drivers);
+    if (scale != "1") o.push_back("demand.scale=" + scale);
     if (!network.empty()) {
       const auto [rows, cols] = parse_grid(network);
       o.push_back("network.rows=" + std::to_string(rows));
@@ -76,6 +79,14 @@ std::string network_text(const std::string& network) {
 // A table heading's or progress line's mixed-traffic part: empty with every vehicle driven.
 std::string rv_text(const std::string& rv_rate) {
   return rv_rate == "1" ? std::string() : ", rv_rate " + rv_rate;
+}
+
+// ... its drivers' part (empty: as configured) and its demand's scale (empty at 1).
+std::string drivers_text(const std::string& drivers) {
+  return drivers.empty() ? std::string() : ", " + drivers + " drivers";
+}
+std::string scale_text(const std::string& scale) {
+  return scale == "1" ? std::string() : " x " + scale;
 }
 
 struct Entry {
@@ -109,6 +120,8 @@ std::string scenario_key_hint(const std::string& key) {
   if (key == "layout.layout") return "the layout is an axis: compare.layouts";
   if (key == "network.rows" || key == "network.cols")
     return "the grid is an axis: compare.networks";
+  if (key == "human.drivers") return "the drivers are an axis: compare.drivers";
+  if (key == "demand.scale") return "the demand's scale is an axis: compare.demand_scales";
   return "a scenario key goes in the TOML file of compare.base_config (rule controllers) or as "
          "label=RUN_DIR@" +
          key + "=VALUE in compare.runs (a trained run's evaluation)";
@@ -168,6 +181,12 @@ void CompareConfig::visit(config::Visitor& v) {
          "corridor, 4x4 a grid); every controller and run is evaluated on each. Empty: the "
          "network of the base config (rule controllers) and of each run.");
   v.text("demands", demands, "Demand presets or CSV files, comma-separated.");
+  v.text("drivers", drivers,
+         "Values of human.drivers, comma-separated (identical, heterogeneous); empty: the "
+         "configured drivers.");
+  v.text("demand_scales", demand_scales,
+         "Values of demand.scale, comma-separated, each > 0: every demand at each scale (e.g. "
+         "1,1.25,1.5).");
   v.integer("seeds", seeds, 1, 30, "Evaluation seeds.");
   v.integer("first_seed", first_seed, 0, 1 << 30, "First evaluation seed.");
   v.integer("episodes", episodes, 1, 10000, "Episodes per seed before the min_crossed rounds.");
@@ -180,8 +199,21 @@ void CompareConfig::visit(config::Visitor& v) {
 }
 
 CompareConfig::Lists CompareConfig::lists() const {
-  const Lists l{split_list(controllers), split_list(runs),     split_list(layouts), split_list(idm),
-                split_list(rv_rates),    split_list(networks), split_list(demands)};
+  const Lists l{split_list(controllers), split_list(runs),     split_list(layouts),
+                split_list(idm),         split_list(rv_rates), split_list(networks),
+                split_list(demands),     split_list(drivers),  split_list(demand_scales)};
+  for (const auto& d : l.drivers)
+    (void)config::parse_enum("compare.drivers", d, control::kDriverMixes);
+  for (const auto& x : l.demand_scales) {
+    char* end = nullptr;
+    const double v = std::strtod(x.c_str(), &end);
+    if (x.empty() || *end != '\0' || !(v > 0.0 && v <= 100.0))
+      throw ConfigError("", "compare.demand_scales", "'" + x + "' is not a number in (0, 100]");
+  }
+  check_unique(l.drivers, "compare.drivers");
+  check_unique(l.demand_scales, "compare.demand_scales");
+  if (l.demand_scales.empty())
+    throw ConfigError("", "compare.demand_scales", "needs at least one value (1: as configured)");
   const auto names = control::rule_controller_names();
   for (const auto& c : l.controllers)
     if (std::find(names.begin(), names.end(), c) == names.end())
@@ -276,12 +308,16 @@ namespace {
 // Every layout x IDM preset x rv rate (x grid) of the config.
 std::vector<Scenario> compare_scenarios(const CompareConfig::Lists& c) {
   std::vector<Scenario> scenarios;
+  const std::vector<std::string> networks =
+      c.networks.empty() ? std::vector<std::string>{""} : c.networks;
+  const std::vector<std::string> drivers =
+      c.drivers.empty() ? std::vector<std::string>{""} : c.drivers;
   for (const auto& l : c.layouts)
     for (const auto& p : c.idm)
-      for (const auto& rv : c.rv_rates) {
-        if (c.networks.empty()) scenarios.push_back({l, p, rv, ""});
-        for (const auto& n : c.networks) scenarios.push_back({l, p, rv, n});
-      }
+      for (const auto& rv : c.rv_rates)
+        for (const auto& n : networks)
+          for (const auto& d : drivers)
+            for (const auto& x : c.demand_scales) scenarios.push_back({l, p, rv, n, d, x});
   return scenarios;
 }
 
@@ -320,8 +356,9 @@ std::vector<Task> table_tasks(const CompareConfig& c, const CompareConfig::Lists
     for (const auto& demand : lists.demands)
       for (const auto& e : entries) {
         if (!e.run_dir.empty() && !c.transfer && !run_matches(e.run_dir, sc)) continue;
-        tasks.push_back({{sc.layout, sc.idm, sc.rv_rate, demand, e.label, sc.network, {}},
-                         make_eval(c, e, sc, demand)});
+        tasks.push_back(
+            {{sc.layout, sc.idm, sc.rv_rate, demand, e.label, sc.network, sc.drivers, sc.scale, {}},
+             make_eval(c, e, sc, demand)});
       }
   return tasks;
 }
@@ -329,7 +366,7 @@ std::vector<Task> table_tasks(const CompareConfig& c, const CompareConfig::Lists
 // The dynamic series: ramp demand, the first scenario on the dedicated layout, paper IDM.
 std::vector<Task> ramp_tasks(const CompareConfig& c, const std::vector<Entry>& entries) {
   std::vector<Task> ramp;
-  const Scenario ramp_sc{"dedicated", "paper", "1", ""};
+  const Scenario ramp_sc{"dedicated", "paper", "1", "", "", "1"};
   if (!c.ramp) return ramp;
   for (const auto& e : entries) {
     if (!e.run_dir.empty() && !run_matches(e.run_dir, ramp_sc)) continue;
@@ -337,7 +374,7 @@ std::vector<Task> ramp_tasks(const CompareConfig& c, const std::vector<Entry>& e
     eo.episodes = c.ramp_episodes;
     eo.min_crossed = 0;
     eo.record_series = true;
-    ramp.push_back({{"dedicated", "paper", "1", "ramp", e.label, "", {}}, eo});
+    ramp.push_back({{"dedicated", "paper", "1", "ramp", e.label, "", "", "1", {}}, eo});
   }
   return ramp;
 }
@@ -388,7 +425,8 @@ std::vector<std::string> run_tasks(const std::vector<Task*>& all, ResultsDir& ou
     const EvalReport& r = t.row.report;
     progress.update(static_cast<long long>(++done),
                     t.row.layout + "/" + t.row.idm + rv_text(t.row.rv_rate) +
-                        network_text(t.row.network) + "/" + t.row.demand + " " + t.row.controller +
+                        network_text(t.row.network) + drivers_text(t.row.drivers) + "/" +
+                        t.row.demand + scale_text(t.row.demand_scale) + " " + t.row.controller +
                         ": CR " + fixed(r.crossed ? 100.0 * r.collisions / r.crossed : 0.0, 3) +
                         "% AWT " + fixed(r.metric("awt_s").mean, 1) + "s (" +
                         std::to_string(r.crossed) + " crossed, " + fixed(r.wall_s, 0) + "s)");
@@ -402,8 +440,8 @@ std::vector<std::string> run_tasks(const std::vector<Task*>& all, ResultsDir& ou
 
 void write_table_csv(ResultsDir& out, const std::vector<Task>& tasks) {
   CsvText csv;
-  std::vector<std::string> header = {"layout", "idm",        "rv_rate",   "network",
-                                     "demand", "demand_vph", "controller"};
+  std::vector<std::string> header = {"layout", "idm",          "rv_rate",    "network",   "drivers",
+                                     "demand", "demand_scale", "demand_vph", "controller"};
   for (const auto& col : eval_columns()) header.push_back(col);
   // A network's own figures (empty for one intersection).
   for (const char* key : {"travel_time_s", "trip_delay_s"}) {
@@ -413,8 +451,8 @@ void write_table_csv(ResultsDir& out, const std::vector<Task>& tasks) {
   header.push_back("crossings");
   csv.header(header);
   for (const auto& t : tasks) {
-    csv << t.row.layout << t.row.idm << t.row.rv_rate << t.row.report.network << t.row.demand
-        << t.row.report.demand_vph << t.row.controller;
+    csv << t.row.layout << t.row.idm << t.row.rv_rate << t.row.report.network << t.row.drivers
+        << t.row.demand << t.row.demand_scale << t.row.report.demand_vph << t.row.controller;
     write_eval_columns(csv, t.row.report);
     if (t.row.report.network == "1x1") {
       csv << ""
@@ -449,15 +487,18 @@ void write_table_md(ResultsDir& out, const CompareConfig& c, const std::vector<T
     while (e < tasks.size() && tasks[e].row.layout == tasks[b].row.layout &&
            tasks[e].row.idm == tasks[b].row.idm && tasks[e].row.rv_rate == tasks[b].row.rv_rate &&
            tasks[e].row.network == tasks[b].row.network &&
+           tasks[e].row.drivers == tasks[b].row.drivers &&
+           tasks[e].row.demand_scale == tasks[b].row.demand_scale &&
            tasks[e].row.demand == tasks[b].row.demand) {
       reports.push_back(&tasks[e].row.report);
       labels.push_back(tasks[e].row.controller);
       ++e;
     }
     md << "\n### " << tasks[b].row.layout << " layout, " << tasks[b].row.idm << " IDM"
-       << rv_text(tasks[b].row.rv_rate) << network_text(tasks[b].row.network) << ", "
-       << tasks[b].row.demand << " demand (" << fixed(tasks[b].row.report.demand_vph, 0)
-       << " veh/h)\n\n"
+       << rv_text(tasks[b].row.rv_rate) << network_text(tasks[b].row.network)
+       << drivers_text(tasks[b].row.drivers) << ", " << tasks[b].row.demand
+       << scale_text(tasks[b].row.demand_scale) << " demand ("
+       << fixed(tasks[b].row.report.demand_vph, 0) << " veh/h)\n\n"
        << markdown_table(reports, labels, "controller", tasks[b].row.rv_rate != "1");
     b = e;
   }

@@ -2,7 +2,9 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
+#include <string>
 
 #include "run_dirs.h"
 #include "sacrwb/core/csv.h"
@@ -293,6 +295,53 @@ TEST(Compare, TableRowsPerScenarioAndRunsOnlyOnTheirOwnLayout) {
   o.overrides.push_back("compare.runs=sac=" + run_dir);
   o.overrides.push_back("compare.controllers=fcfs,teleport");
   EXPECT_THROW(run_compare(o), ConfigError);
+}
+
+// The drivers and the demand's scale are scenario axes too: every drivers x scale cell, the
+// scale multiplying the demand, each labelled in table.csv and in table.md's headings.
+TEST(Compare, DriversAndDemandScalesAreScenarioAxes) {
+  const std::string out = fresh_dir("compare_drivers_scales");
+  CompareOptions o;
+  o.out_dir = out;
+  o.quiet = true;
+  o.overrides = {"compare.controllers=aim",     "compare.layouts=dedicated",
+                 "compare.idm=paper",           "compare.rv_rates=0.5",
+                 "compare.demands=medium",      "compare.drivers=identical,heterogeneous",
+                 "compare.demand_scales=1,1.5", "compare.seeds=2",
+                 "compare.episodes=1",          "compare.steps=300",
+                 "compare.min_crossed=0",       "compare.ramp=false"};
+  const auto rows = run_compare(o);
+  ASSERT_EQ(rows.size(), 4u);
+  EXPECT_EQ(rows[0].drivers, "identical");
+  EXPECT_EQ(rows[0].demand_scale, "1");
+  EXPECT_EQ(rows[1].drivers, "identical");
+  EXPECT_EQ(rows[1].demand_scale, "1.5");
+  EXPECT_EQ(rows[2].drivers, "heterogeneous");
+  EXPECT_NEAR(rows[1].report.demand_vph, 1.5 * rows[0].report.demand_vph, 1e-6);
+  EXPECT_GT(rows[1].report.metric("arrived").mean, 1.2 * rows[0].report.metric("arrived").mean);
+  // Heterogeneous drivers draw other traits: the human drivers' delay is another.
+  EXPECT_NE(rows[0].report.metric("delay_human_s").mean,
+            rows[2].report.metric("delay_human_s").mean);
+  const CsvTable table = read_csv(out + "/table.csv");
+  ASSERT_GE(table.column("drivers"), 0);
+  ASSERT_GE(table.column("demand_scale"), 0);
+  EXPECT_EQ(table.rows[3][table.column("drivers")], "heterogeneous");
+  EXPECT_EQ(table.rows[3][table.column("demand_scale")], "1.5");
+  std::ifstream md(out + "/table.md");
+  const std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("heterogeneous drivers, medium x 1.5 demand"), std::string::npos) << text;
+  for (const char* bad : {"compare.drivers=bold", "compare.demand_scales=0",
+                          "compare.demand_scales=1,1", "compare.demand_scales="}) {
+    CompareOptions b = o;
+    b.overrides.push_back(bad);
+    try {
+      (void)run_compare(b);
+      FAIL() << bad;
+    } catch (const ConfigError& e) {
+      const std::string key = std::string(bad).substr(0, std::string(bad).find('='));
+      EXPECT_EQ(e.key(), key) << e.what();
+    }
+  }
 }
 
 // Mixed traffic is a scenario axis: one table section per rv_rate (fully automated keeps the

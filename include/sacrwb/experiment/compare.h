@@ -23,6 +23,8 @@ struct CompareConfig {
   std::string rv_rates = "1";  // world.rv_rate values: share of vehicles the controller drives
   std::string networks;        // ROWSxCOLS grids, e.g. "1x4,4x4" (empty: as configured)
   std::string demands = "low,medium,high";
+  std::string drivers;              // human.drivers values (empty: as configured)
+  std::string demand_scales = "1";  // demand.scale values: every flow times each
   std::int64_t seeds = 3;
   std::int64_t first_seed = 1001;
   std::int64_t episodes = 10;  // per seed, before the min_crossed rounds
@@ -35,6 +37,7 @@ struct CompareConfig {
   // The comma-separated lists, split (the order they are written in).
   struct Lists {
     std::vector<std::string> controllers, runs, layouts, idm, rv_rates, networks, demands;
+    std::vector<std::string> drivers, demand_scales;
   };
 
   void visit(config::Visitor& v);
@@ -56,7 +59,9 @@ struct CompareOptions {
 
 struct CompareRow {
   std::string layout, idm, rv_rate, demand, controller;
-  std::string network;  // ROWSxCOLS, "" when compare.networks is empty
+  std::string network;       // ROWSxCOLS, "" when compare.networks is empty
+  std::string drivers;       // human.drivers, "" when compare.drivers is empty
+  std::string demand_scale;  // demand.scale
   EvalReport report;
 };
 
