@@ -37,33 +37,23 @@ std::vector<int> agents(const sim::World& w) {
   return out;
 }
 
-// One decision step of sub-steps, as the runner drives them.
-void decision(sim::World& w, control::MixedTraffic& source) {
-  w.begin_decision_interval();
-  const int substeps = w.config().world.substeps_per_decision();
-  for (int k = 0; k < substeps; ++k) {
-    source.set_decision_due(k == 0);
-    w.substep(source);
-  }
-  w.clear_events();
-}
-
 TEST(Adversary, EachCommandsWhatItsNameSays) {
   sim::ScenarioConfig cfg;
   cfg.demand.profile = "high";
   sim::World w(cfg, 3);
   control::AimController aim;
-  control::MixedTraffic source(aim, {});
   Adversary random(ManagerPolicy::kRandom), bang(ManagerPolicy::kBangBang),
       throttle(ManagerPolicy::kFullThrottle), dash(ManagerPolicy::kBrakeThenThrottle);
   int near = 0, far = 0, switches = 0, bang_values = 0;
   float lowest = 1.0f, highest = -1.0f;
   std::vector<float> last_bang;
   std::vector<sim::VehicleId> last_ids;
-  for (int step = 0; step < 120; ++step) {
-    decision(w, source);
+  // After every decision step of 'aim' driving the world, what each adversary would command.
+  control::EpisodeOptions eo;
+  eo.decision_steps = 120;
+  eo.on_step = [&](std::int64_t step) {
     const std::vector<int> index = agents(w);
-    if (index.empty()) continue;
+    if (index.empty()) return;
     const std::vector<float> r = random.act(w, index);
     EXPECT_EQ(r, random.act(w, index)) << "a draw of the vehicle and the step, step " << step;
     for (float a : r) EXPECT_TRUE(a >= -1.0f && a <= 1.0f) << a;
@@ -86,7 +76,8 @@ TEST(Adversary, EachCommandsWhatItsNameSays) {
     last_bang = b;
     last_ids.clear();
     for (int i : index) last_ids.push_back(w.vehicles()[i].id);
-  }
+  };
+  control::run_episode(w, aim, {}, eo);
   EXPECT_LT(lowest, -0.8f);
   EXPECT_GT(highest, 0.8f);
   EXPECT_GT(near, 20);
@@ -97,7 +88,7 @@ TEST(Adversary, EachCommandsWhatItsNameSays) {
   EXPECT_THROW(Adversary(ManagerPolicy::kFixed).act(w, agents(w)), Error);
 }
 
-// One episode of `steps` decision steps of the adversary behind the controller of `run`.
+// One episode of 300 decision steps of the adversary behind the controller of `run`.
 sim::Metrics attack(const std::string& run, TrainConfig cfg, std::uint64_t seed) {
   const std::unique_ptr<control::Controller> c = load_policy_controller(run, cfg);
   control::EpisodeOptions eo;
