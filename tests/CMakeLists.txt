@@ -13,7 +13,8 @@ set(SACRWB_SLOW_TESTS
   Faults.TrainingKilledTwentyTimesEndsBitIdenticalToTheUninterruptedRun
   Faults.ACheckpointWritePastAFileSizeLimitFailsClearlyAndKeepsThePreviousOne
   Faults.DamagedCheckpointsExitTwoNamingTheFileAndOverwriteNothing
-  CompareResume.SigintHalfwayThenTheSameCommandRedoesNothingAndEndsWithTheSameTable)
+  CompareResume.SigintHalfwayThenTheSameCommandRedoesNothingAndEndsWithTheSameTable
+  Soak.EveryPolicyOverEveryValueOfEveryAxis)
 list(JOIN SACRWB_SLOW_TESTS ":" SACRWB_SLOW_FILTER)
 
 # Each build tree's tests write their scratch files under it (::testing::TempDir()), so two
