@@ -39,6 +39,10 @@ control::ControlConfig light_config() {
   cfg.lookahead.commit_s = 1.0;
   cfg.lookahead.candidates = "today,later";
   cfg.lookahead.max_later = 1;
+  // Beside human drivers the approach candidate has the manager build its model and roll out
+  // at every decision, half as much work again in the thread test: its own tests are in
+  // lookahead_test.cpp.
+  cfg.lookahead.approach_blend = cfg.aim.approach_blend;
   return cfg;
 }
 
