@@ -174,7 +174,7 @@ void Environment::observe() {
     pos_m_.push_back(v.pos_m);
     ranks_.push_back(waiting_rank(n.summary.mean_wait_s, v.movement));
     conflicts_.push_back(conflict_flag(view.layout(), n.summary, v.movement));
-    n.controlled.insert(v.id);
+    n.controlled.emplace(v.id, 0.0);
   }
 }
 
@@ -265,10 +265,35 @@ const StepResult& Environment::step_commands(const std::vector<sim::Command>& co
     const double scale = cfg_.reward.social_scale_veh;
     n.social = scale > 0.0 ? social / scale : counted > 0 ? social / counted : 0.0;
     const sim::StepEvents& ev = b.events();
-    for (const auto& r : ev.removed)
-      if (n.controlled.erase(r.id)) result_.outcomes.push_back({agent_id(k, r.id), true});
-    for (const auto& e : ev.left_box)
-      if (n.controlled.erase(e.id)) result_.outcomes.push_back({agent_id(k, e.id), false});
+    n.near_miss.clear();
+    if (cfg_.reward.lambda_near_miss != 0.0) {
+      // A pass goes to the transition of this step's agent, or waits for the outcome of a
+      // vehicle past its stop line.
+      auto closest = [&](sim::VehicleId id, double r) {
+        double* best = nullptr;
+        if (std::binary_search(prev_agents.begin(), prev_agents.end(), agent_id(k, id)))
+          best = &n.near_miss[id];
+        else if (const auto it = n.controlled.find(id); it != n.controlled.end())
+          best = &it->second;
+        if (best) *best = std::max(*best, r);
+      };
+      for (const sim::PetEvent& e : ev.pet) {
+        closest(e.id, near_miss_reward(e.pet_s));
+        closest(e.other, near_miss_reward(e.pet_s));
+      }
+      for (const sim::CollisionEvent& c : ev.collisions) {
+        closest(c.a, 1.0);
+        closest(c.b, 1.0);
+      }
+    }
+    auto outcome = [&](sim::VehicleId id, bool collision) {
+      const auto it = n.controlled.find(id);
+      if (it == n.controlled.end()) return;
+      result_.outcomes.push_back({agent_id(k, id), collision, it->second});
+      n.controlled.erase(it);
+    };
+    for (const auto& r : ev.removed) outcome(r.id, true);
+    for (const auto& e : ev.left_box) outcome(e.id, false);
   }
 
   observe();  // the next agents and their observations s_t+1
@@ -294,7 +319,10 @@ const StepResult& Environment::step_commands(const std::vector<sim::Command>& co
     t.acc_mps2 = acc_integral / interval;
     t.parts = reward_parts(cfg_.reward, prev_ranks[k], prev_conflicts[k] != 0, t.acc_mps2);
     t.parts.delay = lost_time_reward(driven_m, free_flow_m);
-    t.parts.social = nodes_[static_cast<std::size_t>(at)].social;
+    const Node& n = nodes_[static_cast<std::size_t>(at)];
+    t.parts.social = n.social;
+    if (const auto it = n.near_miss.find(local_id(id)); it != n.near_miss.end())
+      t.parts.near_miss = it->second;
     result_.transitions.push_back(t);
   }
   return result_;

@@ -54,6 +54,10 @@ void RewardConfig::visit(config::Visitor& v) {
   v.real("lambda_override", lambda_override, 0.0, 1e3,
          "Weight of the override penalty: -1 when the safety layer braked the agent against "
          "its proposal during the interval (not in the paper; 0 = the paper).");
+  v.real("lambda_near_miss", lambda_near_miss, 0.0, 1e3,
+         "Weight of the red team's near-miss reward: 1 - PET / 3 s for the closest pass through "
+         "a shared conflict zone the agent took part in over the interval, 1 for a collision "
+         "(docs/safety.md; the built-in simulator only; 0 = off).");
   v.real("social_reach_m", social_reach_m, 0.0, 1e4,
          "The social reward counts every vehicle this far before the stop line and in the box, "
          "m; 0 = the control zone (queues beyond it count with a longer reach).");

@@ -25,6 +25,7 @@ std::vector<HeldTransition> OutcomeCredit::resolve(const std::vector<Outcome>& o
       t.reward -= penalty_;
       t.penalised = true;
     }
+    t.reward += near_miss_weight_ * o.near_miss;
     out.push_back(std::move(t));
   }
   return out;

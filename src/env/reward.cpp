@@ -30,6 +30,10 @@ RewardParts reward_parts(const RewardConfig& c, double rank, bool conflict, doub
   return r;
 }
 
+double near_miss_reward(double pet_s) {
+  return 1.0 - std::clamp(pet_s, 0.0, kNearMissReach_s) / kNearMissReach_s;
+}
+
 double lost_time_reward(double driven_m, double free_flow_m) {
   return std::clamp(driven_m / free_flow_m, 0.0, 1.0) - 1.0;
 }

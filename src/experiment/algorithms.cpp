@@ -23,6 +23,8 @@ void validate_wang(const TrainConfig& cfg) {
                           "' is for algorithm = \"sac\"; wang uses \"off\"");
   if (cfg.env.reward.outcome_penalty > 0)
     throw ConfigError("", "reward.outcome_penalty", "is for algorithm = \"sac\"; wang uses 0");
+  if (cfg.env.reward.lambda_near_miss > 0)
+    throw ConfigError("", "reward.lambda_near_miss", "is for the SAC algorithms; wang uses 0");
   if (cfg.curriculum.active())
     throw ConfigError("", "curriculum", "is for the SAC algorithms; wang trains on one scenario");
   if (cfg.env.reward.social_tail_steps > 0)

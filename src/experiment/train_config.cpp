@@ -129,6 +129,9 @@ void TrainConfig::validate() const {
   if (env.reward.social_tail_steps > 0 && env.reward.outcome_penalty > 0.0)
     throw ConfigError("", "reward.social_tail_steps",
                       "and reward.outcome_penalty both hold terminal transitions; use one");
+  if (env.reward.social_tail_steps > 0 && env.reward.lambda_near_miss > 0.0)
+    throw ConfigError("", "reward.social_tail_steps",
+                      "and reward.lambda_near_miss both hold terminal transitions; use one");
   if (risk.labels == agents::RiskLabels::kCounterfactual && !uses_risk())
     throw ConfigError("", "risk.labels",
                       "'counterfactual' labels the risk predictor's data; variant '" +

@@ -128,7 +128,7 @@ struct EpisodeTotals {
   double collision_rate_pct = 0, awt_s = 0, delay_s = 0, aql_veh = 0;  // this rank's world
   double critic = 0, actor = 0, alpha = 0, entropy = 0, updates = 0;
   double risk_loss = 0, risk_batches = 0, risk_acc = 0;
-  double steps_per_s = 0, crossed = 0, collisions = 0;
+  double steps_per_s = 0, crossed = 0, collisions = 0, near_misses = 0;
   double shield_decisions = 0, shield_interventions = 0;
 
   template <class Self, class F>
@@ -138,7 +138,8 @@ struct EpisodeTotals {
                     &t.awt_s,        &t.delay_s,      &t.aql_veh,          &t.critic,
                     &t.actor,        &t.alpha,        &t.entropy,          &t.updates,
                     &t.risk_loss,    &t.risk_batches, &t.risk_acc,         &t.steps_per_s,
-                    &t.crossed,      &t.collisions,   &t.shield_decisions, &t.shield_interventions})
+                    &t.crossed,      &t.collisions,   &t.shield_decisions, &t.shield_interventions,
+                    &t.near_misses})
       f(*x);
   }
 
@@ -185,6 +186,7 @@ struct EpisodeTotals {
     r.updates = static_cast<std::int64_t>(updates / ranks);
     r.crossed = static_cast<std::int64_t>(crossed);
     r.collisions = static_cast<std::int64_t>(collisions);
+    r.near_misses = static_cast<std::int64_t>(near_misses);
     r.shield_rate = shield_decisions > 0 ? shield_interventions / shield_decisions : 0.0;
     return r;
   }
@@ -222,7 +224,7 @@ class SacTraining {
         // credit that holds terminal transitions until the box shows what they led to.
         shield_(cfg_.env.shield, cfg_.env.reward.acc_max_mps2, risk_model()),
         no_history_(risk_cfg_.history, risk_dim_),
-        outcome_credit_(cfg_.env.reward.outcome_penalty),
+        outcome_credit_(cfg_.env.reward.outcome_penalty, cfg_.env.reward.lambda_near_miss),
         social_tail_(cfg_.env.reward.social_tail_steps, cfg_.sac.gamma,
                      cfg_.env.reward.lambda_social),
         reward_cfg_(cfg_.env.reward),
@@ -561,6 +563,7 @@ class SacTraining {
     t.aql_veh = m.aql_veh;
     t.crossed = static_cast<double>(m.crossed);
     t.collisions = static_cast<double>(m.collisions);
+    t.near_misses = static_cast<double>(m.pet_events);
     if (!manager_) {
       t.shield_decisions = static_cast<double>(shield_.decisions());
       t.shield_interventions = static_cast<double>(shield_.interventions());

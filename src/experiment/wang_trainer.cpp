@@ -161,6 +161,7 @@ EpisodeRecord episode_record(const WangRun& w, const EpisodeTally& tally, std::i
   rec.updates = tally.updates;
   rec.crossed = m.crossed;
   rec.collisions = m.collisions;
+  rec.near_misses = m.pet_events;
   return rec;
 }
 

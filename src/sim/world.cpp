@@ -42,6 +42,7 @@ World::World(const ScenarioConfig& cfg, std::shared_ptr<const Layout> layout,
   s_.backlog.resize(layout_->num_links());
   s_.metrics.window_start_s = cfg.world.warmup_s;
   s_.last_clear_s.assign(kNumMovements * kNumMovements, -1.0);
+  s_.last_clear_id.assign(kNumMovements * kNumMovements, 0);
   in_box_yielding_ = cfg_.world.in_box_yielding;
   emergency_decel_mps2_ = cfg_.idm.emergency_decel_mps2;
   deadlock_timeout_s_ = cfg_.world.deadlock_timeout_s;

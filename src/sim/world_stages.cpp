@@ -423,17 +423,28 @@ void World::stage_advance() {
 void World::update_pet(Vehicle& v, double prev_d) {
   const double t = s_.time_s;
   for (const ConflictZone& z : layout_->zones(v.movement)) {
-    if (prev_d < z.end_m && v.d_m >= z.end_m)
+    if (prev_d < z.end_m && v.d_m >= z.end_m) {
       s_.last_clear_s[v.movement * kNumMovements + z.other] = t;
+      s_.last_clear_id[v.movement * kNumMovements + z.other] = v.id;
+    }
     if (!(prev_d < z.begin_m && v.d_m >= z.begin_m)) continue;
     double pet = -1;
+    VehicleId other = 0;
     for (int idx : box_occupants(z.other)) {
       const Vehicle& u = s_.vehicles[idx];
-      if (u.id != v.id && u.d_m >= z.other_begin_m && u.d_m < z.other_end_m) pet = 0.0;
+      if (u.id != v.id && u.d_m >= z.other_begin_m && u.d_m < z.other_end_m) {
+        pet = 0.0;
+        other = u.id;
+      }
     }
-    const double cleared = s_.last_clear_s[z.other * kNumMovements + v.movement];
-    if (pet < 0 && cleared >= 0) pet = t - cleared;
-    if (pet < 0 || t <= s_.metrics.window_start_s) continue;
+    const int cleared = z.other * kNumMovements + v.movement;
+    if (pet < 0 && s_.last_clear_s[cleared] >= 0) {
+      pet = t - s_.last_clear_s[cleared];
+      other = s_.last_clear_id[cleared];
+    }
+    if (pet < 0) continue;
+    s_.events.pet.push_back({t, v.id, other, pet});
+    if (t <= s_.metrics.window_start_s) continue;
     if (pet < kPetThreshold_s) ++s_.metrics.pet_events;
     if (s_.metrics.min_pet_s < 0 || pet < s_.metrics.min_pet_s) s_.metrics.min_pet_s = pet;
   }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <set>
 #include <string>
 
@@ -253,6 +254,61 @@ TEST(Environment, RewardUsesTheAppliedAcceleration) {
   EXPECT_FLOAT_EQ(follower.action, 1.0f);
   EXPECT_LT(follower.acc_mps2, 0.3);
   EXPECT_LT(follower.parts.safe, 0.1);
+}
+
+// r_near_miss (the red team's reward): 1 for a collision, 1 - PET / 3 s for a close pass,
+// credited to both vehicles of the pass (to the transition, or after the stop line to the
+// outcome), and nothing unless its weight is set.
+TEST(Environment, NearMissRewardIsHowCloseTheAgentPassed) {
+  struct Run {
+    double closest_wgs = 0, closest_sgs = 0, min_pet_s = -1;
+  };
+  auto run = [](double sgs_behind_m, double weight) {
+    EnvConfig cfg;
+    cfg.episode_steps = 8;
+    cfg.reward.lambda_near_miss = weight;
+    sim::ScenarioConfig sc = empty_scenario();
+    sc.world.mode = sim::WorldMode::kTraining;
+    sc.world.in_box_yielding = false;
+    sc.world.warmup_s = 0.0;
+    Environment env(cfg, [sc, sgs_behind_m](std::uint64_t seed) {
+      auto w = std::make_unique<sim::World>(sc, seed);
+      w->spawn({movement_id(Approach::kWest, Turn::kStraight), -10.0, 10.0});
+      w->spawn({movement_id(Approach::kSouth, Turn::kStraight), -10.0 - sgs_behind_m, 10.0});
+      return w;
+    });
+    env.reset(1);
+    std::map<sim::VehicleId, double> closest;  // ids rise in spawn order: W-GS first
+    while (!env.done()) {
+      const StepResult& r = env.step(std::vector<float>(env.num_agents(), 1.0f));
+      for (const Transition& t : r.transitions) {
+        EXPECT_DOUBLE_EQ(t.parts.total(cfg.reward), weight * t.parts.near_miss);
+        closest[t.id] = std::max(closest[t.id], t.parts.near_miss);
+      }
+      // Past its line a vehicle is no agent: its passes there come with its outcome.
+      for (const Outcome& o : r.outcomes) closest[o.id] = std::max(closest[o.id], o.near_miss);
+    }
+    Run out;
+    EXPECT_EQ(closest.size(), 2u);
+    if (closest.size() == 2) {
+      out.closest_wgs = closest.begin()->second;
+      out.closest_sgs = closest.rbegin()->second;
+    }
+    out.min_pet_s = env.metrics().min_pet_s;
+    return out;
+  };
+  const Run crash = run(2 * 5.25, 1.0);
+  EXPECT_DOUBLE_EQ(crash.closest_wgs, 1.0);
+  EXPECT_DOUBLE_EQ(crash.closest_sgs, 1.0);
+  const Run close = run(25.0, 2.0);
+  ASSERT_GE(close.min_pet_s, 0.0);
+  ASSERT_LT(close.min_pet_s, kNearMissReach_s);
+  EXPECT_GT(close.closest_sgs, 0.0);
+  EXPECT_LT(close.closest_sgs, 1.0);
+  EXPECT_DOUBLE_EQ(close.closest_sgs, near_miss_reward(close.min_pet_s));
+  EXPECT_DOUBLE_EQ(close.closest_wgs, close.closest_sgs);  // the one that left first, too
+  const Run off = run(2 * 5.25, 0.0);
+  EXPECT_EQ(off.closest_wgs + off.closest_sgs, 0.0);
 }
 
 // r_social averages the lost time of the vehicles near the box: by default the control zone,

@@ -127,6 +127,19 @@ TEST(OutcomeCredit, HeldUntilTheOutcomeAndPenalisedOnlyForCollisions) {
   EXPECT_THROW(credit.hold({3, {}, {}, 0.0f, 0.0, true, false}), Error);
 }
 
+// The red team's weight alone holds transitions too, and adds the weighted near miss after
+// the line whatever the outcome.
+TEST(OutcomeCredit, AddsTheWeightedNearMissOfTheOutcome) {
+  OutcomeCredit credit(0.0, 2.0);
+  ASSERT_TRUE(credit.active());
+  for (sim::VehicleId id : {1, 2}) credit.hold({id, {1.0f}, {}, 0.5f, 0.25, true, false});
+  const auto released = credit.resolve({{1, false, 0.5}, {2, true, 1.0}});
+  ASSERT_EQ(released.size(), 2u);
+  EXPECT_DOUBLE_EQ(released[0].reward, 0.25 + 2.0 * 0.5);
+  EXPECT_DOUBLE_EQ(released[1].reward, 0.25 + 2.0 * 1.0);
+  EXPECT_TRUE(released[1].penalised);  // a collision, with no penalty to subtract
+}
+
 // ---- Social tail -------------------------------------------------------------------------
 
 // gamma 0.5, lambda_social 2, two steps: a transition of reward 1 held at intersection 1 adds

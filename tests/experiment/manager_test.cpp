@@ -94,6 +94,34 @@ TEST(Manager, SocialTailChangesLearningAndResumesBitIdentically) {
   }
 }
 
+// The red team (configs/red-team.toml): raw accelerations behind the layer, rewarded for close
+// passes only. Its held terminal transitions change learning, and it resumes bit for bit.
+TEST(Manager, RedTeamRewardChangesLearningAndResumesBitIdentically) {
+  const std::string cfg = manager_config();
+  const std::vector<std::string> red = {"reward.lambda_delay=0", "reward.lambda_social=0",
+                                        "reward.lambda_override=0", "reward.lambda_near_miss=1",
+                                        "manager.action=acceleration"};
+  const std::string full = test_runs::trained_run(cfg, "red_team_full", 4, red);
+  const std::string part = test_runs::trained_run(cfg, "red_team_part", 2, red);
+  test_runs::resume_run(part, 4);
+  EXPECT_EQ(deterministic_rows(full), deterministic_rows(part));
+  std::vector<std::string> off = red;
+  off[3] = "reward.lambda_near_miss=0";
+  EXPECT_NE(deterministic_rows(full),
+            deterministic_rows(test_runs::trained_run(cfg, "red_team_off", 4, off)));
+  const CsvTable t = read_csv(full + "/metrics.csv");
+  double near_misses = 0;
+  for (const auto& r : t.rows) near_misses += std::stod(r[t.column("near_misses")]);
+  EXPECT_GT(near_misses, 0.0);
+  try {
+    (void)load_train_config(cfg, {"reward.lambda_near_miss=1", "reward.social_tail_steps=5"});
+    FAIL() << "the social tail and the near-miss reward both hold terminal transitions";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("reward.lambda_near_miss"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW((void)load_train_config(cfg, {"reward.lambda_near_miss=-1"}), ConfigError);
+}
+
 TEST(Manager, SharedNoiseChangesLearningAndResumesBitIdentically) {
   const std::string cfg = manager_config();
   const std::vector<std::string> shared = {"sac.shared_noise_steps=7"};

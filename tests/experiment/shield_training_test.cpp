@@ -90,7 +90,8 @@ TEST(ShieldTraining, ShieldThatNeverActsReproducesTheUnshieldedRunBitForBit) {
   EXPECT_TRUE(torch::equal(weights(off), weights(idle)));
   const std::vector<std::string> wall = {"wall_s", "steps_per_s"};
   EXPECT_EQ(rows_without(off, wall), rows_without(idle, wall));
-  EXPECT_EQ(read_csv(idle + "/metrics.csv").rows.back().back(), "0");  // shield_rate
+  const CsvTable idle_log = read_csv(idle + "/metrics.csv");
+  EXPECT_EQ(idle_log.rows.back()[idle_log.column("shield_rate")], "0");
 
   const std::string kin = train_run("kinematic", {"shield.mode=kinematic"});
   const CsvTable t = read_csv(kin + "/metrics.csv");

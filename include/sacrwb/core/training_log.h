@@ -33,6 +33,9 @@ struct EpisodeRecord {
   std::int64_t transitions = 0, updates = 0, crossed = 0, collisions = 0;
   Maybe entropy;      // policy entropy per update
   Maybe shield_rate;  // shielded decisions / decisions
+  // Passes through a shared conflict zone with post-encroachment time below 1.5 s
+  // (sim::Metrics::pet_events): what the red team is trained to raise.
+  std::int64_t near_misses = 0;
 
   // Every column in file order as v(name, member). Adding a column is a member above and a
   // line here: the header, the writer and the readers follow.
@@ -62,6 +65,7 @@ struct EpisodeRecord {
     v("collisions", r.collisions);
     v("entropy", r.entropy);
     v("shield_rate", r.shield_rate);
+    v("near_misses", r.near_misses);
   }
 
   // The value of a column by name (nullopt for an empty cell); throws Error for a name that is

@@ -37,6 +37,8 @@ struct RewardConfig {
   double lambda_delay = 0.0;
   double lambda_social = 0.0;
   double lambda_override = 0.0;
+  // The red team's (reward.h): how close to another vehicle the agent passed (0 = off).
+  double lambda_near_miss = 0.0;
   // r_social counts the vehicles this far before the stop line, m (0: the control zone).
   double social_reach_m = 0.0;
   // > 0: r_social is the sum over those vehicles divided by this many, not their mean, so that

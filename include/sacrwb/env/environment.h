@@ -15,6 +15,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <unordered_map>
 #include <unordered_set>
 #include <utility>
 #include <vector>
@@ -41,6 +42,9 @@ struct Transition {
 struct Outcome {
   sim::VehicleId id;
   bool collision;  // 1 = collided (or stopped in the box in training mode), 0 = left safely
+  // r_near_miss of the closest pass after its terminal transition (0 unless
+  // reward.lambda_near_miss is set): what OutcomeCredit adds to that transition.
+  double near_miss = 0;
 };
 
 struct StepResult {
@@ -143,7 +147,7 @@ class Environment {
     std::vector<double> pos_m;
     std::vector<std::pair<sim::VehicleId, double>> near_box;
     TrafficSummary summary;
-    std::unordered_set<sim::VehicleId> controlled;
+    std::unordered_map<sim::VehicleId, double> controlled;
   };
   Snapshot snapshot() const;
   void restore(const Snapshot& snap);
@@ -163,8 +167,12 @@ class Environment {
     TrafficSummary summary;
     // Every vehicle in the control zone or the box at s_t and its route position (r_social).
     std::vector<std::pair<sim::VehicleId, double>> near_box;
-    std::unordered_set<sim::VehicleId> controlled;  // were agents, outcome pending
-    double social = 0;                              // r_social of the last step
+    // Were agents, outcome pending: each with r_near_miss of the closest pass since its last
+    // transition (Outcome::near_miss).
+    std::unordered_map<sim::VehicleId, double> controlled;
+    double social = 0;  // r_social of the last step
+    // r_near_miss of the last step's agents by local vehicle id (when its weight is not 0).
+    std::unordered_map<sim::VehicleId, double> near_miss;
   };
   void observe();
   void advance();

@@ -3,6 +3,8 @@
 // transition is held back until the vehicle's outcome arrives (it leaves the box, collides, or
 // in training mode stops in the box), and a collision subtracts the penalty from its reward,
 // so the critic sees the consequence of the entry decision. At most the time to leave the box.
+// The red team's reward.lambda_near_miss holds them the same way and adds its weight times the
+// closest pass the vehicle took part in after the line (Outcome::near_miss).
 #pragma once
 
 #include <cstddef>
@@ -25,14 +27,16 @@ struct HeldTransition {
 
 class OutcomeCredit {
  public:
-  explicit OutcomeCredit(double penalty) : penalty_(penalty) {}
-  // False with a zero penalty: transitions go to the replay at once, as in the paper.
-  bool active() const { return penalty_ > 0.0; }
+  explicit OutcomeCredit(double penalty, double near_miss_weight = 0.0)
+      : penalty_(penalty), near_miss_weight_(near_miss_weight) {}
+  // False with a zero penalty and weight: transitions go to the replay at once, as in the paper.
+  bool active() const { return penalty_ > 0.0 || near_miss_weight_ > 0.0; }
 
   // Holds a vehicle's terminal transition until its outcome is known.
   void hold(HeldTransition t);
   // The held transitions of the vehicles with an outcome in `outcomes`, in that order, the
-  // penalty subtracted where the outcome is a collision; they are no longer held.
+  // penalty subtracted where the outcome is a collision and the weighted near miss added; they
+  // are no longer held.
   std::vector<HeldTransition> resolve(const std::vector<Outcome>& outcomes);
   // Everything still held (episode end: outcomes never known), unchanged, oldest first.
   std::vector<HeldTransition> release_all();
@@ -40,6 +44,7 @@ class OutcomeCredit {
 
  private:
   double penalty_;
+  double near_miss_weight_;
   std::unordered_map<sim::VehicleId, HeldTransition> held_;
   std::vector<sim::VehicleId> order_;  // holding order, for a deterministic release_all
 };

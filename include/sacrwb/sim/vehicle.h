@@ -123,6 +123,15 @@ struct CollisionEvent {
   bool in_box;
 };
 
+// A vehicle entering a conflict zone: its post-encroachment time against the vehicle of the
+// other movement that last left the zone's interval (0 while one is still in it).
+struct PetEvent {
+  double time_s;
+  VehicleId id;     // the vehicle entering
+  VehicleId other;  // the vehicle that left last (or is still inside)
+  double pet_s;
+};
+
 enum class RemovalReason : std::uint8_t { kCollision, kStoppedInBox };
 
 struct RemovalEvent {
@@ -141,6 +150,7 @@ struct StepEvents {
   std::vector<VehicleEvent> inserted, entered_zone, crossed, left_box, exited;
   std::vector<CollisionEvent> collisions;
   std::vector<RemovalEvent> removed;
+  std::vector<PetEvent> pet;  // the built-in simulator only: the SUMO backend leaves it empty
 
   void clear() {
     inserted.clear();
@@ -150,6 +160,7 @@ struct StepEvents {
     exited.clear();
     collisions.clear();
     removed.clear();
+    pet.clear();
   }
 };
 

@@ -112,6 +112,7 @@ class World final : public Backend {
     StepEvents events;
     // PET bookkeeping: last time a vehicle of movement a left its interval of zone(a, b).
     std::vector<double> last_clear_s;          // kNumMovements^2, -1 = never
+    std::vector<VehicleId> last_clear_id;      // the vehicle that left then
     std::vector<std::deque<Pending>> backlog;  // per approach link, in arrival order
     Rng rng;
     DemandGenerator demand;
