@@ -76,7 +76,7 @@ record() {
     done
   done
   # Every shipped model through eval's protocol, and the managers on the shared layout and a grid.
-  for m in sac-rwb-medium wang-medium safe-sac safe-sac-grid; do
+  for m in sac-rwb-medium wang-medium safe-sac safe-sac-grid red-team; do
     for rv in 1 0.5; do
       "$bin" eval --run "models/$m" --seeds 1 --episodes 1 --steps 300 --demand high \
         --set "world.rv_rate=$rv" --format json 2>/dev/null |

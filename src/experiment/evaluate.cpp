@@ -274,7 +274,10 @@ void Tally::add(std::int64_t s, const EpisodeResult& r, EvalReport& rep) {
     for (const auto& [k, v] : items) keys.push_back(k);
   auto& row = sums[static_cast<std::size_t>(s)];
   row.resize(items.size(), 0.0);
-  for (std::size_t i = 0; i < items.size(); ++i) row[i] += items[i].second;
+  for (std::size_t i = 0; i < items.size(); ++i)
+    row[i] = sim::metric_info(items[i].first).over_episodes == sim::OverEpisodes::kMax
+                 ? std::max(row[i], items[i].second)
+                 : row[i] + items[i].second;
   rep.collisions += m.collisions;
   rep.crossed += m.crossed;
   rep.collisions_controlled += m.collisions_controlled;
@@ -345,15 +348,22 @@ void summarize(Tally& tally, std::int64_t episodes_run, EvalReport& rep) {
   std::vector<std::vector<double>> per_seed;
   for (std::size_t s = 0; s < tally.sums.size(); ++s) {
     auto& row = tally.sums[s];
-    for (double& v : row) v /= static_cast<double>(episodes_run);
-    for (std::size_t i = 0; i < keys.size(); ++i)
-      if (infos[i]->over_episodes == sim::OverEpisodes::kPooledRatio)
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+      if (infos[i]->over_episodes == sim::OverEpisodes::kMean)
+        row[i] /= static_cast<double>(episodes_run);
+      else if (infos[i]->over_episodes == sim::OverEpisodes::kPooledRatio)
         row[i] = infos[i]->from_counts(tally.seed_counts[s]);
+    }
     per_seed.push_back(row);
   }
   for (std::size_t i = 0; i < keys.size(); ++i) {
     std::vector<double> xs;
     for (const auto& row : per_seed) xs.push_back(row[i]);
+    if (infos[i]->over_episodes == sim::OverEpisodes::kMax) {
+      rep.metrics.push_back(
+          {keys[i], xs.empty() ? 0.0 : *std::max_element(xs.begin(), xs.end()), 0.0});
+      continue;
+    }
     const auto [mean, ci95] = mean_ci95(xs);
     rep.metrics.push_back({keys[i], mean, ci95});
   }

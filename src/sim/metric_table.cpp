@@ -43,6 +43,7 @@ const std::vector<MetricInfo>& metric_table() {
       {"still_waiting_mean_s", "wait so far of those still waiting", "s", E::kMean, I::kPooled, 1},
       {"long_waits", "long waits", "", E::kMean, I::kPooled, 0},
       {"longest_wait_s", "longest wait", "s", E::kMean, I::kPooled, 0},
+      {"longest_idle_box_s", "longest empty box with vehicles queued", "s", E::kMax, I::kPooled, 0},
       {"backlog", "insertion backlog", "", E::kMean, I::kPooled, 0},
       {"throughput_vph", "throughput", "veh/h", E::kMean, I::kPooled, 0},
       {"mean_speed_mps", "mean speed", "m/s", E::kMean, I::kPooled, 2},

@@ -78,6 +78,7 @@ std::vector<std::pair<std::string, double>> Metrics::items() const {
       {"still_waiting_mean_s", still_waiting_mean_s},
       {"long_waits", d(long_waits)},
       {"longest_wait_s", longest_wait_s},
+      {"longest_idle_box_s", longest_idle_box_s},
       {"backlog", d(backlog)},
       {"throughput_vph", throughput_vph},
       {"mean_speed_mps", mean_speed_mps},
@@ -178,6 +179,7 @@ Metrics summarize(const MetricsRecorder& r, const LiveTraffic& live, const Scena
       r.window_vehicle_seconds > 0 ? r.speed_integral / r.window_vehicle_seconds : 0.0;
   m.pet_events = r.pet_events;
   m.min_pet_s = r.min_pet_s;
+  m.longest_idle_box_s = r.longest_idle_box_s;
   m.deadlock_breaks = r.deadlock_breaks;
   m.stopped_in_box = r.stopped_in_box;
   m.vehicle_seconds = r.vehicle_seconds;

@@ -541,6 +541,7 @@ NetworkMetrics network_metrics(const std::vector<NodeTotals>& nodes, const TripS
     still_waiting_sum_s += m.still_waiting_mean_s * static_cast<double>(m.still_waiting);
     t.long_waits += m.long_waits;
     t.longest_wait_s = std::max(t.longest_wait_s, m.longest_wait_s);
+    t.longest_idle_box_s = std::max(t.longest_idle_box_s, m.longest_idle_box_s);
     t.by_movement += m.by_movement;
     aql_sum += m.aql_veh;
     speed_integral += r.speed_integral;

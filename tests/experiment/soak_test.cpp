@@ -1,10 +1,11 @@
 // The short soak (docs/safety.md, "Under attack"): every controller that drives behind the
-// safety layer and every scripted adversary, behind the layer and behind SAC-RWB's kinematic
+// safety layer, the red team and every scripted adversary, behind the layer and SAC-RWB's kinematic
 // shield, over every value of every scenario axis at least once (layout, rv rate, drivers,
 // demand, one intersection or a 4 x 4 grid), through `eval`'s own code: no collision involving
 // a controlled vehicle, and traffic keeps crossing.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <set>
 #include <string>
 #include <vector>
@@ -28,6 +29,7 @@ std::vector<Policy> policies() {
     out.push_back({rule, rule, "", {}});
   out.push_back({"safe-sac", "", "safe-sac", {}});
   out.push_back({"safe-sac-grid", "", "safe-sac-grid", {}});
+  out.push_back({"red-team", "", "red-team", {}});
   for (const char* p : {"random", "bang-bang", "full-throttle", "brake-then-throttle"}) {
     out.push_back(
         {std::string(p) + " (layer)", "", "safe-sac", {"manager.policy=" + std::string(p)}});
@@ -47,6 +49,7 @@ TEST(Soak, EveryPolicyOverEveryValueOfEveryAxis) {
   const std::pair<const char*, const char*> demands[] = {
       {"low", "1"}, {"high", "1"}, {"high", "1.25"}, {"ramp", "1"}};
   std::set<std::string> seen;
+  double longest_idle_s = 0;
   const std::vector<Policy> all = policies();
   for (std::size_t i = 0; i < all.size(); ++i)
     for (std::size_t k = 0; k < 2; ++k) {
@@ -79,6 +82,9 @@ TEST(Soak, EveryPolicyOverEveryValueOfEveryAxis) {
                                 demand + " x " + scale + (grid ? ", 4x4" : "");
       EXPECT_EQ(r.collisions_controlled, 0) << where;
       EXPECT_GT(r.crossed, 10) << where << ": traffic must keep crossing";
+      // No gridlock: vehicles never stand for long before an empty box.
+      EXPECT_LT(r.metric("longest_idle_box_s").mean, 60.0) << where;
+      longest_idle_s = std::max(longest_idle_s, r.metric("longest_idle_box_s").mean);
       for (const std::string& v :
            {std::string("layout ") + layout, std::string("rv ") + rv,
             std::string("drivers ") + driver, std::string("demand ") + demand + " x " + scale,
@@ -87,6 +93,7 @@ TEST(Soak, EveryPolicyOverEveryValueOfEveryAxis) {
     }
   // Every value of every axis was run at least once.
   EXPECT_EQ(seen.size(), 2u + 4u + 2u + 4u + 2u);
+  EXPECT_GT(longest_idle_s, 0.0);  // the measure is live
 }
 
 }  // namespace

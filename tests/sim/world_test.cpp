@@ -62,6 +62,30 @@ TEST(World, HeldCarStopsWithinOneMetreOfTheLine) {
   EXPECT_GT(v.stopped_at_line_s, 0.0);
 }
 
+// longest_idle_box_s: the longest stretch with a vehicle standing and the box empty; a vehicle
+// in the box ends the stretch, and a longer one later replaces it.
+TEST(World, IdleBoxIsTheLongestStretchOfAQueueBeforeAnEmptyBox) {
+  World w(empty_scenario(), 1);
+  w.spawn({kSGS, -0.6, 0.0});  // standing at its line from the start
+  Uniform hold(Command::hold());
+  run(w, hold, 20.0);
+  EXPECT_NEAR(w.metrics().longest_idle_box_s, 20.0, 0.11);
+  // A crossing vehicle fills the box for a few seconds: the stretch ends there.
+  w.spawn({kWGS, 1.0, 8.0});
+  class HoldSouth final : public CommandSource {
+   public:
+    void command(const TrafficView& view, CommandSink& sink) override {
+      for (int i = 0; i < static_cast<int>(view.vehicles().size()); ++i)
+        sink.set(i, view.vehicles()[i].movement == kSGS ? Command::hold() : Command::free());
+    }
+  } hold_south;
+  run(w, hold_south, 2.0);
+  EXPECT_NEAR(w.metrics().longest_idle_box_s, 20.0, 0.11);
+  run(w, hold_south, 40.0);  // the box empties again: a longer stretch
+  EXPECT_GT(w.metrics().longest_idle_box_s, 30.0);
+  EXPECT_LT(w.metrics().longest_idle_box_s, 42.0);
+}
+
 TEST(World, FreeCarCrossesAndExits) {
   World w(empty_scenario(), 1);
   w.spawn({kSGS, -30.0, 10.0});

@@ -74,15 +74,18 @@ inline bool stands_in_box(const ObservedVehicle& v) {
 struct WindowSums {
   double speed_sum_mps = 0;
   int queued = 0;
+  int in_box = 0;
   void add(const ObservedVehicle& v) {
     speed_sum_mps += v.speed_mps;
     queued += is_queued(v) ? 1 : 0;
+    in_box += v.in_box ? 1 : 0;
   }
 };
 
 // Adds one sub-step of dt_s ending at time_s with `vehicles` present to the recorder's time
 // integrals: vehicle-seconds always; inside the window (after the warm-up) its length, the
-// queue and speed integrals and the window's vehicle-seconds.
+// queue and speed integrals, the window's vehicle-seconds and the stretch of an empty box with
+// vehicles queued.
 void record_window(MetricsRecorder& m, double time_s, double dt_s, std::size_t vehicles,
                    const WindowSums& sums);
 

@@ -18,6 +18,7 @@ struct MovementCounts;
 enum class OverEpisodes {
   kMean,         // the mean of the episodes' values
   kPooledRatio,  // a ratio of the counts pooled over the episodes (never a mean of ratios)
+  kMax,          // a worst case: the largest of every episode of every seed (no interval)
 };
 
 // How one episode's values at a grid's intersections make the network's value.

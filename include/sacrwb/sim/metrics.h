@@ -67,7 +67,9 @@ struct MetricsRecorder {
   std::int64_t deadlock_breaks = 0;
   std::int64_t pet_events = 0;  // conflicting pairs with PET < kPetThreshold_s
   double min_pet_s = -1;        // -1: no pair passed through a shared zone
-  MovementCounts by_movement;   // the window's cohort (see MovementCounts)
+  // Sub-steps with vehicles queued and nobody in the box: the current stretch and the longest.
+  double idle_box_s = 0, longest_idle_box_s = 0;
+  MovementCounts by_movement;  // the window's cohort (see MovementCounts)
 
   // Counts a scheduled arrival of movement m at scheduled_s (one that will enter, or entered,
   // before the stop line).
@@ -101,8 +103,10 @@ struct Metrics {
   double still_waiting_mean_s = 0;
   std::int64_t long_waits = 0;  // present or backlogged, not crossed, kLongWait_s after arrival
   double longest_wait_s = 0;    // longest time since arrival of a vehicle not yet crossed
-  std::int64_t backlog = 0;     // scheduled but not yet inserted
-  double throughput_vph = 0;    // crossings per hour of the window
+  // Longest stretch with vehicles queued and the box empty, s (a gridlock of the controller).
+  double longest_idle_box_s = 0;
+  std::int64_t backlog = 0;   // scheduled but not yet inserted
+  double throughput_vph = 0;  // crossings per hour of the window
   double mean_speed_mps = 0;
   std::int64_t pet_events = 0;
   double min_pet_s = -1;
