@@ -259,6 +259,7 @@ EpisodeResult Evaluation::run(std::int64_t s, std::int64_t e) {
 // Every episode's metrics summed per seed, and the pooled counts.
 struct Tally {
   std::vector<std::string> keys;
+  std::vector<char> worst_case;                  // [metric]: OverEpisodes::kMax, kept as a max
   std::vector<std::vector<double>> sums;         // [seed][metric]
   std::vector<sim::MovementCounts> seed_counts;  // [seed]
   explicit Tally(std::int64_t seeds)
@@ -271,13 +272,14 @@ void Tally::add(std::int64_t s, const EpisodeResult& r, EvalReport& rep) {
   auto items = m.items();
   items.insert(items.end(), r.second.begin(), r.second.end());
   if (keys.empty())
-    for (const auto& [k, v] : items) keys.push_back(k);
+    for (const auto& [k, v] : items) {
+      keys.push_back(k);
+      worst_case.push_back(sim::metric_info(k).over_episodes == sim::OverEpisodes::kMax);
+    }
   auto& row = sums[static_cast<std::size_t>(s)];
   row.resize(items.size(), 0.0);
   for (std::size_t i = 0; i < items.size(); ++i)
-    row[i] = sim::metric_info(items[i].first).over_episodes == sim::OverEpisodes::kMax
-                 ? std::max(row[i], items[i].second)
-                 : row[i] + items[i].second;
+    row[i] = worst_case[i] ? std::max(row[i], items[i].second) : row[i] + items[i].second;
   rep.collisions += m.collisions;
   rep.crossed += m.crossed;
   rep.collisions_controlled += m.collisions_controlled;
