@@ -19,7 +19,9 @@ class DataPathTest : public ::testing::Test {
  protected:
   void SetUp() override {
     if (const char* old = std::getenv(kDataPathVariable)) saved_ = old, had_ = true;
-    root_ = fs::path(::testing::TempDir()) / "data_path";
+    // ctest runs each test as its own process at once with the others: one folder each.
+    root_ = fs::path(::testing::TempDir()) / "data_path" /
+            ::testing::UnitTest::GetInstance()->current_test_info()->name();
     fs::remove_all(root_);
     fs::create_directories(root_ / "first" / "models" / "mine");
     fs::create_directories(root_ / "second" / "configs");
@@ -50,7 +52,7 @@ TEST_F(DataPathTest, ARelativePathMissingHereIsFoundInTheFirstFolderThatHoldsIt)
   // Missing everywhere, absolute, or present from the working directory: as given.
   EXPECT_EQ(find_data("models/none-such"), "models/none-such");
   EXPECT_EQ(find_data("/no/such/abs"), "/no/such/abs");
-  const fs::path here = fs::path(::testing::TempDir()) / "data_path" / "first";
+  const fs::path here = root_ / "first";
   EXPECT_EQ(find_data(here.string()), here.string());
 }
 
