@@ -449,6 +449,9 @@ void write_table_csv(ResultsDir& out, const std::vector<Task>& tasks) {
     header.push_back(sim::interval_column(key));
   }
   header.push_back("crossings");
+  // The gridlock measure (docs/simulator.md): the worst episode's longest stretch with vehicles
+  // queued before an empty box.
+  header.push_back("longest_idle_box_s");
   csv.header(header);
   for (const auto& t : tasks) {
     csv << t.row.layout << t.row.idm << t.row.rv_rate << t.row.report.network << t.row.drivers
@@ -466,6 +469,14 @@ void write_table_csv(ResultsDir& out, const std::vector<Task>& tasks) {
           << r.metric("trip_delay_s").mean << r.metric("trip_delay_s").ci95
           << r.metric("crossings").mean;
     }
+    // Cells kept by an older build lack the metric: an empty cell, not a made-up 0.
+    const auto& ms = t.row.report.metrics;
+    const auto idle = std::find_if(ms.begin(), ms.end(),
+                                   [](const auto& m) { return m.key == "longest_idle_box_s"; });
+    if (idle != ms.end())
+      csv << idle->mean;
+    else
+      csv << "";
     csv.end_row();
   }
   out.write("table.csv", csv.str());
