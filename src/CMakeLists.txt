@@ -155,6 +155,7 @@ add_library(sacrwb_experiment
   experiment/learned_controller.cpp
   experiment/replay.cpp
   experiment/process_group.cpp
+  experiment/risk_ranking.cpp
   experiment/run_files.cpp
   experiment/adversary.cpp
   experiment/sac_policy.cpp
@@ -195,7 +196,7 @@ target_link_libraries(sacrwb PRIVATE sacrwb::cli_lib)
 set_source_files_properties(
   experiment/ablate.cpp
   experiment/algorithms.cpp experiment/blas_check.cpp experiment/compare.cpp experiment/distributed.cpp
-  experiment/evaluate.cpp experiment/learned_controller.cpp
+  experiment/evaluate.cpp experiment/learned_controller.cpp experiment/risk_ranking.cpp
   experiment/replay.cpp experiment/run_files.cpp experiment/tables.cpp experiment/train_config.cpp experiment/vector_env.cpp
   PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 # c10d's Gloo process group is declared only with USE_C10D_GLOO (Debian's LibTorch has it).

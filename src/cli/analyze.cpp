@@ -1,7 +1,11 @@
 // `sacrwb analyze attention|sensitivity|risk-eval --run RUN_DIR`.
 #include "sacrwb/experiment/analyze.h"
 
+#include <algorithm>
+#include <array>
+#include <cmath>
 #include <cstdio>
+#include <iomanip>
 #include <iostream>
 #include <limits>
 #include <memory>
@@ -14,6 +18,8 @@ namespace sacrwb::cli {
 
 constexpr long long kMaxSweepPoints = 1001;  // points of a sensitivity sweep
 constexpr long long kMaxResamples = 1000;    // futures per decisive candidate of risk-eval
+constexpr long long kMaxBootstrap = 100000;  // bootstrap draws of risk-eval's intervals
+constexpr long long kMaxFitSteps = 1000000;  // batches of risk-eval's fit-on-half ceiling
 
 namespace {
 
@@ -73,9 +79,63 @@ CLI::App* add_risk_eval(CLI::App* sub, AnalyzeArgs* a) {
                  "(m/s)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 10.0));
+  ev->add_flag("--kinematic", a->eval.kinematic,
+               "Also rank the candidates by a kinematic scorer that knows the present exactly "
+               "(docs/risk-eval.md)");
+  ev->add_option("--fit-half", a->eval.fit_half_steps,
+                 "The ceiling of fitting: train a fresh predictor this many batches on the "
+                 "decisive situations of the even held-out episodes, judge it on the odd ones "
+                 "(0: none)")
+      ->capture_default_str()
+      ->check(integer_in(0, kMaxFitSteps));
+  ev->add_option("--bootstrap", a->eval.bootstrap,
+                 "Bootstrap draws of whole held-out episodes for the 95 % intervals (0: none)")
+      ->capture_default_str()
+      ->check(integer_in(0, kMaxBootstrap));
   ev->add_option("--out", a->eval.out_dir, "Output directory (default: RUN/analysis)");
   ev->add_option("--format", a->format, "table | json")->capture_default_str();
   return ev;
+}
+
+// "0.648 [0.612, 0.683]": a measure and its interval (the value alone without one).
+std::string with_interval(double v, const experiment::Interval& ci) {
+  std::string s = format_number(v);
+  if (std::isfinite(ci.lo)) s += " [" + format_number(ci.lo) + ", " + format_number(ci.hi) + "]";
+  return s;
+}
+
+// The predictor's ranking beside the chance baselines' and the oracle's.
+void print_ranking(std::ostream& out, const experiment::RiskEvalReport& r,
+                   const experiment::RiskEvalOptions& o) {
+  out << "\nranking the candidates of the " << r.decisive_situations << " decisive situations";
+  if (o.bootstrap > 0)
+    out << " (95 % intervals: " << o.bootstrap << " bootstrap draws of whole episodes)";
+  out << ":\n";
+  const experiment::Interval none{std::nan(""), std::nan("")};
+  std::vector<std::array<std::string, 4>> rows = {
+      {"predictor", with_interval(r.safe_ranked_lower, r.safe_ranked_lower_ci),
+       with_interval(r.within_auc, r.within_auc_ci), with_interval(r.auc, r.auc_ci)}};
+  for (const auto& b : r.scorers)
+    rows.push_back({b.name, with_interval(b.safe_ranked_lower, b.safe_ranked_lower_ci),
+                    with_interval(b.within_auc, b.within_auc_ci), with_interval(b.auc, b.auc_ci)});
+  if (o.resamples > 0)
+    rows.push_back({"oracle", with_interval(r.oracle_safe_ranked_lower, none),
+                    with_interval(r.oracle_within_auc, none), with_interval(r.oracle_auc, none)});
+  std::array<std::size_t, 4> w = {6, 17, 10, 10};
+  for (const auto& row : rows)
+    for (std::size_t c = 0; c < w.size(); ++c) w[c] = std::max(w[c], row[c].size());
+  auto line = [&](const std::array<std::string, 4>& row) {
+    out << std::left << std::setw(static_cast<int>(w[0])) << row[0];
+    for (std::size_t c = 1; c < w.size(); ++c)
+      out << "  " << std::left << std::setw(static_cast<int>(w[c])) << row[c];
+    out << "\n";
+  };
+  line({"scorer", "safe_ranked_lower", "within_auc", "auc"});
+  for (const auto& row : rows) line(row);
+  if (o.fit_half_steps > 0)
+    out << "fit_on_half: fitted on " << r.fit_half_situations
+        << " situations of the even episodes (its auc there " << format_number(r.fit_half_train_auc)
+        << "), judged on the " << r.fit_half_test_situations << " of the odd ones\n";
 }
 
 int run_risk_eval(const AnalyzeArgs& a) {
@@ -83,12 +143,7 @@ int run_risk_eval(const AnalyzeArgs& a) {
     throw ConfigError("", "", "--format: '" + a.format + "' is not allowed; allowed: table, json");
   const auto r = experiment::analyze_risk_eval(a.run, a.eval);
   if (a.format == "json") {
-    std::cout << to_json({{"auc", r.auc},
-                          {"safe_ranked_lower", r.safe_ranked_lower},
-                          {"ece", r.ece},
-                          {"decisive_situations", static_cast<double>(r.decisive_situations)}},
-                         {})
-              << "\n";
+    std::cout << to_json(experiment::risk_eval_numbers(r), {}) << "\n";
     return kExitOk;
   }
   std::cout << "settings: " << r.episodes << " held-out episodes (seed " << a.eval.seed << ", "
@@ -111,6 +166,7 @@ int run_risk_eval(const AnalyzeArgs& a) {
     rows.push_back({"outcome_agreement", r.outcome_agreement});
   }
   print_table(std::cout, {"value"}, {rows});
+  print_ranking(std::cout, r, a.eval);
   std::cout << "wrote " << r.json_path << ", " << r.reliability_path << " and "
             << r.sensitivity_path << "\n";
   return kExitOk;

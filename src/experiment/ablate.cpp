@@ -497,7 +497,7 @@ std::string write_tables(const AblationConfig& c, const std::vector<std::string>
 // and the attention and sensitivity analyses of each predictor's first run.
 void write_analyses(const std::vector<VariantSpec>& specs, const Plan& plan, ResultsDir& results) {
   std::ostringstream risk_eval;
-  risk_eval << "variant,seed,auc,safe_ranked_lower,ece,decisive_situations,auc_all\n";
+  risk_eval << "variant,seed,auc,safe_ranked_lower,ece,decisive_situations,auc_all,within_auc\n";
   risk_eval.precision(6);
   for (const auto& spec : specs) {
     // Once per trained predictor: the first variant trained that way, its first seed.
@@ -511,7 +511,8 @@ void write_analyses(const std::vector<VariantSpec>& specs, const Plan& plan, Res
       quiet.progress = false;
       const RiskEvalReport r = analyze_risk_eval(plan.runs[k].dir.string(), quiet);
       risk_eval << v << ',' << plan.runs[k].seed << ',' << r.auc << ',' << r.safe_ranked_lower
-                << ',' << r.ece << ',' << r.decisive_situations << ',' << r.auc_all << '\n';
+                << ',' << r.ece << ',' << r.decisive_situations << ',' << r.auc_all << ','
+                << r.within_auc << '\n';
     }
     for (const auto& f : fs::directory_iterator(first.dir / "analysis"))
       if (f.is_regular_file())

@@ -235,7 +235,10 @@ struct Situation {
   BoolBuffer valid;            // candidates x N
   std::vector<float> p;
   std::vector<char> collision;
-  std::vector<float> oracle_p;  // per candidate: share of resampled futures with a collision
+  std::vector<float> oracle_p;   // per candidate: share of resampled futures with a collision
+  std::vector<float> kinematic;  // per candidate, with RiskEvalOptions::kinematic
+  float policy_action = 0.0f;    // what the policy chose there
+  std::int64_t episode = 0;      // the held-out episode
   bool decisive() const {
     const auto hits = std::count_if(collision.begin(), collision.end(), [](char c) { return c; });
     return hits > 0 && hits < static_cast<std::ptrdiff_t>(collision.size());
@@ -265,6 +268,8 @@ void validate(const std::string& run_dir, const RiskEvalOptions& o) {
   if (o.branch_every < 1.0) throw ConfigError("", "", "--branch-every: must be at least 1");
   if (o.points < 2) throw ConfigError("", "", "--points: must be at least 2");
   if (o.resamples < 0) throw ConfigError("", "", "--resamples: must be at least 0");
+  if (o.bootstrap < 0) throw ConfigError("", "", "--bootstrap: must be at least 0");
+  if (o.fit_half_steps < 0) throw ConfigError("", "", "--fit-half: must be at least 0");
   if (!(o.resample_speed_sd_mps >= 0.0 && o.resample_speed_sd_mps <= 10.0))
     throw ConfigError("", "", "--resample-speed-sd: must be in [0, 10] m/s");
 }
@@ -317,6 +322,7 @@ struct RiskEvalRun {
   RiskEvalReport r;
 
   RiskEvalRun(const std::string& run_dir, const RiskEvalOptions& options);
+  std::int64_t episode = 0;  // the one running
   void branch_situation(int k, const std::vector<float>& actions);
   void resample(Situation& s, const TrainingEnv::Snapshot& from, int k, sim::VehicleId ego,
                 const std::vector<float>& actions);
@@ -355,6 +361,8 @@ void RiskEvalRun::branch_situation(int k, const std::vector<float>& actions) {
   const double control_m = cfg.scenario.layout.control_distance_m;
   const TrainingEnv::Snapshot from = main.snapshot();
   Situation s;
+  s.policy_action = actions[k];
+  s.episode = episode;
   s.windows.resize(static_cast<std::size_t>(nc * hist * d));
   s.valid.resize(static_cast<std::size_t>(nc * hist));
   const sim::VehicleId ego = main.env.agent_ids()[k];
@@ -377,6 +385,13 @@ void RiskEvalRun::branch_situation(int k, const std::vector<float>& actions) {
   }
   ++r.situations;
   s.p = predictor.predict(s.windows.data(), s.valid.data(), nc);
+  if (o.kinematic) {
+    std::vector<double> acc;
+    for (float c : candidates) acc.push_back(c * cfg.env.reward.acc_max_mps2);
+    s.kinematic = kinematic_scores({&main.env.backend().layout(), main.env.backend().vehicles(),
+                                    main.env.backend().index_of(ego)},
+                                   acc, cfg.scenario.world.v_max_mps);
+  }
   every_p.insert(every_p.end(), s.p.begin(), s.p.end());
   every_y.insert(every_y.end(), s.collision.begin(), s.collision.end());
   if (!s.decisive()) return;
@@ -409,6 +424,7 @@ void RiskEvalRun::run_episode(std::int64_t ep) {
   main.reset(seed);
   branch.reset(seed);
   log.clear();
+  episode = ep;
   while (!main.env.done()) {
     const int n = main.env.num_agents();
     const std::vector<float> actions =
@@ -425,40 +441,116 @@ void RiskEvalRun::run_episode(std::int64_t ep) {
   }
 }
 
-// AUC, ranking, calibration and the oracle's bound over the decisive situations.
+// The decisive situations as ranked by the predictor, the oracle or the kinematic scorer.
+enum class By { kPredictor, kOracle, kKinematic };
+std::vector<RankedSituation> ranked(const std::vector<Situation>& decisive, By by) {
+  std::vector<RankedSituation> out;
+  for (const Situation& s : decisive)
+    out.push_back({by == By::kPredictor ? s.p
+                   : by == By::kOracle  ? s.oracle_p
+                                        : s.kinematic,
+                   s.collision, s.episode});
+  return out;
+}
+
+// A measure with its bootstrap interval.
+Interval interval_of(const RiskEvalRun& e, const std::vector<RankedSituation>& s, std::uint64_t k,
+                     double (*measure)(const std::vector<RankedSituation>&)) {
+  return bootstrap_episodes(s, e.o.episodes, e.o.bootstrap, derive_seed(e.o.seed, 70000 + k),
+                            measure);
+}
+
+RiskEvalReport::Scorer scorer_of(const RiskEvalRun& e, const std::string& name,
+                                 const std::vector<RankedSituation>& s, std::uint64_t k) {
+  return {name,
+          safe_ranked_lower(s),
+          within_situation_auc(s),
+          pooled_auc(s),
+          interval_of(e, s, k, safe_ranked_lower),
+          interval_of(e, s, k + 1, within_situation_auc),
+          interval_of(e, s, k + 2, pooled_auc)};
+}
+
+// The chance baselines and the kinematic scorer on the same situations.
+void score_others(RiskEvalRun& e, const std::vector<RankedSituation>& by_predictor) {
+  std::vector<float> policy_action;
+  for (const Situation& s : e.decisive) policy_action.push_back(s.policy_action);
+  std::uint64_t k = 10;
+  for (ChanceRule rule : chance_rules()) {
+    e.r.scorers.push_back(scorer_of(e, chance_rule_name(rule),
+                                    scored_by(rule, by_predictor, e.candidates, policy_action), k));
+    k += 3;
+  }
+  if (e.o.kinematic)
+    e.r.scorers.push_back(scorer_of(e, "kinematic", ranked(e.decisive, By::kKinematic), k));
+}
+
+// The ceiling of fitting: a fresh predictor of the run's architecture fitted on the decisive
+// situations of the even episodes (balanced batches, as in training) and scored on the odd
+// ones. Whole episodes stay on one side, so no situation is seen on both.
+void fit_on_half(RiskEvalRun& e) {
+  const std::int64_t n = e.hist, d = e.d, nc = e.nc;
+  std::vector<const Situation*> fit, test;
+  for (const Situation& s : e.decisive) (s.episode % 2 == 0 ? fit : test).push_back(&s);
+  e.r.fit_half_situations = static_cast<std::int64_t>(fit.size());
+  e.r.fit_half_test_situations = static_cast<std::int64_t>(test.size());
+  if (fit.empty() || test.empty()) return;
+  const auto m = static_cast<std::int64_t>(fit.size()) * nc;
+  std::vector<float> x, y;
+  BoolBuffer valid(static_cast<std::size_t>(m * n));
+  std::vector<std::int64_t> hits, misses;
+  for (std::size_t i = 0; i < fit.size(); ++i) {
+    const Situation& s = *fit[i];
+    x.insert(x.end(), s.windows.begin(), s.windows.end());
+    std::copy_n(s.valid.data(), nc * n, valid.data() + static_cast<std::int64_t>(i) * nc * n);
+    for (std::int64_t c = 0; c < nc; ++c) {
+      y.push_back(s.collision[c] ? 1.0f : 0.0f);
+      (s.collision[c] ? hits : misses).push_back(static_cast<std::int64_t>(i) * nc + c);
+    }
+  }
+  const torch::Tensor xs = torch::from_blob(x.data(), {m, n, d}, torch::kFloat32);
+  const torch::Tensor vs = torch::from_blob(valid.data(), {m, n}, torch::kBool);
+  const torch::Tensor ys = torch::from_blob(y.data(), {m, 1}, torch::kFloat32);
+  agents::RiskPredictor fresh(e.rc, e.cfg.risk_state_dim(), derive_seed(e.o.seed, 80000));
+  Rng draw(derive_seed(e.o.seed, 80001), 0);
+  const std::int64_t half = std::max<std::int64_t>(1, e.rc.batch / 2);
+  std::vector<std::int64_t> idx(static_cast<std::size_t>(2 * half));
+  for (std::int64_t step = 0; step < e.o.fit_half_steps; ++step) {
+    for (std::int64_t b = 0; b < 2 * half; ++b) {
+      const std::vector<std::int64_t>& from = b < half ? hits : misses;
+      idx[b] = from[draw.next_u64() % from.size()];
+    }
+    const torch::Tensor at = torch::tensor(idx, torch::kInt64);
+    fresh.train_step({xs.index_select(0, at), vs.index_select(0, at), ys.index_select(0, at)});
+  }
+  std::vector<RankedSituation> fitted, judged;
+  for (const Situation* s : fit)
+    fitted.push_back(
+        {fresh.predict(s->windows.data(), s->valid.data(), nc), s->collision, s->episode});
+  for (const Situation* s : test)
+    judged.push_back(
+        {fresh.predict(s->windows.data(), s->valid.data(), nc), s->collision, s->episode});
+  e.r.fit_half_train_auc = pooled_auc(fitted);
+  e.r.scorers.push_back(scorer_of(e, "fit_on_half", judged, 40));
+}
+
+// AUC, ranking, calibration, the chance baselines and the oracle's bound over the decisive
+// situations.
 void score(RiskEvalRun& e) {
   const RiskEvalOptions& o = e.o;
   RiskEvalReport& r = e.r;
   const std::vector<Situation>& decisive = e.decisive;
-  std::vector<float> all_p;
-  std::vector<char> all_y;
-  std::vector<float> oracle_p;
-  std::int64_t safe_lowest = 0;
-  double oracle_safe_lowest = 0;
-  for (const Situation& s : decisive) {
-    all_p.insert(all_p.end(), s.p.begin(), s.p.end());
-    all_y.insert(all_y.end(), s.collision.begin(), s.collision.end());
-    const auto lowest = std::min_element(s.p.begin(), s.p.end()) - s.p.begin();
-    safe_lowest += s.collision[lowest] ? 0 : 1;
-    if (o.resamples == 0) continue;
-    oracle_p.insert(oracle_p.end(), s.oracle_p.begin(), s.oracle_p.end());
-    // The oracle's scores tie often: a tie at the lowest is broken at random (its expectation).
-    const float low = *std::min_element(s.oracle_p.begin(), s.oracle_p.end());
-    int tied = 0, tied_safe = 0;
-    for (std::size_t c = 0; c < s.oracle_p.size(); ++c)
-      if (s.oracle_p[c] == low) {
-        ++tied;
-        tied_safe += s.collision[c] ? 0 : 1;
-      }
-    oracle_safe_lowest += static_cast<double>(tied_safe) / static_cast<double>(tied);
-  }
+  const std::vector<RankedSituation> by_predictor = ranked(decisive, By::kPredictor);
   if (o.resamples > 0 && !decisive.empty()) {
-    r.oracle_auc = roc_auc(oracle_p, all_y);
-    r.oracle_safe_ranked_lower = oracle_safe_lowest / static_cast<double>(decisive.size());
+    const std::vector<RankedSituation> by_oracle = ranked(decisive, By::kOracle);
+    r.oracle_auc = pooled_auc(by_oracle);
+    // The oracle's scores tie often: a tie at the lowest counts as a pick at random among them.
+    r.oracle_safe_ranked_lower = safe_ranked_lower(by_oracle);
+    r.oracle_within_auc = within_situation_auc(by_oracle);
     r.outcome_agreement = static_cast<double>(e.agreeing) / static_cast<double>(e.resampled);
   }
   r.decisive_situations = static_cast<std::int64_t>(decisive.size());
-  r.auc = roc_auc(all_p, all_y);
+  r.auc = pooled_auc(by_predictor);
   r.auc_all = roc_auc(e.every_p, e.every_y);
   auto of_collisions = [&r](std::int64_t n) {
     return r.candidate_collisions > 0
@@ -467,12 +559,22 @@ void score(RiskEvalRun& e) {
   };
   r.unseen_partner_share = of_collisions(e.unseen);
   r.stopped_in_box_share = of_collisions(e.stopped);
+  std::vector<float> all_p;
+  std::vector<char> all_y;
+  for (const Situation& s : decisive) {
+    all_p.insert(all_p.end(), s.p.begin(), s.p.end());
+    all_y.insert(all_y.end(), s.collision.begin(), s.collision.end());
+  }
   const Reliability rel = reliability(all_p, all_y, 10);
   r.bins = rel.bins;
   r.ece = decisive.empty() ? std::nan("") : rel.ece;
-  r.safe_ranked_lower =
-      decisive.empty() ? std::nan("")
-                       : static_cast<double>(safe_lowest) / static_cast<double>(decisive.size());
+  r.safe_ranked_lower = safe_ranked_lower(by_predictor);
+  r.within_auc = within_situation_auc(by_predictor);
+  r.auc_ci = interval_of(e, by_predictor, 0, pooled_auc);
+  r.safe_ranked_lower_ci = interval_of(e, by_predictor, 1, safe_ranked_lower);
+  r.within_auc_ci = interval_of(e, by_predictor, 2, within_situation_auc);
+  score_others(e, by_predictor);
+  if (o.fit_half_steps > 0) fit_on_half(e);
 }
 
 // The sensitivity sweep of every decisive situation: its last action from -1 to 1.
@@ -507,11 +609,10 @@ void sweep_sensitivity(RiskEvalRun& e) {
 void write_risk_eval(RiskEvalReport& r, const fs::path& out_dir) {
   fs::create_directories(out_dir);
   r.json_path = (out_dir / "risk_eval.json").string();
-  write_text_atomically(r.json_path,
-                        "{\"auc\": " + json_number(r.auc) + ", \"safe_ranked_lower\": " +
-                            json_number(r.safe_ranked_lower) + ", \"ece\": " + json_number(r.ece) +
-                            ", \"decisive_situations\": " + std::to_string(r.decisive_situations) +
-                            "}\n");
+  std::string json = "{";
+  for (const auto& [key, value] : risk_eval_numbers(r))
+    json += (json.size() > 1 ? ", \"" : "\"") + key + "\": " + json_number(value);
+  write_text_atomically(r.json_path, json + "}\n");
   std::ostringstream rel_csv;
   rel_csv << "bin_lo,bin_hi,count,mean_p,collision_share\n";
   for (const ReliabilityBin& b : r.bins)
@@ -528,6 +629,36 @@ void write_risk_eval(RiskEvalReport& r, const fs::path& out_dir) {
 }
 
 }  // namespace
+
+std::vector<std::pair<std::string, double>> risk_eval_numbers(const RiskEvalReport& r) {
+  std::vector<std::pair<std::string, double>> out = {
+      {"auc", r.auc},
+      {"safe_ranked_lower", r.safe_ranked_lower},
+      {"ece", r.ece},
+      {"decisive_situations", static_cast<double>(r.decisive_situations)},
+      {"within_auc", r.within_auc}};
+  auto with_interval = [&out](const std::string& key, const Interval& ci) {
+    out.push_back({key + "_lo", ci.lo});
+    out.push_back({key + "_hi", ci.hi});
+  };
+  with_interval("auc", r.auc_ci);
+  with_interval("safe_ranked_lower", r.safe_ranked_lower_ci);
+  with_interval("within_auc", r.within_auc_ci);
+  for (const RiskEvalReport::Scorer& b : r.scorers) {
+    out.push_back({b.name + "_safe_ranked_lower", b.safe_ranked_lower});
+    with_interval(b.name + "_safe_ranked_lower", b.safe_ranked_lower_ci);
+    out.push_back({b.name + "_within_auc", b.within_auc});
+    with_interval(b.name + "_within_auc", b.within_auc_ci);
+    out.push_back({b.name + "_auc", b.auc});
+    with_interval(b.name + "_auc", b.auc_ci);
+  }
+  if (r.fit_half_situations + r.fit_half_test_situations > 0) {
+    out.push_back({"fit_half_train_auc", r.fit_half_train_auc});
+    out.push_back({"fit_half_situations", static_cast<double>(r.fit_half_situations)});
+    out.push_back({"fit_half_test_situations", static_cast<double>(r.fit_half_test_situations)});
+  }
+  return out;
+}
 
 RiskEvalReport analyze_risk_eval(const std::string& run_dir, const RiskEvalOptions& o) {
   validate(run_dir, o);

@@ -4,6 +4,7 @@
 // labels and the extended input train and evaluate end to end.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -262,6 +263,17 @@ TEST(Counterfactual, TrainsResumesAndEvaluates) {
     EXPECT_LE(r.safe_ranked_lower, 1.0);
     EXPECT_GE(r.ece, 0.0);
     EXPECT_EQ(r.sensitivity.size(), 13u);
+    // Each decisive situation has both kinds, so each has an AUC of its own.
+    EXPECT_GE(r.within_auc, 0.0);
+    EXPECT_LE(r.within_auc, 1.0);
+    EXPECT_LE(r.safe_ranked_lower_ci.lo, r.safe_ranked_lower_ci.hi);
+    EXPECT_LE(r.within_auc_ci.lo, r.within_auc_ci.hi);
+    ASSERT_EQ(r.scorers.size(), 4u);
+    EXPECT_EQ(r.scorers[0].name, "random_pick");
+    EXPECT_DOUBLE_EQ(r.scorers[0].within_auc, 0.5);
+    for (const char* key :
+         {"\"within_auc\"", "\"safe_ranked_lower_lo\"", "\"nearest_policy_action_within_auc_hi\""})
+      EXPECT_NE(text.str().find(key), std::string::npos) << key;
   }
   EXPECT_TRUE(std::isnan(r.oracle_auc));
   // The oracle's branches leave the evaluation itself as it was.
@@ -278,7 +290,29 @@ TEST(Counterfactual, TrainsResumesAndEvaluates) {
     EXPECT_GE(with.oracle_safe_ranked_lower, 0.0);
     EXPECT_LE(with.oracle_safe_ranked_lower, 1.0);
   }
+  // The kinematic scorer and the fit-on-half ceiling come as scorers of their own.
+  RiskEvalOptions more;
+  more.episodes = 2;
+  more.steps = 80;
+  more.kinematic = true;
+  more.fit_half_steps = 20;
+  more.bootstrap = 50;
+  more.progress = false;
+  more.out_dir = fresh_dir("cf_more");
+  const RiskEvalReport m = analyze_risk_eval(full, more);
+  std::vector<std::string> names;
+  for (const auto& sc : m.scorers) names.push_back(sc.name);
+  EXPECT_NE(std::find(names.begin(), names.end(), "kinematic"), names.end());
+  EXPECT_EQ(m.fit_half_situations + m.fit_half_test_situations, m.decisive_situations);
+  if (m.fit_half_situations > 0 && m.fit_half_test_situations > 0) {
+    EXPECT_EQ(names.back(), "fit_on_half");
+    EXPECT_GE(m.fit_half_train_auc, 0.0);
+    EXPECT_LE(m.fit_half_train_auc, 1.0);
+  }
   o.resample_speed_sd_mps = -1;
+  EXPECT_THROW(analyze_risk_eval(full, o), ConfigError);
+  o.resample_speed_sd_mps = 0;
+  o.fit_half_steps = -1;
   EXPECT_THROW(analyze_risk_eval(full, o), ConfigError);
 }
 

@@ -9,6 +9,8 @@
 #include <utility>
 #include <vector>
 
+#include "sacrwb/experiment/risk_ranking.h"
+
 namespace sacrwb::experiment {
 
 struct AttentionReport {
@@ -63,6 +65,13 @@ struct RiskEvalOptions {
   std::int64_t resamples = 0;
   // ... and every other vehicle's speed known only to this deviation (m/s; 0: exactly).
   double resample_speed_sd_mps = 0.0;
+  // Bootstrap draws of whole held-out episodes for the 95 % intervals (0: none).
+  std::int64_t bootstrap = 1000;
+  // Also score every candidate with kinematic_scores (risk_ranking.h).
+  bool kinematic = false;
+  // The ceiling of fitting: this many balanced batches of a fresh predictor fitted on the
+  // decisive situations of the even held-out episodes, judged on the odd ones (0: none).
+  std::int64_t fit_half_steps = 0;
   std::string out_dir;   // empty: RUN/analysis
   bool progress = true;  // progress lines on stderr
 };
@@ -82,7 +91,26 @@ struct RiskEvalReport {
   // `safe_ranked_lower` over the decisive situations bound what any predictor of that present
   // can reach; `outcome_agreement` is the share of resampled outcomes equal to the label.
   double oracle_auc = std::nan(""), oracle_safe_ranked_lower = std::nan("");
-  double outcome_agreement = std::nan("");
+  double outcome_agreement = std::nan(""), oracle_within_auc = std::nan("");
+  // The mean over decisive situations of each one's AUC (its colliding candidates against its
+  // safe ones): `auc` pools pairs across situations, so it also rewards a score that tracks
+  // how many of a situation's candidates collide.
+  double within_auc = std::nan("");
+  // 95 % intervals from RiskEvalOptions::bootstrap draws of whole episodes (NaN without).
+  Interval auc_ci{std::nan(""), std::nan("")}, safe_ranked_lower_ci = auc_ci,
+                                               within_auc_ci = auc_ci;
+  // Other scorers of the same situations: the chance baselines (chance_rules(), rules that
+  // never look at the world), then, with RiskEvalOptions::kinematic, the kinematic scorer.
+  struct Scorer {
+    std::string name;
+    double safe_ranked_lower, within_auc, auc;
+    Interval safe_ranked_lower_ci, within_auc_ci, auc_ci;
+  };
+  std::vector<Scorer> scorers;
+  // With RiskEvalOptions::fit_half_steps: the fresh predictor's pooled AUC on the situations it
+  // was fitted on (the scorer "fit_on_half" holds its measures on the other half).
+  double fit_half_train_auc = std::nan("");
+  std::int64_t fit_half_situations = 0, fit_half_test_situations = 0;
   std::vector<ReliabilityBin> bins;
   // Over the decisive situations, the last action swept: (acc m/s^2, mean, 10th, 90th pct).
   std::vector<std::array<double, 4>> sensitivity;
@@ -94,5 +122,11 @@ struct RiskEvalReport {
 // over the run's risk.candidates and scores each (history, candidate) with the predictor.
 // Writes OUT/risk_eval.json, risk_eval_reliability.csv and risk_eval_sensitivity.csv.
 RiskEvalReport analyze_risk_eval(const std::string& run_dir, const RiskEvalOptions& o);
+
+// The report's numbers as risk_eval.json and `--format json` give them: auc, safe_ranked_lower,
+// ece and decisive_situations first, then within_auc, the intervals (KEY_lo, KEY_hi), each
+// other scorer's (NAME_safe_ranked_lower, NAME_within_auc, NAME_auc and their intervals) and,
+// with fit_half_steps, fit_half_train_auc and the two halves' situations.
+std::vector<std::pair<std::string, double>> risk_eval_numbers(const RiskEvalReport& r);
 
 }  // namespace sacrwb::experiment
