@@ -515,14 +515,19 @@ void fit_on_half(RiskEvalRun& e) {
   Rng draw(derive_seed(e.o.seed, 80001), 0);
   const std::int64_t half = std::max<std::int64_t>(1, e.rc.batch / 2);
   std::vector<std::int64_t> idx(static_cast<std::size_t>(2 * half));
+  ProgressMeter progress("risk-eval fit-on-half", e.o.fit_half_steps, e.o.progress);
+  double loss = 0.0;
   for (std::int64_t step = 0; step < e.o.fit_half_steps; ++step) {
     for (std::int64_t b = 0; b < 2 * half; ++b) {
       const std::vector<std::int64_t>& from = b < half ? hits : misses;
       idx[b] = from[draw.next_u64() % from.size()];
     }
     const torch::Tensor at = torch::tensor(idx, torch::kInt64);
-    fresh.train_step({xs.index_select(0, at), vs.index_select(0, at), ys.index_select(0, at)});
+    loss =
+        fresh.train_step({xs.index_select(0, at), vs.index_select(0, at), ys.index_select(0, at)});
+    progress.update(step + 1, "loss " + std::to_string(loss));
   }
+  progress.finish("loss " + std::to_string(loss));
   std::vector<RankedSituation> fitted, judged;
   for (const Situation* s : fit)
     fitted.push_back(

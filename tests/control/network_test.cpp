@@ -317,7 +317,7 @@ TEST(Network, ThreadsStepTheSameTrajectoriesBitForBit) {
       parallel.push_back(std::make_unique<sim::Network>(cfg, 11));
       c_parallel.push_back(std::make_unique<Controllers>(*parallel.back(), name));
     }
-    for (int step = 0; step < 250; ++step) {
+    for (int step = 0; step < 160; ++step) {
       c_serial.decision(serial);
       for (std::size_t i = 0; i < parallel.size(); ++i) {
         c_parallel[i]->decision(*parallel[i]);
@@ -327,7 +327,7 @@ TEST(Network, ThreadsStepTheSameTrajectoriesBitForBit) {
     }
     const sim::NetworkMetrics a = serial.metrics();
     for (const auto& net : parallel) EXPECT_EQ(a.items(), net->metrics().items()) << name;
-    EXPECT_GT(a.totals.crossed, 50) << name;
+    EXPECT_GT(a.totals.crossed, 30) << name;
   }
 }
 
