@@ -48,7 +48,14 @@ void RiskConfig::visit(config::Visitor& v) {
   v.real("conflict_weight", conflict_weight, 1.0, 1e3,
          "Counterfactual labels: weight of an ego with an active conflicting foe.");
   v.integer("branch_horizon", branch_horizon, 1, 1000,
-            "Counterfactual labels: decisions a branch runs at most; no outcome by then = safe.");
+            "Counterfactual labels and the simulated signal: decisions a branch runs at most; no "
+            "outcome by then = safe.");
+  v.choice("signal", signal, kRiskSignals,
+           "Source of the risk reward: predictor (its P, the paper) or simulated (the share of "
+           "collisions over branches of the simulator with the taken action; privileged: it reads "
+           "the true world; built-in simulator).");
+  v.integer("signal_futures", signal_futures, 1, 64,
+            "Simulated signal: resampled futures branched per agent decision (M).");
 }
 
 std::vector<float> RiskConfig::candidate_actions() const {

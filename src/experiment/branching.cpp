@@ -56,6 +56,19 @@ TrainingEnv::Snapshot with_resampled_future(const TrainingEnv::Snapshot& from, s
   return s;
 }
 
+double simulated_risk(TrainingEnv& branch, const TrainingEnv::Snapshot& from, int agent,
+                      float action, const std::vector<float>& chosen, const BranchPolicy& policy,
+                      std::int64_t horizon, std::int64_t futures, std::uint64_t seed) {
+  if (futures < 1) throw Error("simulated_risk: " + std::to_string(futures) + " futures");
+  std::int64_t hits = 0;
+  for (std::int64_t m = 0; m < futures; ++m) {
+    const TrainingEnv::Snapshot alt =
+        with_resampled_future(from, derive_seed(seed, static_cast<std::uint64_t>(m)));
+    hits += run_branch(branch, alt, agent, action, chosen, policy, horizon).collision ? 1 : 0;
+  }
+  return static_cast<double>(hits) / static_cast<double>(futures);
+}
+
 int pick_branch_agent(const std::vector<char>& conflict_flags, double every, double conflict_weight,
                       Rng& rng) {
   if (conflict_flags.empty() || rng.uniform() * every >= 1.0) return -1;

@@ -32,6 +32,14 @@ BranchOutcome run_branch(TrainingEnv& branch, const TrainingEnv::Snapshot& from,
                          float action, const std::vector<float>& chosen, const BranchPolicy& policy,
                          std::int64_t horizon);
 
+// The simulated risk signal (docs/training.md, "A simulated risk signal"): the share of
+// `futures` branches, each from another future of `from` (with_resampled_future, seeds derived
+// from `seed`), in which agent `agent` taking `action` (the others `chosen`) collides within
+// `horizon` decisions. Privileged by design: it reads the whole true world.
+double simulated_risk(TrainingEnv& branch, const TrainingEnv::Snapshot& from, int agent,
+                      float action, const std::vector<float>& chosen, const BranchPolicy& policy,
+                      std::int64_t horizon, std::int64_t futures, std::uint64_t seed);
+
 inline constexpr double kNoSpeedLimit = std::numeric_limits<double>::infinity();
 
 // `from` with another future: the arrivals after its time and every later random draw of its

@@ -140,6 +140,10 @@ void TrainConfig::validate() const {
     throw ConfigError("", "risk.braking_augmentation",
                       "is a heuristic for observed labels; counterfactual labels try braking "
                       "in the simulator");
+  if (risk.signal == agents::RiskSignal::kSimulated && !uses_risk())
+    throw ConfigError("", "risk.signal",
+                      "'simulated' is a source of the risk reward; variant '" +
+                          std::string(to_string(variant)) + "' has none");
   if (env.shield.uses_risk() && !uses_risk())
     throw ConfigError("", "shield.mode",
                       "'" + std::string(env::to_string(env.shield.mode)) +

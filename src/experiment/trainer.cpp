@@ -233,9 +233,12 @@ class SacTraining {
         noise_rng_(seed_, 29) {
     if (!risk_) reward_cfg_.lambda_risk = 0.0;
     if (risk_ && risk_cfg_.labels == agents::RiskLabels::kCounterfactual) {
-      branch_ = std::make_unique<TrainingEnv>(cfg_, o.backend);
+      counterfactual_ = true;
       candidates_ = risk_cfg_.candidate_actions();
     }
+    simulated_signal_ = risk_ && risk_cfg_.signal == agents::RiskSignal::kSimulated;
+    if (counterfactual_ || simulated_signal_)
+      branch_ = std::make_unique<TrainingEnv>(cfg_, o.backend);
   }
 
   std::int64_t first_episode() const { return first_episode_; }
@@ -311,7 +314,8 @@ class SacTraining {
     EpisodeTotals t;
     while (!env_.done()) {
       choose_actions();
-      if (branch_) label_counterfactuals();
+      if (counterfactual_) label_counterfactuals();
+      if (simulated_signal_) simulate_risk(episode_seed);
       const env::StepResult& r = step_world();
       ++env_steps_;
       ++episode_step_;
@@ -435,7 +439,7 @@ class SacTraining {
     }
     for (std::size_t k = 0; k < r.transitions.size(); ++k) {
       env::Transition tr = r.transitions[k];
-      if (risk_) tr.parts.risk = -risk_p_[k];
+      if (risk_) tr.parts.risk = simulated_signal_ ? -simulated_p_[tr.obs_row] : -risk_p_[k];
       if (manager_ && overridden(tr.id)) tr.parts.override_ = -1.0;
       const double reward = tr.parts.total(reward_cfg_);
       const float* obs = r.prev_obs.data() + tr.obs_row * dim_;
@@ -475,7 +479,7 @@ class SacTraining {
     for (const env::Outcome& out : r.outcomes) {
       t.outcomes += 1;
       t.conflicts += out.collision ? 1 : 0;
-      if (risk_ && branch_)
+      if (risk_ && counterfactual_)
         risk_->log().forget(out.id);  // its labels came from the branches
       else if (risk_)
         risk_->log().finish(out.id, out.collision, risk_cfg_.windows == agents::RiskWindows::kAll,
@@ -506,6 +510,24 @@ class SacTraining {
       for (std::int64_t i = 0; i < hist; ++i) valid_len += valid_.data()[i] ? 1 : 0;
       risk_->replay().add(windows_.data(), valid_len, o.collision, risk_->rng());
     }
+  }
+
+  // The simulated risk signal: each agent's decision, the action it takes, branched over
+  // resampled futures (branching.h); the share that collide replaces the predictor's P in the
+  // risk reward. The futures' seeds come from the episode and step, so a resumed run draws the
+  // same ones.
+  void simulate_risk(std::uint64_t episode_seed) {
+    const int n = env_.num_agents();
+    simulated_p_.assign(static_cast<std::size_t>(n), 0.0f);
+    if (n == 0) return;
+    const TrainingEnv::Snapshot from = training_.snapshot();
+    const BranchPolicy policy = [this](const float* obs, int m) { return sac_.act(obs, m, true); };
+    const std::uint64_t step_seed =
+        derive_seed(episode_seed, 60000 + static_cast<std::uint64_t>(episode_step_));
+    for (int k = 0; k < n; ++k)
+      simulated_p_[k] = static_cast<float>(simulated_risk(
+          *branch_, from, k, actions_[k], actions_, policy, risk_cfg_.branch_horizon,
+          risk_cfg_.signal_futures, derive_seed(step_seed, static_cast<std::uint64_t>(k))));
   }
 
   void train_risk(std::int64_t ep, EpisodeTotals& t) {
@@ -590,8 +612,11 @@ class SacTraining {
   env::RewardConfig reward_cfg_;
   const bool manager_;                      // safe-sac: the layer's overrides are penalised
   std::vector<sim::VehicleId> overridden_;  // this step's, sorted
-  // Counterfactual labels: a second environment the branches run in, and its candidates.
+  // Counterfactual labels and the simulated signal: a second environment the branches run in,
+  // the candidates, and the signal of each agent's decision this step.
+  bool counterfactual_ = false, simulated_signal_ = false;
   std::unique_ptr<TrainingEnv> branch_;
+  std::vector<float> simulated_p_;
   std::vector<float> candidates_;
   Rng branch_rng_;
   Rng noise_rng_;                            // shared exploration noise (sac.shared_noise_steps)

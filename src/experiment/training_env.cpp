@@ -40,6 +40,9 @@ void check_network_training(const TrainConfig& cfg, sim::BackendKind backend) {
     throw ConfigError(
         "", "risk.labels",
         "'counterfactual' branches one intersection; " + grid + " trains with observed labels");
+  if (cfg.uses_risk() && cfg.risk.signal == agents::RiskSignal::kSimulated)
+    throw ConfigError("", "risk.signal",
+                      "'simulated' branches one intersection; " + grid + " trains with predictor");
   if (cfg.env.shield.uses_risk())
     throw ConfigError("", "shield.mode",
                       std::string("'") + env::to_string(cfg.env.shield.mode) +
@@ -81,6 +84,11 @@ TrainingEnv::TrainingEnv(const TrainConfig& cfg, sim::BackendKind backend)
     throw ConfigError("", "risk.labels",
                       "'counterfactual' branches the built-in simulator; a SUMO world cannot be "
                       "copied (use observed)");
+  if (backend == sim::BackendKind::kSumo && cfg.uses_risk() &&
+      cfg.risk.signal == agents::RiskSignal::kSimulated)
+    throw ConfigError("", "risk.signal",
+                      "'simulated' branches the built-in simulator; a SUMO world cannot be "
+                      "copied (use predictor)");
   env.set_risk_observation(cfg.risk_observation());
   profile_ = profile_of(scenario_.demand);
   // The human model drives nobody at rv_rate 1; the curriculum may lower the rate.

@@ -158,6 +158,12 @@ TEST(Counterfactual, ScriptedConflictLabelsBrakingSafeAndAcceleratingRisky) {
   const BranchOutcome brake = run_branch(branch, from, agent, -1.0f, chosen, full, 30);
   EXPECT_TRUE(brake.known);
   EXPECT_FALSE(brake.collision);
+  // The simulated risk signal of the same scene: every future collides at full acceleration,
+  // none with full braking (nothing else arrives, so the futures differ in nothing that
+  // matters).
+  EXPECT_EQ(simulated_risk(branch, from, agent, 1.0f, chosen, full, 30, 3, 11), 1.0);
+  EXPECT_EQ(simulated_risk(branch, from, agent, -1.0f, chosen, full, 30, 3, 11), 0.0);
+  EXPECT_THROW(simulated_risk(branch, from, agent, -1.0f, chosen, full, 30, 0, 11), Error);
 }
 
 TEST(Counterfactual, PickBranchAgentWeightsConflicts) {
@@ -314,6 +320,25 @@ TEST(Counterfactual, TrainsResumesAndEvaluates) {
   o.resample_speed_sd_mps = 0;
   o.fit_half_steps = -1;
   EXPECT_THROW(analyze_risk_eval(full, o), ConfigError);
+}
+
+// The simulated risk signal replaces the predictor's P in the reward, and resumes bit for bit.
+TEST(Counterfactual, SimulatedRiskSignalChangesLearningAndResumesBitIdentically) {
+  const std::vector<std::string> sim = {"risk.signal=simulated", "risk.signal_futures=2",
+                                        "risk.branch_horizon=8"};
+  const std::string full = train_small("signal_full", sim, 2);
+  const std::string part = train_small("signal_part", sim, 1);
+  TrainOptions resume;
+  resume.out_dir = part;
+  resume.resume = true;
+  resume.quiet = true;
+  resume.overrides = {"train.episodes=2"};
+  train(resume);
+  EXPECT_EQ(deterministic_rows(full), deterministic_rows(part));
+  EXPECT_NE(deterministic_rows(full), deterministic_rows(train_small("signal_predictor", {}, 2)));
+  EXPECT_THROW(load_train_config("", {"variant=no-risk", "risk.signal=simulated"}), ConfigError);
+  EXPECT_THROW(load_train_config("", {"risk.signal=oracle"}), ConfigError);
+  EXPECT_THROW(load_train_config("", {"risk.signal_futures=0"}), ConfigError);
 }
 
 TEST(Counterfactual, ConfigRefusesLabelsWithoutAPredictorOrWithTheHeuristic) {

@@ -30,6 +30,14 @@ enum class RiskInput : std::uint8_t { kPaper, kExtended };
 inline constexpr config::EnumNames<RiskInput, 2> kRiskInputs{
     {{RiskInput::kPaper, "paper"}, {RiskInput::kExtended, "extended"}}};
 
+// Where the risk reward r_risk = -P comes from: the predictor's P (the paper) or the share of
+// collisions among branches of the simulator from the present with the taken action and
+// resampled futures (docs/training.md, "A simulated risk signal"). Simulated is privileged by
+// design: it reads the whole true world, which no vehicle could; the built-in simulator only.
+enum class RiskSignal : std::uint8_t { kPredictor, kSimulated };
+inline constexpr config::EnumNames<RiskSignal, 2> kRiskSignals{
+    {{RiskSignal::kPredictor, "predictor"}, {RiskSignal::kSimulated, "simulated"}}};
+
 struct RiskConfig {
   std::int64_t history = 10;  // N: the agent's most recent (state, action) pairs
   std::int64_t d_model = 128, heads = 4, layers = 2, ffn = 512;
@@ -56,6 +64,10 @@ struct RiskConfig {
   double branch_every = 4.0;
   double conflict_weight = 4.0;
   std::int64_t branch_horizon = 20;
+  // The risk reward's source; with `simulated`, every agent's decision is branched over
+  // signal_futures resampled futures (each at most branch_horizon decisions).
+  RiskSignal signal = RiskSignal::kPredictor;
+  std::int64_t signal_futures = 2;
 
   // The candidate actions in [-1, 1], lowest first.
   std::vector<float> candidate_actions() const;
