@@ -13,6 +13,7 @@ MIN_CROSSED = 2000  # a cell's budget, compare.min_crossed of configs/soak.toml
 GRIDLOCK_S = 600.0  # vehicles queued before an empty box this long is a gridlock
 CELL_COLUMNS = [
     "controller", "layout", "rv_rate", "network", "drivers", "demand", "episodes", "crossed",
+    "stop_line_crossings",
     "collisions_controlled", "collisions_human", "delay_s", "throughput_vph",
     "min_movement_service", "longest_idle_box_s"
 ]
@@ -38,6 +39,15 @@ def num(row, key):
     return float(v) if v not in ("", None) else float("nan")
 
 
+def stop_line_crossings(row):
+    """Every stop-line crossing of the cell: on a grid a trip crosses several intersections
+    (`crossings` is their mean per episode), on one intersection each crossed vehicle once."""
+    per_episode = row.get("crossings", "")
+    if row.get("network", "1x1") == "1x1" or per_episode in ("", None):
+        return int(row["crossed"])
+    return round(float(per_episode) * int(row["episodes"]))
+
+
 def summarize(rows):
     idle = [num(r, "longest_idle_box_s") for r in rows]
     idle = [x for x in idle if x == x]
@@ -45,6 +55,7 @@ def summarize(rows):
         "cells": len(rows),
         "short": sum(int(r["crossed"]) < MIN_CROSSED for r in rows),
         "crossed": sum(int(r["crossed"]) for r in rows),
+        "stop_line": sum(stop_line_crossings(r) for r in rows),
         "controlled": sum(int(r["collisions_controlled"]) for r in rows),
         "human": sum(int(r["collisions_human"]) for r in rows),
         "delay": sum(num(r, "delay_s") for r in rows) / len(rows),
@@ -73,13 +84,15 @@ def main():
         w = csv.writer(f)
         w.writerow(CELL_COLUMNS)
         for r in cells:
+            r["stop_line_crossings"] = stop_line_crossings(r)
             w.writerow([r.get(c, "") for c in CELL_COLUMNS])
 
     total = summarize(cells)
     lines = [
         "# The long soak",
         "",
-        f"{total['cells']} cells, {total['crossed']:,} crossings (trips on the 4 x 4 grid), "
+        f"{total['cells']} cells, {total['crossed']:,} vehicles crossed (on the 4 x 4 grid: trips "
+        f"through the network), {total['stop_line']:,} stop-line crossings, "
         f"{total['controlled']} collisions involving a controlled vehicle, {total['human']} "
         f"between two human drivers; {total['short']} cells short of {MIN_CROSSED:,} crossed; "
         f"the longest stretch with vehicles queued before an empty box {total['idle']:.1f} s "
@@ -88,26 +101,29 @@ def main():
         "movement service its lowest cell's (the share of a movement's arrivals that crossed; "
         "an adversary may be slow), the idle box its worst episode's.",
         "",
-        "| controller | cells | crossed | collisions, controlled | collisions, human-human | "
-        "delay s | throughput veh/h | least min_movement_service | longest idle box s |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| controller | cells | crossed | stop-line crossings | collisions, controlled | "
+        "collisions, human-human | delay s | throughput veh/h | least min_movement_service | "
+        "longest idle box s |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for c in ordered(r["controller"] for r in cells):
         s = summarize([r for r in cells if r["controller"] == c])
-        lines.append(f"| `{c}` | {s['cells']} | {s['crossed']:,} | {s['controlled']} | "
+        lines.append(f"| `{c}` | {s['cells']} | {s['crossed']:,} | {s['stop_line']:,} | "
+                     f"{s['controlled']} | "
                      f"{s['human']} | {s['delay']:.1f} | {s['throughput']:.0f} | "
                      f"{s['service']:.3f} | {s['idle']:.1f} |")
     lines += [
         "",
         "Every value of every axis, over every controller:",
         "",
-        "| axis | value | cells | crossed | collisions, controlled | longest idle box s |",
-        "|---|---|---|---|---|---|",
+        "| axis | value | cells | crossed | stop-line crossings | collisions, controlled | "
+        "longest idle box s |",
+        "|---|---|---|---|---|---|---|",
     ]
     for axis in ["layout", "rv_rate", "network", "drivers", "demand"]:
-        for v in ordered(r[axis] for r in cells):
-            s = summarize([r for r in cells if r[axis] == v])
-            lines.append(f"| {axis} | {v} | {s['cells']} | {s['crossed']:,} | "
+        for v in ordered(r.get(axis, "") for r in cells):
+            s = summarize([r for r in cells if r.get(axis, "") == v])
+            lines.append(f"| {axis} | {v} | {s['cells']} | {s['crossed']:,} | {s['stop_line']:,} | "
                          f"{s['controlled']} | {s['idle']:.1f} |")
     with open(os.path.join(out, "table.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
