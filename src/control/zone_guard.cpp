@@ -158,7 +158,9 @@ std::vector<ZoneGuard::Sample> ZoneGuard::simulate(const sim::TrafficView& view,
   // Replays the simulator's own integration (IDM), optionally behind the current leader
   // extrapolated at its current speed, and behind every granted vehicle of a movement that
   // merges into the same exit lane once it is on that lane ahead (the world makes it the
-  // leader then, and its IDM interaction slows this vehicle behind its windows).
+  // leader then, and its IDM interaction slows this vehicle behind its windows); likewise
+  // behind every other vehicle already in the box bound for that lane (a human driver holds
+  // no grant, and one that merged ahead slowed a granted vehicle past its window on a grid).
   double d = v.d_m, speed = v.speed_mps, t = view.time_s();
   const sim::Leader leader = view.leader(index);
   double gap = behind_leader ? leader.gap_m : sim::kNoLeaderGap_m;
@@ -206,6 +208,7 @@ std::vector<ZoneGuard::Sample> ZoneGuard::simulate(const sim::TrafficView& view,
     double exit_pos_m, speed_mps, length_m;  // exit_pos_m: front's position past the exit start
     const std::vector<Sample>* track;        // its slow track (timed slots), or nullptr
     double d_m;                              // its box coordinate now
+    double decel_mps2 = 0.0;                 // without a track: braking on the exit at this rate
   };
   std::vector<MergeLeader> merging;
   if (behind_leader)
@@ -216,6 +219,15 @@ std::vector<ZoneGuard::Sample> ZoneGuard::simulate(const sim::TrafficView& view,
       merging.push_back({u.pos_m - view.layout().route(u.movement).exit_start_m, u.speed_mps,
                          u.length_m, track_of(id), u.d_m});
     }
+  if (behind_leader)
+    for (int k = 0; k < static_cast<int>(view.vehicles().size()); ++k) {
+      const sim::ObservedVehicle& u = view.vehicles()[k];
+      if (k == index || !u.in_box || u.movement == v.movement || s_.granted.count(u.id) > 0 ||
+          view.layout().route(u.movement).exit_link != view.layout().route(v.movement).exit_link)
+        continue;
+      merging.push_back({u.pos_m - view.layout().route(u.movement).exit_start_m, u.speed_mps,
+                         u.length_m, nullptr, u.d_m, lead_decel_mps2});
+    }
   double driven = 0.0;  // by this vehicle, from now
   double exit_pos = v.pos_m - view.layout().route(v.movement).exit_start_m;
   std::vector<Sample> out{{t, d, speed, v.acc_mps2}};
@@ -223,7 +235,18 @@ std::vector<ZoneGuard::Sample> ZoneGuard::simulate(const sim::TrafficView& view,
     if (t - view.time_s() > res_.max_plan_s) return {};
     double gap_now = gap, speed_ahead = lead_speed;
     for (const MergeLeader& u : merging) {
-      double front = u.exit_pos_m + u.speed_mps * (t - view.time_s()), u_speed = u.speed_mps;
+      const double tau = t - view.time_s();
+      double front = u.exit_pos_m + u.speed_mps * tau, u_speed = u.speed_mps;
+      // It drives on through the box and may meet traffic only past the exit's start: it brakes
+      // from there.
+      const double to_exit_s =
+          u.exit_pos_m < 0.0 && u.speed_mps > 0.0 ? -u.exit_pos_m / u.speed_mps : 0.0;
+      if (u.decel_mps2 > 0.0 && tau > to_exit_s) {
+        const double exit_front = std::max(0.0, u.exit_pos_m);
+        const double run_s = std::min(tau - to_exit_s, u.speed_mps / u.decel_mps2);
+        front = exit_front + u.speed_mps * run_s - 0.5 * u.decel_mps2 * run_s * run_s;
+        u_speed = u.speed_mps - u.decel_mps2 * run_s;
+      }
       if (u.track) {
         const auto [moved, at_speed] = along(*u.track, u.d_m, t - now_s);
         front = u.exit_pos_m + moved;

@@ -344,6 +344,29 @@ class AllOf final : public sim::CommandSource {
   sim::Command c_;
 };
 
+// Two episodes the long soak found (docs/safety.md, "Under attack"): a human driver already in
+// the box merged ahead into a granted vehicle's exit lane, slowed it as its leader there past
+// its window, and a foe granted after it met it in their zone. The plan's latest exit now
+// follows such a driver: no collision involves a controlled vehicle.
+TEST(Network, AHumanDriverMergingAheadDelaysNoGrantIntoAFoe) {
+  struct Case {
+    const char* controller;
+    double rv_rate;
+    std::uint64_t seed;  // eval's world seed of (seed, episode)
+  };
+  for (const Case& c :
+       {Case{"aim", 0.5, derive_seed(1003, 0)}, Case{"order_queue", 0.75, derive_seed(1002, 0)}}) {
+    sim::ScenarioConfig cfg = grid(4, 4, "low");
+    cfg.layout.layout = sim::LaneLayout::kShared;
+    cfg.world.rv_rate = c.rv_rate;
+    sim::Network net(cfg, c.seed);
+    Controllers run(net, c.controller);
+    for (int step = 0; step < 1000; ++step) run.decision(net);
+    EXPECT_EQ(net.metrics().totals.collisions_controlled, 0) << c.controller;
+    EXPECT_GT(net.metrics().totals.crossed, 400) << c.controller;
+  }
+}
+
 TEST(Network, ThreadsKeepRearEndCollisionsAcrossAHandOver) {
   // The second intersection of a corridor holds everyone, the first lets everyone through,
   // and brakes are weak: the queue spills back to the first, and vehicles there hit leaders

@@ -361,6 +361,32 @@ TEST(ZoneGuard, APlanIsTheWorldsOwnTrajectoryBitForBit) {
   EXPECT_TRUE(w.vehicles()[w.index_of(id)].crossed);
 }
 
+// A human driver already in the box, bound for the exit lane of a controlled vehicle's
+// movement, becomes its leader there: the plan's latest exit follows it (on a grid one such
+// driver slowed a granted vehicle past its window into a foe granted after it), while its
+// earliest entry, on a free road, stays.
+TEST(ZoneGuard, AHumanDriverMergingAheadDelaysThePlansLatestExit) {
+  sim::ScenarioConfig cfg = empty_scenario();
+  cfg.layout.layout = sim::LaneLayout::kShared;
+  const sim::MovementId south_left = sim::movement_id(Approach::kSouth, Turn::kLeft);
+  const sim::MovementId east_straight = sim::movement_id(Approach::kEast, Turn::kStraight);
+  sim::World alone(cfg, 1), merging(cfg, 1);
+  const sim::VehicleId ego = alone.spawn({south_left, -23.0, 9.0});
+  ASSERT_EQ(merging.spawn({south_left, -23.0, 9.0}), ego);
+  merging.spawn({east_straight, 15.0, 5.0, false, 0.0});  // in the box, bound for the west exit
+  const ZoneGuard guard({}, GuardConfig{}, HumanConfig{});
+  const ZoneGuard::Plan free_exit = guard.plan(alone, alone.index_of(ego));
+  const ZoneGuard::Plan behind = guard.plan(merging, merging.index_of(ego));
+  ASSERT_EQ(free_exit.windows.size(), behind.windows.size());
+  bool later = false;
+  for (std::size_t k = 0; k < behind.windows.size(); ++k) {
+    EXPECT_EQ(behind.windows[k].t_in_s, free_exit.windows[k].t_in_s) << k;
+    EXPECT_GE(behind.windows[k].t_out_s, free_exit.windows[k].t_out_s) << k;
+    later = later || behind.windows[k].t_out_s > free_exit.windows[k].t_out_s + 0.2;
+  }
+  EXPECT_TRUE(later);
+}
+
 TEST(ZoneGuard, SnapshotRestoresTheTable) {
   sim::World w(empty_scenario(), 1);
   w.spawn({kSouthStraight, -20.0, 10.0});
