@@ -162,10 +162,14 @@ TEST(Faults, TrainingKilledTwentyTimesEndsBitIdenticalToTheUninterruptedRun) {
     const bool in_write = k % 3 == 1;
     const double at_s = moment_s(rng);
     const auto start = Clock::now();
+    // A life ends at its moment or once it has finished one episode more, whichever is first:
+    // on a machine faster now than when the moments were measured the lives still cannot
+    // finish the run before the last kill.
+    const std::size_t rows_before = whole_rows(killed + "/metrics.csv");
     const pid_t pid = spawn(continue_args(killed, config), log);
     int status = 0;
     bool exited = false;
-    for (;;) {
+    for (int polls = 0;; ++polls) {
       if (waitpid(pid, &status, WNOHANG) == pid) {
         exited = true;
         break;
@@ -175,6 +179,7 @@ TEST(Faults, TrainingKilledTwentyTimesEndsBitIdenticalToTheUninterruptedRun) {
         break;
       }
       if (in_write ? seconds_since(start) > 60 : seconds_since(start) >= at_s) break;
+      if (!in_write && polls % 50 == 0 && whole_rows(killed + "/metrics.csv") > rows_before) break;
       std::this_thread::sleep_for(std::chrono::microseconds(200));
     }
     ASSERT_FALSE(exited) << "the run ended before kill " << k << ": " << read_bytes(log);
