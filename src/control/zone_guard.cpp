@@ -161,6 +161,8 @@ std::vector<ZoneGuard::Sample> ZoneGuard::simulate(const sim::TrafficView& view,
   // leader then, and its IDM interaction slows this vehicle behind its windows); likewise
   // behind every other vehicle already in the box bound for that lane (a human driver holds
   // no grant, and one that merged ahead slowed a granted vehicle past its window on a grid).
+  // On a network every such vehicle may meet the next road's queue once on the exit: it brakes
+  // there at the emergency rate, as the leader does.
   double d = v.d_m, speed = v.speed_mps, t = view.time_s();
   const sim::Leader leader = view.leader(index);
   double gap = behind_leader ? leader.gap_m : sim::kNoLeaderGap_m;
@@ -208,7 +210,7 @@ std::vector<ZoneGuard::Sample> ZoneGuard::simulate(const sim::TrafficView& view,
     double exit_pos_m, speed_mps, length_m;  // exit_pos_m: front's position past the exit start
     const std::vector<Sample>* track;        // its slow track (timed slots), or nullptr
     double d_m;                              // its box coordinate now
-    double decel_mps2 = 0.0;                 // without a track: braking on the exit at this rate
+    double decel_mps2 = 0.0;                 // braking on the exit at this rate (a network)
   };
   std::vector<MergeLeader> merging;
   if (behind_leader)
@@ -217,7 +219,7 @@ std::vector<ZoneGuard::Sample> ZoneGuard::simulate(const sim::TrafficView& view,
       if (merge_headway_s_[v.movement][r.movement] <= 0.0 || k < 0) continue;
       const sim::ObservedVehicle& u = view.vehicles()[k];
       merging.push_back({u.pos_m - view.layout().route(u.movement).exit_start_m, u.speed_mps,
-                         u.length_m, track_of(id), u.d_m});
+                         u.length_m, track_of(id), u.d_m, lead_decel_mps2});
     }
   if (behind_leader)
     for (int k = 0; k < static_cast<int>(view.vehicles().size()); ++k) {
@@ -239,8 +241,9 @@ std::vector<ZoneGuard::Sample> ZoneGuard::simulate(const sim::TrafficView& view,
       double front = u.exit_pos_m + u.speed_mps * tau, u_speed = u.speed_mps;
       // It drives on through the box and may meet traffic only past the exit's start: it brakes
       // from there.
-      const double to_exit_s =
-          u.exit_pos_m < 0.0 && u.speed_mps > 0.0 ? -u.exit_pos_m / u.speed_mps : 0.0;
+      const double to_exit_s = u.exit_pos_m >= 0.0 ? 0.0
+                               : u.speed_mps > 0.0 ? -u.exit_pos_m / u.speed_mps
+                                                   : std::numeric_limits<double>::infinity();
       if (u.decel_mps2 > 0.0 && tau > to_exit_s) {
         const double exit_front = std::max(0.0, u.exit_pos_m);
         const double run_s = std::min(tau - to_exit_s, u.speed_mps / u.decel_mps2);
@@ -248,9 +251,19 @@ std::vector<ZoneGuard::Sample> ZoneGuard::simulate(const sim::TrafficView& view,
         u_speed = u.speed_mps - u.decel_mps2 * run_s;
       }
       if (u.track) {
-        const auto [moved, at_speed] = along(*u.track, u.d_m, t - now_s);
-        front = u.exit_pos_m + moved;
-        u_speed = at_speed;
+        // Along its own slow track, and past the track's end braking as above.
+        const Sample& last = u.track->back();
+        const double end_s = last.t_s - now_s;
+        if (u.decel_mps2 > 0.0 && tau > end_s) {
+          const double run_s = std::min(tau - end_s, last.v_mps / u.decel_mps2);
+          front = u.exit_pos_m + (last.d_m - u.d_m) + last.v_mps * run_s -
+                  0.5 * u.decel_mps2 * run_s * run_s;
+          u_speed = last.v_mps - u.decel_mps2 * run_s;
+        } else {
+          const auto [moved, at_speed] = along(*u.track, u.d_m, t - now_s);
+          front = u.exit_pos_m + moved;
+          u_speed = at_speed;
+        }
       }
       const double g = front - u.length_m - exit_pos;
       if (front >= 0.0 && front > exit_pos && g < gap_now) {

@@ -367,6 +367,20 @@ TEST(Network, AHumanDriverMergingAheadDelaysNoGrantIntoAFoe) {
   }
 }
 
+// Another the soak found, every vehicle automated: a granted vehicle that merged ahead into the
+// exit lane was past the end of its own slow track when the next road's queue stopped it, and
+// the vehicle granted behind it left its zones late. Past that end the plan now has it brake at
+// the emergency rate, as it has the current leader.
+TEST(Network, AVehicleMergingAheadMayBeStoppedByTheNextRoadInEveryPlan) {
+  sim::ScenarioConfig cfg = grid(4, 4, "high");
+  cfg.layout.layout = sim::LaneLayout::kShared;
+  sim::Network net(cfg, derive_seed(1002, 0));
+  Controllers run(net, "order_earliest");
+  for (int step = 0; step < 1000; ++step) run.decision(net);
+  EXPECT_EQ(net.metrics().totals.collisions_controlled, 0);
+  EXPECT_GT(net.metrics().totals.crossed, 1000);
+}
+
 TEST(Network, ThreadsKeepRearEndCollisionsAcrossAHandOver) {
   // The second intersection of a corridor holds everyone, the first lets everyone through,
   // and brakes are weak: the queue spills back to the first, and vehicles there hit leaders
