@@ -230,16 +230,6 @@ std::string train_small(const std::string& name, const std::vector<std::string>&
   return o.out_dir;
 }
 
-// Resumes the run in `dir` until it has trained `episodes` episodes.
-void resume_to(const std::string& dir, std::int64_t episodes) {
-  TrainOptions resume;
-  resume.out_dir = dir;
-  resume.resume = true;
-  resume.quiet = true;
-  resume.overrides = {"train.episodes=" + std::to_string(episodes)};
-  train(resume);
-}
-
 // The branch settings are not read with observed labels: the paper's training, bit for bit.
 TEST(Counterfactual, ObservedLabelsIgnoreTheBranchSettings) {
   const std::string plain = train_small("plain", {});
@@ -253,7 +243,7 @@ TEST(Counterfactual, TrainsResumesAndEvaluates) {
   const std::vector<std::string> cf = {"risk.labels=counterfactual", "risk.input=extended"};
   const std::string full = train_small("cf_full", cf, 2);
   const std::string part = train_small("cf_part", cf, 1);
-  resume_to(part, 2);
+  test_runs::resume_run(part, 2);
   EXPECT_EQ(deterministic_rows(full), deterministic_rows(part));
   const std::vector<std::string> observed = deterministic_rows(train_small("cf_obs", {}, 2));
   EXPECT_NE(deterministic_rows(full), observed);
@@ -333,7 +323,7 @@ TEST(Counterfactual, SimulatedRiskSignalChangesLearningAndResumesBitIdentically)
                                         "risk.branch_horizon=8"};
   const std::string full = train_small("signal_full", sim, 2);
   const std::string part = train_small("signal_part", sim, 1);
-  resume_to(part, 2);
+  test_runs::resume_run(part, 2);
   EXPECT_EQ(deterministic_rows(full), deterministic_rows(part));
   EXPECT_NE(deterministic_rows(full), deterministic_rows(train_small("signal_predictor", {}, 2)));
   EXPECT_THROW(load_train_config("", {"variant=no-risk", "risk.signal=simulated"}), ConfigError);
