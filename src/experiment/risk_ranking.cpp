@@ -13,13 +13,6 @@ namespace {
 
 constexpr std::uint64_t kBootstrapStream = 43;  // the bootstrap's own random stream
 
-double percentile_of_sorted(const std::vector<double>& v, double q) {
-  const double pos = q * static_cast<double>(v.size() - 1);
-  const auto lo = static_cast<std::size_t>(std::floor(pos));
-  const std::size_t hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
-}
-
 void check(const RankedSituation& s) {
   if (s.score.size() != s.collision.size() || s.score.empty())
     throw Error("risk ranking: " + std::to_string(s.score.size()) + " scores for " +
@@ -84,6 +77,15 @@ std::vector<float> kinematic_scores(const KinematicScene& scene,
     scores.push_back(static_cast<float>(-least));
   }
   return scores;
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) throw Error("percentile: no values");
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(pos));
+  const std::size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
 }
 
 double safe_ranked_lower(const std::vector<RankedSituation>& situations) {
@@ -208,8 +210,7 @@ Interval bootstrap_episodes(
     if (!std::isnan(v)) values.push_back(v);
   }
   if (values.empty()) return none;
-  std::sort(values.begin(), values.end());
-  return {percentile_of_sorted(values, 0.025), percentile_of_sorted(values, 0.975)};
+  return {percentile(values, 0.025), percentile(values, 0.975)};
 }
 
 }  // namespace sacrwb::experiment

@@ -62,6 +62,9 @@ std::vector<float> kinematic_scores(const KinematicScene& scene,
                                     const std::vector<double>& candidate_acc_mps2, double v_max_mps,
                                     double hold_s = 1.0, double horizon_s = 20.0);
 
+// The q-quantile (q in [0, 1]) of v, interpolating linearly between order statistics.
+double percentile(std::vector<double> v, double q);
+
 struct Interval {
   double lo, hi;
 };
