@@ -173,12 +173,16 @@ std::vector<ZoneGuard::Sample> ZoneGuard::simulate(const sim::TrafficView& view,
   // demand collide).
   const double lead_decel_mps2 =
       std::isfinite(view.exit_space_m(index)) ? c.idm.emergency_decel_mps2 : 0.0;
-  // With timed slots, a granted vehicle ahead moves no faster than its own slow track (its
-  // plan's lower bound): how far it is from where it is now, elapsed_s from now, and its speed
-  // then; past the track's end at its last speed. nullptr: no track, its current speed.
+  // A granted vehicle ahead moves no faster than its own slow track (its plan's lower bound):
+  // how far it is from where it is now, elapsed_s from now, and its speed then; past the
+  // track's end at its last speed. nullptr: no track, its current speed. The leader on this
+  // vehicle's own lane is followed along its track with timed slots only (without, it drives
+  // free on its reservation); a vehicle merging into the exit lane always is: one granted
+  // from a crawl, taken at its current speed, reached the exit behind this one in the plan,
+  // ahead of it on the road (a 4 x 4 grid at 1.25 x high demand, every vehicle automated).
   const double now_s = view.time_s();
-  auto track_of = [&](sim::VehicleId id) -> const std::vector<Sample>* {
-    if (!res_.slots) return nullptr;
+  auto track_of = [&](sim::VehicleId id, bool merging) -> const std::vector<Sample>* {
+    if (!res_.slots && !merging) return nullptr;
     const auto it = s_.granted.find(id);
     return it == s_.granted.end() || it->second.slow.empty() ? nullptr : &it->second.slow;
   };
@@ -193,7 +197,7 @@ std::vector<ZoneGuard::Sample> ZoneGuard::simulate(const sim::TrafficView& view,
   const std::vector<Sample>* lead_track = nullptr;
   double lead_d = 0.0;
   if (behind_leader && leader.id != sim::kNoVehicle) {
-    lead_track = track_of(leader.id);
+    lead_track = track_of(leader.id, false);
     const int li = view.index_of(leader.id);
     if (li < 0) lead_track = nullptr;
     if (lead_track) lead_d = view.vehicles()[li].d_m;
@@ -219,7 +223,7 @@ std::vector<ZoneGuard::Sample> ZoneGuard::simulate(const sim::TrafficView& view,
       if (merge_headway_s_[v.movement][r.movement] <= 0.0 || k < 0) continue;
       const sim::ObservedVehicle& u = view.vehicles()[k];
       merging.push_back({u.pos_m - view.layout().route(u.movement).exit_start_m, u.speed_mps,
-                         u.length_m, track_of(id), u.d_m, lead_decel_mps2});
+                         u.length_m, track_of(id, true), u.d_m, lead_decel_mps2});
     }
   if (behind_leader)
     for (int k = 0; k < static_cast<int>(view.vehicles().size()); ++k) {
@@ -477,7 +481,7 @@ void ZoneGuard::grant(const sim::TrafficView& view, int index, Plan p, double cr
   s_.counts.granted_speed_mps += v.speed_mps;
   s_.counts.granted_span_s += last_out - first_in;
   s_.granted[v.id] = {v.movement, std::move(p.windows), !can_stop(v.speed_mps, v.d_m, b),
-                      cruise_mps, res_.slots ? std::move(p.slow) : std::vector<Sample>{}};
+                      cruise_mps, std::move(p.slow)};
   ++s_.counts.grants;
 }
 
@@ -628,10 +632,13 @@ void ZoneGuard::break_cycles(const sim::TrafficView& view) {
       // A driver held for room beyond the box (a network's queue) waits for that, not for c.
       if (hi < 0 || !standing(vs[hi]) || !rules::exit_room(view, hi)) break;
       // With c left out, even the most cautious driver would go (ties with anyone else that
-      // only the coin breaks count against it): c is what it waits for. In a standstill, c
-      // is what they all wait for, directly or through one another.
+      // only the coin breaks count against it): c is what it waits for. In a standstill, c is
+      // what they all wait for, directly or through one another; but not a driver the rule
+      // puts before c without the coin (it stopped first): that one waits for another held
+      // vehicle and goes once that one has, c or no c.
       HumanController::Judgement j{cautious, cid, HumanController::Judgement::CoinTie::kFoeFirst};
-      if (!frozen && !rule_.may_enter(view, hi, j)) break;
+      const bool before_c = HumanController::priority_without_coin(view, ci, hi) == 0;
+      if ((!frozen || before_c) && !rule_.may_enter(view, hi, j)) break;
       waiting.push_back(hid);
     }
     if (waiting.size() != humans.size() || waiting.empty()) continue;

@@ -12,6 +12,7 @@
 #include "sacrwb/control/aim.h"
 #include "sacrwb/control/runner.h"
 #include "sacrwb/core/error.h"
+#include "sacrwb/core/rng.h"
 #include "sacrwb/experiment/policy.h"
 #include "sacrwb/experiment/train_config.h"
 #include "sacrwb/sim/world.h"
@@ -124,6 +125,32 @@ TEST(Adversary, NoneCollidesBehindTheSafetyLayerOrTheKinematicShield) {
             EXPECT_GT(m.crossed, 30) << where << ": the layer must not gridlock";
           }
         }
+}
+
+// One of the long soak's episodes (the second of `eval` seed 1003): bang-bang behind the
+// kinematic shield, shared lanes, three human drivers in four, heterogeneous, 1.25 x high. A
+// standstill at the line (box empty, every lane head standing) waived a driver for a held
+// controlled vehicle c although the rule put that driver before c: it was waiting for another
+// held controlled vehicle, which was granted later; the driver then went, and c, granted on
+// the waiver once its foes' windows had passed, met it in the box.
+TEST(Adversary, AStandstillWaivesNoDriverTheRuleLetsGoFirst) {
+  const std::vector<std::string> o = {
+      "shield.mode=kinematic",
+      "manager.policy=bang-bang",
+      "layout.layout=shared",
+      "world.rv_rate=0.25",
+      "human.drivers=heterogeneous",
+      "demand.profile=" + std::string(SACRWB_SOURCE_DIR) + "/configs/flows-high-1.25.csv"};
+  const TrainConfig cfg = load_train_config(model("sac-rwb-medium") + "/config.toml", o);
+  const std::unique_ptr<control::Controller> c =
+      load_policy_controller(model("sac-rwb-medium"), cfg);
+  control::EpisodeOptions eo;
+  eo.decision_steps = 1000;
+  sim::World w(cfg.scenario, derive_seed(1003, 1));
+  c->begin_episode();
+  const sim::Metrics m = control::run_episode(w, *c, cfg.control.human, eo).metrics;
+  EXPECT_EQ(m.collisions_controlled, 0);
+  EXPECT_GT(m.crossed, 200) << "the layer must not gridlock";
 }
 
 TEST(Adversary, HasNothingToTrainOrExportAndIsRefusedElsewhere) {

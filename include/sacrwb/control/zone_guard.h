@@ -57,7 +57,7 @@ class ZoneGuard final : public sim::CommandSource {
     // A timed slot: up to its line the vehicle keeps to this speed (slowing at kSlotDecel),
     // which brings it to the line at the slot's time; < 0: none, it drives on.
     double cruise_mps = -1.0;
-    std::vector<Sample> slow;  // with Reservations::slots: the plan's slow track
+    std::vector<Sample> slow;  // the plan's slow track (followed by later plans, see simulate)
   };
   struct Plan {
     std::vector<Sample> fast, slow;  // free road; behind the leader and merging grants
