@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "sacrwb/core/units.h"
 #include "sacrwb/sim/stopping.h"
@@ -19,6 +20,36 @@ bool on_right_of(sim::Approach other, sim::Approach ego) {
   return static_cast<int>(other) == (static_cast<int>(ego) + 3) % sim::kNumApproaches;
 }
 
+// Right-before-left, then straight before left, for two drivers who stopped together: 1 = the
+// one on movement `foe` first, 0 = the one on `ego` first, -1 = the rule does not decide.
+int rule_order(sim::MovementId foe, sim::MovementId ego) {
+  const sim::Movement mu = sim::movement_of(foe), me = sim::movement_of(ego);
+  if (on_right_of(mu.approach, me.approach)) return 1;
+  if (on_right_of(me.approach, mu.approach)) return 0;
+  if (mu.turn != me.turn) return mu.turn == sim::Turn::kStraight ? 1 : 0;
+  return -1;
+}
+
+bool conflict(const sim::Layout& layout, sim::MovementId a, sim::MovementId b) {
+  for (const sim::ConflictZone& z : layout.zones(a))
+    if (z.other == b) return true;
+  return false;
+}
+
+// True when rule_order over the conflicting pairs of the lane heads `tied` (three at most)
+// goes round: each of them yields to another.
+bool is_cyclic(const sim::TrafficView& view, const std::vector<int>& tied) {
+  if (tied.size() < 3) return false;
+  const sim::Layout& layout = view.layout();
+  std::vector<char> yields(tied.size(), 0);
+  for (std::size_t a = 0; a < tied.size(); ++a)
+    for (std::size_t b = 0; b < tied.size(); ++b) {
+      const sim::MovementId ma = view.vehicles()[tied[a]].movement;
+      const sim::MovementId mb = view.vehicles()[tied[b]].movement;
+      if (a != b && conflict(layout, ma, mb) && rule_order(mb, ma) == 1) yields[a] = 1;
+    }
+  return std::all_of(yields.begin(), yields.end(), [](char y) { return y != 0; });
+}
 }  // namespace
 
 HumanController::HumanController(const HumanConfig& cfg) : cfg_(cfg) { cfg_.validate(); }
@@ -50,20 +81,18 @@ int HumanController::priority_without_coin(const sim::TrafficView& view, int foe
   const sim::ObservedVehicle& ego = view.vehicles()[ego_index];
   if (u.stopped_at_line_s < ego.stopped_at_line_s - kTie_s) return 1;
   if (u.stopped_at_line_s > ego.stopped_at_line_s + kTie_s) return 0;
-  const sim::Movement mu = sim::movement_of(u.movement), me = sim::movement_of(ego.movement);
-  // Right-before-left is cyclic when all four approaches tie; a seeded coin decides then.
-  int tied_approaches = 0;
+  // The lane heads that stopped with these two. Right-before-left (then straight before left)
+  // orders each pair of them; when the order of the conflicting pairs goes round in a circle
+  // (all four approaches, or three where a pair across the box conflicts) nobody would go by
+  // it, and a seeded coin decides every pair of the tie.
+  std::vector<int> tied;
   for (int link : view.layout().controlled_approach_links()) {
     const int h = view.lane_head(link);
     if (h >= 0 && std::fabs(view.vehicles()[h].stopped_at_line_s - ego.stopped_at_line_s) <= kTie_s)
-      ++tied_approaches;
+      tied.push_back(h);
   }
-  if (tied_approaches < sim::kNumApproaches) {
-    if (on_right_of(mu.approach, me.approach)) return 1;
-    if (on_right_of(me.approach, mu.approach)) return 0;
-    if (mu.turn != me.turn) return mu.turn == sim::Turn::kStraight ? 1 : 0;
-  }
-  return -1;
+  if (tied.size() >= sim::kNumApproaches || is_cyclic(view, tied)) return -1;
+  return rule_order(view.vehicles()[foe].movement, ego.movement);
 }
 
 bool HumanController::has_priority(const sim::TrafficView& view, int foe, int ego_index) {

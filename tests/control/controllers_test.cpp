@@ -150,6 +150,30 @@ TEST(Human, RightBeforeLeftOnSimultaneousStops) {
   EXPECT_LT(e_cross, s_cross);
 }
 
+// Three drivers stopped in the same sub-step (on a 4 x 4 grid at 1.25 x high demand, after a
+// queue let them go together): by right-before-left and straight-before-left the west one waits
+// for the south one, the south one for the east one turning left, and that one for the west
+// one across the box. The rule leaves such a circle to the coin, as a four-way tie, so one goes.
+TEST(Human, ACircleOfThreeSimultaneousStopsIsLeftToTheCoin) {
+  for (const char* layout : {"dedicated", "shared"}) {
+    sim::World w(scenario("none", layout), 1);
+    for (const sim::MovementId m : {sim::movement_id(Approach::kEast, Turn::kLeft),
+                                    sim::movement_id(Approach::kSouth, Turn::kStraight),
+                                    sim::movement_id(Approach::kWest, Turn::kStraight)})
+      w.spawn({m, -0.5, 0.0});
+    HumanController human;
+    MixedTraffic src(human, HumanConfig{});
+    int crossed = 0;
+    for (int i = 0; i < 600 && crossed < 3; ++i) {
+      w.substep(src);
+      crossed += static_cast<int>(w.events().crossed.size());
+      w.clear_events();
+    }
+    EXPECT_EQ(crossed, 3) << layout << ": the three stand for ever";
+    EXPECT_EQ(w.metrics().collisions, 0) << layout;
+  }
+}
+
 TEST(Idm, UncontrolledTrafficCollides) {
   sim::World w(scenario("medium"), 1);
   auto idm = make_rule_controller("idm", ControlConfig{});

@@ -3,9 +3,10 @@
 // Every vehicle stops at the line; it goes when (1) no conflicting vehicle is inside the box
 // short of clearing the shared zone, (2) no conflicting vehicle stopped at its line has
 // priority (stopped earlier; on a tie the one on the right, then straight before left, then a
-// seeded coin), (3) no moving, non-braking foe is due at the shared zone within the critical
-// gap, and (4) it has stood at the line for its reaction time. Drivers are identical or each
-// has its own critical gap and reaction time (HumanConfig::drivers).
+// seeded coin, which also decides a tie whose priorities go round in a circle), (3) no moving,
+// non-braking foe is due at the shared zone within the critical gap, and (4) it has stood at the
+// line for its reaction time. Drivers are identical or each has its own critical gap and reaction
+// time (HumanConfig::drivers).
 #pragma once
 
 #include "sacrwb/control/controller.h"
