@@ -15,6 +15,7 @@
 #include "sacrwb/core/rng.h"
 #include "sacrwb/experiment/policy.h"
 #include "sacrwb/experiment/train_config.h"
+#include "sacrwb/sim/network.h"
 #include "sacrwb/sim/world.h"
 
 namespace sacrwb::experiment {
@@ -151,6 +152,37 @@ TEST(Adversary, AStandstillWaivesNoDriverTheRuleLetsGoFirst) {
   const sim::Metrics m = control::run_episode(w, *c, cfg.control.human, eo).metrics;
   EXPECT_EQ(m.collisions_controlled, 0);
   EXPECT_GT(m.crossed, 200) << "the layer must not gridlock";
+}
+
+// Another of the long soak's episodes (the first of `eval` seed 1001): random accelerations
+// behind the learned manager's layer on a 4 x 4 grid, shared lanes, every vehicle automated,
+// 1.25 x high. A vehicle granted from a crawl, bound for the exit lane of one granted a second
+// later, was taken at its crawl speed in the later plan: behind that vehicle in the plan, ahead
+// of it on the road, where it slowed it out of its last window into a foe. Plans follow such a
+// vehicle along its own slow track.
+TEST(Adversary, AVehicleMergingAheadIsFollowedAlongItsSlowTrack) {
+  const std::vector<std::string> o = {
+      "manager.policy=random",
+      "layout.layout=shared",
+      "world.rv_rate=1",
+      "network.rows=4",
+      "network.cols=4",
+      "demand.profile=" + std::string(SACRWB_SOURCE_DIR) + "/configs/flows-high-1.25.csv"};
+  const TrainConfig cfg = load_train_config(model("safe-sac") + "/config.toml", o);
+  std::vector<std::unique_ptr<control::Controller>> nodes;
+  std::vector<control::Controller*> borrowed;
+  for (int k = 0; k < 16; ++k) {
+    nodes.push_back(load_policy_controller(model("safe-sac"), cfg));
+    nodes.back()->begin_episode();
+    borrowed.push_back(nodes.back().get());
+  }
+  sim::Network network(cfg.scenario, derive_seed(1001, 0));
+  control::EpisodeOptions eo;
+  eo.decision_steps = 1000;
+  const sim::NetworkMetrics m =
+      control::run_network_episode(network, borrowed, cfg.control.human, eo).metrics;
+  EXPECT_EQ(m.totals.collisions_controlled, 0);
+  EXPECT_GT(m.totals.crossed, 1000) << "the layer must not gridlock";
 }
 
 TEST(Adversary, HasNothingToTrainOrExportAndIsRefusedElsewhere) {
