@@ -1,8 +1,8 @@
 #include "sacrwb/control/human.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
-#include <vector>
 
 #include "sacrwb/core/units.h"
 #include "sacrwb/sim/stopping.h"
@@ -36,19 +36,25 @@ bool conflict(const sim::Layout& layout, sim::MovementId a, sim::MovementId b) {
   return false;
 }
 
-// True when rule_order over the conflicting pairs of the lane heads `tied` (three at most)
-// goes round: each of them yields to another.
-bool is_cyclic(const sim::TrafficView& view, const std::vector<int>& tied) {
-  if (tied.size() < 3) return false;
-  const sim::Layout& layout = view.layout();
-  std::vector<char> yields(tied.size(), 0);
-  for (std::size_t a = 0; a < tied.size(); ++a)
-    for (std::size_t b = 0; b < tied.size(); ++b) {
-      const sim::MovementId ma = view.vehicles()[tied[a]].movement;
-      const sim::MovementId mb = view.vehicles()[tied[b]].movement;
-      if (a != b && conflict(layout, ma, mb) && rule_order(mb, ma) == 1) yields[a] = 1;
-    }
-  return std::all_of(yields.begin(), yields.end(), [](char y) { return y != 0; });
+// The lane heads that stopped in the same sub-step as one of them (a fixed array: the rule
+// asks this for every plan sample of the safety layer, so no allocation).
+struct Tie {
+  std::array<sim::MovementId, sim::kNumMovements> movement{};
+  int size = 0;
+};
+
+// True when rule_order over the conflicting pairs of a tie goes round: each of them yields to
+// another.
+bool is_cyclic(const sim::Layout& layout, const Tie& tie) {
+  if (tie.size < 3) return false;
+  for (int a = 0; a < tie.size; ++a) {
+    bool yields = false;
+    for (int b = 0; b < tie.size && !yields; ++b)
+      yields = a != b && conflict(layout, tie.movement[a], tie.movement[b]) &&
+               rule_order(tie.movement[b], tie.movement[a]) == 1;
+    if (!yields) return false;
+  }
+  return true;
 }
 }  // namespace
 
@@ -85,13 +91,14 @@ int HumanController::priority_without_coin(const sim::TrafficView& view, int foe
   // orders each pair of them; when the order of the conflicting pairs goes round in a circle
   // (all four approaches, or three where a pair across the box conflicts) nobody would go by
   // it, and a seeded coin decides every pair of the tie.
-  std::vector<int> tied;
+  Tie tie;
   for (int link : view.layout().controlled_approach_links()) {
     const int h = view.lane_head(link);
-    if (h >= 0 && std::fabs(view.vehicles()[h].stopped_at_line_s - ego.stopped_at_line_s) <= kTie_s)
-      tied.push_back(h);
+    if (h >= 0 && tie.size < static_cast<int>(tie.movement.size()) &&
+        std::fabs(view.vehicles()[h].stopped_at_line_s - ego.stopped_at_line_s) <= kTie_s)
+      tie.movement[tie.size++] = view.vehicles()[h].movement;
   }
-  if (tied.size() >= sim::kNumApproaches || is_cyclic(view, tied)) return -1;
+  if (tie.size >= sim::kNumApproaches || is_cyclic(view.layout(), tie)) return -1;
   return rule_order(view.vehicles()[foe].movement, ego.movement);
 }
 
