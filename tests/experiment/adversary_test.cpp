@@ -27,6 +27,11 @@ constexpr ManagerPolicy kAdversaries[] = {ManagerPolicy::kRandom, ManagerPolicy:
 
 std::string model(const char* name) { return std::string(SACRWB_SOURCE_DIR) + "/models/" + name; }
 
+// The long soak's 1.25 x high demand (configs/flows-high-1.25.csv) as an override.
+std::string soak_demand_high_125() {
+  return "demand.profile=" + std::string(SACRWB_SOURCE_DIR) + "/configs/flows-high-1.25.csv";
+}
+
 // The controlled vehicles of the world in its control zone that are before their line.
 std::vector<int> agents(const sim::World& w) {
   std::vector<int> out;
@@ -135,13 +140,9 @@ TEST(Adversary, NoneCollidesBehindTheSafetyLayerOrTheKinematicShield) {
 // held controlled vehicle, which was granted later; the driver then went, and c, granted on
 // the waiver once its foes' windows had passed, met it in the box.
 TEST(Adversary, AStandstillWaivesNoDriverTheRuleLetsGoFirst) {
-  const std::vector<std::string> o = {
-      "shield.mode=kinematic",
-      "manager.policy=bang-bang",
-      "layout.layout=shared",
-      "world.rv_rate=0.25",
-      "human.drivers=heterogeneous",
-      "demand.profile=" + std::string(SACRWB_SOURCE_DIR) + "/configs/flows-high-1.25.csv"};
+  const std::vector<std::string> o = {"shield.mode=kinematic",       "manager.policy=bang-bang",
+                                      "layout.layout=shared",        "world.rv_rate=0.25",
+                                      "human.drivers=heterogeneous", soak_demand_high_125()};
   const TrainConfig cfg = load_train_config(model("sac-rwb-medium") + "/config.toml", o);
   const std::unique_ptr<control::Controller> c =
       load_policy_controller(model("sac-rwb-medium"), cfg);
@@ -161,13 +162,9 @@ TEST(Adversary, AStandstillWaivesNoDriverTheRuleLetsGoFirst) {
 // of it on the road, where it slowed it out of its last window into a foe. Plans follow such a
 // vehicle along its own slow track.
 TEST(Adversary, AVehicleMergingAheadIsFollowedAlongItsSlowTrack) {
-  const std::vector<std::string> o = {
-      "manager.policy=random",
-      "layout.layout=shared",
-      "world.rv_rate=1",
-      "network.rows=4",
-      "network.cols=4",
-      "demand.profile=" + std::string(SACRWB_SOURCE_DIR) + "/configs/flows-high-1.25.csv"};
+  const std::vector<std::string> o = {"manager.policy=random", "layout.layout=shared",
+                                      "world.rv_rate=1",       "network.rows=4",
+                                      "network.cols=4",        soak_demand_high_125()};
   const TrainConfig cfg = load_train_config(model("safe-sac") + "/config.toml", o);
   std::vector<std::unique_ptr<control::Controller>> nodes;
   std::vector<control::Controller*> borrowed;
