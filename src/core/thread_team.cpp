@@ -1,5 +1,9 @@
 #include "sacrwb/core/thread_team.h"
 
+#include <sched.h>
+
+#include <algorithm>
+
 #if defined(__x86_64__) || defined(__i386__)
 #include <immintrin.h>
 #define SACRWB_CPU_RELAX() _mm_pause()
@@ -29,9 +33,16 @@ void relax(int spins) {
 
 }  // namespace
 
+int ThreadTeam::available_cores() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof(set), &set) == 0) return std::max(1, CPU_COUNT(&set));
+  return std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+}
+
 ThreadTeam::ThreadTeam(int size, Wait wait)
     : size_(size),
-      spins_before_sleep_(wait == Wait::kSleep ? 0 : kSpinsBeforeSleep),
+      spins_before_sleep_(wait == Wait::kSleep || size > available_cores() ? 0 : kSpinsBeforeSleep),
       errors_(static_cast<std::size_t>(size)) {
   if (size < 1) throw Error("thread team: size " + std::to_string(size) + " is below 1");
   workers_.reserve(static_cast<std::size_t>(size - 1));

@@ -24,7 +24,14 @@ class ThreadTeam {
   // loop between two VectorEnv steps) or long ones: on a loaded machine a spinning thread
   // spends its share of the core before the job comes, and then waits for the core (two
   // threads on a busy 2-core machine stepped 16 worlds at 60 % of a sleeping team's rate).
+  // A kSpinThenSleep team larger than the cores this process may run on waits by sleeping:
+  // some member is then always off its core, and spinning for it only delays it (the grid's
+  // bit-for-bit test of 2 and 3 threads, on 2 cores beside another busy process: 85 s with
+  // every team spinning, 19 s with the 3-thread team sleeping).
   enum class Wait { kSpinThenSleep, kSleep };
+
+  // The cores this process may run on (its CPU affinity; at least 1).
+  static int available_cores();
 
   // `size` members: the calling thread and size - 1 workers.
   explicit ThreadTeam(int size, Wait wait = Wait::kSpinThenSleep);
