@@ -159,6 +159,7 @@ add_library(sacrwb_experiment
   experiment/run_files.cpp
   experiment/adversary.cpp
   experiment/sac_policy.cpp
+  experiment/oracle_filter.cpp
   experiment/shielding.cpp
   experiment/tables.cpp
   experiment/train_config.cpp

@@ -12,7 +12,11 @@ void ShieldConfig::visit(config::Visitor& v) {
   v.choice("mode", mode, kShieldModes,
            "Safety shield: off; risk = replace an action whose predicted collision probability "
            "exceeds risk_threshold; kinematic = the safety layer, every sub-step: an agent "
-           "enters only on a reservation clear of every other vehicle; both.");
+           "enters only on a reservation clear of every other vehicle; both; oracle = "
+           "evaluation only, not deployable: each agent with a conflicting foe takes, of its "
+           "action and risk.candidates, the one that collides least often over "
+           "risk.signal_futures branches of the true world (eval and compare, one "
+           "intersection, the built-in simulator).");
   v.real("risk_threshold", risk_threshold, 0.0, 1.0,
          "tau of the risk shield: actions with collision probability above it are replaced.");
   v.real("margin_s", margin_s, 0.0, 10.0,

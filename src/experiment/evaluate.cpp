@@ -10,6 +10,7 @@
 #include <map>
 #include <sstream>
 
+#include "oracle_filter.h"
 #include "sacrwb/control/runner.h"
 #include "sacrwb/core/error.h"
 #include "sacrwb/core/progress_meter.h"
@@ -106,6 +107,7 @@ struct Evaluation {
   std::string junction;  // SUMO's own junction control (`sumo:TYPE`)
   std::unique_ptr<control::Controller> controller;
   std::vector<std::unique_ptr<control::Controller>> node_controllers;  // a grid's, else empty
+  std::unique_ptr<OracleFilter> oracle;  // shield.mode = oracle: runs the episodes instead
   int intersections = 1;
   std::shared_ptr<const sim::Layout> layout;
   std::shared_ptr<const sim::DemandProfile> profile;
@@ -138,12 +140,26 @@ void load(Evaluation& ev) {
     ev.junction = sumo::sumo_junction_of(o.controller);
     rep.controller = o.controller;
   }
-  ev.controller = ev.make_controller();
+  const bool oracle = cfg.env.shield.uses_oracle();
+  if (oracle) {
+    if (o.run_dir.empty())
+      throw ConfigError("", "shield.mode", "'oracle' filters a trained policy: give --run");
+    check_oracle_filter(cfg, o.backend);
+    if (o.record_series)
+      throw ConfigError("", "shield.mode", "'oracle' records no dynamic series (--series)");
+  } else {
+    ev.controller = ev.make_controller();
+  }
   cfg.scenario.world.mode = sim::WorldMode::kTest;
   cfg.scenario.world.warmup_s = o.warmup_s;
   if (!o.demand.empty()) cfg.scenario.demand.profile = o.demand;
   cfg.scenario.validate();
   sim::check_warmup(cfg.scenario.world, o.steps, "--warmup-s", "--steps");
+  if (oracle) {
+    TrainConfig episodes = cfg;
+    episodes.env.episode_steps = o.steps;
+    ev.oracle = std::make_unique<OracleFilter>(episodes, load_policy_function(o.run_dir, cfg));
+  }
   rep.demand = cfg.scenario.demand.profile;
   rep.layout = sim::to_string(cfg.scenario.layout.layout);
   rep.network =
@@ -229,6 +245,10 @@ EpisodeResult Evaluation::run(std::int64_t s, std::int64_t e) {
   const auto seed = static_cast<std::uint64_t>(o.first_seed + s);
   const std::uint64_t world_seed = derive_seed(seed, static_cast<std::uint64_t>(e));
   if (intersections > 1) return run_network(world_seed);
+  if (oracle) {
+    OracleFilter::Episode episode = oracle->run(world_seed);
+    return std::make_pair(episode.metrics, std::move(episode.figures));
+  }
   std::unique_ptr<sim::Backend> backend;
   if (o.backend == sim::BackendKind::kBuiltin && junction.empty())
     backend = std::make_unique<sim::World>(cfg.scenario, layout, profile, world_seed);

@@ -207,6 +207,10 @@ class ManagerController final : public LearnedController {
 std::unique_ptr<control::Controller> load_sac_controller(const std::string& run_dir,
                                                          const TrainConfig& cfg) {
   // A scripted adversary reads the checkpoint only for a risk shield's predictor.
+  if (cfg.env.shield.uses_oracle())
+    throw ConfigError("", "shield.mode",
+                      "'oracle' runs in `eval` and `compare` on one intersection of the "
+                      "built-in simulator, which branch its true world");
   const bool adversary = is_adversary(cfg.manager.policy);
   const bool needs_risk = cfg.env.shield.uses_risk() && cfg.uses_risk();
   if (adversary && !needs_risk) return std::make_unique<SacPolicyController>(nullptr, nullptr, cfg);

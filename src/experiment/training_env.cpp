@@ -76,6 +76,10 @@ TrainingEnv::TrainingEnv(const TrainConfig& cfg, sim::BackendKind backend)
       scenario_(cfg.scenario),
       human_cfg_(cfg.control.human) {
   check_network_training(cfg, backend);
+  if (cfg.env.shield.uses_oracle())
+    throw ConfigError("", "shield.mode",
+                      "'oracle' filters a trained policy in `eval` and `compare` (it reads the "
+                      "true world's futures); train with off, risk, kinematic or both");
   if (backend == sim::BackendKind::kSumo && cfg.curriculum.active())
     throw ConfigError("", "curriculum",
                       "is for the built-in simulator; SUMO trains on one scenario");

@@ -75,6 +75,8 @@ const std::vector<MetricInfo>& metric_table() {
       {"lookahead_reordered", "decisions reordered", "", E::kMean, I::kSum, 0},
       {"lookahead_candidates_mean", "candidates per decision", "", E::kMean, I::kMean, 2},
       {"lookahead_blended", "decisions with the other approach", "", E::kMean, I::kSum, 0},
+      {"oracle_judged", "decisions judged by the oracle", "", E::kMean, I::kSum, 0},
+      {"oracle_branches", "oracle branches", "", E::kMean, I::kSum, 0},
   };
   return table;
 }

@@ -52,13 +52,15 @@ struct RewardConfig {
 };
 
 // Safety shield at decision time (not in the paper; include/sacrwb/env/shield.h has the rules):
-// none, the risk rule, the kinematic rule, or both.
-enum class ShieldMode : std::uint8_t { kOff, kRisk, kKinematic, kBoth };
-inline constexpr config::EnumNames<ShieldMode, 4> kShieldModes{
+// none, the risk rule, the kinematic rule, both, or the oracle filter (an evaluation-only
+// measurement that branches the true world: not deployable; src/experiment/oracle_filter.h).
+enum class ShieldMode : std::uint8_t { kOff, kRisk, kKinematic, kBoth, kOracle };
+inline constexpr config::EnumNames<ShieldMode, 5> kShieldModes{
     {{ShieldMode::kOff, "off"},
      {ShieldMode::kRisk, "risk"},
      {ShieldMode::kKinematic, "kinematic"},
-     {ShieldMode::kBoth, "both"}}};
+     {ShieldMode::kBoth, "both"},
+     {ShieldMode::kOracle, "oracle"}}};
 inline const char* to_string(ShieldMode m) { return config::name_of(m, kShieldModes); }
 
 struct ShieldConfig {
@@ -73,6 +75,7 @@ struct ShieldConfig {
   bool uses_kinematic() const {
     return mode == ShieldMode::kKinematic || mode == ShieldMode::kBoth;
   }
+  bool uses_oracle() const { return mode == ShieldMode::kOracle; }
   bool active() const { return mode != ShieldMode::kOff; }
 };
 
