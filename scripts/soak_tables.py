@@ -3,7 +3,10 @@ run of scripts/soak.sh: results/soak/table.md (every controller's cells, crossin
 by kind, delay, throughput, least movement service and longest idle box; then every value of
 every axis) and results/soak/cells.csv (one row per cell, the columns the tables use).
 
-usage: soak_tables.py OUT_DIR [COMPARE_DIR...]
+The lookahead manager's soak runs in slices of one layout and rv rate
+(configs/soak-lookahead.toml), each its own COMPARE_DIR; --title names its table.
+
+usage: soak_tables.py [--title TITLE] OUT_DIR [COMPARE_DIR...]
 """
 import csv
 import os
@@ -75,7 +78,11 @@ def ordered(values):
 
 
 def main():
-    out, dirs = sys.argv[1], sys.argv[2:]
+    args = sys.argv[1:]
+    title = "The long soak"
+    if args[:1] == ["--title"]:
+        title, args = args[1], args[2:]
+    out, dirs = args[0], args[1:]
     cells = read_cells(dirs)
     if not cells:
         sys.exit("soak_tables.py: no cells")
@@ -89,7 +96,7 @@ def main():
 
     total = summarize(cells)
     lines = [
-        "# The long soak",
+        f"# {title}",
         "",
         f"{total['cells']} cells, {total['crossed']:,} vehicles crossed (on the 4 x 4 grid: trips "
         f"through the network), {total['stop_line']:,} stop-line crossings, "
