@@ -134,6 +134,7 @@ add_library(sacrwb_control
   control/idm_controller.cpp
   control/lookahead.cpp
   control/ordering.cpp
+  control/ordering_observation.cpp
   control/registry.cpp
   control/runner.cpp
   control/signal.cpp

@@ -59,7 +59,7 @@ target_include_directories(test_experiment PRIVATE ${PROJECT_SOURCE_DIR}/src/exp
 target_compile_definitions(test_experiment PRIVATE SACRWB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 sacrwb_test(test_control SOURCES control/controllers_test.cpp control/zone_guard_test.cpp
   control/groups_test.cpp control/network_test.cpp control/metric_table_test.cpp
-  control/lookahead_test.cpp
+  control/lookahead_test.cpp control/ordering_observation_test.cpp
   LIBS sacrwb::control)
 # AllwayStop.IsShownVerbatimInTheHowTo compares the how-to with the compiled example.
 target_compile_definitions(test_control PRIVATE SACRWB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
