@@ -156,7 +156,23 @@ bool LookaheadController::asking(const sim::TrafficView& view) const {
 void LookaheadController::command(const sim::TrafficView& view, sim::CommandSink& sink) {
   if (asking(view)) {
     arrivals_.observe(view);
-    const Decision d = decide(view);
+    Decision d;
+    if (chooser_) {
+      const bool labelled = chooser_->wants_label(view);
+      d = decide(view, labelled);
+      const Chooser::Choice choice =
+          chooser_->choose(view, *base_.guard(), *ordering_, d, labelled);
+      if (choice.candidate < 0 || choice.candidate >= static_cast<int>(d.candidates.size()))
+        throw Error("lookahead: the chooser picked candidate " + std::to_string(choice.candidate) +
+                    " of " + std::to_string(d.candidates.size()));
+      if (choice.candidate != d.chosen) {
+        d.chosen = choice.candidate;
+        d.ordering = ordering_->order(d.candidates[d.chosen], view, *base_.guard());
+      }
+      d.approach_blend = choice.approach_blend;
+    } else {
+      d = decide(view, true);
+    }
     ++decisions_;
     candidates_ += static_cast<std::int64_t>(d.candidates.size());
     if (d.candidates[d.chosen].rule != OrderRule::kToday) ++reordered_;
@@ -167,7 +183,8 @@ void LookaheadController::command(const sim::TrafficView& view, sim::CommandSink
   base_.command(view, sink);
 }
 
-LookaheadController::Decision LookaheadController::decide(const sim::TrafficView& view) {
+LookaheadController::Decision LookaheadController::decide(const sim::TrafficView& view,
+                                                          bool scored) {
   if (!ordering_ || ordering_layout_ != &view.layout()) {
     ordering_ = std::make_shared<const OrderingRules>(view.layout(), cfg_.ordering);
     ordering_layout_ = &view.layout();
@@ -184,7 +201,7 @@ LookaheadController::Decision LookaheadController::decide(const sim::TrafficView
       cfg_.lookahead.approach_blend != cfg_.aim.approach_blend &&
       std::any_of(view.vehicles().begin(), view.vehicles().end(),
                   [](const sim::ObservedVehicle& v) { return !v.controlled; });
-  if (d.candidates.size() > 1 || other_approach) {
+  if (scored && (d.candidates.size() > 1 || other_approach)) {
     // The model: the observed vehicles with their hidden draws left to each future, arrivals
     // at the estimated rates, the controlled share estimated too.
     Model model;
@@ -224,7 +241,7 @@ LookaheadController::Decision LookaheadController::decide(const sim::TrafficView
       d.approach_score = score(model, d.candidates[d.chosen], cfg_.lookahead.approach_blend);
       if (d.approach_score < d.scores[d.chosen]) d.approach_blend = cfg_.lookahead.approach_blend;
     }
-  } else {
+  } else if (scored) {
     d.scores.assign(d.candidates.size(), 0.0);
   }
   d.ordering = ordering_->order(d.candidates[d.chosen], view, guard);

@@ -169,6 +169,51 @@ TEST(Lookahead, DecidesTheSameWhateverTheRealWorldHides) {
   EXPECT_EQ(compared, 20) << "too few decisions with a choice to compare";
 }
 
+// A chooser that asks for every label and takes the rollouts' choice, or asks for none and
+// takes the first candidate (today's order) with the configured approach.
+class PlannerChooser final : public LookaheadController::Chooser {
+ public:
+  explicit PlannerChooser(bool follow) : follow_(follow) {}
+  bool wants_label(const sim::TrafficView&) override { return follow_; }
+  Choice choose(const sim::TrafficView&, const ZoneGuard&, const OrderingRules&,
+                const LookaheadController::Decision& planner, bool labelled) override {
+    EXPECT_EQ(labelled, follow_);
+    EXPECT_EQ(planner.scores.empty(), !labelled || planner.candidates.empty());
+    if (planner.candidates.size() > 1) ++choices;
+    return {follow_ ? planner.chosen : 0, planner.approach_blend};
+  }
+  int choices = 0;
+
+ private:
+  bool follow_;
+};
+
+TEST(Lookahead, AChooserTakingTheRolloutsChoiceIsTheManagerBitForBit) {
+  const ControlConfig cc = short_lookahead();
+  for (double rv : {1.0, 0.5}) {
+    const sim::ScenarioConfig cfg = scenario("high", "shared", rv);
+    LookaheadController plain(cc), chosen(cc), unlabelled(cc);
+    AimController slots(cc.aim, cc.guard, cc.human, true);
+    PlannerChooser follow(true), first(false);
+    chosen.set_chooser(&follow);
+    unlabelled.set_chooser(&first);
+    sim::World a(cfg, 6), b(cfg, 6), c(cfg, 6), d(cfg, 6);
+    MixedTraffic sa(plain, cc.human), sb(chosen, cc.human), sc(unlabelled, cc.human),
+        sd(slots, cc.human);
+    for (int step = 0; step < 150; ++step) {
+      decision(a, sa);
+      decision(b, sb);
+      decision(c, sc);
+      decision(d, sd);
+      ASSERT_EQ(a.state_hash(), b.state_hash()) << "rv " << rv << " step " << step;
+      // Today's order with the configured approach, never scored: the base rule alone.
+      ASSERT_EQ(c.state_hash(), d.state_hash()) << "rv " << rv << " step " << step;
+    }
+    EXPECT_GT(follow.choices, 20) << "rv " << rv;
+    EXPECT_GT(first.choices, 20) << "rv " << rv;
+  }
+}
+
 // The metric `key` of a controller's episode.
 double episode_metric(const Controller& c, const std::string& key) {
   for (const auto& [k, value] : c.episode_metrics())

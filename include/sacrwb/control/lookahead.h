@@ -62,7 +62,29 @@ class LookaheadController final : public Controller {
     double approach_blend = 0.0;
     double approach_score = 0.0;
   };
-  Decision decide(const sim::TrafficView& view);
+  Decision decide(const sim::TrafficView& view) { return decide(view, true); }
+  // The decision's candidates alone (scored = false: no rollout, scores empty, the first
+  // candidate chosen with aim.approach_blend), or scored as above.
+  Decision decide(const sim::TrafficView& view, bool scored);
+
+  // A policy in the rollouts' place (a learned ordering policy): at every decision it picks the
+  // candidate to apply and its approach; the rollouts run only where it asks for a label.
+  class Chooser {
+   public:
+    virtual ~Chooser() = default;
+    // Whether this decision is also scored by the rollouts (a label for the chooser).
+    virtual bool wants_label(const sim::TrafficView& view) = 0;
+    struct Choice {
+      int candidate = 0;
+      double approach_blend = 0.0;
+    };
+    // `planner` is decide(view, labelled): its candidates, and where labelled its scores.
+    virtual Choice choose(const sim::TrafficView& view, const ZoneGuard& guard,
+                          const OrderingRules& rules, const Decision& planner, bool labelled) = 0;
+  };
+  // Not owned; nullptr: the rollouts decide (the lookahead manager).
+  void set_chooser(Chooser* chooser) { chooser_ = chooser; }
+  const ControlConfig& config() const { return cfg_; }
   const ArrivalEstimator& arrivals() const { return arrivals_; }
   std::int64_t decisions() const { return decisions_; }
 
@@ -81,6 +103,7 @@ class LookaheadController final : public Controller {
   std::shared_ptr<const OrderingRules> ordering_;  // immutable: copies share it
   const sim::Layout* ordering_layout_ = nullptr;
   std::int64_t decisions_ = 0, reordered_ = 0, candidates_ = 0, blended_ = 0;
+  Chooser* chooser_ = nullptr;
 };
 
 }  // namespace sacrwb::control
