@@ -113,7 +113,7 @@ target_link_libraries(sacrwb_report PUBLIC sacrwb::sim PRIVATE nlohmann_json::nl
 
 # Torch layers: one precompiled header, built once and reused.
 
-add_library(sacrwb_nn nn/risk_transformer.cpp nn/sac_nets.cpp)
+add_library(sacrwb_nn nn/ordering_net.cpp nn/risk_transformer.cpp nn/sac_nets.cpp)
 add_library(sacrwb::nn ALIAS sacrwb_nn)
 target_link_libraries(sacrwb_nn PUBLIC sacrwb::core ${TORCH_LIBRARIES})
 target_precompile_headers(sacrwb_nn PRIVATE <torch/torch.h>)
@@ -161,6 +161,7 @@ add_library(sacrwb_experiment
   experiment/adversary.cpp
   experiment/sac_policy.cpp
   experiment/oracle_filter.cpp
+  experiment/ordering_policy.cpp
   experiment/shielding.cpp
   experiment/tables.cpp
   experiment/train_config.cpp

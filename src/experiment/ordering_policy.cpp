@@ -1,0 +1,228 @@
+#include "ordering_policy.h"
+
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "sacrwb/control/runner.h"
+#include "sacrwb/core/error.h"
+#include "sacrwb/core/rng.h"
+#include "sacrwb/nn/ordering_net.h"
+#include "sacrwb/sim/world.h"
+
+namespace sacrwb::experiment {
+namespace {
+
+using control::OrderingObservation;
+
+// Scores this close to the least count as tied with it, vehicle-seconds.
+constexpr double kScoreTie = 1e-9;
+
+// Records the rollouts' labels and applies the driver's choices (or the rollouts').
+class LabelRecorder final : public control::LookaheadController::Chooser {
+ public:
+  LabelRecorder(double reach_m, OrderingPolicy* driver) : reach_m_(reach_m), driver_(driver) {}
+  bool wants_label(const sim::TrafficView&) override { return true; }
+  Choice choose(const sim::TrafficView& view, const control::ZoneGuard& guard,
+                const control::OrderingRules& rules,
+                const control::LookaheadController::Decision& planner, bool) override {
+    Choice choice{planner.chosen, planner.approach_blend};
+    if (planner.candidates.size() < 2) return choice;
+    OrderingLabel label;
+    label.observation = control::observe_ordering(view, guard, rules, planner.candidates, reach_m_);
+    label.scores = planner.scores;
+    label.chosen = planner.chosen;
+    if (driver_) choice.candidate = driver_->choose(label.observation);
+    labels.push_back(std::move(label));
+    return choice;
+  }
+  std::vector<OrderingLabel> labels;
+
+ private:
+  double reach_m_;
+  OrderingPolicy* driver_;
+};
+
+struct Batch {
+  torch::Tensor vehicles, valid, flags, rules, candidate_valid;
+};
+
+Batch make_batch(const std::vector<const OrderingObservation*>& obs) {
+  using O = OrderingObservation;
+  const auto b = static_cast<std::int64_t>(obs.size());
+  std::int64_t n = 1, c = 1;
+  for (const O* o : obs) {
+    n = std::max<std::int64_t>(n, o->rows());
+    c = std::max<std::int64_t>(c, o->candidates);
+  }
+  Batch out;
+  out.vehicles = torch::zeros({b, n, O::kNumFeatures});
+  out.valid = torch::zeros({b, n}, torch::kBool);
+  out.flags = torch::zeros({b, c, n, O::kNumFlags});
+  out.rules = torch::zeros({b, c, O::kNumRules});
+  out.candidate_valid = torch::zeros({b, c}, torch::kBool);
+  auto vehicles = out.vehicles.accessor<float, 3>();
+  auto valid = out.valid.accessor<bool, 2>();
+  auto flags = out.flags.accessor<float, 4>();
+  auto rules = out.rules.accessor<float, 3>();
+  auto candidate_valid = out.candidate_valid.accessor<bool, 2>();
+  for (std::int64_t i = 0; i < b; ++i) {
+    const O& o = *obs[i];
+    for (int r = 0; r < o.rows(); ++r) {
+      valid[i][r] = true;
+      for (int f = 0; f < O::kNumFeatures; ++f)
+        vehicles[i][r][f] = o.vehicles[r * O::kNumFeatures + f];
+    }
+    for (int k = 0; k < o.candidates; ++k) {
+      candidate_valid[i][k] = true;
+      for (int q = 0; q < O::kNumRules; ++q) rules[i][k][q] = o.rules[k * O::kNumRules + q];
+      for (int r = 0; r < o.rows(); ++r)
+        for (int f = 0; f < O::kNumFlags; ++f)
+          flags[i][k][r][f] = o.flag(k, r, static_cast<O::Flag>(f));
+    }
+  }
+  return out;
+}
+
+// The candidates of `label` tied with its least score.
+std::vector<int> best_candidates(const OrderingLabel& label) {
+  const double least = *std::min_element(label.scores.begin(), label.scores.end());
+  std::vector<int> out;
+  for (int k = 0; k < static_cast<int>(label.scores.size()); ++k)
+    if (label.scores[k] <= least + kScoreTie) out.push_back(k);
+  return out;
+}
+
+}  // namespace
+
+std::vector<OrderingLabel> collect_ordering_labels(const sim::ScenarioConfig& scenario,
+                                                   const control::ControlConfig& control,
+                                                   std::uint64_t seed, int steps,
+                                                   OrderingPolicy* driver) {
+  control::LookaheadController manager(control);
+  LabelRecorder recorder(kOrderingReach_m, driver);
+  manager.set_chooser(&recorder);
+  sim::World world(scenario, seed);
+  control::MixedTraffic source(manager, control.human);
+  const int substeps = world.config().world.substeps_per_decision();
+  for (int step = 0; step < steps; ++step) {
+    world.begin_decision_interval();
+    for (int k = 0; k < substeps; ++k) {
+      source.set_decision_due(k == 0);
+      world.substep(source);
+    }
+    world.clear_events();
+  }
+  return std::move(recorder.labels);
+}
+
+struct OrderingPolicy::Impl {
+  Impl(std::uint64_t seed, const OrderingPolicyShape& shape) : net(nullptr) {
+    torch::manual_seed(seed);
+    nn::OrderingNetOptions o;
+    o.d_model = shape.d_model;
+    o.heads = shape.heads;
+    o.layers = shape.layers;
+    o.ffn = shape.ffn;
+    net = nn::OrderingNet(o);
+  }
+  nn::OrderingNet net;
+};
+
+OrderingPolicy::OrderingPolicy(std::uint64_t seed, OrderingPolicyShape shape)
+    : impl_(std::make_unique<Impl>(seed, shape)) {}
+OrderingPolicy::~OrderingPolicy() = default;
+OrderingPolicy::OrderingPolicy(OrderingPolicy&&) noexcept = default;
+OrderingPolicy& OrderingPolicy::operator=(OrderingPolicy&&) noexcept = default;
+
+int OrderingPolicy::choose(const OrderingObservation& observation) {
+  if (observation.candidates < 2) return 0;
+  if (observation.rows() == 0) throw Error("ordering policy: candidates without vehicles");
+  torch::NoGradGuard no_grad;
+  impl_->net->eval();
+  const Batch b = make_batch({&observation});
+  const torch::Tensor logits =
+      impl_->net->forward(b.vehicles, b.valid, b.flags, b.rules, b.candidate_valid)[0];
+  const auto* l = logits.data_ptr<float>();
+  return static_cast<int>(std::max_element(l, l + observation.candidates) - l);
+}
+
+double OrderingPolicy::imitate(const std::vector<OrderingLabel>& labels,
+                               const ImitationOptions& options) {
+  if (labels.empty()) throw Error("ordering policy: nothing to imitate");
+  torch::manual_seed(options.seed);
+  torch::optim::Adam adam(impl_->net->parameters(),
+                          torch::optim::AdamOptions(options.learning_rate));
+  impl_->net->train();
+  std::vector<std::size_t> order(labels.size());
+  std::iota(order.begin(), order.end(), 0);
+  Rng rng(options.seed, 0x0b0eULL);
+  double mean_loss = 0;
+  for (std::int64_t epoch = 0; epoch < options.epochs; ++epoch) {
+    for (std::size_t i = order.size(); i > 1; --i)
+      std::swap(order[i - 1],
+                order[static_cast<std::size_t>(rng.uniform() * static_cast<double>(i)) % i]);
+    double sum = 0;
+    std::int64_t batches = 0;
+    for (std::size_t start = 0; start < order.size();
+         start += static_cast<std::size_t>(options.batch)) {
+      const std::size_t end =
+          std::min(order.size(), start + static_cast<std::size_t>(options.batch));
+      std::vector<const OrderingObservation*> obs;
+      for (std::size_t j = start; j < end; ++j) obs.push_back(&labels[order[j]].observation);
+      const Batch b = make_batch(obs);
+      torch::Tensor target = torch::zeros_like(b.candidate_valid, torch::kFloat32);
+      auto t = target.accessor<float, 2>();
+      for (std::size_t j = start; j < end; ++j) {
+        const OrderingLabel& label = labels[order[j]];
+        const auto row = static_cast<std::int64_t>(j - start);
+        if (options.temperature_vs > 0) {
+          const double least = *std::min_element(label.scores.begin(), label.scores.end());
+          double norm = 0;
+          for (double sc : label.scores) norm += std::exp(-(sc - least) / options.temperature_vs);
+          for (int k = 0; k < static_cast<int>(label.scores.size()); ++k)
+            t[row][k] = static_cast<float>(
+                std::exp(-(label.scores[k] - least) / options.temperature_vs) / norm);
+        } else {
+          const std::vector<int> best = best_candidates(label);
+          for (int k : best) t[row][k] = 1.0f / static_cast<float>(best.size());
+        }
+      }
+      const torch::Tensor logits =
+          impl_->net->forward(b.vehicles, b.valid, b.flags, b.rules, b.candidate_valid);
+      const torch::Tensor logp =
+          torch::log_softmax(logits, 1).masked_fill(b.candidate_valid.logical_not(), 0.0);
+      const torch::Tensor loss = -(target * logp).sum(1).mean();
+      adam.zero_grad();
+      loss.backward();
+      adam.step();
+      sum += loss.item<double>();
+      ++batches;
+    }
+    mean_loss = sum / static_cast<double>(batches);
+  }
+  return mean_loss;
+}
+
+double OrderingPolicy::agreement(const std::vector<OrderingLabel>& labels) {
+  if (labels.empty()) return 0.0;
+  std::size_t agree = 0;
+  for (const OrderingLabel& label : labels) {
+    const std::vector<int> best = best_candidates(label);
+    if (std::find(best.begin(), best.end(), choose(label.observation)) != best.end()) ++agree;
+  }
+  return static_cast<double>(agree) / static_cast<double>(labels.size());
+}
+
+double OrderingPolicy::regret_vs(const std::vector<OrderingLabel>& labels) {
+  if (labels.empty()) return 0.0;
+  double sum = 0;
+  for (const OrderingLabel& label : labels)
+    sum += label.scores[choose(label.observation)] -
+           *std::min_element(label.scores.begin(), label.scores.end());
+  return sum / static_cast<double>(labels.size());
+}
+
+}  // namespace sacrwb::experiment

@@ -1,0 +1,81 @@
+// The learned ordering policy (docs/ordering.md, "A learned ordering policy"): the lookahead
+// manager with a network in its rollouts' place. At every decision the network reads the
+// vehicles within reach (control/ordering_observation.h) and picks one of the manager's
+// candidate orders; the manager's rollouts are its teacher. Here: the labels (decisions the
+// rollouts scored, recorded while the manager or the policy drives: behaviour cloning and
+// DAgger) and imitation of them.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "sacrwb/control/lookahead.h"
+#include "sacrwb/control/ordering_observation.h"
+#include "sacrwb/sim/config.h"
+
+namespace sacrwb::experiment {
+
+// The policy sees the vehicles this close before their stop line, or in the box, m: the
+// control zone (30 m) and the queues behind it.
+inline constexpr double kOrderingReach_m = 100.0;
+
+// One decision the rollouts scored, with two or more candidates.
+struct OrderingLabel {
+  control::OrderingObservation observation;
+  std::vector<double> scores;  // vehicle-seconds within reach per candidate (less is better)
+  int chosen = 0;              // the rollouts' choice: the first of the least scores
+};
+
+class OrderingPolicy;
+
+// Runs `steps` decision steps of the built-in simulator's world `seed` under the lookahead
+// manager of `control` and records every decision with two or more candidates. With `driver`
+// the policy's choices are applied and the rollouts only label them (DAgger); without, the
+// rollouts' own (behaviour cloning).
+std::vector<OrderingLabel> collect_ordering_labels(const sim::ScenarioConfig& scenario,
+                                                   const control::ControlConfig& control,
+                                                   std::uint64_t seed, int steps,
+                                                   OrderingPolicy* driver = nullptr);
+
+struct ImitationOptions {
+  std::int64_t epochs = 40;
+  std::int64_t batch = 64;
+  double learning_rate = 1e-3;
+  // Targets: softmax(-(score - least) / temperature) over the candidates, vehicle-seconds;
+  // 0: uniform over the least scores. A temperature spares the policy the teacher's noise
+  // between candidates that score nearly the same.
+  double temperature_vs = 0.0;
+  std::uint64_t seed = 1;
+};
+
+// The network's size (nn/ordering_net.h).
+struct OrderingPolicyShape {
+  std::int64_t d_model = 64, heads = 4, layers = 2, ffn = 128;
+};
+
+class OrderingPolicy {
+ public:
+  explicit OrderingPolicy(std::uint64_t seed, OrderingPolicyShape shape = {});
+  ~OrderingPolicy();
+  OrderingPolicy(OrderingPolicy&&) noexcept;
+  OrderingPolicy& operator=(OrderingPolicy&&) noexcept;
+
+  // The candidate it picks (the first of the largest logits).
+  int choose(const control::OrderingObservation& observation);
+  // Cross-entropy toward the rollouts' best candidates (tied best share the target); returns
+  // the last epoch's mean loss.
+  double imitate(const std::vector<OrderingLabel>& labels, const ImitationOptions& options);
+  // The share of `labels` where the pick scores the least (a tie with the rollouts' choice
+  // counts: equally good to the teacher).
+  double agreement(const std::vector<OrderingLabel>& labels);
+  // The mean of (pick's score - least score) over `labels`, vehicle-seconds: what the policy's
+  // choices cost against the teacher's, in the teacher's own measure.
+  double regret_vs(const std::vector<OrderingLabel>& labels);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace sacrwb::experiment

@@ -1,0 +1,100 @@
+// The learned ordering policy (src/experiment/ordering_policy.h): the labels the lookahead
+// manager's rollouts give, and imitation of them on held-out states.
+#include "ordering_policy.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <vector>
+
+#include "sacrwb/experiment/policy.h"
+
+namespace sacrwb::experiment {
+namespace {
+
+sim::ScenarioConfig shared_high() {
+  sim::ScenarioConfig cfg;
+  cfg.demand.profile = "high";
+  cfg.layout.layout = sim::LaneLayout::kShared;
+  cfg.world.rv_rate = 1.0;
+  return cfg;
+}
+
+// The rollouts cut short so that labels are cheap; the teacher is still the manager's rule.
+control::ControlConfig cheap_planner() {
+  control::ControlConfig cc;
+  cc.lookahead.horizon_s = 10.0;
+  cc.lookahead.futures = 1;
+  return cc;
+}
+
+// The share of `labels` where always taking today's order (the first candidate) is among the
+// least scores: what a policy that never reorders agrees with the teacher.
+double agreement_of_today(const std::vector<OrderingLabel>& labels) {
+  std::size_t agree = 0;
+  for (const OrderingLabel& l : labels)
+    if (l.scores[0] <= *std::min_element(l.scores.begin(), l.scores.end()) + 1e-9) ++agree;
+  return static_cast<double>(agree) / static_cast<double>(labels.size());
+}
+
+// What always taking today's order costs against the rollouts' best, vehicle-seconds a label.
+double regret_of_today(const std::vector<OrderingLabel>& labels) {
+  double sum = 0;
+  for (const OrderingLabel& l : labels)
+    sum += l.scores[0] - *std::min_element(l.scores.begin(), l.scores.end());
+  return sum / static_cast<double>(labels.size());
+}
+
+TEST(OrderingPolicy, LabelsAreTheRolloutsScoresAndTheirChoice) {
+  const std::vector<OrderingLabel> labels =
+      collect_ordering_labels(shared_high(), cheap_planner(), 4, 150);
+  ASSERT_GT(labels.size(), 50u);
+  for (const OrderingLabel& l : labels) {
+    ASSERT_GE(l.observation.candidates, 2);
+    ASSERT_EQ(l.scores.size(), static_cast<std::size_t>(l.observation.candidates));
+    EXPECT_EQ(l.chosen, std::min_element(l.scores.begin(), l.scores.end()) - l.scores.begin());
+    EXPECT_GT(l.observation.rows(), 0);
+  }
+  // With a driver (DAgger) the policy's choices are applied: an untrained policy leads the
+  // world elsewhere, so the states labelled differ from the manager's own.
+  OrderingPolicy untrained(3);
+  const std::vector<OrderingLabel> driven =
+      collect_ordering_labels(shared_high(), cheap_planner(), 4, 150, &untrained);
+  ASSERT_GT(driven.size(), 50u);
+  std::size_t same = 0;
+  for (std::size_t i = 0; i < std::min(labels.size(), driven.size()); ++i)
+    same += labels[i].observation.vehicles == driven[i].observation.vehicles ? 1 : 0;
+  EXPECT_LT(same, std::min(labels.size(), driven.size()));
+}
+
+TEST(OrderingPolicy, ImitatesTheRolloutsOnHeldOutStates) {
+  // Behaviour cloning on the labels of three worlds, judged on a fourth: the policy must agree
+  // with the rollouts' best clearly more often than never reordering does, and cost less in
+  // the rollouts' own measure. (Measured: 0.73 against 0.61, 0.27 against 0.37 veh-s.)
+  set_torch_threads(1);  // a small network: a second thread only waits (11 s against 32 s)
+  const sim::ScenarioConfig cfg = shared_high();
+  const control::ControlConfig cc = cheap_planner();
+  std::vector<OrderingLabel> train;
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    std::vector<OrderingLabel> l = collect_ordering_labels(cfg, cc, seed, 400);
+    train.insert(train.end(), std::make_move_iterator(l.begin()), std::make_move_iterator(l.end()));
+  }
+  const std::vector<OrderingLabel> held_out = collect_ordering_labels(cfg, cc, 99, 400);
+  ASSERT_GT(train.size(), 1000u);
+  ASSERT_GT(held_out.size(), 300u);
+  OrderingPolicyShape small;
+  small.d_model = 32;
+  small.layers = 1;
+  small.ffn = 64;
+  OrderingPolicy policy(1, small);
+  ImitationOptions opt;
+  opt.epochs = 20;
+  policy.imitate(train, opt);
+  const double today = agreement_of_today(held_out), agreement = policy.agreement(held_out);
+  EXPECT_GE(agreement, 0.68);
+  EXPECT_GE(agreement, today + 0.05);
+  EXPECT_LE(policy.regret_vs(held_out), 0.85 * regret_of_today(held_out));
+}
+
+}  // namespace
+}  // namespace sacrwb::experiment
