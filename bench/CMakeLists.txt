@@ -34,3 +34,9 @@ target_link_libraries(aim_requests PRIVATE sacrwb::control)
 # Cost per intersection-decision of the lookahead manager (docs/performance.md).
 add_executable(lookahead_cost lookahead_cost.cpp)
 target_link_libraries(lookahead_cost PRIVATE sacrwb::control)
+
+# The learned ordering policy by imitation of the lookahead manager (docs/ordering.md).
+add_executable(ordering_imitation ordering_imitation.cpp)
+target_link_libraries(ordering_imitation PRIVATE sacrwb::experiment)
+target_include_directories(ordering_imitation PRIVATE ${PROJECT_SOURCE_DIR}/src/experiment)
+target_precompile_headers(ordering_imitation REUSE_FROM sacrwb_nn)

@@ -216,6 +216,23 @@ double OrderingPolicy::agreement(const std::vector<OrderingLabel>& labels) {
   return static_cast<double>(agree) / static_cast<double>(labels.size());
 }
 
+OrderingPolicyController::OrderingPolicyController(std::shared_ptr<OrderingPolicy> policy,
+                                                   const control::ControlConfig& cfg)
+    : chooser_(std::move(policy)), manager_(cfg) {
+  manager_.set_chooser(&chooser_);
+}
+
+control::LookaheadController::Chooser::Choice OrderingPolicyController::Chooser::choose(
+    const sim::TrafficView& view, const control::ZoneGuard& guard,
+    const control::OrderingRules& rules, const control::LookaheadController::Decision& planner,
+    bool) {
+  Choice choice{0, planner.approach_blend};
+  if (planner.candidates.size() > 1)
+    choice.candidate = policy_->choose(
+        control::observe_ordering(view, guard, rules, planner.candidates, kOrderingReach_m));
+  return choice;
+}
+
 double OrderingPolicy::regret_vs(const std::vector<OrderingLabel>& labels) {
   if (labels.empty()) return 0.0;
   double sum = 0;

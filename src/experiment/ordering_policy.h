@@ -8,6 +8,8 @@
 
 #include <cstdint>
 #include <memory>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "sacrwb/control/lookahead.h"
@@ -76,6 +78,42 @@ class OrderingPolicy {
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
+};
+
+// The lookahead manager with `policy` choosing every decision's candidate in place of its
+// rollouts (none run): the learned ordering policy as a controller. With every vehicle
+// automated the approach is aim.approach_blend, as the manager's is.
+class OrderingPolicyController final : public control::Controller {
+ public:
+  OrderingPolicyController(std::shared_ptr<OrderingPolicy> policy,
+                           const control::ControlConfig& cfg);
+  OrderingPolicyController(const OrderingPolicyController&) = delete;
+  OrderingPolicyController& operator=(const OrderingPolicyController&) = delete;
+  std::string name() const override { return "ordering_policy"; }
+  void command(const sim::TrafficView& view, sim::CommandSink& sink) override {
+    manager_.command(view, sink);
+  }
+  control::ZoneGuard* guard() override { return manager_.guard(); }
+  void begin_episode() override { manager_.begin_episode(); }
+  std::vector<std::pair<std::string, double>> episode_metrics() const override {
+    return manager_.episode_metrics();
+  }
+  std::int64_t decisions() const { return manager_.decisions(); }
+
+ private:
+  class Chooser final : public control::LookaheadController::Chooser {
+   public:
+    explicit Chooser(std::shared_ptr<OrderingPolicy> policy) : policy_(std::move(policy)) {}
+    bool wants_label(const sim::TrafficView&) override { return false; }
+    Choice choose(const sim::TrafficView& view, const control::ZoneGuard& guard,
+                  const control::OrderingRules& rules,
+                  const control::LookaheadController::Decision& planner, bool) override;
+
+   private:
+    std::shared_ptr<OrderingPolicy> policy_;
+  };
+  Chooser chooser_;
+  control::LookaheadController manager_;
 };
 
 }  // namespace sacrwb::experiment

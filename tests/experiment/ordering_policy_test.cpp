@@ -5,9 +5,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <memory>
+#include <string>
 #include <vector>
 
+#include "sacrwb/control/runner.h"
+#include "sacrwb/core/config.h"
 #include "sacrwb/experiment/policy.h"
+#include "sacrwb/sim/world.h"
 
 namespace sacrwb::experiment {
 namespace {
@@ -65,6 +70,39 @@ TEST(OrderingPolicy, LabelsAreTheRolloutsScoresAndTheirChoice) {
   for (std::size_t i = 0; i < std::min(labels.size(), driven.size()); ++i)
     same += labels[i].observation.vehicles == driven[i].observation.vehicles ? 1 : 0;
   EXPECT_LT(same, std::min(labels.size(), driven.size()));
+}
+
+TEST(OrderingPolicy, AsAControllerNoControlledVehicleCollides) {
+  // An untrained policy picks orders at random as far as traffic is concerned: the safety
+  // layer must hold whatever it picks, on both layouts, with and without human drivers.
+  set_torch_threads(1);
+  auto policy = std::make_shared<OrderingPolicy>(5);
+  const control::ControlConfig cc;
+  for (sim::LaneLayout layout : {sim::LaneLayout::kDedicated, sim::LaneLayout::kShared})
+    for (double rv : {1.0, 0.5}) {
+      sim::ScenarioConfig cfg = shared_high();
+      cfg.layout.layout = layout;
+      cfg.world.rv_rate = rv;
+      OrderingPolicyController learned(policy, cc);
+      learned.begin_episode();
+      sim::World world(cfg, 21);
+      control::MixedTraffic source(learned, cc.human);
+      const int substeps = world.config().world.substeps_per_decision();
+      for (int step = 0; step < 400; ++step) {
+        world.begin_decision_interval();
+        for (int k = 0; k < substeps; ++k) {
+          source.set_decision_due(k == 0);
+          world.substep(source);
+        }
+        world.clear_events();
+      }
+      const sim::Metrics m = world.metrics();
+      const auto name =
+          std::string(config::name_of(layout, sim::kLaneLayouts)) + " rv " + std::to_string(rv);
+      EXPECT_EQ(m.collisions_controlled, 0) << name;
+      EXPECT_GT(m.crossed, 100) << name;
+      EXPECT_GT(learned.decisions(), 100) << name;
+    }
 }
 
 TEST(OrderingPolicy, ImitatesTheRolloutsOnHeldOutStates) {
