@@ -11,6 +11,8 @@ bash scripts/build.sh
 # A test that hangs fails after 10 minutes with its name and output (the longest takes ~45 s).
 ctest --test-dir build --output-on-failure --timeout 600 --parallel "${SACRWB_JOBS:-2}" "$@"
 if [ "$#" -eq 0 ] && [ "${SACRWB_SANITIZE:-1}" != 0 ]; then
-  bash scripts/sanitize.sh -LE slow
+  # The threaded grid's bit-for-bit test (a minute under AddressSanitizer) runs under
+  # ThreadSanitizer below, the sanitizer that checks what it is about.
+  bash scripts/sanitize.sh -LE slow -E '^Network[.]ThreadsStepTheSameTrajectoriesBitForBit$'
   bash scripts/tsan.sh
 fi
