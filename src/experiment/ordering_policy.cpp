@@ -6,6 +6,8 @@
 #include <cmath>
 #include <numeric>
 
+#include "checkpoint.h"
+#include "sacrwb/agents/archive_io.h"
 #include "sacrwb/control/runner.h"
 #include "sacrwb/core/error.h"
 #include "sacrwb/core/rng.h"
@@ -231,6 +233,40 @@ control::LookaheadController::Chooser::Choice OrderingPolicyController::Chooser:
     choice.candidate = policy_->choose(
         control::observe_ordering(view, guard, rules, planner.candidates, kOrderingReach_m));
   return choice;
+}
+
+void OrderingPolicy::save(const std::string& path) const {
+  const nn::OrderingNetOptions& o = impl_->net->options();
+  torch::serialize::OutputArchive archive;
+  archive.write("ordering_policy_shape",
+                torch::tensor(std::vector<std::int64_t>{o.d_model, o.heads, o.layers, o.ffn}));
+  torch::serialize::OutputArchive net;
+  impl_->net->save(net);
+  archive.write("net", net);
+  save_archive_atomically(archive, path);
+}
+
+OrderingPolicy OrderingPolicy::load(const std::string& path) {
+  torch::serialize::InputArchive archive;
+  load_archive(archive, path);
+  std::vector<std::int64_t> shape;
+  try {
+    shape = agents::read_int64s(archive, "ordering_policy_shape", 4);
+  } catch (const Error& e) {
+    throw InputError(path + ": not an ordering policy (" + e.what() + ")");
+  }
+  OrderingPolicyShape s;
+  s.d_model = shape[0];
+  s.heads = shape[1];
+  s.layers = shape[2];
+  s.ffn = shape[3];
+  if (s.d_model < 1 || s.heads < 1 || s.layers < 0 || s.ffn < 1 || s.d_model % s.heads != 0)
+    throw InputError(path + ": an ordering policy of an impossible shape");
+  OrderingPolicy policy(0, s);
+  torch::serialize::InputArchive net;
+  archive.read("net", net);
+  agents::load_module_checked(*policy.impl_->net, net, path);
+  return policy;
 }
 
 double OrderingPolicy::regret_vs(const std::vector<OrderingLabel>& labels) {

@@ -71,6 +71,11 @@ class OrderingPolicy {
   // The share of `labels` where the pick scores the least (a tie with the rollouts' choice
   // counts: equally good to the teacher).
   double agreement(const std::vector<OrderingLabel>& labels);
+  // The network and its shape, in a checkpoint file (core/checkpoint_file.h) written
+  // atomically; load throws InputError naming the file for one that is not such a policy.
+  void save(const std::string& path) const;
+  static OrderingPolicy load(const std::string& path);
+
   // The mean of (pick's score - least score) over `labels`, vehicle-seconds: what the policy's
   // choices cost against the teacher's, in the teacher's own measure.
   double regret_vs(const std::vector<OrderingLabel>& labels);

@@ -5,12 +5,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "sacrwb/control/runner.h"
 #include "sacrwb/core/config.h"
+#include "sacrwb/core/error.h"
 #include "sacrwb/experiment/policy.h"
 #include "sacrwb/sim/world.h"
 
@@ -103,6 +105,39 @@ TEST(OrderingPolicy, AsAControllerNoControlledVehicleCollides) {
       EXPECT_GT(m.crossed, 100) << name;
       EXPECT_GT(learned.decisions(), 100) << name;
     }
+}
+
+TEST(OrderingPolicy, SavedAndLoadedItChoosesTheSame) {
+  set_torch_threads(1);
+  const std::vector<OrderingLabel> labels =
+      collect_ordering_labels(shared_high(), cheap_planner(), 4, 150);
+  OrderingPolicyShape small;
+  small.d_model = 16;
+  small.layers = 1;
+  small.ffn = 32;
+  OrderingPolicy policy(2, small);
+  ImitationOptions opt;
+  opt.epochs = 2;
+  policy.imitate(labels, opt);
+  const std::string path = ::testing::TempDir() + "ordering_policy.pt";
+  policy.save(path);
+  OrderingPolicy loaded = OrderingPolicy::load(path);
+  OrderingPolicy other(3, small);
+  int differ = 0;
+  for (const OrderingLabel& l : labels) {
+    EXPECT_EQ(loaded.choose(l.observation), policy.choose(l.observation));
+    differ += other.choose(l.observation) != policy.choose(l.observation) ? 1 : 0;
+  }
+  EXPECT_GT(differ, 0) << "another network should choose otherwise somewhere";
+  // Not a policy: a file of another kind is refused naming it.
+  const std::string bad = ::testing::TempDir() + "not_a_policy.pt";
+  { std::ofstream(bad) << "hello"; }
+  try {
+    OrderingPolicy::load(bad);
+    ADD_FAILURE() << "loaded a text file";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(bad), std::string::npos) << e.what();
+  }
 }
 
 TEST(OrderingPolicy, ImitatesTheRolloutsOnHeldOutStates) {
