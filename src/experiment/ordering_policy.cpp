@@ -107,16 +107,9 @@ std::vector<OrderingLabel> collect_ordering_labels(const sim::ScenarioConfig& sc
   LabelRecorder recorder(kOrderingReach_m, driver);
   manager.set_chooser(&recorder);
   sim::World world(scenario, seed);
-  control::MixedTraffic source(manager, control.human);
-  const int substeps = world.config().world.substeps_per_decision();
-  for (int step = 0; step < steps; ++step) {
-    world.begin_decision_interval();
-    for (int k = 0; k < substeps; ++k) {
-      source.set_decision_due(k == 0);
-      world.substep(source);
-    }
-    world.clear_events();
-  }
+  control::EpisodeOptions episode;
+  episode.decision_steps = steps;
+  control::run_episode(world, manager, control.human, episode);
   return std::move(recorder.labels);
 }
 

@@ -44,6 +44,14 @@ double agreement_of_today(const std::vector<OrderingLabel>& labels) {
   return static_cast<double>(agree) / static_cast<double>(labels.size());
 }
 
+OrderingPolicyShape small_network(std::int64_t width) {
+  OrderingPolicyShape shape;
+  shape.d_model = width;
+  shape.layers = 1;
+  shape.ffn = 2 * width;
+  return shape;
+}
+
 // What always taking today's order costs against the rollouts' best, vehicle-seconds a label.
 double regret_of_today(const std::vector<OrderingLabel>& labels) {
   double sum = 0;
@@ -88,17 +96,9 @@ TEST(OrderingPolicy, AsAControllerNoControlledVehicleCollides) {
       OrderingPolicyController learned(policy, cc);
       learned.begin_episode();
       sim::World world(cfg, 21);
-      control::MixedTraffic source(learned, cc.human);
-      const int substeps = world.config().world.substeps_per_decision();
-      for (int step = 0; step < 400; ++step) {
-        world.begin_decision_interval();
-        for (int k = 0; k < substeps; ++k) {
-          source.set_decision_due(k == 0);
-          world.substep(source);
-        }
-        world.clear_events();
-      }
-      const sim::Metrics m = world.metrics();
+      control::EpisodeOptions episode;
+      episode.decision_steps = 400;
+      const sim::Metrics m = control::run_episode(world, learned, cc.human, episode).metrics;
       const auto name =
           std::string(config::name_of(layout, sim::kLaneLayouts)) + " rv " + std::to_string(rv);
       EXPECT_EQ(m.collisions_controlled, 0) << name;
@@ -111,10 +111,7 @@ TEST(OrderingPolicy, SavedAndLoadedItChoosesTheSame) {
   set_torch_threads(1);
   const std::vector<OrderingLabel> labels =
       collect_ordering_labels(shared_high(), cheap_planner(), 4, 150);
-  OrderingPolicyShape small;
-  small.d_model = 16;
-  small.layers = 1;
-  small.ffn = 32;
+  const OrderingPolicyShape small = small_network(16);
   OrderingPolicy policy(2, small);
   ImitationOptions opt;
   opt.epochs = 2;
@@ -155,11 +152,7 @@ TEST(OrderingPolicy, ImitatesTheRolloutsOnHeldOutStates) {
   const std::vector<OrderingLabel> held_out = collect_ordering_labels(cfg, cc, 99, 400);
   ASSERT_GT(train.size(), 1000u);
   ASSERT_GT(held_out.size(), 300u);
-  OrderingPolicyShape small;
-  small.d_model = 32;
-  small.layers = 1;
-  small.ffn = 64;
-  OrderingPolicy policy(1, small);
+  OrderingPolicy policy(1, small_network(32));
   ImitationOptions opt;
   opt.epochs = 20;
   policy.imitate(train, opt);
