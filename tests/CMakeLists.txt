@@ -14,7 +14,8 @@ set(SACRWB_SLOW_TESTS
   Faults.ACheckpointWritePastAFileSizeLimitFailsClearlyAndKeepsThePreviousOne
   Faults.DamagedCheckpointsExitTwoNamingTheFileAndOverwriteNothing
   CompareResume.SigintHalfwayThenTheSameCommandRedoesNothingAndEndsWithTheSameTable
-  Soak.EveryPolicyOverEveryValueOfEveryAxis OrderingPolicy.ImitatesTheRolloutsOnHeldOutStates)
+  Soak.EveryPolicyOverEveryValueOfEveryAxis OrderingPolicy.ImitatesTheRolloutsOnHeldOutStates
+  OrderingPolicy.LabelsBesideHumanDriversCarryTheApproach)
 list(JOIN SACRWB_SLOW_TESTS ":" SACRWB_SLOW_FILTER)
 
 # Each build tree's tests write their scratch files under it (::testing::TempDir()), so two

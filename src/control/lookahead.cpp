@@ -183,6 +183,14 @@ void LookaheadController::command(const sim::TrafficView& view, sim::CommandSink
   base_.command(view, sink);
 }
 
+bool LookaheadController::scores_other_approach(const sim::TrafficView& view,
+                                                const ControlConfig& cfg) {
+  if (cfg.lookahead.approach_blend == cfg.aim.approach_blend) return false;
+  const auto vehicles = view.vehicles();
+  return std::any_of(vehicles.begin(), vehicles.end(),
+                     [](const sim::ObservedVehicle& v) { return !v.controlled; });
+}
+
 LookaheadController::Decision LookaheadController::decide(const sim::TrafficView& view,
                                                           bool scored) {
   if (!ordering_ || ordering_layout_ != &view.layout()) {
@@ -197,10 +205,7 @@ LookaheadController::Decision LookaheadController::decide(const sim::TrafficView
   d.approach_score = std::numeric_limits<double>::quiet_NaN();
   // The approach only matters beside human drivers (docs/aim.md); without one in view the
   // decision is the order alone, as it was before the key.
-  const bool other_approach =
-      cfg_.lookahead.approach_blend != cfg_.aim.approach_blend &&
-      std::any_of(view.vehicles().begin(), view.vehicles().end(),
-                  [](const sim::ObservedVehicle& v) { return !v.controlled; });
+  const bool other_approach = scores_other_approach(view, cfg_);
   if (scored && (d.candidates.size() > 1 || other_approach)) {
     // The model: the observed vehicles with their hidden draws left to each future, arrivals
     // at the estimated rates, the controlled share estimated too.

@@ -25,25 +25,36 @@ constexpr double kScoreTie = 1e-9;
 // Records the rollouts' labels and applies the driver's choices (or the rollouts').
 class LabelRecorder final : public control::LookaheadController::Chooser {
  public:
-  LabelRecorder(double reach_m, OrderingPolicy* driver) : reach_m_(reach_m), driver_(driver) {}
+  LabelRecorder(const control::ControlConfig& cfg, OrderingPolicy* driver)
+      : cfg_(cfg), driver_(driver) {}
   bool wants_label(const sim::TrafficView&) override { return true; }
   Choice choose(const sim::TrafficView& view, const control::ZoneGuard& guard,
                 const control::OrderingRules& rules,
                 const control::LookaheadController::Decision& planner, bool) override {
     Choice choice{planner.chosen, planner.approach_blend};
-    if (planner.candidates.size() < 2) return choice;
     OrderingLabel label;
-    label.observation = control::observe_ordering(view, guard, rules, planner.candidates, reach_m_);
+    label.approach_scored = !std::isnan(planner.approach_score);
+    if (planner.candidates.size() < 2 && !label.approach_scored) return choice;
+    label.observation =
+        control::observe_ordering(view, guard, rules, planner.candidates, kOrderingReach_m);
+    if (label.observation.rows() == 0) return choice;
     label.scores = planner.scores;
     label.chosen = planner.chosen;
-    if (driver_) choice.candidate = driver_->choose(label.observation);
+    label.approach_blended = planner.approach_blend != cfg_.aim.approach_blend;
+    if (driver_) {
+      const OrderingPolicy::Pick pick = driver_->pick(label.observation);
+      choice.candidate = pick.candidate;
+      if (label.approach_scored)
+        choice.approach_blend =
+            pick.blend ? cfg_.lookahead.approach_blend : cfg_.aim.approach_blend;
+    }
     labels.push_back(std::move(label));
     return choice;
   }
   std::vector<OrderingLabel> labels;
 
  private:
-  double reach_m_;
+  control::ControlConfig cfg_;
   OrderingPolicy* driver_;
 };
 
@@ -104,7 +115,7 @@ std::vector<OrderingLabel> collect_ordering_labels(const sim::ScenarioConfig& sc
                                                    std::uint64_t seed, int steps,
                                                    OrderingPolicy* driver) {
   control::LookaheadController manager(control);
-  LabelRecorder recorder(kOrderingReach_m, driver);
+  LabelRecorder recorder(control, driver);
   manager.set_chooser(&recorder);
   sim::World world(scenario, seed);
   control::EpisodeOptions episode;
@@ -132,16 +143,21 @@ OrderingPolicy::~OrderingPolicy() = default;
 OrderingPolicy::OrderingPolicy(OrderingPolicy&&) noexcept = default;
 OrderingPolicy& OrderingPolicy::operator=(OrderingPolicy&&) noexcept = default;
 
-int OrderingPolicy::choose(const OrderingObservation& observation) {
-  if (observation.candidates < 2) return 0;
-  if (observation.rows() == 0) throw Error("ordering policy: candidates without vehicles");
+OrderingPolicy::Pick OrderingPolicy::pick(const OrderingObservation& observation) {
+  if (observation.rows() == 0) {
+    if (observation.candidates > 1) throw Error("ordering policy: candidates without vehicles");
+    return {};
+  }
   torch::NoGradGuard no_grad;
   impl_->net->eval();
   const Batch b = make_batch({&observation});
-  const torch::Tensor logits =
-      impl_->net->forward(b.vehicles, b.valid, b.flags, b.rules, b.candidate_valid)[0];
-  const auto* l = logits.data_ptr<float>();
-  return static_cast<int>(std::max_element(l, l + observation.candidates) - l);
+  const nn::OrderingLogits logits =
+      impl_->net->forward(b.vehicles, b.valid, b.flags, b.rules, b.candidate_valid);
+  const auto* l = logits.order[0].data_ptr<float>();
+  Pick out;
+  out.candidate = static_cast<int>(std::max_element(l, l + observation.candidates) - l);
+  out.blend = logits.approach[0][out.candidate].item<float>() > 0.0f;
+  return out;
 }
 
 double OrderingPolicy::imitate(const std::vector<OrderingLabel>& labels,
@@ -170,6 +186,12 @@ double OrderingPolicy::imitate(const std::vector<OrderingLabel>& labels,
       const Batch b = make_batch(obs);
       torch::Tensor target = torch::zeros_like(b.candidate_valid, torch::kFloat32);
       auto t = target.accessor<float, 2>();
+      // The approach: the rollouts' candidate's logit, where they scored it.
+      torch::Tensor approach_at = torch::zeros_like(b.candidate_valid, torch::kFloat32);
+      torch::Tensor approach_target = torch::zeros_like(approach_at);
+      auto at = approach_at.accessor<float, 2>();
+      auto apt = approach_target.accessor<float, 2>();
+      std::int64_t approach_labels = 0;
       for (std::size_t j = start; j < end; ++j) {
         const OrderingLabel& label = labels[order[j]];
         const auto row = static_cast<std::int64_t>(j - start);
@@ -184,12 +206,23 @@ double OrderingPolicy::imitate(const std::vector<OrderingLabel>& labels,
           const std::vector<int> best = best_candidates(label);
           for (int k : best) t[row][k] = 1.0f / static_cast<float>(best.size());
         }
+        if (label.approach_scored) {
+          at[row][label.chosen] = 1.0f;
+          apt[row][label.chosen] = label.approach_blended ? 1.0f : 0.0f;
+          ++approach_labels;
+        }
       }
-      const torch::Tensor logits =
+      const nn::OrderingLogits logits =
           impl_->net->forward(b.vehicles, b.valid, b.flags, b.rules, b.candidate_valid);
       const torch::Tensor logp =
-          torch::log_softmax(logits, 1).masked_fill(b.candidate_valid.logical_not(), 0.0);
-      const torch::Tensor loss = -(target * logp).sum(1).mean();
+          torch::log_softmax(logits.order, 1).masked_fill(b.candidate_valid.logical_not(), 0.0);
+      torch::Tensor loss = -(target * logp).sum(1).mean();
+      if (approach_labels > 0)
+        loss = loss + (torch::binary_cross_entropy_with_logits(logits.approach, approach_target, {},
+                                                               {}, at::Reduction::None) *
+                       approach_at)
+                              .sum() /
+                          static_cast<double>(approach_labels);
       adam.zero_grad();
       loss.backward();
       adam.step();
@@ -202,18 +235,35 @@ double OrderingPolicy::imitate(const std::vector<OrderingLabel>& labels,
 }
 
 double OrderingPolicy::agreement(const std::vector<OrderingLabel>& labels) {
-  if (labels.empty()) return 0.0;
-  std::size_t agree = 0;
+  std::size_t agree = 0, judged = 0;
   for (const OrderingLabel& label : labels) {
+    if (label.scores.size() < 2) continue;
+    ++judged;
     const std::vector<int> best = best_candidates(label);
     if (std::find(best.begin(), best.end(), choose(label.observation)) != best.end()) ++agree;
   }
-  return static_cast<double>(agree) / static_cast<double>(labels.size());
+  return judged ? static_cast<double>(agree) / static_cast<double>(judged) : 0.0;
+}
+
+double OrderingPolicy::approach_agreement(const std::vector<OrderingLabel>& labels) {
+  std::size_t agree = 0, judged = 0;
+  torch::NoGradGuard no_grad;
+  impl_->net->eval();
+  for (const OrderingLabel& label : labels) {
+    if (!label.approach_scored) continue;
+    ++judged;
+    const Batch b = make_batch({&label.observation});
+    const nn::OrderingLogits logits =
+        impl_->net->forward(b.vehicles, b.valid, b.flags, b.rules, b.candidate_valid);
+    const bool blend = logits.approach[0][label.chosen].item<float>() > 0.0f;
+    if (blend == label.approach_blended) ++agree;
+  }
+  return judged ? static_cast<double>(agree) / static_cast<double>(judged) : 0.0;
 }
 
 OrderingPolicyController::OrderingPolicyController(std::shared_ptr<OrderingPolicy> policy,
                                                    const control::ControlConfig& cfg)
-    : chooser_(std::move(policy)), manager_(cfg) {
+    : chooser_(std::move(policy), cfg), manager_(cfg) {
   manager_.set_chooser(&chooser_);
 }
 
@@ -222,9 +272,13 @@ control::LookaheadController::Chooser::Choice OrderingPolicyController::Chooser:
     const control::OrderingRules& rules, const control::LookaheadController::Decision& planner,
     bool) {
   Choice choice{0, planner.approach_blend};
-  if (planner.candidates.size() > 1)
-    choice.candidate = policy_->choose(
-        control::observe_ordering(view, guard, rules, planner.candidates, kOrderingReach_m));
+  const bool other = control::LookaheadController::scores_other_approach(view, cfg_);
+  if (planner.candidates.size() < 2 && !other) return choice;
+  const OrderingPolicy::Pick pick = policy_->pick(
+      control::observe_ordering(view, guard, rules, planner.candidates, kOrderingReach_m));
+  choice.candidate = pick.candidate;
+  if (other)
+    choice.approach_blend = pick.blend ? cfg_.lookahead.approach_blend : cfg_.aim.approach_blend;
   return choice;
 }
 
@@ -263,12 +317,15 @@ OrderingPolicy OrderingPolicy::load(const std::string& path) {
 }
 
 double OrderingPolicy::regret_vs(const std::vector<OrderingLabel>& labels) {
-  if (labels.empty()) return 0.0;
   double sum = 0;
-  for (const OrderingLabel& label : labels)
+  std::size_t judged = 0;
+  for (const OrderingLabel& label : labels) {
+    if (label.scores.size() < 2) continue;
+    ++judged;
     sum += label.scores[choose(label.observation)] -
            *std::min_element(label.scores.begin(), label.scores.end());
-  return sum / static_cast<double>(labels.size());
+  }
+  return judged ? sum / static_cast<double>(judged) : 0.0;
 }
 
 }  // namespace sacrwb::experiment

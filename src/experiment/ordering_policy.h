@@ -22,19 +22,22 @@ namespace sacrwb::experiment {
 // control zone (30 m) and the queues behind it.
 inline constexpr double kOrderingReach_m = 100.0;
 
-// One decision the rollouts scored, with two or more candidates.
+// One decision the rollouts scored: with two or more candidates, or with a human driver in
+// view, where they also score their choice with the other approach (docs/ordering.md, step 5).
 struct OrderingLabel {
   control::OrderingObservation observation;
-  std::vector<double> scores;  // vehicle-seconds within reach per candidate (less is better)
-  int chosen = 0;              // the rollouts' choice: the first of the least scores
+  std::vector<double> scores;     // vehicle-seconds within reach per candidate (less is better)
+  int chosen = 0;                 // the rollouts' choice: the first of the least scores
+  bool approach_scored = false;   // the other approach was scored for the chosen candidate
+  bool approach_blended = false;  // ... and scored less: the rollouts applied it
 };
 
 class OrderingPolicy;
 
 // Runs `steps` decision steps of the built-in simulator's world `seed` under the lookahead
-// manager of `control` and records every decision with two or more candidates. With `driver`
-// the policy's choices are applied and the rollouts only label them (DAgger); without, the
-// rollouts' own (behaviour cloning).
+// manager of `control` and records every decision the rollouts scored (OrderingLabel). With
+// `driver` the policy's choices (candidate and approach) are applied and the rollouts only
+// label them (DAgger); without, the rollouts' own (behaviour cloning).
 std::vector<OrderingLabel> collect_ordering_labels(const sim::ScenarioConfig& scenario,
                                                    const control::ControlConfig& control,
                                                    std::uint64_t seed, int steps,
@@ -63,21 +66,31 @@ class OrderingPolicy {
   OrderingPolicy(OrderingPolicy&&) noexcept;
   OrderingPolicy& operator=(OrderingPolicy&&) noexcept;
 
-  // The candidate it picks (the first of the largest logits).
-  int choose(const control::OrderingObservation& observation);
-  // Cross-entropy toward the rollouts' best candidates (tied best share the target); returns
-  // the last epoch's mean loss.
+  struct Pick {
+    int candidate = 0;   // the first of the largest order logits
+    bool blend = false;  // with it, approach at the other blend (its approach logit > 0)
+  };
+  Pick pick(const control::OrderingObservation& observation);
+  int choose(const control::OrderingObservation& observation) {
+    return pick(observation).candidate;
+  }
+  // Cross-entropy toward the rollouts' best candidates (tied best share the target), plus
+  // where the approach was scored the binary cross-entropy of the chosen candidate's approach
+  // logit toward the rollouts' approach; returns the last epoch's mean loss.
   double imitate(const std::vector<OrderingLabel>& labels, const ImitationOptions& options);
-  // The share of `labels` where the pick scores the least (a tie with the rollouts' choice
-  // counts: equally good to the teacher).
+  // Over the labels with two or more candidates: the share where the pick scores the least
+  // (a tie with the rollouts' choice counts: equally good to the teacher).
   double agreement(const std::vector<OrderingLabel>& labels);
+  // Over the labels with the approach scored: the share where the approach logit of the
+  // rollouts' candidate agrees with their approach.
+  double approach_agreement(const std::vector<OrderingLabel>& labels);
   // The network and its shape, in a checkpoint file (core/checkpoint_file.h) written
   // atomically; load throws InputError naming the file for one that is not such a policy.
   void save(const std::string& path) const;
   static OrderingPolicy load(const std::string& path);
 
-  // The mean of (pick's score - least score) over `labels`, vehicle-seconds: what the policy's
-  // choices cost against the teacher's, in the teacher's own measure.
+  // The mean of (pick's score - least score) over the labels with two or more candidates,
+  // vehicle-seconds: what the policy's choices cost against the teacher's, in its own measure.
   double regret_vs(const std::vector<OrderingLabel>& labels);
 
  private:
@@ -86,8 +99,9 @@ class OrderingPolicy {
 };
 
 // The lookahead manager with `policy` choosing every decision's candidate in place of its
-// rollouts (none run): the learned ordering policy as a controller. With every vehicle
-// automated the approach is aim.approach_blend, as the manager's is.
+// rollouts (none run): the learned ordering policy as a controller. Its approach, as the
+// manager's: aim.approach_blend, or lookahead.approach_blend where the policy says so while a
+// human driver is in view.
 class OrderingPolicyController final : public control::Controller {
  public:
   OrderingPolicyController(std::shared_ptr<OrderingPolicy> policy,
@@ -108,7 +122,8 @@ class OrderingPolicyController final : public control::Controller {
  private:
   class Chooser final : public control::LookaheadController::Chooser {
    public:
-    explicit Chooser(std::shared_ptr<OrderingPolicy> policy) : policy_(std::move(policy)) {}
+    Chooser(std::shared_ptr<OrderingPolicy> policy, const control::ControlConfig& cfg)
+        : policy_(std::move(policy)), cfg_(cfg) {}
     bool wants_label(const sim::TrafficView&) override { return false; }
     Choice choose(const sim::TrafficView& view, const control::ZoneGuard& guard,
                   const control::OrderingRules& rules,
@@ -116,6 +131,7 @@ class OrderingPolicyController final : public control::Controller {
 
    private:
     std::shared_ptr<OrderingPolicy> policy_;
+    control::ControlConfig cfg_;
   };
   Chooser chooser_;
   control::LookaheadController manager_;

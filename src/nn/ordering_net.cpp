@@ -21,11 +21,14 @@ OrderingNetImpl::OrderingNetImpl(const OrderingNetOptions& o) : opt_(o) {
   head_ = register_module(
       "head", torch::nn::Sequential(torch::nn::ReLU(), torch::nn::Linear(o.d_model, o.d_model),
                                     torch::nn::ReLU(), torch::nn::Linear(o.d_model, 1)));
+  approach_ = register_module(
+      "approach", torch::nn::Sequential(torch::nn::ReLU(), torch::nn::Linear(o.d_model, o.d_model),
+                                        torch::nn::ReLU(), torch::nn::Linear(o.d_model, 1)));
 }
 
-torch::Tensor OrderingNetImpl::forward(const torch::Tensor& vehicles, const torch::Tensor& valid,
-                                       const torch::Tensor& flags, const torch::Tensor& rules,
-                                       const torch::Tensor& candidate_valid) {
+OrderingLogits OrderingNetImpl::forward(const torch::Tensor& vehicles, const torch::Tensor& valid,
+                                        const torch::Tensor& flags, const torch::Tensor& rules,
+                                        const torch::Tensor& candidate_valid) {
   const torch::Tensor no_bias = torch::zeros({1}, vehicles.options());
   torch::Tensor h = embed_->forward(vehicles);
   for (const auto& block : *blocks_)
@@ -36,12 +39,13 @@ torch::Tensor OrderingNetImpl::forward(const torch::Tensor& vehicles, const torc
   // flags [B, C, N, G]: each flag's weights over the vehicles, times their encodings.
   const torch::Tensor deferred = torch::matmul(flags.select(3, 0), deferred_->forward(h));
   const torch::Tensor first = torch::matmul(flags.select(3, 1), first_->forward(h));
-  const torch::Tensor logits =
-      head_
-          ->forward(deferred + first + context_->forward(context).unsqueeze(1) +
-                    rule_->forward(rules))
-          .squeeze(-1);
-  return logits.masked_fill(candidate_valid.logical_not(), -std::numeric_limits<float>::infinity());
+  const torch::Tensor candidate =
+      deferred + first + context_->forward(context).unsqueeze(1) + rule_->forward(rules);
+  OrderingLogits out;
+  out.order = head_->forward(candidate).squeeze(-1).masked_fill(
+      candidate_valid.logical_not(), -std::numeric_limits<float>::infinity());
+  out.approach = approach_->forward(candidate).squeeze(-1);
+  return out;
 }
 
 }  // namespace sacrwb::nn

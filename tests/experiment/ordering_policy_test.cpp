@@ -82,6 +82,45 @@ TEST(OrderingPolicy, LabelsAreTheRolloutsScoresAndTheirChoice) {
   EXPECT_LT(same, std::min(labels.size(), driven.size()));
 }
 
+TEST(OrderingPolicy, LabelsBesideHumanDriversCarryTheApproach) {
+  // With human drivers in view the rollouts also score their choice with the other approach:
+  // such decisions are labels even with a single candidate, and the policy learns the approach.
+  set_torch_threads(1);
+  sim::ScenarioConfig cfg = shared_high();
+  cfg.layout.layout = sim::LaneLayout::kDedicated;
+  cfg.world.rv_rate = 0.5;
+  std::vector<OrderingLabel> labels;
+  for (std::uint64_t seed : {1u, 2u}) {
+    std::vector<OrderingLabel> l = collect_ordering_labels(cfg, cheap_planner(), seed, 200);
+    labels.insert(labels.end(), std::make_move_iterator(l.begin()),
+                  std::make_move_iterator(l.end()));
+  }
+  std::size_t scored = 0, blended = 0, single = 0;
+  for (const OrderingLabel& l : labels) {
+    scored += l.approach_scored ? 1 : 0;
+    blended += l.approach_blended ? 1 : 0;
+    if (l.scores.size() < 2) {
+      ++single;
+      EXPECT_TRUE(l.approach_scored) << "a single candidate is a label only for its approach";
+    }
+    if (l.approach_blended) {
+      EXPECT_TRUE(l.approach_scored);
+    }
+  }
+  ASSERT_GT(single, 20u);
+  ASSERT_GT(blended, 20u);
+  ASSERT_LT(blended, scored);
+  OrderingPolicy policy(1, small_network(32));
+  ImitationOptions opt;
+  opt.epochs = 10;
+  policy.imitate(labels, opt);
+  // On its own labels: above always taking the more frequent approach. (Measured: 0.74
+  // against 0.62.)
+  const double majority =
+      static_cast<double>(std::max(blended, scored - blended)) / static_cast<double>(scored);
+  EXPECT_GE(policy.approach_agreement(labels), majority + 0.05);
+}
+
 TEST(OrderingPolicy, AsAControllerNoControlledVehicleCollides) {
   // An untrained policy picks orders at random as far as traffic is concerned: the safety
   // layer must hold whatever it picks, on both layouts, with and without human drivers.

@@ -82,6 +82,10 @@ class LookaheadController final : public Controller {
     virtual Choice choose(const sim::TrafficView& view, const ZoneGuard& guard,
                           const OrderingRules& rules, const Decision& planner, bool labelled) = 0;
   };
+  // Whether the manager of `cfg` scores the other approach at a decision now: one is
+  // configured (lookahead.approach_blend differs from aim.approach_blend) and a human driver
+  // is in view.
+  static bool scores_other_approach(const sim::TrafficView& view, const ControlConfig& cfg);
   // Not owned; nullptr: the rollouts decide (the lookahead manager).
   void set_chooser(Chooser* chooser) { chooser_ = chooser; }
   const ControlConfig& config() const { return cfg_; }
