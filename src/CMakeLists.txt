@@ -162,6 +162,7 @@ add_library(sacrwb_experiment
   experiment/sac_policy.cpp
   experiment/oracle_filter.cpp
   experiment/ordering_policy.cpp
+  experiment/ordering_trainer.cpp
   experiment/shielding.cpp
   experiment/tables.cpp
   experiment/train_config.cpp

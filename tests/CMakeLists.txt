@@ -15,7 +15,9 @@ set(SACRWB_SLOW_TESTS
   Faults.DamagedCheckpointsExitTwoNamingTheFileAndOverwriteNothing
   CompareResume.SigintHalfwayThenTheSameCommandRedoesNothingAndEndsWithTheSameTable
   Soak.EveryPolicyOverEveryValueOfEveryAxis OrderingPolicy.ImitatesTheRolloutsOnHeldOutStates
-  OrderingPolicy.LabelsBesideHumanDriversCarryTheApproach)
+  OrderingPolicy.LabelsBesideHumanDriversCarryTheApproach
+  OrderingPolicyTraining.RoundsOfLabelledWorldsResumeBitIdentically
+  OrderingPolicyTraining.ATrainedRunDrivesAGridWithoutAControlledCollision)
 list(JOIN SACRWB_SLOW_TESTS ":" SACRWB_SLOW_FILTER)
 
 # Each build tree's tests write their scratch files under it (::testing::TempDir()), so two
@@ -54,6 +56,7 @@ sacrwb_test(test_experiment SOURCES experiment/experiment_test.cpp
   experiment/learned_algorithm_test.cpp experiment/adversary_test.cpp
   experiment/soak_test.cpp experiment/risk_ranking_test.cpp experiment/oracle_filter_test.cpp
   experiment/ordering_policy_test.cpp
+  experiment/ordering_training_test.cpp
   # LearnedAlgorithm.* trains and evaluates through the command line's own code.
   LIBS sacrwb::experiment sacrwb::cli_lib)
 target_include_directories(test_experiment PRIVATE ${PROJECT_SOURCE_DIR}/src/experiment)

@@ -7,6 +7,7 @@
 
 #include "checkpoint.h"
 #include "learned_controller.h"
+#include "ordering_trainer.h"
 #include "sacrwb/core/error.h"
 #include "sacrwb/experiment/policy.h"
 #include "trainer_common.h"
@@ -53,6 +54,11 @@ std::deque<LearnedAlgorithm> built_in() {
                    "docs/manager.md",
                    "a SAC actor", train_sac, load_manager_controller, export_sac_actor,
                    validate_safe_sac, true, true, true});
+  table.push_back({kOrderingPolicy,
+                   "the learned ordering policy: the lookahead manager's choices of who goes "
+                   "first, imitated (behaviour cloning, DAgger), docs/ordering.md",
+                   "an ordering policy", train_ordering_policy, load_ordering_controller,
+                   export_ordering_policy, validate_ordering_policy, false, false, false});
   return table;
 }
 

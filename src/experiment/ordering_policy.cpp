@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <sstream>
 
 #include "checkpoint.h"
 #include "sacrwb/agents/archive_io.h"
@@ -113,14 +114,16 @@ std::vector<int> best_candidates(const OrderingLabel& label) {
 std::vector<OrderingLabel> collect_ordering_labels(const sim::ScenarioConfig& scenario,
                                                    const control::ControlConfig& control,
                                                    std::uint64_t seed, int steps,
-                                                   OrderingPolicy* driver) {
+                                                   OrderingPolicy* driver, sim::Metrics* metrics) {
   control::LookaheadController manager(control);
   LabelRecorder recorder(control, driver);
   manager.set_chooser(&recorder);
   sim::World world(scenario, seed);
   control::EpisodeOptions episode;
   episode.decision_steps = steps;
-  control::run_episode(world, manager, control.human, episode);
+  const control::EpisodeResult result =
+      control::run_episode(world, manager, control.human, episode);
+  if (metrics) *metrics = result.metrics;
   return std::move(recorder.labels);
 }
 
@@ -195,7 +198,11 @@ double OrderingPolicy::imitate(const std::vector<OrderingLabel>& labels,
       for (std::size_t j = start; j < end; ++j) {
         const OrderingLabel& label = labels[order[j]];
         const auto row = static_cast<std::int64_t>(j - start);
-        if (options.temperature_vs > 0) {
+        if (options.expected_regret) {
+          const double least = *std::min_element(label.scores.begin(), label.scores.end());
+          for (int k = 0; k < static_cast<int>(label.scores.size()); ++k)
+            t[row][k] = static_cast<float>(label.scores[k] - least);
+        } else if (options.temperature_vs > 0) {
           const double least = *std::min_element(label.scores.begin(), label.scores.end());
           double norm = 0;
           for (double sc : label.scores) norm += std::exp(-(sc - least) / options.temperature_vs);
@@ -216,7 +223,13 @@ double OrderingPolicy::imitate(const std::vector<OrderingLabel>& labels,
           impl_->net->forward(b.vehicles, b.valid, b.flags, b.rules, b.candidate_valid);
       const torch::Tensor logp =
           torch::log_softmax(logits.order, 1).masked_fill(b.candidate_valid.logical_not(), 0.0);
-      torch::Tensor loss = -(target * logp).sum(1).mean();
+      // Expected regret: the targets hold each candidate's regret, vehicle-seconds.
+      torch::Tensor loss =
+          options.expected_regret
+              ? (target * logp.exp().masked_fill(b.candidate_valid.logical_not(), 0.0))
+                    .sum(1)
+                    .mean()
+              : -(target * logp).sum(1).mean();
       if (approach_labels > 0)
         loss = loss + (torch::binary_cross_entropy_with_logits(logits.approach, approach_target, {},
                                                                {}, at::Reduction::None) *
@@ -282,20 +295,27 @@ control::LookaheadController::Chooser::Choice OrderingPolicyController::Chooser:
   return choice;
 }
 
-void OrderingPolicy::save(const std::string& path) const {
+OrderingPolicyShape OrderingPolicy::shape() const {
   const nn::OrderingNetOptions& o = impl_->net->options();
-  torch::serialize::OutputArchive archive;
+  OrderingPolicyShape s;
+  s.d_model = o.d_model;
+  s.heads = o.heads;
+  s.layers = o.layers;
+  s.ffn = o.ffn;
+  return s;
+}
+
+void OrderingPolicy::write(torch::serialize::OutputArchive& archive) const {
+  const OrderingPolicyShape s = shape();
   archive.write("ordering_policy_shape",
-                torch::tensor(std::vector<std::int64_t>{o.d_model, o.heads, o.layers, o.ffn}));
+                torch::tensor(std::vector<std::int64_t>{s.d_model, s.heads, s.layers, s.ffn}));
   torch::serialize::OutputArchive net;
   impl_->net->save(net);
   archive.write("net", net);
-  save_archive_atomically(archive, path);
 }
 
-OrderingPolicy OrderingPolicy::load(const std::string& path) {
-  torch::serialize::InputArchive archive;
-  load_archive(archive, path);
+OrderingPolicy OrderingPolicy::read(torch::serialize::InputArchive& archive,
+                                    const std::string& path) {
   std::vector<std::int64_t> shape;
   try {
     shape = agents::read_int64s(archive, "ordering_policy_shape", 4);
@@ -314,6 +334,27 @@ OrderingPolicy OrderingPolicy::load(const std::string& path) {
   archive.read("net", net);
   agents::load_module_checked(*policy.impl_->net, net, path);
   return policy;
+}
+
+void OrderingPolicy::save(const std::string& path) const {
+  torch::serialize::OutputArchive archive;
+  write(archive);
+  save_archive_atomically(archive, path);
+}
+
+OrderingPolicy OrderingPolicy::load(const std::string& path) {
+  return read_checkpoint(path, [&](torch::serialize::InputArchive& in) { return read(in, path); });
+}
+
+OrderingPolicy OrderingPolicy::clone() const {
+  torch::serialize::OutputArchive out;
+  write(out);
+  std::ostringstream bytes;
+  out.save_to(bytes);
+  torch::serialize::InputArchive in;
+  std::istringstream source(bytes.str());
+  in.load_from(source);
+  return read(in, "a copy of the ordering policy");
 }
 
 double OrderingPolicy::regret_vs(const std::vector<OrderingLabel>& labels) {

@@ -15,6 +15,12 @@
 #include "sacrwb/control/lookahead.h"
 #include "sacrwb/control/ordering_observation.h"
 #include "sacrwb/sim/config.h"
+#include "sacrwb/sim/metrics.h"
+
+namespace torch::serialize {
+class InputArchive;
+class OutputArchive;
+}  // namespace torch::serialize
 
 namespace sacrwb::experiment {
 
@@ -37,11 +43,13 @@ class OrderingPolicy;
 // Runs `steps` decision steps of the built-in simulator's world `seed` under the lookahead
 // manager of `control` and records every decision the rollouts scored (OrderingLabel). With
 // `driver` the policy's choices (candidate and approach) are applied and the rollouts only
-// label them (DAgger); without, the rollouts' own (behaviour cloning).
+// label them (DAgger); without, the rollouts' own (behaviour cloning). `metrics`, when given,
+// receives the world's metrics of the episode.
 std::vector<OrderingLabel> collect_ordering_labels(const sim::ScenarioConfig& scenario,
                                                    const control::ControlConfig& control,
                                                    std::uint64_t seed, int steps,
-                                                   OrderingPolicy* driver = nullptr);
+                                                   OrderingPolicy* driver = nullptr,
+                                                   sim::Metrics* metrics = nullptr);
 
 struct ImitationOptions {
   std::int64_t epochs = 40;
@@ -51,6 +59,10 @@ struct ImitationOptions {
   // 0: uniform over the least scores. A temperature spares the policy the teacher's noise
   // between candidates that score nearly the same.
   double temperature_vs = 0.0;
+  // Instead of the cross-entropy: the expected regret of the policy's distribution, the sum
+  // over candidates of p_k (score_k - least score), which weighs each candidate by what it
+  // costs rather than by whether it is the best (near ties cost nearly nothing).
+  bool expected_regret = false;
   std::uint64_t seed = 1;
 };
 
@@ -88,6 +100,13 @@ class OrderingPolicy {
   // atomically; load throws InputError naming the file for one that is not such a policy.
   void save(const std::string& path) const;
   static OrderingPolicy load(const std::string& path);
+  // The same two entries inside an archive of a run's checkpoint; read throws Error naming the
+  // entry (call it inside read_checkpoint, which names the file).
+  void write(torch::serialize::OutputArchive& archive) const;
+  static OrderingPolicy read(torch::serialize::InputArchive& archive, const std::string& path);
+  // An independent copy with the same parameters (one per labelling thread).
+  OrderingPolicy clone() const;
+  OrderingPolicyShape shape() const;
 
   // The mean of (pick's score - least score) over the labels with two or more candidates,
   // vehicle-seconds: what the policy's choices cost against the teacher's, in its own measure.

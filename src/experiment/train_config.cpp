@@ -47,6 +47,62 @@ void ManagerConfig::visit(config::Visitor& v) {
          "manager.action_offset; 1 = the action itself.");
 }
 
+void OrderingPolicyConfig::visit(config::Visitor& v) {
+  v.integer("steps", steps, 10, 1000000, "Decision steps of every labelled world (episode).");
+  v.integer("worlds_per_round", worlds_per_round, 1, 10000,
+            "Episodes per round: the first round is driven by the lookahead manager (behaviour "
+            "cloning), the later ones by the policy (DAgger); the network is fitted to every "
+            "label so far after each round.");
+  v.integer("epochs", epochs, 1, 10000, "Passes over every label at each fit.");
+  v.integer("batch", batch, 1, 100000, "Labels per gradient step.");
+  v.real("learning_rate", learning_rate, 1e-6, 1.0, "Adam's step size.");
+  v.real("temperature_vs", temperature_vs, 0.0, 1000.0,
+         "Targets softmax(-(score - least score) / T) over the candidates, vehicle-seconds; "
+         "0: shared equally by the least-scoring ones.");
+  v.flag("expected_regret", expected_regret,
+         "Fit the expected regret of the policy's choice, sum over candidates of p_k (score_k - "
+         "least score), instead of the cross-entropy toward the least-scoring ones.");
+  v.integer("d_model", d_model, 4, 1024, "Width of the network (nn/ordering_net.h).");
+  v.integer("heads", heads, 1, 64, "Attention heads; must divide d_model.");
+  v.integer("layers", layers, 0, 16, "Transformer blocks over the set of vehicles.");
+  v.integer("ffn", ffn, 1, 8192, "Hidden width of each block's feed-forward layer.");
+  v.text("layouts", layouts,
+         "Each episode draws one layout.layout from this comma-separated list (dedicated, "
+         "shared); empty: the scenario's.");
+  v.text("demand_scales", demand_scales,
+         "Each episode draws one demand.scale from this comma-separated list (e.g. \"1,1.5\" with "
+         "curriculum.demands = \"medium,high\" trains up to 1.5 x high); empty: the scenario's.");
+  v.integer("threads", threads, 1, 256,
+            "Worlds of a round labelled at once; every value trains the same run, bit for bit.");
+}
+
+void OrderingPolicyConfig::validate() const {
+  if (d_model % heads != 0)
+    throw ConfigError("", "ordering_policy.heads",
+                      std::to_string(heads) +
+                          " does not divide ordering_policy.d_model = " + std::to_string(d_model));
+  if (expected_regret && temperature_vs > 0)
+    throw ConfigError("", "ordering_policy.temperature_vs",
+                      "shapes the cross-entropy's targets; ordering_policy.expected_regret fits "
+                      "the scores themselves (use 0)");
+  for (const std::string& l : split_list(layouts))
+    (void)config::parse_enum("ordering_policy.layouts", l, sim::kLaneLayouts);
+  (void)demand_scale_list();
+}
+
+std::vector<double> OrderingPolicyConfig::demand_scale_list() const {
+  std::vector<double> out;
+  for (const std::string& text : split_list(demand_scales)) {
+    char* end = nullptr;
+    const double x = std::strtod(text.c_str(), &end);
+    if (end == text.c_str() || *end != '\0' || !(x > 0.0) || x > 100.0)
+      throw ConfigError("", "ordering_policy.demand_scales",
+                        "'" + text + "' is not a demand scale in (0, 100] (demand.scale's range)");
+    out.push_back(x);
+  }
+  return out;
+}
+
 void CurriculumConfig::visit(config::Visitor& v) {
   v.text("rv_rates", rv_rates,
          "Training only: each episode draws one world.rv_rate from this comma-separated list "
@@ -92,6 +148,9 @@ void TrainConfig::visit(config::Visitor& v) {
             "policy.");
   v.section("curriculum", curriculum,
             "Training over a mix of scenarios, drawn per episode (not in the paper).");
+  v.section("ordering_policy", ordering_policy,
+            "The learned ordering policy (algorithm ordering-policy, docs/ordering.md): its "
+            "labelled worlds, rounds and network.");
   v.section("train", train, "The training loop.");
   v.begin_section("episode", "Episode length.");
   v.integer("steps", env.episode_steps, 1, 100000000,
@@ -103,6 +162,7 @@ void TrainConfig::validate() const {
   scenario.validate();
   config::check_ranges([this](config::Visitor& v) { const_cast<TrainConfig*>(this)->visit(v); });
   curriculum.validate();
+  ordering_policy.validate();
   const LearnedAlgorithm& learner = learned_algorithm(algorithm);
   if (learner.validate) learner.validate(*this);
   if (algorithm != kSafeSac && manager.policy == ManagerPolicy::kFixed)

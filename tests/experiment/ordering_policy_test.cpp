@@ -128,7 +128,7 @@ TEST(OrderingPolicy, AsAControllerNoControlledVehicleCollides) {
   auto policy = std::make_shared<OrderingPolicy>(5);
   const control::ControlConfig cc;
   for (sim::LaneLayout layout : {sim::LaneLayout::kDedicated, sim::LaneLayout::kShared})
-    for (double rv : {1.0, 0.5}) {
+    for (double rv : {0.25, 0.5, 0.75, 1.0}) {
       sim::ScenarioConfig cfg = shared_high();
       cfg.layout.layout = layout;
       cfg.world.rv_rate = rv;
@@ -144,6 +144,49 @@ TEST(OrderingPolicy, AsAControllerNoControlledVehicleCollides) {
       EXPECT_GT(m.crossed, 100) << name;
       EXPECT_GT(learned.decisions(), 100) << name;
     }
+}
+
+// A hand-built label: one vehicle at `speed` (a fraction of the speed scale) and two candidates,
+// today's order and one that makes the vehicle wait, scored `today` and `wait`.
+OrderingLabel two_candidate_label(float speed, double today, double wait) {
+  using O = control::OrderingObservation;
+  OrderingLabel l;
+  O& o = l.observation;
+  o.ids = {0};
+  o.vehicles.assign(O::kNumFeatures, 0.0f);
+  o.vehicles[O::kControlled] = 1.0f;
+  o.vehicles[O::kEntryX] = 1.0f;
+  o.vehicles[O::kExitY] = 1.0f;
+  o.vehicles[O::kSpeed] = speed;
+  o.vehicles[O::kAsking] = 1.0f;
+  o.candidates = 2;
+  o.flags.assign(2 * O::kNumFlags, 0.0f);
+  o.flags[O::kNumFlags + O::kDeferred] = 1.0f;
+  o.rules.assign(2 * O::kNumRules, 0.0f);
+  o.rules[0] = 1.0f;                 // today
+  o.rules[O::kNumRules + 6] = 1.0f;  // later
+  l.scores = {today, wait};
+  l.chosen = today <= wait ? 0 : 1;
+  return l;
+}
+
+TEST(OrderingPolicy, TheExpectedRegretFitPicksTheLeastCostlyCandidate) {
+  set_torch_threads(1);
+  // A slow vehicle should go now, a fast one wait; the near tie costs almost nothing either way.
+  const std::vector<OrderingLabel> labels = {two_candidate_label(0.1f, 0.0, 3.0),
+                                             two_candidate_label(0.9f, 4.0, 1.0),
+                                             two_candidate_label(0.5f, 2.0, 2.01)};
+  OrderingPolicy policy(7, small_network(16));
+  ImitationOptions opt;
+  opt.expected_regret = true;
+  opt.epochs = 300;
+  opt.learning_rate = 3e-3;
+  const double loss = policy.imitate(labels, opt);
+  EXPECT_EQ(policy.choose(labels[0].observation), 0);
+  EXPECT_EQ(policy.choose(labels[1].observation), 1);
+  EXPECT_LT(policy.regret_vs(labels), 0.011);
+  // The expected regret per label, vehicle-seconds: far below a uniform pick's (1.17).
+  EXPECT_LT(loss, 0.3);
 }
 
 TEST(OrderingPolicy, SavedAndLoadedItChoosesTheSame) {

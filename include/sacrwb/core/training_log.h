@@ -36,6 +36,9 @@ struct EpisodeRecord {
   // Passes through a shared conflict zone with post-encroachment time below 1.5 s
   // (sim::Metrics::pet_events): what the red team is trained to raise.
   std::int64_t near_misses = 0;
+  // The learned ordering policy's DAgger episodes: the share of decisions with two or more
+  // candidates where the policy driving picked one the rollouts score the least.
+  Maybe agreement;
 
   // Every column in file order as v(name, member). Adding a column is a member above and a
   // line here: the header, the writer and the readers follow.
@@ -66,6 +69,7 @@ struct EpisodeRecord {
     v("entropy", r.entropy);
     v("shield_rate", r.shield_rate);
     v("near_misses", r.near_misses);
+    v("agreement", r.agreement);
   }
 
   // The value of a column by name (nullopt for an empty cell); throws Error for a name that is

@@ -28,6 +28,9 @@ inline const char* to_string(Variant v) { return config::name_of(v, kVariants); 
 inline constexpr const char* kSacRwb = "sac";
 inline constexpr const char* kWangDqn = "wang";
 inline constexpr const char* kSafeSac = "safe-sac";
+// The learned ordering policy (docs/ordering.md): a network over the vehicles within reach that
+// picks the lookahead manager's candidate order, taught by its rollouts.
+inline constexpr const char* kOrderingPolicy = "ordering-policy";
 
 // The learned manager (algorithm safe-sac): its safety layer's reservations, and which policy
 // drives behind it. `fixed` keeps the layer and the manager's requests and replaces the learned
@@ -95,6 +98,29 @@ struct CurriculumConfig {
   bool active() const { return !rv_rates.empty() || !demands.empty() || !drivers.empty(); }
 };
 
+// Training of the learned ordering policy (algorithm ordering-policy): every episode is one world
+// driven for `steps` decision steps whose decisions the lookahead manager's rollouts label;
+// episodes come in rounds of `worlds_per_round`, the first driven by the manager (behaviour
+// cloning), the later ones by the policy (DAgger), and after each round the network is fitted
+// to every label so far. The curriculum's lists and `layouts` draw each episode's scenario.
+struct OrderingPolicyConfig {
+  std::int64_t steps = 1000;          // decision steps per labelled world
+  std::int64_t worlds_per_round = 4;  // episodes between two fits
+  std::int64_t epochs = 20;           // passes over every label at each fit
+  std::int64_t batch = 64;            // labels per gradient step
+  double learning_rate = 1e-3;        // Adam
+  double temperature_vs = 0.0;        // targets softmax(-(score - least) / T); 0: the best ones
+  bool expected_regret = false;       // fit the expected regret instead of the cross-entropy
+  std::int64_t d_model = 64, heads = 4, layers = 2, ffn = 128;  // the network (nn/ordering_net.h)
+  std::string layouts;        // each episode draws one layout.layout; empty: the scenario's
+  std::string demand_scales;  // ... and one demand.scale; empty: the scenario's
+  std::int64_t threads = 1;   // worlds of a round labelled at once (any value: same run)
+
+  void visit(config::Visitor& v);
+  void validate() const;
+  std::vector<double> demand_scale_list() const;  // parsed (ConfigError naming the key)
+};
+
 struct TrainLoopConfig {
   std::int64_t episodes = 500;         // paper
   std::int64_t seed = 1;               // training seeds; evaluation uses 1001+ by default
@@ -116,6 +142,7 @@ struct TrainConfig {
   agents::DqnConfig dqn;
   ManagerConfig manager;
   CurriculumConfig curriculum;
+  OrderingPolicyConfig ordering_policy;
   TrainLoopConfig train;
 
   bool uses_risk() const { return variant != Variant::kNoRisk; }
