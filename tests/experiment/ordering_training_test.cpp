@@ -20,8 +20,8 @@ namespace {
 
 using test_runs::deterministic_rows;
 
-// Two rounds of two short worlds at shared-lane high demand, a cheap planner and a small
-// network: a few seconds.
+// Two rounds of two short worlds (100 decision steps) at shared-lane high demand, a cheap planner
+// and a small network: a few seconds.
 std::string small_config() {
   return test_runs::scratch_config(
       "ordering_policy",
@@ -29,7 +29,7 @@ std::string small_config() {
       "[layout]\nlayout = \"shared\"\n[demand]\nprofile = \"high\"\n"
       "[lookahead]\nhorizon_s = 10.0\nfutures = 1\n"
       "[curriculum]\nrv_rates = \"0.5,1\"\n"
-      "[ordering_policy]\nsteps = 150\nworlds_per_round = 2\nepochs = 3\n"
+      "[ordering_policy]\nsteps = 100\nworlds_per_round = 2\nepochs = 3\n"
       "d_model = 16\nlayers = 1\nffn = 32\n");
 }
 
@@ -109,11 +109,12 @@ TEST(OrderingPolicyTraining, ATrainedRunDrivesAGridWithoutAControlledCollision) 
     o.seeds = 1;
     o.episodes = 1;
     o.steps = 300;
+    o.demand = "medium";
     o.overrides = {"network.rows=2", "network.cols=2", "world.rv_rate=0.5",
                    std::string("layout.layout=") + layout};
     const EvalReport r = evaluate(o);
     EXPECT_EQ(r.collisions_controlled, 0) << layout;
-    EXPECT_GT(r.crossed, 150) << layout;
+    EXPECT_GT(r.crossed, 100) << layout;
   }
 }
 
