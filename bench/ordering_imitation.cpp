@@ -8,6 +8,16 @@
 // the manager decided, its base rule's work included). One core.
 //   build/bench/ordering_imitation LAYOUT DEMAND [RV_RATE] [TRAIN_WORLDS] [STEPS] [ROUNDS]
 //                                  [EVAL_WORLDS] [EPOCHS]
+// With --run RUN_DIR instead, a trained run of algorithm ordering-policy: per round, its labels,
+// the share of them where today's order and where the run's final network pick among the
+// rollouts' best, and what each costs against the best (the fit on its own training labels:
+// whether the network can represent what it is taught).
+//   build/bench/ordering_imitation --run RUN_DIR
+// With --refit, the run's labels fitted afresh by a network of the given size (the last world of
+// every round held out): what the capacity and the epochs buy, without labelling again.
+// With TRAIN_WORLDS, only the first that many worlds' labels are fitted (the data's worth).
+//   build/bench/ordering_imitation --refit RUN_DIR EPOCHS D_MODEL LAYERS [TEMPERATURE_VS]
+//                                  [TRAIN_WORLDS]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -18,10 +28,13 @@
 #include <vector>
 
 #include "ordering_policy.h"
+#include "ordering_trainer.h"
 #include "sacrwb/control/aim.h"
 #include "sacrwb/control/runner.h"
 #include "sacrwb/core/config.h"
+#include "sacrwb/core/training_log.h"
 #include "sacrwb/experiment/policy.h"
+#include "sacrwb/experiment/train_config.h"
 #include "sacrwb/sim/world.h"
 
 namespace {
@@ -78,10 +91,112 @@ void report(const char* name, const Totals& t) {
               quantile(t.decision_ms, 0.5), quantile(t.decision_ms, 0.99));
 }
 
+// The --run report.
+int report_run(const std::string& run_dir) {
+  experiment::OrderingRunState state = experiment::read_ordering_run(run_dir);
+  const TrainingLog log = read_training_log(run_dir + "/metrics.csv");
+  const experiment::TrainConfig cfg = experiment::load_train_config(run_dir + "/config.toml", {});
+  const std::int64_t per_round = cfg.ordering_policy.worlds_per_round;
+  std::printf(
+      "| round | labels | today's among the best | its cost (veh-s) | the network's | its cost "
+      "|\n|---|---|---|---|---|---|\n");
+  std::size_t at = 0;
+  for (std::size_t e = 0; e < log.episodes.size(); e += static_cast<std::size_t>(per_round)) {
+    std::vector<experiment::OrderingLabel> round;
+    for (std::size_t k = e; k < std::min(log.episodes.size(), e + per_round); ++k)
+      for (std::int64_t n = 0; n < log.episodes[k].transitions && at < state.labels.size(); ++n)
+        round.push_back(std::move(state.labels[at++]));
+    std::vector<experiment::OrderingLabel> judged;
+    double today_cost = 0, today_best = 0;
+    for (experiment::OrderingLabel& l : round) {
+      if (l.scores.size() < 2) continue;
+      const double least = *std::min_element(l.scores.begin(), l.scores.end());
+      today_cost += l.scores[0] - least;
+      today_best += l.scores[0] <= least + 1e-9 ? 1 : 0;
+      judged.push_back(std::move(l));
+    }
+    const double n = std::max<double>(1.0, static_cast<double>(judged.size()));
+    std::printf("| %zu | %zu | %.3f | %.3f | %.3f | %.3f |\n",
+                e / static_cast<std::size_t>(per_round), judged.size(), today_best / n,
+                today_cost / n, state.policy.agreement(judged), state.policy.regret_vs(judged));
+  }
+  return 0;
+}
+
+// The share of `labels` (two or more candidates) where `policy` picks among the best, and its
+// cost against the best, as "0.000 / 0.000".
+std::string judged(experiment::OrderingPolicy& policy,
+                   const std::vector<experiment::OrderingLabel>& labels) {
+  char text[64];
+  std::snprintf(text, sizeof text, "%.3f / %.3f", policy.agreement(labels),
+                policy.regret_vs(labels));
+  return text;
+}
+
+// The same for always keeping today's order (the first candidate).
+std::string today(const std::vector<experiment::OrderingLabel>& labels) {
+  double best = 0, cost = 0, n = 0;
+  for (const experiment::OrderingLabel& l : labels) {
+    if (l.scores.size() < 2) continue;
+    const double least = *std::min_element(l.scores.begin(), l.scores.end());
+    best += l.scores[0] <= least + 1e-9 ? 1 : 0;
+    cost += l.scores[0] - least;
+    ++n;
+  }
+  char text[64];
+  std::snprintf(text, sizeof text, "%.3f / %.3f", best / std::max(1.0, n), cost / std::max(1.0, n));
+  return text;
+}
+
+int refit_run(const std::string& run_dir, int epochs, int d_model, int layers, double temperature,
+              std::size_t train_worlds) {
+  experiment::OrderingRunState state = experiment::read_ordering_run(run_dir);
+  const TrainingLog log = read_training_log(run_dir + "/metrics.csv");
+  const experiment::TrainConfig cfg = experiment::load_train_config(run_dir + "/config.toml", {});
+  const auto per_round = static_cast<std::size_t>(cfg.ordering_policy.worlds_per_round);
+  std::vector<experiment::OrderingLabel> train, held_out;
+  std::size_t at = 0;
+  for (std::size_t e = 0; e < log.episodes.size(); ++e)
+    for (std::int64_t n = 0; n < log.episodes[e].transitions && at < state.labels.size(); ++n)
+      if ((e + 1) % per_round == 0)
+        held_out.push_back(std::move(state.labels[at++]));
+      else if (e < train_worlds)
+        train.push_back(std::move(state.labels[at++]));
+      else
+        ++at;
+  experiment::OrderingPolicyShape shape;
+  shape.d_model = d_model;
+  shape.layers = layers;
+  shape.ffn = 2 * d_model;
+  experiment::OrderingPolicy policy(1, shape);
+  experiment::ImitationOptions opt;
+  opt.epochs = epochs;
+  opt.temperature_vs = temperature;
+  const auto start = std::chrono::steady_clock::now();
+  policy.imitate(train, opt);
+  std::printf(
+      "%zu labels fitted, %zu held out; width %d, %d blocks, %d epochs, T %.2f (%.0f s)\n"
+      "among the best / cost (veh-s): fitted %s, held out %s; today's order on the held out "
+      "%s\n",
+      train.size(), held_out.size(), d_model, layers, epochs, temperature, seconds_since(start),
+      judged(policy, train).c_str(), judged(policy, held_out).c_str(), today(held_out).c_str());
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   try {
+    if (argc == 3 && std::string(argv[1]) == "--run") {
+      experiment::set_torch_threads(1);
+      return report_run(argv[2]);
+    }
+    if (argc >= 6 && std::string(argv[1]) == "--refit") {
+      experiment::set_torch_threads(1);
+      return refit_run(argv[2], std::atoi(argv[3]), std::atoi(argv[4]), std::atoi(argv[5]),
+                       argc > 6 ? std::atof(argv[6]) : 0.0,
+                       argc > 7 ? static_cast<std::size_t>(std::atoi(argv[7])) : SIZE_MAX);
+    }
     if (argc < 3) {
       std::fprintf(stderr,
                    "usage: ordering_imitation LAYOUT DEMAND [RV_RATE] [TRAIN_WORLDS] [STEPS] "

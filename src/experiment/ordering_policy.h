@@ -69,6 +69,9 @@ struct ImitationOptions {
 // The network's size (nn/ordering_net.h).
 struct OrderingPolicyShape {
   std::int64_t d_model = 64, heads = 4, layers = 2, ffn = 128;
+  bool operator==(const OrderingPolicyShape& o) const {
+    return d_model == o.d_model && heads == o.heads && layers == o.layers && ffn == o.ffn;
+  }
 };
 
 class OrderingPolicy {

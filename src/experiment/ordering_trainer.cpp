@@ -207,9 +207,7 @@ void OrderingRun::restore() {
     updates_ = static_cast<std::int64_t>(c.credit);
     wall_before_ = c.wall_s;
   });
-  const OrderingPolicyShape s = policy_.shape(), want = shape_of(cfg_.ordering_policy);
-  if (s.d_model != want.d_model || s.heads != want.heads || s.layers != want.layers ||
-      s.ffn != want.ffn)
+  if (!(policy_.shape() == shape_of(cfg_.ordering_policy)))
     throw InputError(path + ": its network is not the shape of the run's [ordering_policy]");
   truncate_training_log(run_.metrics.string(), episodes_);
 }
@@ -345,6 +343,14 @@ std::unique_ptr<control::Controller> load_ordering_controller(const std::string&
   const std::string path = (std::filesystem::path(run_dir) / "checkpoint.pt").string();
   auto policy = std::make_shared<OrderingPolicy>(OrderingPolicy::load(path));
   return std::make_unique<OrderingPolicyController>(std::move(policy), cfg.control);
+}
+
+OrderingRunState read_ordering_run(const std::string& run_dir) {
+  const std::string path = (std::filesystem::path(run_dir) / "checkpoint.pt").string();
+  return read_checkpoint(path, [&](torch::serialize::InputArchive& in) {
+    OrderingPolicy policy = OrderingPolicy::read(in, path);
+    return OrderingRunState{std::move(policy), read_labels(in)};
+  });
 }
 
 void export_ordering_policy(const std::string& run_dir, const TrainConfig&,

@@ -4,7 +4,9 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
+#include "ordering_policy.h"
 #include "sacrwb/control/controller.h"
 #include "sacrwb/experiment/train.h"
 #include "sacrwb/experiment/train_config.h"
@@ -21,6 +23,13 @@ std::unique_ptr<control::Controller> load_ordering_controller(const std::string&
 // The network alone, as `sacrwb export` writes it.
 void export_ordering_policy(const std::string& run_dir, const TrainConfig& cfg,
                             const std::string& path);
+// A training run's checkpoint as it was saved: its network and every label so far (InputError
+// naming the file when it is not such a checkpoint).
+struct OrderingRunState {
+  OrderingPolicy policy;
+  std::vector<OrderingLabel> labels;
+};
+OrderingRunState read_ordering_run(const std::string& run_dir);
 // ConfigError naming the key of what the algorithm does not train with.
 void validate_ordering_policy(const TrainConfig& cfg);
 
