@@ -1,6 +1,7 @@
 #include "sacrwb/control/ordering_observation.h"
 
 #include <algorithm>
+#include <limits>
 
 namespace sacrwb::control {
 
@@ -28,7 +29,23 @@ OrderingObservation observe_ordering(const sim::TrafficView& view, const ZoneGua
     f[O::kStanding] =
         static_cast<float>(std::min(v.stopped_for_s / O::kTimeScale_s, O::kMaxStanding));
     f[O::kInBox] = v.in_box ? 1.0f : 0.0f;
-    f[O::kGranted] = guard.is_granted(v.id) ? 1.0f : 0.0f;
+    f[O::kGranted] = 0.0f;
+    f[O::kGrantIn] = f[O::kGrantOut] = 0.0f;
+    // When a grant's windows are: a slot seconds ahead holds its zones as surely as a vehicle
+    // in them, and the rollouts see the difference.
+    if (const auto g = guard.granted().find(v.id); g != guard.granted().end()) {
+      f[O::kGranted] = 1.0f;
+      double in_s = std::numeric_limits<double>::infinity(), out_s = view.time_s();
+      for (const ZoneGuard::Window& w : g->second.windows) {
+        in_s = std::min(in_s, w.t_in_s);
+        out_s = std::max(out_s, w.t_out_s);
+      }
+      auto scaled = [](double s) {
+        return static_cast<float>(std::min(std::max(0.0, s) / O::kTimeScale_s, O::kMaxStanding));
+      };
+      if (!g->second.windows.empty()) f[O::kGrantIn] = scaled(in_s - view.time_s());
+      f[O::kGrantOut] = scaled(out_s - view.time_s());
+    }
     f[O::kAsking] = std::find(asking.begin(), asking.end(), i) != asking.end() ? 1.0f : 0.0f;
     out.vehicles.insert(out.vehicles.end(), f, f + O::kNumFeatures);
   }

@@ -135,6 +135,8 @@ struct OrderingPolicy::Impl {
     o.heads = shape.heads;
     o.layers = shape.layers;
     o.ffn = shape.ffn;
+    o.features = OrderingObservation::kNumFeatures;
+    o.rules = OrderingObservation::kNumRules;
     net = nn::OrderingNet(o);
   }
   nn::OrderingNet net;

@@ -103,6 +103,8 @@ void write_labels(torch::serialize::OutputArchive& out, const std::vector<Orderi
     rules.insert(rules.end(), o.rules.begin(), o.rules.end());
     scores.insert(scores.end(), l.scores.begin(), l.scores.end());
   }
+  out.write("labels_layout",
+            torch::tensor(std::vector<std::int64_t>{O::kNumFeatures, O::kNumFlags, O::kNumRules}));
   out.write("labels_meta", torch::tensor(meta, torch::kInt64));
   out.write("labels_vehicles", torch::tensor(vehicles, torch::kFloat32));
   out.write("labels_flags", torch::tensor(flags, torch::kFloat32));
@@ -116,6 +118,9 @@ std::vector<OrderingLabel> read_labels(torch::serialize::InputArchive& in) {
   auto read = [&in](const char* key, torch::ScalarType type) {
     return agents::read_checked(in, key, type, {-1});
   };
+  if (agents::read_int64s(in, "labels_layout", 3) !=
+      std::vector<std::int64_t>{O::kNumFeatures, O::kNumFlags, O::kNumRules})
+    throw Error("labels_layout: labels of another observation (control/ordering_observation.h)");
   const torch::Tensor meta = read("labels_meta", torch::kInt64);
   const torch::Tensor vehicles = read("labels_vehicles", torch::kFloat32);
   const torch::Tensor flags = read("labels_flags", torch::kFloat32);

@@ -73,9 +73,10 @@ TEST(OrderingObservation, AHandBuiltSceneValueByValue) {
   ASSERT_EQ(o.vehicles.size(), 3u * O::kNumFeatures);
   // Northbound from the south; eastbound from the west, turning left to the north.
   const std::vector<float> expected[3] = {
-      {1, 0, 1, 0, 1, -20.0f / 30, 8.0f / 15, 0, 0, 0, 1},
-      {0, 1, 0, 0, 1, -1.0f / 30, 0, 6.0f / 30, 0, 0, 0},
-      {1, 0, -1, 0, -1, 3.0f / 30, 10.0f / 15, 0, 1, 1, 0},
+      {1, 0, 1, 0, 1, -20.0f / 30, 8.0f / 15, 0, 0, 0, 1, 0, 0},
+      {0, 1, 0, 0, 1, -1.0f / 30, 0, 6.0f / 30, 0, 0, 0, 0, 0},
+      // Its window began 0.5 s ago and ends 0.5 s from now.
+      {1, 0, -1, 0, -1, 3.0f / 30, 10.0f / 15, 0, 1, 1, 0, 0, 0.5f / 30},
   };
   for (int r = 0; r < 3; ++r)
     for (int f = 0; f < O::kNumFeatures; ++f)

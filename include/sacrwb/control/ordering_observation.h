@@ -28,6 +28,8 @@ struct OrderingObservation {
     kInBox,       // 1 between its stop line and leaving the box
     kGranted,     // 1 holding a reservation of the layer
     kAsking,      // 1 an ungranted controlled lane head: a vehicle an order can move
+    kGrantIn,     // granted: time until its reservation's first zone entry / kTimeScale_s
+    kGrantOut,    // granted: time until its last zone exit / kTimeScale_s (both <= kMaxStanding)
     kNumFeatures,
   };
   // Per vehicle and candidate.

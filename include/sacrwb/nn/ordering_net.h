@@ -18,7 +18,7 @@
 namespace sacrwb::nn {
 
 struct OrderingNetOptions {
-  std::int64_t features = 11, rules = 7;  // flags: deferred, first rank (fixed)
+  std::int64_t features = 13, rules = 7;  // flags: deferred, first rank (fixed)
   std::int64_t d_model = 64, heads = 4, layers = 2, ffn = 128;
 };
 
