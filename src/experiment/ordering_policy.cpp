@@ -109,6 +109,27 @@ std::vector<int> best_candidates(const OrderingLabel& label) {
   return out;
 }
 
+// One label's targets per candidate: its regrets (expected regret), a softmax of its scores
+// (a temperature) or an equal share of the least-scoring candidates (cross-entropy).
+std::vector<float> targets(const OrderingLabel& label, const ImitationOptions& options) {
+  std::vector<float> out(label.scores.size(), 0.0f);
+  const double least = *std::min_element(label.scores.begin(), label.scores.end());
+  if (options.expected_regret) {
+    for (std::size_t k = 0; k < out.size(); ++k)
+      out[k] = static_cast<float>(label.scores[k] - least);
+  } else if (options.temperature_vs > 0) {
+    double norm = 0;
+    for (double sc : label.scores) norm += std::exp(-(sc - least) / options.temperature_vs);
+    for (std::size_t k = 0; k < out.size(); ++k)
+      out[k] =
+          static_cast<float>(std::exp(-(label.scores[k] - least) / options.temperature_vs) / norm);
+  } else {
+    const std::vector<int> best = best_candidates(label);
+    for (int k : best) out[static_cast<std::size_t>(k)] = 1.0f / static_cast<float>(best.size());
+  }
+  return out;
+}
+
 }  // namespace
 
 std::vector<OrderingLabel> collect_ordering_labels(const sim::ScenarioConfig& scenario,
@@ -200,21 +221,8 @@ double OrderingPolicy::imitate(const std::vector<OrderingLabel>& labels,
       for (std::size_t j = start; j < end; ++j) {
         const OrderingLabel& label = labels[order[j]];
         const auto row = static_cast<std::int64_t>(j - start);
-        if (options.expected_regret) {
-          const double least = *std::min_element(label.scores.begin(), label.scores.end());
-          for (int k = 0; k < static_cast<int>(label.scores.size()); ++k)
-            t[row][k] = static_cast<float>(label.scores[k] - least);
-        } else if (options.temperature_vs > 0) {
-          const double least = *std::min_element(label.scores.begin(), label.scores.end());
-          double norm = 0;
-          for (double sc : label.scores) norm += std::exp(-(sc - least) / options.temperature_vs);
-          for (int k = 0; k < static_cast<int>(label.scores.size()); ++k)
-            t[row][k] = static_cast<float>(
-                std::exp(-(label.scores[k] - least) / options.temperature_vs) / norm);
-        } else {
-          const std::vector<int> best = best_candidates(label);
-          for (int k : best) t[row][k] = 1.0f / static_cast<float>(best.size());
-        }
+        const std::vector<float> target_row = targets(label, options);
+        for (std::size_t k = 0; k < target_row.size(); ++k) t[row][k] = target_row[k];
         if (label.approach_scored) {
           at[row][label.chosen] = 1.0f;
           apt[row][label.chosen] = label.approach_blended ? 1.0f : 0.0f;
