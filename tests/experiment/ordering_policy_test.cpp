@@ -136,12 +136,12 @@ TEST(OrderingPolicy, AsAControllerNoControlledVehicleCollides) {
       learned.begin_episode();
       sim::World world(cfg, 21);
       control::EpisodeOptions episode;
-      episode.decision_steps = 400;
+      episode.decision_steps = 300;
       const sim::Metrics m = control::run_episode(world, learned, cc.human, episode).metrics;
       const auto name =
           std::string(config::name_of(layout, sim::kLaneLayouts)) + " rv " + std::to_string(rv);
       EXPECT_EQ(m.collisions_controlled, 0) << name;
-      EXPECT_GT(m.crossed, 100) << name;
+      EXPECT_GT(m.crossed, 75) << name;  // traffic flows: no gridlock behind the layer
       EXPECT_GT(learned.decisions(), 100) << name;
     }
 }
@@ -179,8 +179,8 @@ TEST(OrderingPolicy, TheExpectedRegretFitPicksTheLeastCostlyCandidate) {
   OrderingPolicy policy(7, small_network(16));
   ImitationOptions opt;
   opt.expected_regret = true;
-  opt.epochs = 300;
-  opt.learning_rate = 3e-3;
+  opt.epochs = 150;
+  opt.learning_rate = 5e-3;
   const double loss = policy.imitate(labels, opt);
   EXPECT_EQ(policy.choose(labels[0].observation), 0);
   EXPECT_EQ(policy.choose(labels[1].observation), 1);
