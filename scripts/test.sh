@@ -11,8 +11,13 @@ bash scripts/build.sh
 # A test that hangs fails after 10 minutes with its name and output (the longest takes ~45 s).
 ctest --test-dir build --output-on-failure --timeout 600 --parallel "${SACRWB_JOBS:-2}" "$@"
 if [ "$#" -eq 0 ] && [ "${SACRWB_SANITIZE:-1}" != 0 ]; then
-  # The threaded grid's bit-for-bit test (a minute under AddressSanitizer) runs under
-  # ThreadSanitizer below, the sanitizer that checks what it is about.
-  bash scripts/sanitize.sh -LE slow -E '^Network[.]ThreadsStepTheSameTrajectoriesBitForBit$'
+  # Left to the release pass above (each 25-60 s under AddressSanitizer): the threaded grid's
+  # bit-for-bit test, which runs under ThreadSanitizer below, the sanitizer that checks what it
+  # is about; the lookahead manager's per-seed determinism and the approach blend's long
+  # mixed-traffic episodes, whose code the shorter Lookahead.* tests run under the sanitizers;
+  # and the README's commands, parsed by the same binary.
+  bash scripts/sanitize.sh -LE slow -E "^(Network[.]ThreadsStepTheSameTrajectoriesBitForBit|\
+Lookahead[.]IsDeterministicPerSeed|ApproachBlend[.]NoControlledVehicleCollidesInMixedTraffic|\
+ReadmeCheck[.]EveryDocumentedCommandParses)$"
   bash scripts/tsan.sh
 fi
