@@ -9,9 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <exception>
 #include <filesystem>
-#include <thread>
 
 #include "checkpoint.h"
 #include "ordering_policy.h"
@@ -243,19 +241,8 @@ std::vector<LabelledEpisode> OrderingRun::label_episodes(std::int64_t first, std
                                 static_cast<int>(cfg_.ordering_policy.steps), driver, &e.metrics);
     if (driver) e.agreement = driver->agreement(e.labels);
   };
-  std::vector<std::thread> workers;
-  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(count));
-  for (std::int64_t k = 0; k < count; ++k)
-    workers.emplace_back([&, k] {
-      try {
-        label(k);
-      } catch (...) {
-        errors[static_cast<std::size_t>(k)] = std::current_exception();
-      }
-    });
-  for (std::thread& t : workers) t.join();
-  for (const std::exception_ptr& e : errors)
-    if (e) std::rethrow_exception(e);
+  parallel_for(static_cast<std::size_t>(count), static_cast<std::size_t>(count),
+               [&](std::size_t k) { label(static_cast<std::int64_t>(k)); });
   return out;
 }
 
